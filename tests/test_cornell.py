@@ -101,6 +101,6 @@ def test_changing_settings_reallocates(ctx):
     for width, height, grid in ((32, 32, 12), (64, 48, 8)):
         r.settings = lpv.Settings(width=width, height=height, grid=grid, iterations=2)
         f = r.render(scene, aovs=("color",))
-        assert f.aovs["color"].shape == (height, width, 3) and f.grid.n == grid
+        assert f.aovs["color"].shape == (height, width, 3) and f.grids[0].n == grid
         assert np.all(np.isfinite(f.aovs["color"]))
     r.release()

@@ -29,7 +29,8 @@ def _settings(args):
     return Settings(width=width, height=height, grid=args.grid, iterations=args.iterations,
                     rsm=args.rsm, shadow_map=args.shadow_map, exposure=args.exposure, gi=args.gi,
                     occlusion=not args.no_occlusion, damping=not args.no_damping,
-                    bounces=args.bounces)
+                    bounces=args.bounces, cascades=args.cascades,
+                    cascade_extent=args.cascade_extent, snap=not args.no_snap)
 
 
 def _render(args) -> None:
@@ -150,6 +151,14 @@ def _common(p, size_default="640x360"):
     p.add_argument("--bounces", type=int, default=1,
                    help="indirect bounces: 1 (default) or more (reflects occluded light; "
                         "compare: also the reference's)")
+    p.add_argument("--cascades", type=int, default=None,
+                   help="nested camera-centred volumes (default: 3 with the camera inside the "
+                        "scene's bounds, else 0); 0: one volume fitted to the scene")
+    p.add_argument("--cascade-extent", type=float, default=None,
+                   help="side of the coarsest cascade [scene units] (default: the whole scene)")
+    p.add_argument("--no-snap", action="store_true",
+                   help="let the cascades move by fractions of a cell (shows the flicker "
+                        "snapping prevents)")
 
 
 def build_parser() -> argparse.ArgumentParser:

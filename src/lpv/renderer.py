@@ -1,11 +1,13 @@
 """The renderer: owns the GPU resources, runs the passes in order, returns a Frame."""
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import cascades
 from .errors import InputError
 from .gpu import context as glctx
 from .gpu.lights import light_view
@@ -20,6 +22,7 @@ from .gpu.passes.rsm import RSMPass
 from .gpu.passes.shade import ShadePass
 from .gpu.passes.shadow import ShadowPass
 from .gpu.passes.tonemap import TonemapPass
+from .gpu.passes.transfer import TransferPass
 from .gpu.programs import Programs
 from .gpu.timing import PassTimer
 from .gpu.volume import LightVolume, VolumeTextures
@@ -34,11 +37,13 @@ EXTRA_AOVS = ("position",)  # world position [m], zero where no surface; on requ
 @dataclass
 class Frame:
     """One rendered frame. AOVs are linear float32 (H, W, 3), rows top to bottom; `image` is
-    the tone-mapped sRGB picture (H, W, 3) uint8; timings are milliseconds per pass."""
+    the tone-mapped sRGB picture (H, W, 3) uint8; timings are milliseconds per pass (summed
+    over the cascades); `grids` are the light volumes' placements, finest first (none
+    without the LPV)."""
     image: np.ndarray | None
     aovs: dict
     timings: dict
-    grid: Grid
+    grids: list
     settings: Settings
     info: dict = field(default_factory=dict)
 
@@ -55,6 +60,8 @@ class Renderer:
         # bound last, and that must not be one we just deleted.
         self._parking = self.ctx.framebuffer([self.ctx.renderbuffer((1, 1))])
         self.propagate_pass = PropagatePass(self.ctx, self.programs)
+        self.transfer_pass = TransferPass(self.ctx, self.programs)
+        self._vpl_maps: list = []  # the RSMs that see the whole scene (for vpl_flux)
 
     # Resources that depend on a setting are made on first use and remade when it changes.
     def _resource(self, kind: str, key, make):
@@ -76,21 +83,46 @@ class Renderer:
             raise InputError(f"grid {n} needs {need / 2**20:.0f} MiB storage buffers, this OpenGL "
                              f"allows {limit / 2**20:.0f} MiB: use --grid {largest} or less")
 
-    def _volumes(self, n: int) -> "_Volumes":
-        return self._resource("volumes", n, lambda: _Volumes(self.ctx, n))
+    def _volumes(self, n: int, layers: int) -> "_Volumes":
+        return self._resource("volumes", (n, layers), lambda: _Volumes(self.ctx, n, layers))
 
     def memory_bytes(self) -> dict:
-        """GPU memory of the volumes allocated so far (render a frame first)."""
+        """GPU memory of the volumes allocated so far (render a frame first). The working
+        volumes (injected, ping-pong, accumulation, staging) and the injection sums are
+        shared by the cascades, which run one after the other; each cascade keeps its
+        accumulated light (a layer of the textures the shading reads) and its geometry."""
         out = {}
         if "volumes" in self._sized:
             v = self._sized["volumes"][1]
+            out["cascades"] = v.textures.layers
             out["light_volume"] = v.a.nbytes
+            out["accumulated_per_cascade"] = 3 * v.n ** 3 * 16
             out["volumes_total"] = v.a.nbytes + v.b.nbytes + v.acc.nbytes + v.textures.nbytes
         if "inject" in self._sized:
             out["injection_sums"] = self._sized["inject"][1].nbytes
         if self.settings.occlusion and "geometry" in self._sized:
-            out.update({f"geometry_{k}": b for k, b in self._sized["geometry"][1].nbytes.items()})
+            out.update({f"geometry_{k}_per_cascade": b
+                        for k, b in self._sized["geometry"][1][0].nbytes.items()})
         return out
+
+    def _rsm_views(self, scene: Scene, lo, hi, grids: list[Grid], focused: bool):
+        """The RSM views, per cascade and light (cascade-major), and the smallest mesh each
+        RSM draws. Unless `focused` (cascades), one RSM per light sees the whole scene. A cascade's
+        sun RSM covers that cascade (within the scene), snapped to whole texels; a cascade
+        coarser than the finest leaves out meshes smaller than one of its cells."""
+        s = self.settings
+        if not focused:
+            return [light_view(light, lo, hi) for light in scene.lights], None
+        views, min_sizes = [], []
+        radius = float(np.linalg.norm(hi - lo)) / 2
+        for c, grid in enumerate(grids):
+            g_lo = np.maximum(np.asarray(grid.origin), lo)
+            g_hi = np.minimum(np.asarray(grid.origin) + grid.cell_size * grid.n, hi)
+            focus = ((g_lo + g_hi) / 2, min(math.sqrt(3) / 2 * grid.cell_size * grid.n, radius))
+            for light in scene.lights:
+                views.append(light_view(light, lo, hi, focus=focus, texels=s.rsm))
+                min_sizes.append(grid.cell_size if c > 0 else 0.0)
+        return views, min_sizes
 
     def render(self, scene: Scene, camera: Camera | None = None, aovs=AOVS,
                image: bool = True) -> Frame:
@@ -104,8 +136,11 @@ class Renderer:
             self._check_grid(s.grid, s.occlusion)
         camera = camera or scene.camera
         lo, hi = scene.bounds()
-        grid = Grid.fit(lo, hi, s.grid)
-        views = [light_view(light, lo, hi) for light in scene.lights]
+        views = [light_view(light, lo, hi) for light in scene.lights]  # direct light
+        count = s.cascades if s.cascades is not None else cascades.default_count(lo, hi, camera)
+        grids = (cascades.place(lo, hi, camera, s.grid, count, s.cascade_extent, s.snap)
+                 if s.gi == "lpv" else [])
+        rsm_views, rsm_min_sizes = self._rsm_views(scene, lo, hi, grids, bool(grids) and count > 0)
         corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                             for z in (lo[2], hi[2])])
         far = float(np.max(np.linalg.norm(corners - camera.position, axis=1))) * 1.01
@@ -127,27 +162,13 @@ class Renderer:
         with timer("shadow"):
             shadow_maps = shadow.run(self.buffers, scene, views)
         with timer("rsm"):
-            rsms = rsm.run(self.buffers, scene, views)
+            rsms = rsm.run(self.buffers, scene, rsm_views, rsm_min_sizes)
+        lights = len(scene.lights)
+        self._vpl_maps = rsms[-lights:] if lights else []  # the coarsest sees the whole scene
+        volumes = None
         if s.gi == "lpv":
-            inject = self._resource("inject", s.grid, lambda: InjectPass(ctx, self.programs, s.grid))
-            volumes = self._volumes(s.grid)
-            with timer("inject"):
-                scale = fixed_point_scale(sum(v.max_flux for v in views))
-                inject.run(rsms, grid, scale, volumes.a, volumes.acc)
-            occluders = albedo = None
-            if s.occlusion:
-                geometry = self._resource("geometry", s.grid,
-                                          lambda: GeometryPass(ctx, self.programs, s.grid))
-                with timer("geometry"):
-                    geometry.run(grid, [(m.position, m.normal, m.albedo) for m in rsms],
-                                 [(gbuffer.position, gbuffer.normal, gbuffer.albedo)],
-                                 albedo=s.bounces > 1)
-                occluders = geometry.coverage
-                albedo = geometry.albedo if s.bounces > 1 else None
-            with timer("propagate"):
-                self.propagate_pass.run(grid, s.steps, volumes.a, volumes.b, volumes.acc,
-                                        occluders, albedo)
-                volumes.textures.upload(volumes.acc)
+            volumes = self._volumes(s.grid, len(grids))
+            self._indirect(grids, rsms, rsm_views, lights, gbuffer, volumes)
         with timer("direct"):
             direct.run(gbuffer, shadow_maps, views, s.shadow_map)
         if s.gi == "rsm-gather":
@@ -159,8 +180,8 @@ class Renderer:
         else:
             final = self._resource("shade", s.size, lambda: ShadePass(ctx, self.programs, s.size))
             with timer("shade"):
-                final.run(gbuffer, direct.radiance, volumes.textures if s.gi == "lpv" else None,
-                          grid, s.damping)
+                final.run(gbuffer, direct.radiance, volumes.textures if volumes else None,
+                          grids or [Grid.fit(lo, hi, s.grid)], s.damping)
         with timer("tonemap"):
             tonemap.run(final.color, s.exposure if s.exposure is not None else scene.exposure)
         with timer("readback"):
@@ -176,14 +197,49 @@ class Renderer:
         info = {"renderer": glctx.renderer_name(ctx), "timing": timer.method,
                 "programs_compiled": self.programs.compiled, "uploads": self.buffers.uploads,
                 "lights": len(views)}
-        return Frame(picture, out, timings, grid, s, info)
+        return Frame(picture, out, timings, grids, s, info)
+
+    def _indirect(self, grids, rsms, rsm_views, lights: int, gbuffer, volumes: "_Volumes"):
+        """Inject, build the geometry volume and propagate, cascade by cascade; leave every
+        cascade's accumulated light in its layer of volumes.textures."""
+        s, ctx, timer = self.settings, self.ctx, self.timer
+        inject = self._resource("inject", s.grid, lambda: InjectPass(ctx, self.programs, s.grid))
+        geometry = None
+        if s.occlusion:
+            geometry = self._resource("geometry", (s.grid, len(grids)), lambda: _PassList(
+                GeometryPass(ctx, self.programs, s.grid) for _ in grids))
+        # Coarsest first: a nested cascade's light enters from its parent, and goes back
+        # to it once propagated.
+        for c in reversed(range(len(grids))):
+            grid = grids[c]
+            maps, cviews = rsms[c * lights:(c + 1) * lights], rsm_views[c * lights:(c + 1) * lights]
+            # Patches larger than a cell go to coarser cascades; the coarsest takes all.
+            max_area = grid.cell_size ** 2 if c < len(grids) - 1 else math.inf
+            with timer("inject"):
+                scale = fixed_point_scale(sum(v.max_flux for v in cviews))
+                inject.run(maps, grid, scale, volumes.a, volumes.acc, max_area)
+            occluders = albedo = None
+            if geometry is not None:
+                with timer("geometry"):
+                    geometry[c].run(grid, [(m.position, m.normal, m.albedo) for m in maps],
+                                    [(gbuffer.position, gbuffer.normal, gbuffer.albedo)],
+                                    albedo=s.bounces > 1, max_area=max_area)
+                occluders = geometry[c].coverage
+                albedo = geometry[c].albedo if s.bounces > 1 else None
+            inflow = (volumes.textures, grids, c + 1) if c < len(grids) - 1 else None
+            with timer("propagate"):
+                self.propagate_pass.run(grid, s.steps, volumes.a, volumes.b, volumes.acc,
+                                        occluders, albedo, inflow)
+                volumes.textures.upload(volumes.acc, c)
+            if inflow is not None:
+                with timer("transfer"):
+                    self.transfer_pass.run(grids, c, volumes.textures)
 
     def vpl_flux(self, frame: Frame) -> np.ndarray:
-        """Total flux [W, RGB] of the VPLs (all RSM texels) of the frame just rendered: the
-        light that the first bounce reflects."""
-        rsm = self._sized["rsm"][1]
+        """Total flux [W, RGB] of the VPLs of the RSMs that see the whole scene, in the
+        frame just rendered: the light that the first bounce reflects."""
         total = np.zeros(3)
-        for m in rsm.maps[:frame.info["lights"]]:
+        for m in self._vpl_maps:
             n = m.flux.size[0]
             total += np.frombuffer(m.flux.read(), np.float32).reshape(n, n, 4)[..., :3].sum((0, 1))
         return total
@@ -198,15 +254,24 @@ class Renderer:
 
 class _Volumes:
     """The light volumes of one grid size: two for ping-pong steps, their sum, and the
-    sum's textures for the trilinear lookup."""
+    sums' textures for the trilinear lookup, a layer per cascade."""
 
-    def __init__(self, ctx, n: int):
+    def __init__(self, ctx, n: int, layers: int):
+        self.n = n
         self.a, self.b, self.acc = (LightVolume(ctx, n) for _ in range(3))
-        self.textures = VolumeTextures(ctx, n)
+        self.textures = VolumeTextures(ctx, n, layers)
 
     def release(self):
         for v in (self.a, self.b, self.acc, self.textures):
             v.release()
+
+
+class _PassList(list):
+    """Passes kept per cascade, released together."""
+
+    def release(self):
+        for p in self:
+            p.release()
 
 
 def _read_rgb(texture, size) -> np.ndarray:

@@ -11,6 +11,7 @@ from .errors import InputError
 MAX_GRID = 256
 MAX_IMAGE_SIDE = 16384
 MAX_MAP = 8192
+MAX_CASCADES = 8  # as the shaders' arrays (lpv/gpu/passes/transfer.py)
 GI_MODES = ("lpv", "rsm-gather", "none")
 
 
@@ -48,15 +49,25 @@ class Settings:
     # more also reflects the light that the geometry volume blocks (needs occlusion), and
     # the reflected light reflects again as it propagates, so every order above 1 is in.
     bounces: int = 1
+    # Cascades: nested camera-centred volumes, finest first, each half the extent of the
+    # next, snapped to whole cells (lpv/cascades.py). 0: one volume fitted to the scene's
+    # bounds that does not follow the camera. None: 3 when the camera is inside the scene's
+    # bounds, else 0 (cascades.default_count). cascade_extent [m]: the coarsest cascade's
+    # side (None: the whole scene). snap False lets the grids move with the camera by
+    # fractions of a cell (only to measure what snapping prevents: flicker).
+    cascades: int | None = None
+    cascade_extent: float | None = None
+    snap: bool = True
 
     def __post_init__(self):
         def check(ok, message):
             if not ok:
                 raise InputError(message)
 
-        for name in ("width", "height", "grid", "iterations", "rsm", "shadow_map", "bounces"):
+        for name in ("width", "height", "grid", "iterations", "rsm", "shadow_map", "bounces",
+                     "cascades"):
             value = getattr(self, name)
-            check(value is None and name == "iterations"
+            check(value is None and name in ("iterations", "cascades")
                   or isinstance(value, int) and not isinstance(value, bool),
                   f"{name} must be an integer, got {value!r}")
         check(1 <= self.width <= MAX_IMAGE_SIDE and 1 <= self.height <= MAX_IMAGE_SIDE,
@@ -74,6 +85,12 @@ class Settings:
         check(self.bounces >= 1, f"bounces must be at least 1, got {self.bounces}")
         check(self.bounces == 1 or self.occlusion,
               "bounces above 1 need occlusion: light is reflected where the geometry volume blocks it")
+        check(self.cascades is None or 0 <= self.cascades <= MAX_CASCADES,
+              f"cascades must be between 0 and {MAX_CASCADES}, got {self.cascades}")
+        check(self.cascade_extent is None or (isinstance(self.cascade_extent, (int, float))
+                                              and 0 < self.cascade_extent < float("inf")),
+              f"cascade extent must be a positive length, got {self.cascade_extent!r}")
+        check(isinstance(self.snap, bool), "snap must be True or False")
         check(self.gi in GI_MODES, f"gi {self.gi!r} is not one of {', '.join(GI_MODES)}")
         check(isinstance(self.gather_vpls, int) and self.gather_vpls >= 1,
               f"gather_vpls must be a positive integer, got {self.gather_vpls!r}")

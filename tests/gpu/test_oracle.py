@@ -115,7 +115,7 @@ def test_shading_matches_oracle_lookup(renderer):
     w, h = gbuffer.size
     pos = np.frombuffer(gbuffer.position.read(), np.float32).reshape(h, w, 4)[::-1]
     valid = pos[..., 3] > 0
-    e = reference.irradiance(acc, frame.grid, pos[valid][:, :3], frame.aovs["normal"][valid],
+    e = reference.irradiance(acc, frame.grids[0], pos[valid][:, :3], frame.aovs["normal"][valid],
                              damping=renderer.settings.damping)
     expected = frame.aovs["albedo"][valid] / np.pi * e
     got = frame.aovs["indirect"][valid]

@@ -21,18 +21,38 @@ class LightView:
     max_flux: float  # upper bound on the flux [W, per channel] the RSM can capture
 
 
-def light_view(light, lo: np.ndarray, hi: np.ndarray) -> LightView:
+def light_view(light, lo: np.ndarray, hi: np.ndarray, focus=None, texels: int | None = None
+               ) -> LightView:
+    """The light's view of the scene box [lo, hi]. A directional light's orthographic view
+    covers the whole box, or with `focus` = (centre, radius) only the sphere around it (a
+    cascade's RSM), still taking in every occluder between it and the light; with `texels`
+    (the map's side) that view is snapped to whole texels across the light's direction, so
+    that a moving focus does not make the texels' VPLs crawl over surfaces. A spot light's
+    view is its cone whatever the focus."""
     centre = (lo + hi) / 2
     radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-6)
     if isinstance(light, DirectionalLight):
         d = light.direction
-        eye = centre - d * (radius * 1.5)
-        view = transforms.look_at(eye, centre, (0, 1, 0))
-        proj = transforms.orthographic(radius, radius, 0.25 * radius, 2.75 * radius)
-        # Every RSM texel covers (2r/N)^2 perpendicular to the light (set per RSM size).
+        half = radius
+        if focus is not None:
+            centre, half = np.asarray(focus[0], np.float64), min(float(focus[1]), radius)
+        basis = transforms.look_at(np.zeros(3), d, (0, 1, 0))[:2, :3]  # right, up
+        if texels:
+            texel = 2 * half / texels
+            across = basis @ centre
+            centre = centre + basis.T @ (np.round(across / texel) * texel - across)
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                            for z in (lo[2], hi[2])])
+        along = (corners - centre) @ d  # the scene's depth range along the light
+        margin = 0.25 * radius
+        eye = centre + d * (float(along.min()) - margin)
+        view = transforms.look_at(eye, eye + d, (0, 1, 0))
+        proj = transforms.orthographic(half, half, 0.5 * margin,
+                                       float(along.max() - along.min()) + 1.5 * margin)
+        # Every RSM texel covers (2 half / N)^2 perpendicular to the light (set per RSM size).
         uniforms = dict(light_kind=DIRECTIONAL, light_dir=d, light_pos=eye,
-                        light_power=light.irradiance, light_half_extent=radius)
-        max_flux = float(np.max(light.irradiance)) * (2 * radius) ** 2
+                        light_power=light.irradiance, light_half_extent=half)
+        max_flux = float(np.max(light.irradiance)) * (2 * half) ** 2
     elif isinstance(light, SpotLight):
         p, d = light.position, light.direction
         far = float(np.max(np.linalg.norm(

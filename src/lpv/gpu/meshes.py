@@ -18,6 +18,8 @@ class MeshBuffers:
         self.vbo = ctx.buffer(data.tobytes())
         self.ibo = ctx.buffer(mesh.indices.tobytes())
         self.ranges = list(mesh.ranges)
+        # The diagonal of its bounding box [m]: cascades leave meshes smaller than a cell out.
+        self.size = float(np.linalg.norm(np.ptp(mesh.positions, axis=0))) if len(mesh.positions) else 0.0
         self._ctx = ctx
         self._vaos: dict[int, moderngl.VertexArray] = {}
 
@@ -74,10 +76,14 @@ class SceneBuffers:
             self.uploads += 1
         return tex
 
-    def draw(self, scene, program: moderngl.Program, materials: bool = True):
-        """Draw every mesh of `scene` with `program`, setting albedo uniforms per range."""
+    def draw(self, scene, program: moderngl.Program, materials: bool = True,
+             min_size: float = 0.0):
+        """Draw every mesh of `scene` with `program`, setting albedo uniforms per range;
+        meshes whose bounding box's diagonal is below `min_size` [m] are skipped."""
         for mesh in scene.meshes:
             buf = self.mesh(mesh)
+            if buf.size < min_size:
+                continue
             vao = buf.vao(program)
             for start, stop, mat_index in buf.ranges:
                 if materials:

@@ -1,5 +1,6 @@
 """Per-pass times: GL timer queries on real GPUs, ctx.finish() and the wall clock on CPU
-rasterisers (whose timer queries are wrong)."""
+rasterisers (whose timer queries are wrong). A pass timed more than once in a frame (once
+per cascade) reports the sum."""
 from __future__ import annotations
 
 import time
@@ -12,21 +13,22 @@ class PassTimer:
     def __init__(self, ctx: moderngl.Context, use_queries: bool):
         self.ctx = ctx
         self.use_queries = use_queries
-        self._queries: dict[str, moderngl.Query] = {}
+        self._queries: dict[tuple, moderngl.Query] = {}  # (name, k-th use in a frame)
         self._wall: dict[str, float] = {}
-        self._order: list[str] = []
+        self._uses: dict[str, int] = {}  # in first-use order
 
     def start_frame(self):
         self._wall.clear()
-        self._order.clear()
+        self._uses.clear()
 
     @contextmanager
     def __call__(self, name: str):
-        self._order.append(name)
+        k = self._uses.get(name, 0)
+        self._uses[name] = k + 1
         if self.use_queries:
-            query = self._queries.get(name)
+            query = self._queries.get((name, k))
             if query is None:
-                query = self._queries[name] = self.ctx.query(time=True)
+                query = self._queries[name, k] = self.ctx.query(time=True)
             with query:
                 yield
         else:
@@ -34,12 +36,13 @@ class PassTimer:
             t0 = time.perf_counter()
             yield
             self.ctx.finish()
-            self._wall[name] = time.perf_counter() - t0
+            self._wall[name] = self._wall.get(name, 0.0) + time.perf_counter() - t0
 
     def results_ms(self) -> dict[str, float]:
         if self.use_queries:
-            return {n: self._queries[n].elapsed / 1e6 for n in self._order}
-        return {n: self._wall[n] * 1e3 for n in self._order}
+            return {n: sum(self._queries[n, k].elapsed for k in range(uses)) / 1e6
+                    for n, uses in self._uses.items()}
+        return {n: self._wall[n] * 1e3 for n in self._uses}
 
     @property
     def method(self) -> str:

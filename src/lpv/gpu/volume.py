@@ -7,7 +7,9 @@ image stores cost about five times a buffer store, and rgba16f image stores roun
 zero, which made the propagated sum drift darker step by step.
 
 VolumeTextures are the 3 rgba32f 3D textures (R, G, B) that the shading samples with
-hardware trilinear filtering; they are filled from a LightVolume by GPU-side copies.
+hardware trilinear filtering; they are filled from a LightVolume by GPU-side copies. With
+cascades, the cascades' volumes are stacked along z in the same textures (layer c holds
+z = c n .. c n + n - 1), so that the shading needs 3 samplers however many cascades there are.
 """
 from __future__ import annotations
 
@@ -44,11 +46,11 @@ class LightVolume:
 
 
 class VolumeTextures:
-    def __init__(self, ctx: moderngl.Context, n: int):
-        self.ctx, self.n = ctx, n
+    def __init__(self, ctx: moderngl.Context, n: int, layers: int = 1):
+        self.ctx, self.n, self.layers = ctx, n, layers
         self.channels, self._staging = [], []
         for _ in range(3):
-            tex = ctx.texture3d((n, n, n), 4, dtype="f4")
+            tex = ctx.texture3d((n, n, n * layers), 4, dtype="f4")
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
             tex.repeat_x = tex.repeat_y = tex.repeat_z = False  # clamp to edge
             self.channels.append(tex)
@@ -57,13 +59,13 @@ class VolumeTextures:
     @property
     def nbytes(self) -> int:
         """The textures and their staging copies."""
-        return 2 * 3 * self.n ** 3 * VEC4
+        return (self.layers + 1) * 3 * self.n ** 3 * VEC4
 
-    def upload(self, volume: LightVolume) -> None:
-        size = self.n ** 3 * VEC4
+    def upload(self, volume: LightVolume, layer: int = 0) -> None:
+        n, size = self.n, self.n ** 3 * VEC4
         for c, (tex, staging) in enumerate(zip(self.channels, self._staging)):
             self.ctx.copy_buffer(staging, volume.buffer, size, read_offset=c * size)
-            tex.write(staging)
+            tex.write(staging, viewport=(0, 0, layer * n, n, n, n))
 
     def use(self, first_location: int) -> None:
         """R, G, B to texture units first_location, +1, +2."""

@@ -11,18 +11,14 @@ from .geometry import blocking as blocking_of
 from .lookup import sample
 
 
-def _from_neighbour(volume: np.ndarray, m: np.ndarray) -> np.ndarray:
-    """out[d] = volume[d - m]: what each cell's neighbour on the -m side holds (0 outside)."""
-    out = np.zeros_like(volume)
-    src = [slice(None)] * 3
-    dst = [slice(None)] * 3
-    axis = int(np.flatnonzero(m)[0])
-    if m[axis] > 0:
-        src[axis], dst[axis] = slice(0, -1), slice(1, None)
-    else:
-        src[axis], dst[axis] = slice(1, None), slice(0, -1)
-    out[tuple(dst)] = volume[tuple(src)]
-    return out
+def _from_neighbour(volume: np.ndarray, m: np.ndarray, outside: np.ndarray | None = None) -> np.ndarray:
+    """out[d] = volume[d - m]: what each cell's neighbour on the -m side holds. Beyond the
+    grid that is 0, or what `outside` (n+2)^3, the grid with a shell of one cell around
+    it, holds in its shell (a parent cascade's inflow; its interior is ignored)."""
+    n = volume.shape[0]
+    padded = np.zeros((n + 2,) * 3 + volume.shape[3:]) if outside is None else outside.copy()
+    padded[1:-1, 1:-1, 1:-1] = volume
+    return padded[tuple(slice(1 - int(k), 1 - int(k) + n) for k in m)]
 
 
 def _at_shared_faces(volume: np.ndarray, m: np.ndarray) -> np.ndarray:
@@ -51,7 +47,7 @@ def _reflected(volume: np.ndarray, coverage: np.ndarray, albedo: np.ndarray) -> 
 
 
 def propagate_step(volume: np.ndarray, coverage: np.ndarray | None = None,
-                   albedo: np.ndarray | None = None) -> np.ndarray:
+                   albedo: np.ndarray | None = None, outside: np.ndarray | None = None) -> np.ndarray:
     """One iteration: every cell gathers from its 6 neighbours.
 
     Light leaving source s towards its neighbour d = s + m crosses the 5 faces of d other
@@ -62,11 +58,12 @@ def propagate_step(volume: np.ndarray, coverage: np.ndarray | None = None,
 
     With a coverage volume (n+1)^3, each face's flux is multiplied by 1 - B, the 2-band
     blocking potential at the shared face (the same in every direction, see
-    geometry.blocking); with the albedo volume too, what is blocked is reflected.
+    geometry.blocking); with the albedo volume too, what is blocked is reflected. With
+    `outside` (see _from_neighbour), light also enters from beyond the grid's faces.
     """
     out = np.zeros_like(volume)
     for m, faces in sh.propagation_faces():
-        src = _from_neighbour(volume, m)
+        src = _from_neighbour(volume, m, outside)
         transmitted = 1.0 if coverage is None else (1.0 - blocking_of(_at_shared_faces(coverage, m)))[..., None]
         for solid_angle, w, normal in faces:
             intensity = transmitted * np.maximum(0.0, src @ sh.basis(w))  # (n, n, n, 3)
@@ -77,14 +74,17 @@ def propagate_step(volume: np.ndarray, coverage: np.ndarray | None = None,
 
 
 def propagate(volume: np.ndarray, iterations: int, coverage: np.ndarray | None = None,
-              albedo: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+              albedo: np.ndarray | None = None, inflow: np.ndarray | None = None
+              ) -> tuple[np.ndarray, np.ndarray]:
     """(sum of the injected volume and all iterations, last iteration alone).
 
     Each iteration starts from the previous one, not from the injected volume; the
-    shading uses the sum, in which each cell has seen the light wavefront pass once."""
+    shading uses the sum, in which each cell has seen the light wavefront pass once.
+    `inflow` (n+2)^3 (lpv.reference.cascades.inflow_shell): light that enters through the
+    grid's faces in the first iteration, from a parent cascade."""
     accumulated = volume.copy()
     current = volume
-    for _ in range(iterations):
-        current = propagate_step(current, coverage, albedo)
+    for k in range(iterations):
+        current = propagate_step(current, coverage, albedo, inflow if k == 0 else None)
         accumulated += current
     return accumulated, current

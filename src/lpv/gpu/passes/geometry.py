@@ -52,12 +52,13 @@ class GeometryPass:
         albedo = np.frombuffer(self.albedo.read(), np.float32).reshape(m, m, m, 4)
         return coverage.transpose(2, 1, 0), albedo.transpose(2, 1, 0, 3)
 
-    def run(self, grid: Grid, rsm_surfels, camera_surfels, albedo: bool = True):
+    def run(self, grid: Grid, rsm_surfels, camera_surfels, albedo: bool = True,
+            max_area: float = math.inf):
         """Each surfel argument: a list of (position, normal, albedo) textures (normal.w =
-        area). Without `albedo` (no reflections) the albedo volume stays zero, and costs no
-        atomics."""
+        area); surfels larger than `max_area` [m^2] are left out. Without `albedo` (no
+        reflections) the albedo volume stays zero, and costs no atomics."""
         inject = self.programs.compute("geometry_inject.glsl", {"ALBEDO": int(albedo)})
-        values = {**grid_uniforms(grid), "fixed_scale": FIXED_SCALE,
+        values = {**grid_uniforms(grid), "fixed_scale": FIXED_SCALE, "max_area": min(max_area, 3e38),
                   "surfel_position": 0, "surfel_normal": 1, "surfel_albedo": 2}
         set_uniforms(inject, values)
         self.sums.bind_to_storage_buffer(0)  # bindings as in the GLSL

@@ -39,10 +39,12 @@ class InjectPass:
     def nbytes(self) -> int:
         return self.sums.size
 
-    def run(self, rsms, grid: Grid, scale: float, out: LightVolume, acc: LightVolume):
-        """Inject every RSM's VPLs; write the volume to `out` and to `acc` (the start of the
-        accumulation). `rsms` are objects with flux, normal and position textures."""
-        values = {**grid_uniforms(grid), "fixed_scale": scale,
+    def run(self, rsms, grid: Grid, scale: float, out: LightVolume, acc: LightVolume,
+            max_area: float = math.inf):
+        """Inject every RSM's VPLs, those whose patch is at most `max_area` [m^2]; write the
+        volume to `out` and to `acc` (the start of the accumulation). `rsms` are objects with
+        flux, normal and position textures."""
+        values = {**grid_uniforms(grid), "fixed_scale": scale, "max_area": min(max_area, 3e38),
                   "rsm_flux": 0, "rsm_normal": 1, "rsm_position": 2}
         set_uniforms(self.inject, values)
         self.sums.bind_to_storage_buffer(0)  # bindings as in the GLSL

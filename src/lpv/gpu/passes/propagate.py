@@ -9,6 +9,7 @@ from ...grid import Grid
 from ..programs import Programs, set_uniforms
 from ..volume import LightVolume
 from .inject import grid_uniforms
+from .transfer import MAX_CASCADES, cascade_uniforms
 
 
 class PropagatePass:
@@ -18,16 +19,27 @@ class PropagatePass:
 
     def run(self, grid: Grid, iterations: int, first: LightVolume, spare: LightVolume,
             acc: LightVolume, geometry: moderngl.Texture | None = None,
-            albedo: moderngl.Texture | None = None) -> LightVolume:
+            albedo: moderngl.Texture | None = None, inflow=None) -> LightVolume:
         """Propagate from `first` (the injected light) `iterations` times, each from the
         previous result, adding each result to `acc`; with a geometry-volume texture, through
-        its occluders, and with its albedo volume too, reflecting what they block. Returns
-        the volume holding the last iteration (first or spare)."""
+        its occluders, and with its albedo volume too, reflecting what they block. With
+        `inflow` = (textures, grids, parent): in the first iteration, light enters from
+        the parent cascade grids[parent] (its layer of `textures`). Returns the volume
+        holding the last iteration (first or spare)."""
         # A variant per feature set, so that what is off costs nothing.
-        reflection = geometry is not None and albedo is not None
-        program = self.programs.compute("propagate.glsl", {"OCCLUSION": int(geometry is not None),
-                                                           "REFLECTION": int(reflection)})
-        set_uniforms(program, {**grid_uniforms(grid), "geometry": 0, "geometry_albedo": 1})
+        features = {"OCCLUSION": int(geometry is not None),
+                    "REFLECTION": int(geometry is not None and albedo is not None)}
+        programs = [self.programs.compute("propagate.glsl", {**features, "INFLOW": 0})]
+        if inflow is not None:
+            textures, grids, parent = inflow
+            first_program = self.programs.compute(
+                "propagate.glsl", {**features, "INFLOW": 1, "MAX_CASCADES": MAX_CASCADES})
+            set_uniforms(first_program, {**cascade_uniforms(grids), "parent": parent,
+                                         "lpv_r": 2, "lpv_g": 3, "lpv_b": 4})
+            textures.use(2)
+            programs.insert(0, first_program)
+        for program in programs:
+            set_uniforms(program, {**grid_uniforms(grid), "geometry": 0, "geometry_albedo": 1})
         if geometry is not None:
             geometry.use(0)
         if albedo is not None:
@@ -35,10 +47,10 @@ class PropagatePass:
         acc.bind(2)  # bindings as in the GLSL
         groups = (math.ceil(grid.n / 8), math.ceil(grid.n / 8), grid.n)  # 8 x 8 x 1 cells each
         src, dst = first, spare
-        for _ in range(iterations):
+        for k in range(iterations):
             src.bind(0)
             dst.bind(1)
-            program.run(*groups)
+            (programs[0] if k == 0 else programs[-1]).run(*groups)
             self.ctx.memory_barrier()
             src, dst = dst, src
         return src

@@ -39,16 +39,18 @@ class RSMPass:
             fbo = self.ctx.framebuffer([flux, normal, position, albedo], depth)
             self.maps.append(RSM(flux, normal, position, albedo, depth, fbo))
 
-    def run(self, buffers, scene, views) -> list[RSM]:
+    def run(self, buffers, scene, views, min_sizes=None) -> list[RSM]:
+        """One RSM per view; with `min_sizes`, the view's RSM leaves out meshes smaller than
+        its entry [m] (a cascade's small objects)."""
         self._ensure(len(views))
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        for rsm, view in zip(self.maps, views):
+        for rsm, view, min_size in zip(self.maps, views, min_sizes or [0.0] * len(views)):
             rsm.fbo.use()
             rsm.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
             self.program["view_proj"].write(transforms.gl_bytes(view.view_proj))
             set_uniforms(self.program, {**view.uniforms, "rsm_size": self.size})
-            buffers.draw(scene, self.program)
+            buffers.draw(scene, self.program, min_size=min_size)
         return self.maps[:len(views)]
 
     def release(self):

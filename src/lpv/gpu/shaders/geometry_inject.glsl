@@ -11,6 +11,9 @@
 // Each source (0: RSMs, 1: camera) has its own integer sums, so that a surface seen by both
 // is not counted twice (the resolve keeps the larger of the two). Each also sums
 // coverage * albedo, for the cells' mean albedo (reflections, bounces > 1).
+// In a cascade finer than the coarsest, surfels larger than a cell's face are left to the
+// coarser cascades: one such surfel per cell would be capped at full coverage and leave
+// the cells between it and the next surfel open.
 layout(local_size_x = 8, local_size_y = 8) in;
 #include "volume.glsl"
 uniform sampler2D surfel_position;  // xyz, w = 1 where there is a surface
@@ -19,6 +22,7 @@ uniform sampler2D surfel_albedo;
 uniform int source;
 uniform int stride;  // take every stride-th texel per axis; it stands for stride^2 texels
 uniform float fixed_scale;
+uniform float max_area;  // [m^2] the largest (thinned) surfel this grid takes
 #include "geometry_sums.glsl"
 
 void main() {
@@ -26,11 +30,12 @@ void main() {
     if (any(greaterThanEqual(t, textureSize(surfel_position, 0)))) return;
     vec4 pos = texelFetch(surfel_position, t, 0);
     vec4 n_area = texelFetch(surfel_normal, t, 0);
-    if (pos.w == 0.0 || n_area.w <= 0.0) return;
+    float area = n_area.w * float(stride * stride);
+    if (pos.w == 0.0 || n_area.w <= 0.0 || area > max_area) return;
     int m = grid_n + 1;
     ivec3 c = ivec3(floor((pos.xyz - grid_origin) / grid_cell + 0.5));
     if (any(lessThan(c, ivec3(0))) || any(greaterThanEqual(c, ivec3(m)))) return;
-    float coverage = min(n_area.w * float(stride * stride) / (grid_cell * grid_cell), 1.0);
+    float coverage = min(area / (grid_cell * grid_cell), 1.0);
     vec3 albedo = texelFetch(surfel_albedo, t, 0).rgb;
     float values[GV_VALUES] = float[GV_VALUES](coverage, coverage * albedo.r,
                                                coverage * albedo.g, coverage * albedo.b);

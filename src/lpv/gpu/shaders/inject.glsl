@@ -2,6 +2,8 @@
 // after moving half a cell along its normal. Sums use integer atomics on fixed-point values
 // (exact and order-independent, so the result does not flicker; no float atomics needed).
 // SH coefficient k of channel c of cell i is sums[(4 c + k) n^3 + i].
+// In a cascade finer than the coarsest, a VPL whose patch is larger than a cell's face is
+// left to the coarser cascades: this grid would see it as a spot in a surface with gaps.
 layout(local_size_x = 8, local_size_y = 8) in;
 #include "sh.glsl"
 #include "volume.glsl"
@@ -9,6 +11,7 @@ uniform sampler2D rsm_flux;
 uniform sampler2D rsm_normal;
 uniform sampler2D rsm_position;
 uniform float fixed_scale;  // fixed-point units per W/sr
+uniform float max_area;     // [m^2] the largest VPL patch this grid takes
 layout(std430, binding = 0) buffer Sums { int sums[]; };
 
 void main() {
@@ -17,7 +20,9 @@ void main() {
     vec4 pos = texelFetch(rsm_position, t, 0);
     vec3 flux = texelFetch(rsm_flux, t, 0).rgb;
     if (pos.w == 0.0 || all(equal(flux, vec3(0.0)))) return;
-    vec3 n = normalize(texelFetch(rsm_normal, t, 0).xyz);
+    vec4 n_area = texelFetch(rsm_normal, t, 0);
+    if (n_area.w > max_area) return;
+    vec3 n = normalize(n_area.xyz);
     ivec3 c = ivec3(floor((pos.xyz + 0.5 * grid_cell * n - grid_origin) / grid_cell));
     if (!in_grid(c)) return;
     vec4 lobe = sh_cosine_lobe(n) / PI;

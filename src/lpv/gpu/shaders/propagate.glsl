@@ -12,6 +12,13 @@
 // and that the geometry there blocks is reflected diffusely: times the occluders' mean
 // albedo it is re-emitted in the cell it came from, a half cell before the occluder, as a
 // cosine lobe pointing back (the occluder faces the light it blocks).
+// With inflow (the first iteration of a cascade nested in a coarser one), a neighbour
+// outside the grid is not empty: it holds the parent cascade's accumulated light there,
+// which enters once through the grid's faces and then propagates inside. The parent's
+// accumulated light is the sum over all its iterations of the light passing that cell, so
+// entering once, it brings in what the parent's iterations carried across that face
+// (the light of everything outside the nested grid). Radiances match when
+// I_nested = (h / H)^2 I_parent (the shading reads a cell of side h as I / h^2).
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "sh.glsl"
 #include "volume.glsl"
@@ -22,6 +29,13 @@ layout(std430, binding = 2) buffer Accumulated { vec4 acc[]; };
 // REFLECTION 1 reflects what it blocks (bounces > 1).
 uniform sampler3D geometry;         // coverage of (n+1)^3 cells on this grid's corners
 uniform sampler3D geometry_albedo;  // (sum of coverage * albedo, sum of coverage)
+#if INFLOW
+#include "cascades.glsl"
+uniform sampler3D lpv_r;  // every cascade's accumulated light, stacked along z
+uniform sampler3D lpv_g;
+uniform sampler3D lpv_b;
+uniform int parent;       // the cascade the inflow comes from
+#endif
 
 // A point in light-volume cell units -> geometry texture coordinates (texel k on corner k).
 vec3 geometry_uvw(vec3 p) { return (p + 0.5) / float(grid_n + 1); }
@@ -35,6 +49,15 @@ void load_source(ivec3 cell) {
     src_cg = src[n3 + i];
     src_cb = src[2 * n3 + i];
 }
+#if INFLOW
+void load_inflow(ivec3 cell) {
+    vec3 uvw = cascade_uvw(grid_origin + (vec3(cell) + 0.5) * grid_cell, parent);
+    float scale = (grid_cell / cascade_cell[parent]) * (grid_cell / cascade_cell[parent]);
+    src_cr = scale * texture(lpv_r, uvw);
+    src_cg = scale * texture(lpv_g, uvw);
+    src_cb = scale * texture(lpv_b, uvw);
+}
+#endif
 float transmitted;  // 1 - blocking potential at the shared face
 
 float blocking_at(vec3 face) { return clamp(0.5 * texture(geometry, geometry_uvw(face)).x, 0.0, 1.0); }
@@ -53,8 +76,14 @@ void through_face(vec3 w, vec3 normal, float solid_angle) {
 // the axis-aligned lobes drop out). The 4 side axes of m are +-m.yzx and +-m.zxy.
 void from_neighbour(ivec3 c, ivec3 m) {
     ivec3 s = c - m;
-    if (!in_grid(s)) return;
-    load_source(s);
+    if (in_grid(s))
+        load_source(s);
+    else
+#if INFLOW
+        load_inflow(s);
+#else
+        return;
+#endif
     vec3 f = vec3(m);
 #if OCCLUSION
     transmitted = 1.0 - blocking_at(vec3(c) + 0.5 - 0.5 * f);  // the shared face's centre

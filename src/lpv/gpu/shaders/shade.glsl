@@ -8,6 +8,10 @@
 // and E1 a distance 0.2 h along n, the damping factor is (min(E1 / E0, 1))^(1 / 0.2): the
 // relative change of E over one cell, where it is a loss (e^(-2/r) for a point source r
 // cells behind the surface, 1 in front of it).
+// Cascades: a point takes the finest cascade that contains it. Within BLEND cells of that
+// cascade's border (after its outermost cell, which holds only the half-cell offset of the
+// VPLs beyond it) its light fades into the next coarser cascade's, so that no seam shows
+// where one grid ends; the coarsest cascade is used wherever the finer ones are not.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif
@@ -15,20 +19,54 @@
 #ifdef FRAGMENT_SHADER
 #include "sh.glsl"
 #include "volume.glsl"
+#include "cascades.glsl"
 #include "gbuffer_read.glsl"
 #include "indirect_output.glsl"
-uniform sampler3D lpv_r;
+uniform sampler3D lpv_r;  // every cascade, stacked along z
 uniform sampler3D lpv_g;
 uniform sampler3D lpv_b;
 uniform float indirect_scale;  // 1, or 0 for direct light alone (--gi none)
 // DAMPING (a compile-time switch) 1: damp light from behind, 0: off.
 const float DAMPING_STEP = 0.2;  // cells
+const float BLEND = 3.0;         // cells
 
-vec3 irradiance(vec3 p, vec3 n) {
-    vec3 uvw = (p - grid_origin) / (grid_cell * float(grid_n));  // trilinear lookup
+vec3 irradiance(vec3 p, vec3 n, int c) {
+    vec3 uvw = cascade_uvw(p, c);  // trilinear lookup
     vec4 lobe = sh_cosine_lobe(-n);
+    float h = cascade_cell[c];
     return max(vec3(0.0), vec3(dot(texture(lpv_r, uvw), lobe), dot(texture(lpv_g, uvw), lobe),
-                               dot(texture(lpv_b, uvw), lobe))) / (grid_cell * grid_cell);
+                               dot(texture(lpv_b, uvw), lobe))) / (h * h);
+}
+
+vec3 damped_irradiance(vec3 p, vec3 n, int c) {
+    vec3 e = irradiance(p, n, c);
+#if DAMPING
+    vec3 ahead = irradiance(p + DAMPING_STEP * cascade_cell[c] * n, n, c);
+    vec3 ratio = min(ahead / max(e, vec3(1e-30)), vec3(1.0));
+    e *= pow(ratio, vec3(1.0 / DAMPING_STEP));
+#endif
+    return e;
+}
+
+// 1 deep inside cascade c, falling to 0 at its outermost cell.
+float cascade_weight(vec3 p, int c) {
+    vec3 local = cascade_local(p, c);
+    vec3 to_face = min(local, 1.0 - local) * float(grid_n);  // cells to the nearer face, per axis
+    float cells = min(to_face.x, min(to_face.y, to_face.z));
+    return clamp((cells - 1.0) / BLEND, 0.0, 1.0);
+}
+
+vec3 cascaded_irradiance(vec3 p, vec3 n) {
+    vec3 e = vec3(0.0);
+    float rest = 1.0;  // the share not yet taken by finer cascades
+    for (int c = 0; c < cascade_count && rest > 0.0; c++) {
+        float w = c == cascade_count - 1 ? 1.0 : cascade_weight(p, c);
+        if (w > 0.0) {
+            e += rest * w * damped_irradiance(p, n, c);
+            rest *= 1.0 - w;
+        }
+    }
+    return e;
 }
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
@@ -37,14 +75,7 @@ void main() {
         write_indirect(px, vec3(0.0));
         return;
     }
-    vec3 e = irradiance(s.position, s.normal);
-#if DAMPING
-    {
-        vec3 ahead = irradiance(s.position + DAMPING_STEP * grid_cell * s.normal, s.normal);
-        vec3 ratio = min(ahead / max(e, vec3(1e-30)), vec3(1.0));
-        e *= pow(ratio, vec3(1.0 / DAMPING_STEP));
-    }
-#endif
+    vec3 e = cascaded_irradiance(s.position, s.normal);
     write_indirect(px, indirect_scale * s.albedo / PI * e);
 }
 #endif

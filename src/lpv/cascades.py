@@ -1,0 +1,70 @@
+"""Where the cascades of light volumes sit: nested camera-centred grids, snapped to whole cells.
+
+Cascade 0 is the finest. Cascade i has the extent E / 2^(C-1-i), so each is half the extent
+of the next coarser one; all have n^3 cells. Each is centred a quarter of its extent in
+front of the camera (pushed forward along the view direction: what the camera sees lies
+mostly ahead of it), clamped so that it does not reach more than one cell past the scene's
+bounds (cells outside the scene would hold nothing), and then snapped: its origin is a
+whole multiple of its own cell size in world space. A camera that moves by a fraction of a
+cell therefore leaves every grid where it was, and one that moves by more moves it by whole
+cells only, so the light in the volume does not swim or flicker from frame to frame.
+
+Because each origin is a whole multiple of its cell size and a parent's cell is twice its
+child's, every cell of a nested grid lies inside exactly one cell of its parent.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .grid import Grid
+from .scene.model import Camera
+
+PUSH = 0.25  # the cascade centre lies this fraction of its extent ahead of the camera
+# Spare cells on each side of the scene in the coarsest cascade: one for the VPLs' half-cell
+# offset along their normals, one for snapping, which shifts the grid by up to a cell.
+SPARE_CELLS = 2
+
+
+DEFAULT_COUNT = 3  # CryEngine's
+
+
+def default_count(lo, hi, camera: Camera) -> int:
+    """Cascades when the settings leave it open: 3 for a camera among the scene's geometry
+    (inside its bounds), 0 (one grid fitted to the scene) for a camera outside, which sees
+    the whole scene from afar: camera-centred grids would then put their finest cells in
+    front of it, outside the scene, and on `cornell` the nested grids raised the error
+    against the path tracer (NRMSE 0.69 -> 0.79 at 256^2) without covering more."""
+    p = np.asarray(camera.position, np.float64)
+    inside = bool(np.all(p >= np.asarray(lo)) and np.all(p <= np.asarray(hi)))
+    return DEFAULT_COUNT if inside else 0
+
+
+def coarsest_extent(lo, hi, n: int) -> float:
+    """The default extent of the coarsest cascade: the whole scene and its spare cells."""
+    extent = float(np.max(np.asarray(hi, np.float64) - np.asarray(lo, np.float64)))
+    extent = extent if extent > 0.0 else 1.0
+    return extent * n / max(n - 2 * SPARE_CELLS, 1)
+
+
+def place(lo, hi, camera: Camera, n: int, count: int, extent: float | None = None,
+          snap: bool = True) -> list[Grid]:
+    """The grids of `count` cascades (finest first); `count` 0 is one grid fitted to the
+    scene's bounds, not following the camera (the single-volume renderer)."""
+    lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
+    if count == 0:
+        return [Grid.fit(lo, hi, n)]
+    coarsest = float(extent) if extent is not None else coarsest_extent(lo, hi, n)
+    grids = []
+    for i in range(count):
+        size = coarsest / 2 ** (count - 1 - i)
+        h = size / n
+        centre = np.asarray(camera.position, np.float64) + PUSH * size * camera.forward
+        # Along an axis where the cascade is larger than the scene it is centred on it;
+        # elsewhere it stays within a cell of the scene's bounds.
+        low, high = lo + 0.5 * size - h, hi - 0.5 * size + h
+        centre = np.where(low > high, (lo + hi) / 2, np.clip(centre, low, high))
+        origin = centre - 0.5 * size
+        if snap:
+            origin = np.floor(origin / h) * h
+        grids.append(Grid(tuple(float(x) for x in origin), h, int(n)))
+    return grids
