@@ -30,13 +30,46 @@ def _settings(args):
                     rsm=args.rsm, shadow_map=args.shadow_map, exposure=args.exposure, gi=args.gi,
                     occlusion=not args.no_occlusion, damping=not args.no_damping,
                     bounces=args.bounces, cascades=args.cascades,
-                    cascade_extent=args.cascade_extent, snap=not args.no_snap)
+                    cascade_extent=args.cascade_extent, snap=not args.no_snap,
+                    camera_surfels=not args.no_camera_surfels)
+
+
+def _vector(text: str, flag: str):
+    parts = str(text).split(",")
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        values = []
+    if len(values) != 3 or not all(abs(v) < float("inf") for v in values):
+        raise InputError(f"{flag} {text!r} is not three numbers x,y,z")
+    return values
+
+
+def _load_view(args):
+    """The scene, with its camera replaced by the preset or eye/target asked for."""
+    from .scene import load_scene
+    from .scene.model import Camera
+
+    scene = load_scene(args.scene)
+    if args.camera is not None:
+        if args.camera not in scene.cameras:
+            names = ", ".join(sorted(scene.cameras)) or "none"
+            raise InputError(f"scene {scene.name} has no camera {args.camera!r} (presets: {names})")
+        scene.camera = scene.cameras[args.camera]
+    if args.eye is not None or args.target is not None:
+        eye = _vector(args.eye, "--eye") if args.eye is not None else scene.camera.position
+        target = _vector(args.target, "--target") if args.target is not None else scene.camera.target
+        try:
+            scene.camera = Camera(position=eye, target=target, up=scene.camera.up,
+                                  fov=scene.camera.fov)
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
+    return scene
 
 
 def _render(args) -> None:
     from . import output
     from .renderer import Renderer
-    from .scene import load_scene
 
     settings = _settings(args)
     out = Path(args.output)
@@ -45,7 +78,7 @@ def _render(args) -> None:
         raise InputError(f"output {out} is a directory")
     if args.aovs and Path(args.aovs).exists() and not Path(args.aovs).is_dir():
         raise InputError(f"--aovs {args.aovs} exists and is not a directory")
-    scene = load_scene(args.scene)
+    scene = _load_view(args)
     frame = Renderer(settings).render(scene)
     output.save_png(out, frame.image)
     if args.aovs:
@@ -58,12 +91,22 @@ def _render(args) -> None:
 
 def _bench(args) -> None:
     from .bench import run_bench
-    from .scene import load_scene
 
     if args.frames < 1:
         raise InputError(f"--frames must be at least 1, got {args.frames}")
     settings = _settings(args)
-    scene = load_scene(args.scene)
+    scene = _load_view(args)
+    if args.stability:
+        from .stability import run_stability
+
+        report = run_stability(scene, settings, frames=max(args.frames, 2))
+        print(f"{scene.name} {settings.width}x{settings.height}: mean |change| / mean of the "
+              f"indirect image per frame, camera moving {report['step_cells']} finest cell a frame:")
+        for key in ("snapped", "unsnapped", "snapped_rsm_surfels", "unsnapped_rsm_surfels"):
+            print(f"  {key:<22} {report[key]:.4f}")
+        if args.json:
+            _write_json(args.json, report)
+        return
     report = run_bench(scene, settings, args.frames)
     width = max(len(k) for k in report["median_ms"])
     print(f"{scene.name} {settings.width}x{settings.height} grid {settings.grid}^3 "
@@ -107,14 +150,13 @@ def _compare(args) -> None:
     from .compare.figure import save_figure
     from .compare.report import run_compare
     from .output import write_atomically
-    from .scene import load_scene
 
     if args.spp < 1:
         raise InputError("--spp must be at least 1")
     _require_suffix(args.json, ".json")
     _require_suffix(args.figure, ".png")
     settings = _settings(args)
-    scene = load_scene(args.scene)
+    scene = _load_view(args)
     report, images = run_compare(scene, settings, args.spp, bounces=settings.bounces, seed=args.seed)
     if args.json:
         _write_json(args.json, report)
@@ -129,7 +171,9 @@ def _scenes(args) -> None:
     from .scene import BUILTIN
 
     for name, make in sorted(BUILTIN.items()):
-        print(f"{name:10s} {(make.__doc__ or '').strip().splitlines()[0]}")
+        line = (make.__doc__ or '').strip().splitlines()[0]
+        presets = sorted(make().cameras)
+        print(f"{name:10s} {line}" + (f" Cameras: {', '.join(presets)}." if presets else ""))
 
 
 def _common(p, size_default="640x360"):
@@ -156,6 +200,11 @@ def _common(p, size_default="640x360"):
                         "scene's bounds, else 0); 0: one volume fitted to the scene")
     p.add_argument("--cascade-extent", type=float, default=None,
                    help="side of the coarsest cascade [scene units] (default: the whole scene)")
+    p.add_argument("--no-camera-surfels", action="store_true",
+                   help="build the geometry volume from the RSMs alone, not the camera's view")
+    p.add_argument("--camera", default=None, help="a camera preset of the scene (see `lpv scenes`)")
+    p.add_argument("--eye", default=None, help="camera position x,y,z (overrides the preset's)")
+    p.add_argument("--target", default=None, help="point the camera looks at, x,y,z")
     p.add_argument("--no-snap", action="store_true",
                    help="let the cascades move by fractions of a cell (shows the flicker "
                         "snapping prevents)")
@@ -173,6 +222,9 @@ def build_parser() -> argparse.ArgumentParser:
     _common(b)
     b.add_argument("--frames", type=int, default=10, help="timed frames (default %(default)s)")
     b.add_argument("--json", default=None, help="write the report as JSON")
+    b.add_argument("--stability", action="store_true",
+                   help="frame-to-frame change of the indirect light on a sub-cell camera "
+                        "path, snapped vs unsnapped cascades (lpv.stability)")
     b.set_defaults(run=_bench)
     ref = sub.add_parser("reference", help="path-trace the scene with Mitsuba 3 (same AOVs)")
     ref.add_argument("scene", nargs="?", default=DEFAULT_SCENE)

@@ -108,7 +108,8 @@ class Renderer:
     def _rsm_views(self, scene: Scene, lo, hi, grids: list[Grid], focused: bool):
         """The RSM views, per cascade and light (cascade-major), and the smallest mesh each
         RSM draws. Unless `focused` (cascades), one RSM per light sees the whole scene. A cascade's
-        sun RSM covers that cascade (within the scene), snapped to whole texels; a cascade
+        sun RSM covers that cascade (within the scene), snapped to whole texels (unless
+        settings.snap is off); a cascade
         coarser than the finest leaves out meshes smaller than one of its cells."""
         s = self.settings
         if not focused:
@@ -120,7 +121,8 @@ class Renderer:
             g_hi = np.minimum(np.asarray(grid.origin) + grid.cell_size * grid.n, hi)
             focus = ((g_lo + g_hi) / 2, min(math.sqrt(3) / 2 * grid.cell_size * grid.n, radius))
             for light in scene.lights:
-                views.append(light_view(light, lo, hi, focus=focus, texels=s.rsm))
+                views.append(light_view(light, lo, hi, focus=focus,
+                                        texels=s.rsm if s.snap else None))
                 min_sizes.append(grid.cell_size if c > 0 else 0.0)
         return views, min_sizes
 
@@ -222,7 +224,8 @@ class Renderer:
             if geometry is not None:
                 with timer("geometry"):
                     geometry[c].run(grid, [(m.position, m.normal, m.albedo) for m in maps],
-                                    [(gbuffer.position, gbuffer.normal, gbuffer.albedo)],
+                                    [(gbuffer.position, gbuffer.normal, gbuffer.albedo)]
+                                    if s.camera_surfels else [],
                                     albedo=s.bounces > 1, max_area=max_area)
                 occluders = geometry[c].coverage
                 albedo = geometry[c].albedo if s.bounces > 1 else None

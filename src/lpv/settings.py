@@ -55,6 +55,10 @@ class Settings:
     # bounds, else 0 (cascades.default_count). cascade_extent [m]: the coarsest cascade's
     # side (None: the whole scene). snap False lets the grids move with the camera by
     # fractions of a cell (only to measure what snapping prevents: flicker).
+    # The geometry volume also from the camera's G-buffer surfels (the paper's way: geometry
+    # the light does not see is known too). Off: from the RSMs alone, which is steadier
+    # while the camera moves (lpv/stability.py measures both).
+    camera_surfels: bool = True
     cascades: int | None = None
     cascade_extent: float | None = None
     snap: bool = True
@@ -90,7 +94,8 @@ class Settings:
         check(self.cascade_extent is None or (isinstance(self.cascade_extent, (int, float))
                                               and 0 < self.cascade_extent < float("inf")),
               f"cascade extent must be a positive length, got {self.cascade_extent!r}")
-        check(isinstance(self.snap, bool), "snap must be True or False")
+        check(isinstance(self.snap, bool) and isinstance(self.camera_surfels, bool),
+              "snap and camera_surfels must be True or False")
         check(self.gi in GI_MODES, f"gi {self.gi!r} is not one of {', '.join(GI_MODES)}")
         check(isinstance(self.gather_vpls, int) and self.gather_vpls >= 1,
               f"gather_vpls must be a positive integer, got {self.gather_vpls!r}")

@@ -81,15 +81,19 @@ def test_exported_scene_loads_with_every_range_and_light(builtin):
 #                    leak 1.0000 (all pixels 0.951)
 #   normal agree     cornell 1.0000 (all pixels 0.873)  sunroom 1.0000 (all pixels 0.947)
 #                    leak 1.0000 (all pixels 0.889)
+# atrium (textured: few pixels have 8 neighbours of the same albedo): interior 0.174;
+#   albedo 1.0000 (all 0.779); normal 0.976 (all 0.874): the 17 interior pixels that differ
+#   are on the 0.6 m piers, a few pixels wide here, whose corners Mitsuba's 16 samples per
+#   pixel average (normals like (-0.5, 0, -0.5)) where our one sample sees one face.
 @pytest.mark.parametrize("aov", ["albedo", "normal"])
 def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
     name, _, mine, ref = builtin
     inside = interior(mine["albedo"], mine["normal"])
     agree = np.abs(mine[aov] - ref[aov]).max(axis=-1) < AGREE
-    assert inside.mean() > {"cornell": 0.65, "sunroom": 0.78, "leak": 0.65}[name]
-    assert agree[inside].mean() >= 0.995, (name, aov, agree[inside].mean())
+    assert inside.mean() > {"cornell": 0.65, "sunroom": 0.78, "leak": 0.65, "atrium": 0.15}[name]
+    assert agree[inside].mean() >= (0.97 if name == "atrium" else 0.995), (name, aov, agree[inside].mean())
     # Over all pixels the edges count too: bounds 0.02 below the lower measured fraction.
-    assert agree.mean() >= {"cornell": 0.85, "sunroom": 0.92, "leak": 0.86}[name], (name, aov, agree.mean())
+    assert agree.mean() >= {"cornell": 0.85, "sunroom": 0.92, "leak": 0.86, "atrium": 0.75}[name], (name, aov, agree.mean())
 
 
 # NRMSE of our direct AOV against Mitsuba's at 64x64, 16 spp, measured 0.342 (cornell) and
@@ -98,10 +102,15 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
 # of pixels carry 98% of the squared error). The mean radiance agrees much closer:
 # measured -0.8% and -0.1% (scalar_rgb -0.6%, -0.3%). leak: NRMSE 1.184, mean +1.9% (its
 # direct light is one small sunlit patch: the mean is small and its edges weigh a lot).
+# atrium: NRMSE 2.74, mean -4.2%: its sunlit parts are thin slivers between piers at 64x64.
+# The mean gap is not understood yet: a 4096^2 shadow map makes it -6.8%, so it is not the
+# shadow map's resolution over 40 m; shadow acne at grazing sun on the walls is suspected.
 def test_direct_light_agrees(builtin):
     name, _, mine, ref = builtin
-    assert nrmse(mine["direct"], ref["direct"]) < {"cornell": 0.40, "sunroom": 0.27, "leak": 1.25}[name]
-    assert abs(mine["direct"].mean() / ref["direct"].mean() - 1) < {"leak": 0.03}.get(name, 0.02)
+    assert nrmse(mine["direct"], ref["direct"]) < {"cornell": 0.40, "sunroom": 0.27, "leak": 1.25,
+                                                   "atrium": 2.9}[name]
+    assert abs(mine["direct"].mean() / ref["direct"].mean() - 1) < {"leak": 0.03,
+                                                                    "atrium": 0.05}.get(name, 0.02)
 
 
 def test_indirect_is_color_minus_direct_and_non_negative(builtin):

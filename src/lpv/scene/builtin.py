@@ -13,8 +13,9 @@ class _Builder:
         self.materials: list[Material] = []
         self.parts: dict[int, list] = {}
 
-    def material(self, name, albedo) -> int:
-        self.materials.append(Material(name=name, albedo=albedo))
+    def material(self, name, albedo, **maps) -> int:
+        """A material (texture=, opacity= as Material takes them); returns its index."""
+        self.materials.append(Material(name=name, albedo=albedo, **maps))
         return len(self.materials) - 1
 
     def quad(self, mat: int, corners, normal):
@@ -193,4 +194,11 @@ def leak() -> Scene:
                  regions=regions)
 
 
-BUILTIN = {"cornell": cornell, "leak": leak, "sunroom": sunroom}
+def atrium() -> Scene:
+    """An open courtyard 40 x 16 x 25 m, two storeys of arcades, textured, with banners."""
+    from .atrium import atrium as build  # a module of its own: it is the largest scene
+
+    return build()
+
+
+BUILTIN = {"atrium": atrium, "cornell": cornell, "leak": leak, "sunroom": sunroom}
