@@ -5,10 +5,10 @@
     ref["indirect"]  # (256, 256, 3) float32, the same quantity as our frame.aovs["indirect"]
 
 The export is exact for what the scene model holds: the same world-space triangles with
-their vertex normals and UVs, two-sided diffuse materials, Mitsuba's own `directional` and
-`spot` emitters (whose units and falloff the model copies) and a pinhole camera with our
-vertical field of view and our view frame. References are cached on disk, keyed by a hash
-of everything that determines them.
+their vertex normals and UVs, two-sided diffuse materials (alpha-masked ones inside a
+`mask`), Mitsuba's own `directional` and `spot` emitters (whose units and falloff the model
+copies) and a pinhole camera with our vertical field of view and our view frame. References
+are cached on disk, keyed by a hash of everything that determines them.
 """
 from __future__ import annotations
 
@@ -145,8 +145,24 @@ def _bsdf(mi, material: Material):
         texels = material.texture * np.asarray(material.albedo, np.float32)
         reflectance = {"type": "bitmap", "bitmap": mi.Bitmap(texels), "raw": True,
                        "filter_type": "bilinear", "wrap_mode": "repeat"}
-    return mi.load_dict({"type": "twosided",
-                         "bsdf": {"type": "diffuse", "reflectance": reflectance}})
+    bsdf = {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": reflectance}}
+    if material.opacity is not None:
+        bsdf = {"type": "mask", "opacity": _mask_opacity(mi, material), "bsdf": bsdf}
+    return mi.load_dict(bsdf)
+
+
+def _mask_opacity(mi, material: Material) -> dict:
+    """Our alpha test as Mitsuba's `mask` BSDF, which is stochastic transparency (a ray
+    passes with probability 1 - opacity) and has no cutoff: given the opacity map already
+    thresholded, 0 or 1 per texel, it is an alpha test too. Looked up `nearest`, it has the
+    same boundary as our test of the bilinearly filtered map where that map is 0 or 1 (a
+    0/1 map crosses 0.5 halfway between texel centres, on the texel edges); where the map
+    ramps from hole to surface over several texels, Mitsuba's boundary may lie up to half a
+    texel from ours. Mitsuba does not mipmap: far away, where our mipmaps average the map,
+    holes smaller than a pixel close differently."""
+    keep = (material.opacity >= material.alpha_cutoff).astype(np.float32)
+    return {"type": "bitmap", "bitmap": mi.Bitmap(keep[..., None]), "raw": True,
+            "filter_type": "nearest", "wrap_mode": "repeat"}
 
 
 def _mesh(mi, mesh: Mesh, start: int, stop: int, material: Material, name: str):
@@ -299,7 +315,7 @@ def _feed(h, value):
 def _cache_key(scene: Scene, camera: Camera, settings: tuple) -> str:
     h = hashlib.sha256()
     _feed(h, [(m.positions, m.normals, m.uvs, m.indices, m.ranges) for m in scene.meshes])
-    _feed(h, [(m.albedo, m.texture) for m in scene.materials])
+    _feed(h, [(m.albedo, m.texture, m.opacity, m.alpha_cutoff) for m in scene.materials])
     _feed(h, [(type(light).__name__, sorted(vars(light).items())) for light in scene.lights])
     _feed(h, (camera.position, camera.target, camera.up, camera.fov))
     _feed(h, settings)

@@ -45,6 +45,7 @@ class SceneBuffers:
         self.ctx = ctx
         self._meshes: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
         self._textures: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+        self._opacities: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
         self.uploads = 0
         self.white = ctx.texture((1, 1), 3, np.ones(3, np.float32).tobytes(), dtype="f4")
 
@@ -56,33 +57,48 @@ class SceneBuffers:
             self.uploads += 1
         return buf
 
-    def texture(self, material: Material) -> moderngl.Texture:
-        if material.texture is None:
-            return self.white
-        tex = self._textures.get(material)
+    def _upload(self, cache, material: Material, img: np.ndarray) -> moderngl.Texture:
+        tex = cache.get(material)
         if tex is None:
-            img = material.texture
+            components = 1 if img.ndim == 2 else img.shape[2]
             # Image row 0 is the top (v = 1); GL's row 0 is t = 0.
-            tex = self.ctx.texture((img.shape[1], img.shape[0]), 3,
+            tex = self.ctx.texture((img.shape[1], img.shape[0]), components,
                                    np.ascontiguousarray(img[::-1]).astype(np.float16).tobytes(),
                                    dtype="f2")
             tex.build_mipmaps()
             tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
             tex.anisotropy = 8.0
-            self._textures[material] = tex
+            cache[material] = tex
             weakref.finalize(material, tex.release)
             self.uploads += 1
         return tex
 
-    def draw(self, scene, program: moderngl.Program, materials: bool = True):
-        """Draw every mesh of `scene` with `program`, setting albedo uniforms per range."""
+    def texture(self, material: Material) -> moderngl.Texture:
+        if material.texture is None:
+            return self.white
+        return self._upload(self._textures, material, material.texture)
+
+    def opacity(self, material: Material) -> moderngl.Texture:
+        """The mipmapped opacity map of a masked material (one with `opacity`)."""
+        return self._upload(self._opacities, material, material.opacity)
+
+    def draw(self, scene, program: moderngl.Program, masked: moderngl.Program,
+             materials: bool = True):
+        """Draw every mesh of `scene`. Ranges of masked materials go through `masked`, the
+        ALPHA_MASK variant of `program` (the caller sets the same uniforms on both), the
+        others through `program`; with `materials`, albedo uniforms are set per range."""
         for mesh in scene.meshes:
             buf = self.mesh(mesh)
-            vao = buf.vao(program)
             for start, stop, mat_index in buf.ranges:
+                mat = scene.materials[mat_index]
+                prog = program if mat.opacity is None else masked
                 if materials:
-                    mat = scene.materials[mat_index]
-                    program["albedo"].value = mat.albedo
+                    prog["albedo"].value = mat.albedo
                     self.texture(mat).use(location=0)
-                    program["albedo_map"].value = 0
-                vao.render(moderngl.TRIANGLES, vertices=3 * (stop - start), first=3 * start)
+                    prog["albedo_map"].value = 0
+                if mat.opacity is not None:
+                    self.opacity(mat).use(location=1)
+                    prog["opacity_map"].value = 1
+                    prog["alpha_cutoff"].value = mat.alpha_cutoff
+                buf.vao(prog).render(moderngl.TRIANGLES, vertices=3 * (stop - start),
+                                     first=3 * start)

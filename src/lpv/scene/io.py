@@ -6,43 +6,22 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from .model import Camera, DirectionalLight, Material, Mesh, Scene
+from .materials import convert
+from .model import Camera, DirectionalLight, Mesh, Scene
+from .references import check_references
 
 SUFFIXES = (".obj", ".gltf", ".glb")
-
-
-def srgb_to_linear(c: np.ndarray) -> np.ndarray:
-    """IEC 61966-2-1 decoding of values in [0, 1]."""
-    c = np.asarray(c, np.float32)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4).astype(np.float32)
-
-
-def _material(visual, name: str) -> Material:
-    """Base colour factor (linear, as glTF defines it) and texture (sRGB, decoded)."""
-    mat = getattr(visual, "material", None)
-    factor, image = np.ones(3), None
-    if mat is not None:
-        if hasattr(mat, "baseColorFactor") or hasattr(mat, "baseColorTexture"):  # PBRMaterial
-            if getattr(mat, "baseColorFactor", None) is not None:
-                f = np.asarray(mat.baseColorFactor, np.float64).reshape(-1)[:3]
-                factor = f / 255.0 if f.max() > 1.0 else f  # trimesh may give uint8
-            image = getattr(mat, "baseColorTexture", None)
-        else:  # SimpleMaterial from OBJ/MTL: Kd is sRGB-ish 0..255 in trimesh
-            d = getattr(mat, "diffuse", None)
-            if d is not None:
-                factor = np.asarray(d, np.float64).reshape(-1)[:3] / 255.0
-            image = getattr(mat, "image", None)
-    texture = None
-    if image is not None:
-        rgb = np.asarray(image.convert("RGB"), np.float32) / 255.0
-        texture = srgb_to_linear(rgb)
-    return Material(name=name, albedo=tuple(np.clip(factor, 0.0, 1.0)), texture=texture)
 
 
 def _default_camera(lo: np.ndarray, hi: np.ndarray) -> Camera:
     centre, size = (lo + hi) / 2, float(np.linalg.norm(hi - lo))
     eye = centre + np.array([0.35, 0.3, 1.0]) / np.linalg.norm([0.35, 0.3, 1.0]) * size * 1.1
     return Camera(position=eye, target=centre, fov=45.0)
+
+
+def _first_line(exc: Exception) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
 
 
 def load_file(path: str | Path) -> Scene:
@@ -54,16 +33,35 @@ def load_file(path: str | Path) -> Scene:
         raise InputError(f"{path}: unsupported scene file type (use {', '.join(SUFFIXES)})")
     if not path.is_file():
         raise InputError(f"{path}: no such file")
+    check_references(path)
     try:
         loaded = trimesh.load(str(path), force="scene", process=False)
     except Exception as exc:  # trimesh raises many kinds of errors on malformed files
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise InputError(f"{path}: cannot read scene file ({first})") from None
-
+        raise InputError(f"{path}: cannot read scene file ({_first_line(exc)})") from None
     try:
         return _convert(loaded, path)
-    except ValueError as exc:
-        raise InputError(f"{path}: {exc}") from None
+    except (ValueError, OSError) as exc:  # bad values, unreadable texture maps
+        raise InputError(f"{path}: {_first_line(exc)}") from None
+
+
+def normal_matrix(linear: np.ndarray) -> np.ndarray:
+    """The matrix that carries normals through the linear part of a node transform: the
+    inverse transpose, as the cofactor matrix (it exists for singular matrices too) with the
+    sign of the determinant, so that a mirroring transform keeps normals on the side of the
+    surface they were on, and a non-uniform scale keeps them perpendicular to it."""
+    cofactor = np.stack([np.cross(linear[1], linear[2]), np.cross(linear[2], linear[0]),
+                         np.cross(linear[0], linear[1])])
+    return cofactor * (-1.0 if np.linalg.det(linear) < 0 else 1.0)
+
+
+def _world(geom, transform: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World positions and unit normals of a trimesh geometry under its node's transform
+    (trimesh computes normals from the faces where the file has none)."""
+    linear, offset = transform[:3, :3], transform[:3, 3]
+    positions = np.asarray(geom.vertices, np.float64) @ linear.T + offset
+    normals = np.asarray(geom.vertex_normals, np.float64) @ normal_matrix(linear).T
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    return positions, normals / np.where(length > 0, length, 1.0)
 
 
 def _convert(loaded, path: Path) -> Scene:
@@ -75,13 +73,11 @@ def _convert(loaded, path: Path) -> Scene:
         geom = loaded.geometry.get(geom_name)
         if not isinstance(geom, trimesh.Trimesh) or len(geom.faces) == 0:
             continue
-        geom = geom.copy()
-        geom.apply_transform(transform)
+        positions, normals = _world(geom, np.asarray(transform, np.float64))
         uv = getattr(geom.visual, "uv", None)
         uvs = np.asarray(uv, np.float32) if uv is not None and len(uv) == len(geom.vertices) else None
-        materials.append(_material(geom.visual, f"{geom_name}"))
-        meshes.append(Mesh(positions=geom.vertices, normals=geom.vertex_normals,
-                           indices=geom.faces, uvs=uvs,
+        materials.append(convert(geom.visual, f"{geom_name}", path.parent))
+        meshes.append(Mesh(positions=positions, normals=normals, indices=geom.faces, uvs=uvs,
                            ranges=[(0, len(geom.faces), len(materials) - 1)], name=str(node)))
     if not meshes:
         raise InputError(f"{path}: the file contains no triangles")

@@ -32,14 +32,21 @@ def _unit(v, name: str) -> np.ndarray:
 
 @dataclass(eq=False)
 class Material:
-    """Diffuse material: linear RGB albedo times an optional base-colour texture.
+    """Diffuse material: linear RGB albedo times an optional base-colour texture, with an
+    optional alpha mask.
 
     `texture` is linear RGB float32 (H, W, 3) with row 0 at v = 1 (the top of the image
     file), as glTF and OBJ store images; sRGB files are decoded when loaded.
+    `opacity` is float32 (H, W) in [0, 1] with the same row order (its size may differ from
+    the texture's): a surface point is kept where the filtered opacity(uv) >= alpha_cutoff
+    and is a hole otherwise, for the camera and for the lights alike (alpha testing, as
+    glTF's alphaMode MASK). None: the material is opaque everywhere.
     """
     name: str = "material"
     albedo: tuple = (0.8, 0.8, 0.8)
     texture: np.ndarray | None = None
+    opacity: np.ndarray | None = None
+    alpha_cutoff: float = 0.5
 
     def __post_init__(self):
         a = np.asarray(self.albedo, dtype=np.float64).reshape(-1)
@@ -51,6 +58,17 @@ class Material:
             if t.ndim != 3 or t.shape[2] != 3 or t.shape[0] < 1 or t.shape[1] < 1:
                 raise ValueError(f"material {self.name!r}: texture must be (H, W, 3)")
             self.texture = t
+        if self.opacity is not None:
+            o = np.ascontiguousarray(self.opacity, dtype=np.float32)
+            if o.ndim != 2 or o.shape[0] < 1 or o.shape[1] < 1:
+                raise ValueError(f"material {self.name!r}: opacity must be (H, W)")
+            if not np.all(np.isfinite(o)) or o.min() < 0 or o.max() > 1:
+                raise ValueError(f"material {self.name!r}: opacity must lie in [0, 1]")
+            self.opacity = o
+        cutoff = float(self.alpha_cutoff)
+        if not 0.0 <= cutoff <= 1.0:  # also rejects NaN
+            raise ValueError(f"material {self.name!r}: alpha_cutoff must be in [0, 1]")
+        self.alpha_cutoff = cutoff
 
 
 @dataclass(eq=False)

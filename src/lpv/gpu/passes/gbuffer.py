@@ -6,7 +6,7 @@ import math
 import moderngl
 
 from ... import transforms
-from ..programs import Programs
+from ..programs import Programs, set_uniforms
 
 
 class GBufferPass:
@@ -19,6 +19,7 @@ class GBufferPass:
         self.depth = ctx.depth_texture(size)
         self.fbo = ctx.framebuffer([self.position, self.normal, self.albedo], self.depth)
         self.program = programs.render("gbuffer.glsl")
+        self.masked = programs.render("gbuffer.glsl", {"ALPHA_MASK": 1})
 
     def run(self, buffers, scene, camera, near: float, far: float):
         w, h = self.size
@@ -28,11 +29,12 @@ class GBufferPass:
         self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        self.program["view_proj"].write(transforms.gl_bytes(proj @ view))
-        self.program["eye"].value = tuple(camera.position)
-        self.program["tan_half_fov"].value = math.tan(math.radians(camera.fov) / 2)
-        self.program["image_size"].value = (float(w), float(h))
-        buffers.draw(scene, self.program)
+        for program in (self.program, self.masked):
+            set_uniforms(program, {"view_proj": transforms.gl_bytes(proj @ view),
+                                   "eye": camera.position,
+                                   "tan_half_fov": math.tan(math.radians(camera.fov) / 2),
+                                   "image_size": (w, h)})
+        buffers.draw(scene, self.program, self.masked)
 
     def release(self):
         for obj in (self.fbo, self.position, self.normal, self.albedo, self.depth):

@@ -28,6 +28,7 @@ class RSMPass:
         self.ctx = ctx
         self.size = size
         self.program = programs.render("rsm.glsl")
+        self.masked = programs.render("rsm.glsl", {"ALPHA_MASK": 1})
         self.maps: list[RSM] = []
 
     def _ensure(self, count: int):
@@ -46,9 +47,10 @@ class RSMPass:
         for rsm, view in zip(self.maps, views):
             rsm.fbo.use()
             rsm.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-            self.program["view_proj"].write(transforms.gl_bytes(view.view_proj))
-            set_uniforms(self.program, {**view.uniforms, "rsm_size": self.size})
-            buffers.draw(scene, self.program)
+            for program in (self.program, self.masked):
+                program["view_proj"].write(transforms.gl_bytes(view.view_proj))
+                set_uniforms(program, {**view.uniforms, "rsm_size": self.size})
+            buffers.draw(scene, self.program, self.masked)
         return self.maps[:len(views)]
 
     def release(self):

@@ -12,6 +12,7 @@ class ShadowPass:
         self.ctx = ctx
         self.size = size
         self.program = programs.render("shadow.glsl")
+        self.masked = programs.render("shadow.glsl", {"ALPHA_MASK": 1})
         self.maps: list[moderngl.Texture] = []
         self._fbos: list[moderngl.Framebuffer] = []
 
@@ -31,8 +32,9 @@ class ShadowPass:
         for fbo, view in zip(self._fbos, views):
             fbo.use()
             fbo.clear(depth=1.0)
-            self.program["view_proj"].write(transforms.gl_bytes(view.view_proj))
-            buffers.draw(scene, self.program, materials=False)
+            for program in (self.program, self.masked):
+                program["view_proj"].write(transforms.gl_bytes(view.view_proj))
+            buffers.draw(scene, self.program, self.masked, materials=False)
         return self.maps[:len(views)]
 
     def release(self):

@@ -6,6 +6,7 @@
 
 #ifdef FRAGMENT_SHADER
 #include "material.glsl"
+#include "alpha_mask.glsl"
 uniform vec3 eye;
 uniform float tan_half_fov;  // vertical
 uniform vec2 image_size;
@@ -17,6 +18,7 @@ layout(location = 1) out vec4 out_normal;
 layout(location = 2) out vec4 out_albedo;
 
 void main() {
+    alpha_test(v_uv);
     vec3 n = normalize(v_normal);
     // Surfaces are two-sided: shade the side that faces the camera.
     if (dot(n, eye - v_position) < 0.0) n = -n;

@@ -8,6 +8,7 @@
 #ifdef FRAGMENT_SHADER
 #include "lights.glsl"
 #include "material.glsl"
+#include "alpha_mask.glsl"
 uniform int rsm_size;
 in vec3 v_position;
 in vec3 v_normal;
@@ -34,6 +35,7 @@ float texel_area(vec3 p) {
 }
 
 void main() {
+    alpha_test(v_uv);
     vec3 to_light;
     vec3 e_perp = light_incident(v_position, to_light);
     vec3 n = normalize(v_normal);

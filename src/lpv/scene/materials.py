@@ -1,0 +1,60 @@
+"""trimesh's materials (glTF's PBRMaterial, OBJ's SimpleMaterial) as our diffuse Material."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .images import alpha, has_alpha, linear_rgb
+from .model import Material
+from .mtl import obj_opacity
+
+GLTF_DEFAULT_CUTOFF = 0.5  # glTF 2.0's alphaCutoff when a MASK material gives none
+
+
+def _unit_colour(value) -> np.ndarray:
+    """RGB(A) in [0, 1]: trimesh keeps material colours as uint8 (so a glTF factor arrives
+    rounded to 1/255), floats are taken as they are."""
+    a = np.asarray(value).reshape(-1)
+    return a / 255.0 if a.dtype.kind in "iu" else a.astype(np.float64)
+
+
+def _gltf_opacity(mat, factor_alpha: float, image) -> tuple[np.ndarray | None, float]:
+    """glTF alpha = baseColorFactor[3] * base-colour texture alpha, for MASK and BLEND.
+
+    BLEND (sorted transparency) has no place in a deferred renderer whose lights see
+    surfaces through shadow maps: it is treated as MASK with the cutoff 0.5, so the more
+    opaque half of a blended surface stays and the rest is a hole. OPAQUE ignores alpha,
+    as glTF says."""
+    mode = str(getattr(mat, "alphaMode", None) or "OPAQUE").upper()
+    if mode == "OPAQUE":
+        return None, GLTF_DEFAULT_CUTOFF
+    cutoff = getattr(mat, "alphaCutoff", None) if mode == "MASK" else None
+    cutoff = GLTF_DEFAULT_CUTOFF if cutoff is None else float(cutoff)
+    texels = alpha(image) if image is not None and has_alpha(image) else np.ones((1, 1), np.float32)
+    opacity = np.clip(factor_alpha * texels, 0.0, 1.0).astype(np.float32)
+    # Filtering and mipmaps average texels, so a map at or above the cutoff everywhere has
+    # no hole anywhere: drawn as opaque, it costs nothing.
+    if opacity.min() >= cutoff:
+        return None, cutoff
+    return opacity, cutoff
+
+
+def convert(visual, name: str, folder: Path) -> Material:
+    """Base colour factor (linear, as glTF defines it), texture (sRGB, decoded) and mask."""
+    mat = getattr(visual, "material", None)
+    factor, image, opacity, cutoff = np.ones(4), None, None, GLTF_DEFAULT_CUTOFF
+    if mat is not None and (hasattr(mat, "baseColorFactor") or hasattr(mat, "baseColorTexture")):
+        if getattr(mat, "baseColorFactor", None) is not None:
+            f = _unit_colour(mat.baseColorFactor)
+            factor = np.append(f[:3], f[3] if len(f) > 3 else 1.0)
+        image = getattr(mat, "baseColorTexture", None)
+        opacity, cutoff = _gltf_opacity(mat, float(factor[3]), image)
+    elif mat is not None:  # SimpleMaterial from OBJ/MTL
+        if getattr(mat, "diffuse", None) is not None:
+            factor[:3] = _unit_colour(mat.diffuse)[:3]
+        image = getattr(mat, "image", None)
+        opacity = obj_opacity(mat, folder)
+    texture = linear_rgb(image) if image is not None else None
+    return Material(name=name, albedo=tuple(np.clip(factor[:3], 0.0, 1.0)), texture=texture,
+                    opacity=opacity, alpha_cutoff=cutoff)
