@@ -8,6 +8,7 @@ import numpy as np
 from ..errors import InputError
 from .materials import convert
 from .model import Camera, DirectionalLight, Mesh, Scene
+from .obj_indices import check_obj_indices
 from .references import check_references
 
 SUFFIXES = (".obj", ".gltf", ".glb")
@@ -34,6 +35,11 @@ def load_file(path: str | Path) -> Scene:
     if not path.is_file():
         raise InputError(f"{path}: no such file")
     check_references(path)
+    if path.suffix.lower() == ".obj":
+        try:
+            check_obj_indices(path.read_bytes())
+        except ValueError as exc:
+            raise InputError(f"{path}: {exc}") from None
     try:
         loaded = trimesh.load(str(path), force="scene", process=False)
     except Exception as exc:  # trimesh raises many kinds of errors on malformed files
