@@ -10,6 +10,7 @@ through the hole lands on x in [1.5, 2], y in [0, 0.5], a patch the camera sees 
 the banner. Pixels are classified by rays computed here from the camera, not by the
 renderer.
 """
+import importlib.util
 import math
 
 import numpy as np
@@ -313,3 +314,26 @@ def test_obj_dissolve_without_map_stays_opaque(tmp_path):
     (tmp_path / "q.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nusemtl glass\n"
                                    "f 1 2 3\n")
     assert lpv.load_scene(tmp_path / "q.obj").materials[0].opacity is None
+
+
+# ----------------------------------------------------------------------------- Mitsuba
+
+@pytest.mark.skipif(importlib.util.find_spec("mitsuba") is None, reason="Mitsuba 3 is not installed")
+def test_mitsuba_export_has_the_same_hole(monkeypatch, tmp_path, renderer):
+    """The export's `mask` lets Mitsuba's camera rays and shadow rays through the hole: its
+    direct light at the wall through the hole, in the patch and in the shadow is ours."""
+    from lpv.compare import mitsuba as lm
+
+    monkeypatch.setenv("LPV_CACHE", str(tmp_path))
+    scene = banner_scene()
+    mi = lm._mitsuba_with_variant()
+    loaded = mi.load_dict(lm.to_mitsuba(scene, scene.camera, 16, 16, 1, 2))
+    assert sorted(str(shape.bsdf()).split("[")[0] for shape in loaded.shapes()) == ["Mask", "TwoSided"]
+    ref = lm.reference_aovs(scene, scene.camera, SIZE, SIZE, 4, progress=False)["direct"]
+    mine = renderer.render(scene, aovs=("direct",), image=False).aovs["direct"]
+    cls = pixel_classes()
+    # Mitsuba averages each pixel's area: the margin keeps the classes clear of edges.
+    np.testing.assert_allclose(ref[cls["hole"] | cls["patch"] | cls["lit"]], LIT, rtol=1e-3)
+    assert ref[cls["shadow"]].max() == 0.0
+    for name in ("hole", "patch", "shadow", "lit", "banner"):
+        np.testing.assert_allclose(mine[cls[name]], ref[cls[name]], rtol=0.01, atol=1e-3 * LIT)

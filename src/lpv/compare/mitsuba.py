@@ -154,12 +154,12 @@ def _bsdf(mi, material: Material):
 def _mask_opacity(mi, material: Material) -> dict:
     """Our alpha test as Mitsuba's `mask` BSDF, which is stochastic transparency (a ray
     passes with probability 1 - opacity) and has no cutoff: given the opacity map already
-    thresholded, 0 or 1 per texel, it is an alpha test too. Looked up `nearest`, it has the
-    same boundary as our test of the bilinearly filtered map where that map is 0 or 1 (a
-    0/1 map crosses 0.5 halfway between texel centres, on the texel edges); where the map
-    ramps from hole to surface over several texels, Mitsuba's boundary may lie up to half a
-    texel from ours. Mitsuba does not mipmap: far away, where our mipmaps average the map,
-    holes smaller than a pixel close differently."""
+    thresholded, 0 or 1 per texel, it is an alpha test too. Looked up `nearest`, its
+    boundaries lie on texel edges. Ours, the cutoff applied to the bilinearly filtered map,
+    lie there too for a 0/1 map and the cutoff 0.5 (such a map crosses 0.5 halfway between
+    texel centres); otherwise they may lie up to half a texel from Mitsuba's. Mitsuba does
+    not mipmap: far away, where our mipmaps average the map, holes smaller than a pixel
+    close differently."""
     keep = (material.opacity >= material.alpha_cutoff).astype(np.float32)
     return {"type": "bitmap", "bitmap": mi.Bitmap(keep[..., None]), "raw": True,
             "filter_type": "nearest", "wrap_mode": "repeat"}
@@ -199,9 +199,18 @@ def _emitter(mi, light) -> dict:
     raise TypeError(f"no Mitsuba emitter for {type(light).__name__}")
 
 
-def _integrator(kind: str, max_depth: int) -> dict:
+def _has_masks(scene: Scene) -> bool:
+    return any(m.opacity is not None for m in scene.materials)
+
+
+def _integrator(kind: str, max_depth: int, masks: bool = False) -> dict:
     if kind == "path":
-        return {"type": "path", "max_depth": int(max_depth)}
+        # Mitsuba's `path` counts a ray's pass through a mask's hole as a bounce (max_depth 2
+        # would then see nothing through it) and its shadow rays stop at a mask, holes and
+        # all; `volpath` continues through null surfaces without counting them and takes
+        # their transmission into its shadow rays. Used only where it matters, so that
+        # references of scenes without masks stay as they were.
+        return {"type": "volpath" if masks else "path", "max_depth": int(max_depth)}
     if kind == "aov":
         return {"type": "aov", "aovs": _AOV_LIST}
     raise ValueError(f"integrator must be 'path' or 'aov', got {kind!r}")
@@ -212,8 +221,10 @@ def to_mitsuba(scene: Scene, camera: Camera, width: int, height: int, spp: int,
     """`scene` seen from `camera` as a dict for `mi.load_dict`, in the chosen variant.
 
     One Mitsuba mesh per material range of each Mesh. `integrator`: "path" (max_depth 2 is
-    direct light only, 3 adds one bounce) or "aov" (albedo, sh_normal, position; max_depth
-    is then unused).
+    direct light only, 3 adds one bounce; Mitsuba's `volpath` where the scene has alpha
+    masks) or "aov" (albedo, sh_normal, position; max_depth is then unused). Mitsuba's aov
+    integrator reports the first surface a ray meets, holes of masks included: its albedo
+    and normal show a masked surface where ours show what lies behind its holes.
     """
     mi = _mitsuba_with_variant()
     sensor = {
@@ -223,7 +234,8 @@ def to_mitsuba(scene: Scene, camera: Camera, width: int, height: int, spp: int,
                  "rfilter": {"type": "box"}, "pixel_format": "rgb"},
         "sampler": {"type": "independent", "sample_count": int(spp), "seed": int(seed)},
     }
-    out = {"type": "scene", "integrator": _integrator(integrator, max_depth), "sensor": sensor}
+    out = {"type": "scene", "integrator": _integrator(integrator, max_depth, _has_masks(scene)),
+           "sensor": sensor}
     for i, mesh in enumerate(scene.meshes):
         for j, (start, stop, mat) in enumerate(mesh.ranges):
             if stop > start:
@@ -267,9 +279,10 @@ def _render(scene: Scene, camera: Camera, width: int, height: int, spp: int, bou
             seed: int, progress: bool) -> dict:
     mi = _mitsuba_with_variant()
     mi_scene = mi.load_dict(to_mitsuba(scene, camera, width, height, spp, 2 + bounces, seed))
+    masks = _has_masks(scene)
     integrators = {"aov": mi.load_dict(_integrator("aov", 0)),
-                   "direct": mi.load_dict(_integrator("path", 2)),
-                   "color": mi.load_dict(_integrator("path", 2 + bounces))}
+                   "direct": mi.load_dict(_integrator("path", 2, masks)),
+                   "color": mi.load_dict(_integrator("path", 2 + bounces, masks))}
     chunks = _chunk_spp(spp)
     bar = _Progress(len(chunks) * len(integrators), progress,
                     f"mitsuba {width}x{height} {spp} spp")
