@@ -5,10 +5,10 @@
     ref["indirect"]  # (256, 256, 3) float32, the same quantity as our frame.aovs["indirect"]
 
 The export is exact for what the scene model holds: the same world-space triangles with
-their vertex normals and UVs, two-sided diffuse materials, Mitsuba's own `directional` and
-`spot` emitters (whose units and falloff the model copies) and a pinhole camera with our
-vertical field of view and our view frame. References are cached on disk, keyed by a hash
-of everything that determines them.
+their vertex normals and UVs, two-sided diffuse materials (alpha-masked ones inside a
+`mask`), Mitsuba's own `directional` and `spot` emitters (whose units and falloff the model
+copies) and a pinhole camera with our vertical field of view and our view frame. References
+are cached on disk, keyed by a hash of everything that determines them.
 """
 from __future__ import annotations
 
@@ -145,8 +145,24 @@ def _bsdf(mi, material: Material):
         texels = material.texture * np.asarray(material.albedo, np.float32)
         reflectance = {"type": "bitmap", "bitmap": mi.Bitmap(texels), "raw": True,
                        "filter_type": "bilinear", "wrap_mode": "repeat"}
-    return mi.load_dict({"type": "twosided",
-                         "bsdf": {"type": "diffuse", "reflectance": reflectance}})
+    bsdf = {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": reflectance}}
+    if material.opacity is not None:
+        bsdf = {"type": "mask", "opacity": _mask_opacity(mi, material), "bsdf": bsdf}
+    return mi.load_dict(bsdf)
+
+
+def _mask_opacity(mi, material: Material) -> dict:
+    """Our alpha test as Mitsuba's `mask` BSDF, which is stochastic transparency (a ray
+    passes with probability 1 - opacity) and has no cutoff: given the opacity map already
+    thresholded, 0 or 1 per texel, it is an alpha test too. Looked up `nearest`, its
+    boundaries lie on texel edges. Ours, the cutoff applied to the bilinearly filtered map,
+    lie there too for a 0/1 map and the cutoff 0.5 (such a map crosses 0.5 halfway between
+    texel centres); otherwise they may lie up to half a texel from Mitsuba's. Mitsuba does
+    not mipmap: far away, where our mipmaps average the map, holes smaller than a pixel
+    close differently."""
+    keep = (material.opacity >= material.alpha_cutoff).astype(np.float32)
+    return {"type": "bitmap", "bitmap": mi.Bitmap(keep[..., None]), "raw": True,
+            "filter_type": "nearest", "wrap_mode": "repeat"}
 
 
 def _mesh(mi, mesh: Mesh, start: int, stop: int, material: Material, name: str):
@@ -183,9 +199,18 @@ def _emitter(mi, light) -> dict:
     raise TypeError(f"no Mitsuba emitter for {type(light).__name__}")
 
 
-def _integrator(kind: str, max_depth: int) -> dict:
+def _has_masks(scene: Scene) -> bool:
+    return any(m.opacity is not None for m in scene.materials)
+
+
+def _integrator(kind: str, max_depth: int, masks: bool = False) -> dict:
     if kind == "path":
-        return {"type": "path", "max_depth": int(max_depth)}
+        # Mitsuba's `path` counts a ray's pass through a mask's hole as a bounce (max_depth 2
+        # would then see nothing through it) and its shadow rays stop at a mask, holes and
+        # all; `volpath` continues through null surfaces without counting them and takes
+        # their transmission into its shadow rays. Used only where it matters, so that
+        # references of scenes without masks stay as they were.
+        return {"type": "volpath" if masks else "path", "max_depth": int(max_depth)}
     if kind == "aov":
         return {"type": "aov", "aovs": _AOV_LIST}
     raise ValueError(f"integrator must be 'path' or 'aov', got {kind!r}")
@@ -196,8 +221,10 @@ def to_mitsuba(scene: Scene, camera: Camera, width: int, height: int, spp: int,
     """`scene` seen from `camera` as a dict for `mi.load_dict`, in the chosen variant.
 
     One Mitsuba mesh per material range of each Mesh. `integrator`: "path" (max_depth 2 is
-    direct light only, 3 adds one bounce) or "aov" (albedo, sh_normal, position; max_depth
-    is then unused).
+    direct light only, 3 adds one bounce; Mitsuba's `volpath` where the scene has alpha
+    masks) or "aov" (albedo, sh_normal, position; max_depth is then unused). Mitsuba's aov
+    integrator reports the first surface a ray meets, holes of masks included: its albedo
+    and normal show a masked surface where ours show what lies behind its holes.
     """
     mi = _mitsuba_with_variant()
     sensor = {
@@ -207,7 +234,8 @@ def to_mitsuba(scene: Scene, camera: Camera, width: int, height: int, spp: int,
                  "rfilter": {"type": "box"}, "pixel_format": "rgb"},
         "sampler": {"type": "independent", "sample_count": int(spp), "seed": int(seed)},
     }
-    out = {"type": "scene", "integrator": _integrator(integrator, max_depth), "sensor": sensor}
+    out = {"type": "scene", "integrator": _integrator(integrator, max_depth, _has_masks(scene)),
+           "sensor": sensor}
     for i, mesh in enumerate(scene.meshes):
         for j, (start, stop, mat) in enumerate(mesh.ranges):
             if stop > start:
@@ -251,9 +279,10 @@ def _render(scene: Scene, camera: Camera, width: int, height: int, spp: int, bou
             seed: int, progress: bool) -> dict:
     mi = _mitsuba_with_variant()
     mi_scene = mi.load_dict(to_mitsuba(scene, camera, width, height, spp, 2 + bounces, seed))
+    masks = _has_masks(scene)
     integrators = {"aov": mi.load_dict(_integrator("aov", 0)),
-                   "direct": mi.load_dict(_integrator("path", 2)),
-                   "color": mi.load_dict(_integrator("path", 2 + bounces))}
+                   "direct": mi.load_dict(_integrator("path", 2, masks)),
+                   "color": mi.load_dict(_integrator("path", 2 + bounces, masks))}
     chunks = _chunk_spp(spp)
     bar = _Progress(len(chunks) * len(integrators), progress,
                     f"mitsuba {width}x{height} {spp} spp")
@@ -299,7 +328,7 @@ def _feed(h, value):
 def _cache_key(scene: Scene, camera: Camera, settings: tuple) -> str:
     h = hashlib.sha256()
     _feed(h, [(m.positions, m.normals, m.uvs, m.indices, m.ranges) for m in scene.meshes])
-    _feed(h, [(m.albedo, m.texture) for m in scene.materials])
+    _feed(h, [(m.albedo, m.texture, m.opacity, m.alpha_cutoff) for m in scene.materials])
     _feed(h, [(type(light).__name__, sorted(vars(light).items())) for light in scene.lights])
     _feed(h, (camera.position, camera.target, camera.up, camera.fov))
     _feed(h, settings)
