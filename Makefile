@@ -4,7 +4,11 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.lpv-installed
-SYSTEM_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri
+# The viewer and its tests: a virtual X server (xvfb-run needs xauth, only a Recommends of
+# xvfb), GLX, and the X libraries that the glfw wheel's libglfw.so loads at run time.
+VIEWER_PACKAGES := xvfb xauth libglx-mesa0 libx11-6 libx11-xcb1 libxext6 libxrender1 libxrandr2 \
+	libxinerama1 libxcursor1 libxi6 libxxf86vm1
+SYSTEM_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri $(VIEWER_PACKAGES)
 OPTIONAL_PACKAGES := libllvm19
 
 .PHONY: demo test bench setup system-deps clean
@@ -27,7 +31,7 @@ system-deps:
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 10) else "lpv needs Python 3.10 or newer")'
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install -q -e '.[test]'
+	$(BIN)/python -m pip install -q -e '.[test,viewer]'
 	touch $@
 
 clean:

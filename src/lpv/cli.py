@@ -124,6 +124,34 @@ def _compare(args) -> None:
         print(f"{scene.name} {name:12s} {cells}")
 
 
+def _view(args) -> None:
+    from .scene import load_scene
+    from .viewer import run_view
+    from .viewer.app import Script
+    from .viewer.display import VIEWS
+
+    if args.frames is not None and args.frames < 1:
+        raise InputError(f"--frames must be at least 1, got {args.frames}")
+    if args.backend == "headless" and args.frames is None:
+        raise InputError("the headless backend has no window to close: give --frames N")
+    if args.view not in VIEWS:
+        raise InputError(f"view {args.view!r} is not one of {', '.join(VIEWS)}")
+    if (args.screenshot or args.aovs) and args.frames is None:
+        raise InputError("--screenshot and --aovs save the last of --frames N: give --frames")
+    if args.aovs and not args.screenshot:
+        raise InputError("--aovs goes with --screenshot FILE")
+    _require_suffix(args.screenshot, ".png")
+    settings = _settings(args)
+    scene = load_scene(args.scene)
+    script = Script(args.frames, args.orbit_light, args.orbit_camera, args.light_elevation,
+                    args.screenshot, args.aovs)
+    viewer = run_view(scene, settings, args.backend, not args.no_vsync, args.view,
+                      args.animate, script)
+    if args.frames is not None:
+        print(f"{scene.name}: {viewer.frames} frames at {settings.width}x{settings.height}, "
+              f"{viewer.fps:.1f} fps" + (f" -> {args.screenshot}" if args.screenshot else ""))
+
+
 def _scenes(args) -> None:
     from .scene import BUILTIN
 
@@ -181,6 +209,24 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--json", default=None, help="write the report as JSON")
     c.add_argument("--figure", default=None, help="write the comparison figure (PNG)")
     c.set_defaults(run=_compare)
+    v = sub.add_parser("view", help="interactive window (F1: keys); scripted with --frames")
+    _common(v, size_default="960x540")
+    v.add_argument("--backend", default="glfw", help="glfw (default), pyglet or headless (EGL)")
+    v.add_argument("--no-vsync", action="store_true", help="do not wait for the display")
+    v.add_argument("--view", default="final", help="view mode to start in (final, direct, "
+                                                   "indirect, albedo, normal, rsm-*, *-slice, vpls)")
+    v.add_argument("--animate", action="store_true", help="start with the moving box")
+    v.add_argument("--frames", type=int, default=None, help="exit after N frames")
+    v.add_argument("--screenshot", default=None, help="PNG of the last frame's view")
+    v.add_argument("--aovs", default=None, help="with --screenshot: the last frame's AOVs (.npy)")
+    v.add_argument("--orbit-light", type=float, default=0.0, metavar="DEG",
+                   help="turn the light's azimuth by DEG per frame")
+    v.add_argument("--light-elevation", type=float, default=None, metavar="DEG",
+                   help="start with the light's direction DEG above the horizon (the cornell "
+                        "spot points straight down, -90: try -55 with --orbit-light)")
+    v.add_argument("--orbit-camera", type=float, default=0.0, metavar="DEG",
+                   help="orbit the camera about the scene's vertical axis by DEG per frame")
+    v.set_defaults(run=_view)
     s = sub.add_parser("scenes", help="list the built-in scenes")
     s.set_defaults(run=_scenes)
     return parser

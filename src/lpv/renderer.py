@@ -188,6 +188,33 @@ class Renderer:
             total += np.frombuffer(m.flux.read(), np.float32).reshape(n, n, 4)[..., :3].sum((0, 1))
         return total
 
+    def textures(self) -> dict:
+        """The GPU textures of the frame just rendered, by name, for display and debugging
+        (the viewer draws them). Read them, never write them; they are valid until the next
+        render(), settings change or release(). Linear HDR RGB: color, direct, indirect;
+        tone-mapped sRGB RGBA8: image; G-buffer: albedo, normal (w: pixel area), position
+        (w: 1 on a surface); "rsm": the RSM of each light (flux, normal, position textures;
+        see gpu/passes/rsm.py), the first frame.info["lights"] of them this frame's."""
+        s, sized = self.settings, self._sized
+        gbuffer, direct = sized["gbuffer"][1], sized["direct"][1]
+        final = sized["gather" if s.gi == "rsm-gather" else "shade"][1]
+        return {"color": final.color, "direct": direct.radiance, "indirect": final.indirect,
+                "image": sized["tonemap"][1].output, "albedo": gbuffer.albedo,
+                "normal": gbuffer.normal, "position": gbuffer.position,
+                "rsm": sized["rsm"][1].maps}
+
+    def cascades(self) -> list[dict]:
+        """The volumes of the frame just rendered, one dict per cascade (today one): "light",
+        the summed light volume's lookup textures (VolumeTextures: R, G, B rgba32f 3D textures
+        of the 4 SH coefficients [W/sr] per cell), and "coverage", the geometry volume's
+        (n+1)^3 r32f coverage texture (None without occlusion). Empty unless gi is lpv.
+        Read-only, valid as long as textures()."""
+        s, sized = self.settings, self._sized
+        if s.gi != "lpv" or "volumes" not in sized:
+            return []
+        geometry = sized["geometry"][1].coverage if s.occlusion and "geometry" in sized else None
+        return [{"light": sized["volumes"][1].textures, "coverage": geometry}]
+
     def release(self):
         self._parking.use()
         for _, res in self._sized.values():

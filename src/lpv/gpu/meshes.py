@@ -14,8 +14,7 @@ ATTRIBUTES = (("in_position", 3), ("in_normal", 3), ("in_uv", 2))
 
 class MeshBuffers:
     def __init__(self, ctx: moderngl.Context, mesh: Mesh):
-        data = np.hstack([mesh.positions, mesh.normals, mesh.uvs]).astype(np.float32)
-        self.vbo = ctx.buffer(data.tobytes())
+        self.vbo = ctx.buffer(_interleaved(mesh))
         self.ibo = ctx.buffer(mesh.indices.tobytes())
         self.ranges = list(mesh.ranges)
         self._ctx = ctx
@@ -38,6 +37,10 @@ class MeshBuffers:
         self.ibo.release()
 
 
+def _interleaved(mesh: Mesh) -> bytes:
+    return np.hstack([mesh.positions, mesh.normals, mesh.uvs]).astype(np.float32).tobytes()
+
+
 class SceneBuffers:
     """Uploads each Mesh and Material texture once; `uploads` counts the uploads made."""
 
@@ -55,6 +58,14 @@ class SceneBuffers:
             weakref.finalize(mesh, buf.release)
             self.uploads += 1
         return buf
+
+    def refresh(self, mesh: Mesh) -> None:
+        """Rewrite the GPU copy of a mesh whose vertex data changed in place (same vertex
+        count): an animated mesh then costs one small buffer write per frame, not a new
+        upload with new vertex arrays."""
+        buf = self._meshes.get(mesh)
+        if buf is not None:
+            buf.vbo.write(_interleaved(mesh))
 
     def texture(self, material: Material) -> moderngl.Texture:
         if material.texture is None:

@@ -1,0 +1,58 @@
+"""The animated object: a box that circles through the scene, turning as it goes, to show
+moving geometry and moving colour bleeding. It is one Mesh of 12 triangles whose vertices
+are transformed on the CPU (24 vertices: microseconds) and written into its existing GPU
+copy (SceneBuffers.refresh), so a frame makes no new upload and no new GL objects."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..scene.model import Material, Mesh, Scene
+
+ALBEDO = (0.1, 0.25, 0.85)  # saturated blue: its bleeding stands out in a red/green/white box
+
+
+def _unit_cube():
+    """24 vertices (4 per face, flat normals) and 12 triangles of [-1, 1]^3."""
+    positions, normals, faces = [], [], []
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            n = np.zeros(3)
+            n[axis] = sign
+            u, v = np.roll(n, 1), np.roll(n, 2)  # two axes across the face
+            corners = [n + a * u + b * v for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+            base = len(positions)
+            positions += corners
+            normals += [n] * 4
+            tri = [[0, 1, 2], [0, 2, 3]]
+            if np.dot(np.cross(corners[1] - corners[0], corners[2] - corners[0]), n) < 0:
+                tri = [[0, 2, 1], [0, 3, 2]]
+            faces += [[base + i for i in t] for t in tri]
+    return np.array(positions), np.array(normals), np.array(faces)
+
+
+class MovingBox:
+    def __init__(self, scene: Scene, material_index: int, period_s: float = 8.0):
+        lo, hi = scene.bounds()
+        extent = hi - lo
+        self.centre = np.array([(lo[0] + hi[0]) / 2, lo[1] + 0.3 * extent[1], (lo[2] + hi[2]) / 2])
+        self.radius = 0.3 * min(extent[0], extent[2])
+        self.half = 0.08 * float(np.min(extent))
+        self.period = period_s
+        self._local, self._normals, faces = _unit_cube()
+        self.mesh = Mesh(self._pose(0.0)[0], self._normals, faces,
+                         ranges=[(0, len(faces), material_index)], name="moving box")
+        self.material = Material("moving box", ALBEDO)
+
+    def _pose(self, t: float):
+        a = 2 * math.pi * t / self.period
+        c, s = math.cos(a), math.sin(a)
+        turn = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])  # about +y, once per circuit
+        offset = self.centre + self.radius * np.array([c, 0.0, -s])
+        return self._local * self.half @ turn.T + offset, self._normals @ turn.T
+
+    def update(self, t: float, buffers) -> None:
+        """Move the box to where it is at time t [s] and refresh its GPU copy."""
+        self.mesh.positions[:], self.mesh.normals[:] = self._pose(t)
+        buffers.refresh(self.mesh)
