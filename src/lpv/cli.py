@@ -149,7 +149,7 @@ def _view(args) -> None:
                       args.animate, script)
     if args.frames is not None:
         print(f"{scene.name}: {viewer.frames} frames at {settings.width}x{settings.height}, "
-              f"{viewer.fps:.1f} fps" + (f" -> {args.screenshot}" if args.screenshot else ""))
+              f"{viewer.mean_fps:.1f} fps" + (f" -> {args.screenshot}" if args.screenshot else ""))
 
 
 def _scenes(args) -> None:

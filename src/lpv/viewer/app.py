@@ -21,7 +21,7 @@ from .camera import FlyCamera
 from .display import Display, ViewState
 from .imgui_gl import ImGuiRenderer
 from .lights import LightRig
-from .panel import Panel
+from .panel import Panel, apply_edits
 
 SCRIPT_DT = 1.0 / 30.0  # scripted runs advance the animation by a fixed step per frame
 
@@ -89,11 +89,7 @@ class Viewer:
         """The framebuffer is now width x height: render at that size (reallocates the
         renderer's screen-sized targets on the next frame)."""
         if width > 0 and height > 0:
-            self.panel.message = self.panel_edit({"width": int(width), "height": int(height)})
-
-    def panel_edit(self, edits: dict):
-        from .panel import apply_edits
-        return apply_edits(self.renderer, edits)
+            self.panel.message = apply_edits(self.renderer, {"width": int(width), "height": int(height)})
 
     @property
     def window_size(self):
@@ -237,12 +233,13 @@ class Viewer:
         output.save_png(png, self.read_view(size))
         if aov_dir:
             output.save_aovs(aov_dir, frame.aovs)
-        self.saved = png
 
     def run(self) -> None:
+        start, first = time.perf_counter(), self.frames
         while not self.wnd.is_closing and (self.script.frames is None
                                            or self.frames < self.script.frames):
             self.step()
+        self.mean_fps = (self.frames - first) / max(time.perf_counter() - start, 1e-9)
 
     def close(self) -> None:
         self.gui.release()
