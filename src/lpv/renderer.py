@@ -62,6 +62,7 @@ class Renderer:
         self.propagate_pass = PropagatePass(self.ctx, self.programs)
         self.transfer_pass = TransferPass(self.ctx, self.programs)
         self._vpl_maps: list = []  # the RSMs that see the whole scene (for vpl_flux)
+        self._grids: list = []     # the last frame's cascades (for cascades())
 
     # Resources that depend on a setting are made on first use and remade when it changes.
     def _resource(self, kind: str, key, make):
@@ -142,6 +143,7 @@ class Renderer:
         count = s.cascades if s.cascades is not None else cascades.default_count(lo, hi, camera)
         grids = (cascades.place(lo, hi, camera, s.grid, count, s.cascade_extent, s.snap)
                  if s.gi == "lpv" else [])
+        self._grids = grids
         rsm_views, rsm_min_sizes = self._rsm_views(scene, lo, hi, grids, bool(grids) and count > 0)
         corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                             for z in (lo[2], hi[2])])
@@ -246,6 +248,36 @@ class Renderer:
             n = m.flux.size[0]
             total += np.frombuffer(m.flux.read(), np.float32).reshape(n, n, 4)[..., :3].sum((0, 1))
         return total
+
+    def textures(self) -> dict:
+        """The GPU textures of the frame just rendered, by name, for display and debugging
+        (the viewer draws them). Read them, never write them; they are valid until the next
+        render(), settings change or release(). Linear HDR RGB: color, direct, indirect;
+        tone-mapped sRGB RGBA8: image; G-buffer: albedo, normal (w: pixel area), position
+        (w: 1 on a surface); "rsm": the RSM of each light (flux, normal, position textures;
+        see gpu/passes/rsm.py), the first frame.info["lights"] of them this frame's."""
+        s, sized = self.settings, self._sized
+        gbuffer, direct = sized["gbuffer"][1], sized["direct"][1]
+        final = sized["gather" if s.gi == "rsm-gather" else "shade"][1]
+        return {"color": final.color, "direct": direct.radiance, "indirect": final.indirect,
+                "image": sized["tonemap"][1].output, "albedo": gbuffer.albedo,
+                "normal": gbuffer.normal, "position": gbuffer.position,
+                "rsm": sized["rsm"][1].maps}
+
+    def cascades(self) -> list[dict]:
+        """The volumes of the frame just rendered, one dict per cascade, finest first:
+        "grid", its placement; "light", the summed light's lookup textures (VolumeTextures:
+        R, G, B rgba32f 3D textures of the 4 SH coefficients [W/sr] per cell, every
+        cascade's stacked along z) and "layer", this cascade's layer of them; "coverage",
+        its geometry volume's (n+1)^3 r32f coverage texture (None without occlusion).
+        Empty unless gi is lpv. Read-only, valid as long as textures()."""
+        s, sized = self.settings, self._sized
+        if s.gi != "lpv" or "volumes" not in sized:
+            return []
+        geometry = sized["geometry"][1] if s.occlusion and "geometry" in sized else None
+        return [{"grid": grid, "light": sized["volumes"][1].textures, "layer": c,
+                 "coverage": geometry[c].coverage if geometry else None}
+                for c, grid in enumerate(self._grids)]
 
     def release(self):
         self._parking.use()

@@ -14,12 +14,11 @@ ATTRIBUTES = (("in_position", 3), ("in_normal", 3), ("in_uv", 2))
 
 class MeshBuffers:
     def __init__(self, ctx: moderngl.Context, mesh: Mesh):
-        data = np.hstack([mesh.positions, mesh.normals, mesh.uvs]).astype(np.float32)
-        self.vbo = ctx.buffer(data.tobytes())
+        self.vbo = ctx.buffer(_interleaved(mesh))
         self.ibo = ctx.buffer(mesh.indices.tobytes())
         self.ranges = list(mesh.ranges)
         # The diagonal of its bounding box [m]: cascades leave meshes smaller than a cell out.
-        self.size = float(np.linalg.norm(np.ptp(mesh.positions, axis=0))) if len(mesh.positions) else 0.0
+        self.size = _diagonal(mesh)
         self._ctx = ctx
         self._vaos: dict[int, moderngl.VertexArray] = {}
 
@@ -40,6 +39,14 @@ class MeshBuffers:
         self.ibo.release()
 
 
+def _diagonal(mesh: Mesh) -> float:
+    return float(np.linalg.norm(np.ptp(mesh.positions, axis=0))) if len(mesh.positions) else 0.0
+
+
+def _interleaved(mesh: Mesh) -> bytes:
+    return np.hstack([mesh.positions, mesh.normals, mesh.uvs]).astype(np.float32).tobytes()
+
+
 class SceneBuffers:
     """Uploads each Mesh and Material texture once; `uploads` counts the uploads made."""
 
@@ -58,6 +65,15 @@ class SceneBuffers:
             weakref.finalize(mesh, buf.release)
             self.uploads += 1
         return buf
+
+    def refresh(self, mesh: Mesh) -> None:
+        """Rewrite the GPU copy of a mesh whose vertex data changed in place (same vertex
+        count): an animated mesh then costs one small buffer write per frame, not a new
+        upload with new vertex arrays."""
+        buf = self._meshes.get(mesh)
+        if buf is not None:
+            buf.vbo.write(_interleaved(mesh))
+            buf.size = _diagonal(mesh)
 
     def _upload(self, cache, material: Material, img: np.ndarray) -> moderngl.Texture:
         tex = cache.get(material)
