@@ -84,8 +84,7 @@ def _arch_soffit(b: _Builder, mat: int, x0: float, x1: float, y_spring: float, z
 
 
 def atrium() -> Scene:
-    """Open courtyard, 40 x 16 x 25 m, two storeys of arcades, textured, banners with holes
-    (the holes need alpha testing in the passes; until then the banners are solid)."""
+    """Open courtyard, 40 x 16 x 25 m, two storeys of arcades, textured, banners with holes."""
     b = _Builder()
     floor = b.material("stone", (1.0, 1.0, 1.0), texture=_stone())
     wall = b.material("plaster", (1.0, 1.0, 1.0), texture=_plaster())
