@@ -72,7 +72,8 @@ def write_files(folder: Path, triangles: int) -> tuple[Path, Path, int]:
         np.savetxt(out, mesh.vertices, fmt="v %.6f %.6f %.6f")
         np.savetxt(out, uv, fmt="vt %.6f %.6f")
         np.savetxt(out, mesh.vertex_normals, fmt="vn %.6f %.6f %.6f")
-        np.savetxt(out, np.repeat(np.asarray(mesh.faces) + 1, 3, axis=1), fmt="f %d/%d/%d %d/%d/%d %d/%d/%d")
+        corners = np.repeat(np.asarray(mesh.faces) + 1, 3, axis=1)  # v/vt/vn share indices
+        np.savetxt(out, corners, fmt="f %d/%d/%d %d/%d/%d %d/%d/%d")
     return glb, obj, len(mesh.faces)
 
 

@@ -83,7 +83,8 @@ def banner_hits(size: int = SIZE):
 
 def pixel_classes(size: int = SIZE, margin: float = MARGIN) -> dict:
     bx, by, wx, wy = banner_hits(size)
-    on_banner = inside(bx, by, (-1, 1, -1, 1), -0.0)
+    on_banner = inside(bx, by, (-1, 1, -1, 1), 0.0)
+    # The margin at the banner's plane, so that it is as many pixels as at the wall.
     through_hole = inside(bx, by, HOLE, margin * (EYE_Z - BANNER_Z) / EYE_Z)
     sees_wall = ~on_banner | through_hole
     near_patch = ~inside(wx, wy, PATCH, -margin)
@@ -96,18 +97,20 @@ def pixel_classes(size: int = SIZE, margin: float = MARGIN) -> dict:
     }
 
 
+def assert_colours(pixels, rgb, atol=2e-3):
+    np.testing.assert_allclose(pixels, np.broadcast_to(rgb, pixels.shape), atol=atol)
+
+
 def assert_hole_in_gbuffer(aovs, wall_albedo, banner_albedo):
     cls = pixel_classes()
     z, albedo = aovs["position"][..., 2], aovs["albedo"]
     assert cls["hole"].sum() >= 20 and cls["banner"].sum() >= 500
     # Through the hole the camera sees the wall, elsewhere the banner.
     np.testing.assert_allclose(z[cls["hole"]], 0.0, atol=1e-3)
-    np.testing.assert_allclose(albedo[cls["hole"]], np.broadcast_to(wall_albedo, (cls["hole"].sum(), 3)),
-                               atol=2e-3)
+    assert_colours(albedo[cls["hole"]], wall_albedo)
     np.testing.assert_allclose(z[cls["banner"]], BANNER_Z, atol=1e-3)
     if banner_albedo is not None:
-        np.testing.assert_allclose(albedo[cls["banner"]], np.broadcast_to(banner_albedo, (cls["banner"].sum(), 3)),
-                                   atol=2e-3)
+        assert_colours(albedo[cls["banner"]], banner_albedo)
 
 
 def assert_light_through_hole(direct):
@@ -126,7 +129,8 @@ def test_camera_sees_the_wall_through_the_hole(renderer):
     assert_hole_in_gbuffer(aovs, WALL_ALBEDO, BANNER_ALBEDO)
     # Without the mask the banner is whole: the same pixels see it.
     solid = renderer.render(banner_scene(masked=False), aovs=AOVS, image=False).aovs
-    np.testing.assert_allclose(solid["position"][..., 2][pixel_classes()["hole"]], BANNER_Z, atol=1e-3)
+    hole = pixel_classes()["hole"]
+    np.testing.assert_allclose(solid["position"][..., 2][hole], BANNER_Z, atol=1e-3)
 
 
 def test_sun_reaches_the_wall_through_the_hole_only(renderer):
@@ -234,7 +238,7 @@ def test_gltf_alpha_mask_and_texture(tmp_path, renderer, suffix):
     for half, colour in ((bx < -MARGIN, LEFT), (bx > MARGIN, RIGHT)):
         pixels = aovs["albedo"][banner & half]
         assert len(pixels) > 200
-        np.testing.assert_allclose(pixels, np.broadcast_to(srgb_decode(colour), pixels.shape), atol=2e-3)
+        assert_colours(pixels, srgb_decode(colour))
 
 
 @pytest.mark.parametrize("mode, cutoff, factor_alpha, expect", [
@@ -301,11 +305,12 @@ def test_obj_map_d_mask(tmp_path, renderer):
 ])
 def test_obj_map_d_options_and_channels(tmp_path, map_d, extra, expect):
     rgba = np.zeros((4, 4, 4), np.uint8)
-    rgba[..., 0], rgba[..., 3] = 51, 204  # red 0.2, alpha 0.8
+    rgba[..., 0], rgba[..., 3] = 51, 102  # red 0.2, alpha 0.4: both under the cutoff
     Image.fromarray(rgba, "RGBA").save(tmp_path / "rgba.png")
     path = write_banner_obj(tmp_path, map_d, extra)
     opacity = [m.opacity for m in lpv.load_scene(path).materials if m.opacity is not None][0]
-    want = {"half": 0.5 * hole_opacity(), "red": np.full((4, 4), 0.2), "alpha": np.full((4, 4), 0.8)}
+    want = {"half": 0.5 * hole_opacity(), "red": np.full((4, 4), 0.2),
+            "alpha": np.full((4, 4), 0.4)}
     np.testing.assert_allclose(opacity, want[expect], atol=1e-6)
 
 
@@ -318,7 +323,8 @@ def test_obj_dissolve_without_map_stays_opaque(tmp_path):
 
 # ----------------------------------------------------------------------------- Mitsuba
 
-@pytest.mark.skipif(importlib.util.find_spec("mitsuba") is None, reason="Mitsuba 3 is not installed")
+@pytest.mark.skipif(importlib.util.find_spec("mitsuba") is None,
+                    reason="Mitsuba 3 is not installed")
 def test_mitsuba_export_has_the_same_hole(monkeypatch, tmp_path, renderer):
     """The export's `mask` lets Mitsuba's camera rays and shadow rays through the hole: its
     direct light at the wall through the hole, in the patch and in the shadow is ours."""
@@ -328,7 +334,8 @@ def test_mitsuba_export_has_the_same_hole(monkeypatch, tmp_path, renderer):
     scene = banner_scene()
     mi = lm._mitsuba_with_variant()
     loaded = mi.load_dict(lm.to_mitsuba(scene, scene.camera, 16, 16, 1, 2))
-    assert sorted(str(shape.bsdf()).split("[")[0] for shape in loaded.shapes()) == ["Mask", "TwoSided"]
+    bsdfs = sorted(str(shape.bsdf()).split("[")[0] for shape in loaded.shapes())
+    assert bsdfs == ["Mask", "TwoSided"]
     ref = lm.reference_aovs(scene, scene.camera, SIZE, SIZE, 4, progress=False)["direct"]
     mine = renderer.render(scene, aovs=("direct",), image=False).aovs["direct"]
     cls = pixel_classes()
@@ -337,3 +344,9 @@ def test_mitsuba_export_has_the_same_hole(monkeypatch, tmp_path, renderer):
     assert ref[cls["shadow"]].max() == 0.0
     for name in ("hole", "patch", "shadow", "lit", "banner"):
         np.testing.assert_allclose(mine[cls[name]], ref[cls[name]], rtol=0.01, atol=1e-3 * LIT)
+
+
+def test_obj_map_d_without_holes_draws_as_opaque(tmp_path):
+    Image.fromarray(np.full((4, 4), 200, np.uint8), "L").save(tmp_path / "solid.png")
+    path = write_banner_obj(tmp_path, "solid.png")
+    assert all(m.opacity is None for m in lpv.load_scene(path).materials)

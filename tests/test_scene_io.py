@@ -117,10 +117,12 @@ def _png() -> bytes:
 BAD_FILES = {
     "glb cut in its JSON": (lambda p: _truncated_glb(p, 0.05), "cannot read"),
     "glb cut in its buffer": (lambda p: _truncated_glb(p, 0.9), "cannot read"),
-    "gltf buffer missing": (lambda p: _gltf_with(p, lambda t: t["buffers"][0].update(uri="gone.bin")),
-                            "refers to 'gone.bin', which is missing"),
-    "gltf texture missing": (lambda p: _gltf_with(p, lambda t: t["images"][0].update(uri="no%20tex.png")),
-                             "refers to 'no tex.png', which is missing"),
+    "gltf buffer missing": (
+        lambda p: _gltf_with(p, lambda t: t["buffers"][0].update(uri="gone.bin")),
+        "refers to 'gone.bin', which is missing"),
+    "gltf texture missing": (  # URIs are percent-encoded
+        lambda p: _gltf_with(p, lambda t: t["images"][0].update(uri="no%20tex.png")),
+        "refers to 'no tex.png', which is missing"),
     "obj index beyond the vertices": (lambda p: _obj(p, "f 1 2 9\n"), "cannot read"),
     "obj negative index beyond": (lambda p: _obj(p, "f 1 2 -7\n"), "cannot read"),
     "obj index 0": (lambda p: _obj(p, "f 0 1 2\n"), "index 0"),

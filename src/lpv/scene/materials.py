@@ -32,12 +32,7 @@ def _gltf_opacity(mat, factor_alpha: float, image) -> tuple[np.ndarray | None, f
     cutoff = getattr(mat, "alphaCutoff", None) if mode == "MASK" else None
     cutoff = GLTF_DEFAULT_CUTOFF if cutoff is None else float(cutoff)
     texels = alpha(image) if image is not None and has_alpha(image) else np.ones((1, 1), np.float32)
-    opacity = np.clip(factor_alpha * texels, 0.0, 1.0).astype(np.float32)
-    # Filtering and mipmaps average texels, so a map at or above the cutoff everywhere has
-    # no hole anywhere: drawn as opaque, it costs nothing.
-    if opacity.min() >= cutoff:
-        return None, cutoff
-    return opacity, cutoff
+    return np.clip(factor_alpha * texels, 0.0, 1.0).astype(np.float32), cutoff
 
 
 def convert(visual, name: str, folder: Path) -> Material:
@@ -56,5 +51,9 @@ def convert(visual, name: str, folder: Path) -> Material:
         image = getattr(mat, "image", None)
         opacity = obj_opacity(mat, folder)
     texture = linear_rgb(image) if image is not None else None
+    # Filtering and mipmaps average texels, so a map at or above the cutoff everywhere has
+    # no hole anywhere: drawn as opaque, it costs nothing.
+    if opacity is not None and opacity.min() >= cutoff:
+        opacity = None
     return Material(name=name, albedo=tuple(np.clip(factor[:3], 0.0, 1.0)), texture=texture,
                     opacity=opacity, alpha_cutoff=cutoff)
