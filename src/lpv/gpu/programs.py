@@ -19,15 +19,32 @@ _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$', re.MULTILINE)
 _GENERATED = {"sh.glsl": sh.glsl_header}
 
 
-def source(name: str, _seen: tuple = ()) -> str:
-    """The text of shaders/NAME with its includes expanded (each file at most once)."""
-    if name in _seen:
-        return ""
-    if name in _GENERATED:
-        return _GENERATED[name]()
-    text = resources.files("lpv.gpu").joinpath("shaders", name).read_text()
-    seen = _seen + (name,)
-    return _INCLUDE.sub(lambda m: source(m.group(1), seen), text)
+SHADERS = resources.files("lpv.gpu").joinpath("shaders")
+
+
+def source(name: str, folders=(SHADERS,)) -> str:
+    """The text of NAME, from the first of `folders` that has it, with its includes
+    expanded from the same folders; each file goes in at most once, however many files
+    include it."""
+    seen: set = set()
+
+    def expand(file: str) -> str:
+        if file in seen:
+            return ""
+        seen.add(file)
+        if file in _GENERATED:
+            return _GENERATED[file]()
+        path = next((f.joinpath(file) for f in folders if f.joinpath(file).is_file()), None)
+        if path is None:
+            raise FileNotFoundError(f"shader {file} is in none of {[str(f) for f in folders]}")
+        return _INCLUDE.sub(lambda m: expand(m.group(1)), path.read_text())
+
+    return expand(name)
+
+
+def header(defines: dict | None = None) -> str:
+    """The version line and the defines a program is compiled with."""
+    return VERSION + "".join(f"#define {k} {v}\n" for k, v in sorted((defines or {}).items()))
 
 
 class Programs:
@@ -41,14 +58,10 @@ class Programs:
     def _key(self, name, defines):
         return name, tuple(sorted((defines or {}).items()))
 
-    @staticmethod
-    def _header(defines) -> str:
-        return VERSION + "".join(f"#define {k} {v}\n" for k, v in sorted((defines or {}).items()))
-
     def render(self, name: str, defines: dict | None = None) -> moderngl.Program:
         key = self._key(name, defines)
         if key not in self._cache:
-            body, head = source(name), self._header(defines)
+            body, head = source(name), header(defines)
             self._cache[key] = self.ctx.program(
                 vertex_shader=head + "#define VERTEX_SHADER\n" + body,
                 fragment_shader=head + "#define FRAGMENT_SHADER\n" + body)
@@ -58,7 +71,7 @@ class Programs:
     def compute(self, name: str, defines: dict | None = None) -> moderngl.ComputeShader:
         key = self._key(name, defines)
         if key not in self._cache:
-            self._cache[key] = self.ctx.compute_shader(self._header(defines) + source(name))
+            self._cache[key] = self.ctx.compute_shader(header(defines) + source(name))
             self.compiled += 1
         return self._cache[key]
 

@@ -10,18 +10,14 @@
 
 #ifdef FRAGMENT_SHADER
 #include "sh.glsl"
-#include "gbuffer_read.glsl"
 #include "indirect_output.glsl"
 uniform int vpl_count;
 layout(std430, binding = 0) readonly buffer VPLs { vec4 vpls[]; };
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
-    Surface s = read_gbuffer(px);
-    if (!s.valid) {
-        write_indirect(px, vec3(0.0));
-        return;
-    }
+    Surface s;
+    if (!read_surface(px, s)) return;
     vec3 e = vec3(0.0);
     for (int j = 0; j < vpl_count; j++) {
         vec4 p = vpls[3 * j];

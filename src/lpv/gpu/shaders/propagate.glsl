@@ -119,26 +119,19 @@ void reflect_towards(ivec3 c, ivec3 m) {
     out_b += reflected.b * lobe;
 }
 
+// F(c, m) for the six neighbour offsets m, each a constant (see from_neighbour).
+#define EACH_NEIGHBOUR(F, c) \
+    F(c, ivec3(1, 0, 0)); F(c, ivec3(-1, 0, 0)); F(c, ivec3(0, 1, 0)); \
+    F(c, ivec3(0, -1, 0)); F(c, ivec3(0, 0, 1)); F(c, ivec3(0, 0, -1))
+
 void main() {
     ivec3 c = ivec3(gl_GlobalInvocationID);
     if (!in_grid(c)) return;
     out_r = vec4(0.0); out_g = vec4(0.0); out_b = vec4(0.0);
-    from_neighbour(c, ivec3(1, 0, 0));
-    from_neighbour(c, ivec3(-1, 0, 0));
-    from_neighbour(c, ivec3(0, 1, 0));
-    from_neighbour(c, ivec3(0, -1, 0));
-    from_neighbour(c, ivec3(0, 0, 1));
-    from_neighbour(c, ivec3(0, 0, -1));
+    EACH_NEIGHBOUR(from_neighbour, c);
 #if REFLECTION
-    {
-        load_source(c);  // what this cell itself sends out
-        reflect_towards(c, ivec3(1, 0, 0));
-        reflect_towards(c, ivec3(-1, 0, 0));
-        reflect_towards(c, ivec3(0, 1, 0));
-        reflect_towards(c, ivec3(0, -1, 0));
-        reflect_towards(c, ivec3(0, 0, 1));
-        reflect_towards(c, ivec3(0, 0, -1));
-    }
+    load_source(c);  // what this cell itself sends out
+    EACH_NEIGHBOUR(reflect_towards, c);
 #endif
     int i = cell_index(c), n3 = cell_count();
     dst[i] = out_r;

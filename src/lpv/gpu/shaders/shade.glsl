@@ -20,7 +20,6 @@
 #include "sh.glsl"
 #include "volume.glsl"
 #include "cascades.glsl"
-#include "gbuffer_read.glsl"
 #include "indirect_output.glsl"
 uniform sampler3D lpv_r;  // every cascade, stacked along z
 uniform sampler3D lpv_g;
@@ -70,11 +69,8 @@ vec3 cascaded_irradiance(vec3 p, vec3 n) {
 }
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
-    Surface s = read_gbuffer(px);
-    if (!s.valid) {
-        write_indirect(px, vec3(0.0));
-        return;
-    }
+    Surface s;
+    if (!read_surface(px, s)) return;
     vec3 e = cascaded_irradiance(s.position, s.normal);
     write_indirect(px, indirect_scale * s.albedo / PI * e);
 }
