@@ -39,6 +39,11 @@ def default_count(lo, hi, camera: Camera) -> int:
     return DEFAULT_COUNT if inside else 0
 
 
+def count_for(requested: int | None, lo, hi, camera: Camera) -> int:
+    """The cascades to use: `requested` (Settings.cascades), or the default when None."""
+    return requested if requested is not None else default_count(lo, hi, camera)
+
+
 def coarsest_extent(lo, hi, n: int) -> float:
     """The default extent of the coarsest cascade: the whole scene and its spare cells."""
     extent = float(np.max(np.asarray(hi, np.float64) - np.asarray(lo, np.float64)))

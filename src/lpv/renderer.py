@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import cascades
+from . import cascades, transforms
 from .errors import InputError
 from .gpu import context as glctx
 from .gpu.lights import light_view
@@ -97,7 +97,7 @@ class Renderer:
             v = self._sized["volumes"][1]
             out["cascades"] = v.textures.layers
             out["light_volume"] = v.a.nbytes
-            out["accumulated_per_cascade"] = 3 * v.n ** 3 * 16
+            out["accumulated_per_cascade"] = v.textures.layer_nbytes
             out["volumes_total"] = v.a.nbytes + v.b.nbytes + v.acc.nbytes + v.textures.nbytes
         if "inject" in self._sized:
             out["injection_sums"] = self._sized["inject"][1].nbytes
@@ -106,15 +106,12 @@ class Renderer:
                         for k, b in self._sized["geometry"][1][0].nbytes.items()})
         return out
 
-    def _rsm_views(self, scene: Scene, lo, hi, grids: list[Grid], focused: bool):
-        """The RSM views, per cascade and light (cascade-major), and the smallest mesh each
-        RSM draws. Unless `focused` (cascades), one RSM per light sees the whole scene. A cascade's
-        sun RSM covers that cascade (within the scene), snapped to whole texels (unless
-        settings.snap is off); a cascade
-        coarser than the finest leaves out meshes smaller than one of its cells."""
+    def _cascade_rsm_views(self, scene: Scene, lo, hi, grids: list[Grid]):
+        """The RSM views of camera-centred cascades, per cascade and light (cascade-major),
+        and the smallest mesh each RSM draws. A cascade's sun RSM covers that cascade
+        (within the scene), snapped to whole texels (unless settings.snap is off); a
+        cascade coarser than the finest leaves out meshes smaller than one of its cells."""
         s = self.settings
-        if not focused:
-            return [light_view(light, lo, hi) for light in scene.lights], None
         views, min_sizes = [], []
         radius = float(np.linalg.norm(hi - lo)) / 2
         for c, grid in enumerate(grids):
@@ -140,14 +137,15 @@ class Renderer:
         camera = camera or scene.camera
         lo, hi = scene.bounds()
         views = [light_view(light, lo, hi) for light in scene.lights]  # direct light
-        count = s.cascades if s.cascades is not None else cascades.default_count(lo, hi, camera)
+        count = cascades.count_for(s.cascades, lo, hi, camera)
         grids = (cascades.place(lo, hi, camera, s.grid, count, s.cascade_extent, s.snap)
                  if s.gi == "lpv" else [])
         self._grids = grids
-        rsm_views, rsm_min_sizes = self._rsm_views(scene, lo, hi, grids, bool(grids) and count > 0)
-        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                            for z in (lo[2], hi[2])])
-        far = float(np.max(np.linalg.norm(corners - camera.position, axis=1))) * 1.01
+        # Without camera-centred cascades the RSMs see the whole scene, as the shadow maps do.
+        rsm_views, rsm_min_sizes = (self._cascade_rsm_views(scene, lo, hi, grids)
+                                    if grids and count > 0 else (views, None))
+        far = float(np.max(np.linalg.norm(transforms.box_corners(lo, hi) - camera.position,
+                                          axis=1))) * 1.01
         near = far * 1e-3
 
         gbuffer = self._resource("gbuffer", s.size, lambda: GBufferPass(ctx, self.programs, s.size))

@@ -11,7 +11,7 @@ from .errors import InputError
 MAX_GRID = 256
 MAX_IMAGE_SIDE = 16384
 MAX_MAP = 8192
-MAX_CASCADES = 8  # as the shaders' arrays (lpv/gpu/passes/transfer.py)
+MAX_CASCADES = 8  # also the length of the shaders' cascade arrays (gpu/passes/transfer.py)
 GI_MODES = ("lpv", "rsm-gather", "none")
 
 

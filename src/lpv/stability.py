@@ -24,7 +24,7 @@ def camera_path(scene: Scene, settings: Settings, frames: int, step_cells: float
     of the finest cascade's cell per frame."""
     lo, hi = scene.bounds()
     cam = scene.camera
-    count = settings.cascades if settings.cascades is not None else cascades.default_count(lo, hi, cam)
+    count = cascades.count_for(settings.cascades, lo, hi, cam)
     h = cascades.place(lo, hi, cam, settings.grid, count, settings.cascade_extent)[0].cell_size
     side = np.cross(cam.forward, cam.up)
     side /= np.linalg.norm(side)

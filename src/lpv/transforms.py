@@ -41,3 +41,10 @@ def orthographic(half_width: float, half_height: float, near: float, far: float)
 def gl_bytes(m: np.ndarray) -> bytes:
     """A matrix as GLSL's column-major mat4 uniform expects it."""
     return np.ascontiguousarray(m.T, dtype=np.float32).tobytes()
+
+
+def box_corners(lo, hi) -> np.ndarray:
+    """The 8 corners (8, 3) of the axis-aligned box [lo, hi]."""
+    lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
+    return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                     for z in (lo[2], hi[2])])

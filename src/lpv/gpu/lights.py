@@ -41,9 +41,7 @@ def light_view(light, lo: np.ndarray, hi: np.ndarray, focus=None, texels: int | 
             texel = 2 * half / texels
             across = basis @ centre
             centre = centre + basis.T @ (np.round(across / texel) * texel - across)
-        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                            for z in (lo[2], hi[2])])
-        along = (corners - centre) @ d  # the scene's depth range along the light
+        along = (transforms.box_corners(lo, hi) - centre) @ d  # the scene's depth along d
         margin = 0.25 * radius
         eye = centre + d * (float(along.min()) - margin)
         view = transforms.look_at(eye, eye + d, (0, 1, 0))
@@ -55,9 +53,7 @@ def light_view(light, lo: np.ndarray, hi: np.ndarray, focus=None, texels: int | 
         max_flux = float(np.max(light.irradiance)) * (2 * half) ** 2
     elif isinstance(light, SpotLight):
         p, d = light.position, light.direction
-        far = float(np.max(np.linalg.norm(
-            np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                      for z in (lo[2], hi[2])]) - p, axis=1))) * 1.01
+        far = float(np.max(np.linalg.norm(transforms.box_corners(lo, hi) - p, axis=1))) * 1.01
         near = max(far * 1e-3, 1e-4)
         view = transforms.look_at(p, p + d, (0, 1, 0))
         proj = transforms.perspective(2 * light.cutoff_angle, 1.0, near, far)

@@ -57,9 +57,14 @@ class VolumeTextures:
             self._staging.append(ctx.buffer(reserve=n ** 3 * VEC4))
 
     @property
+    def layer_nbytes(self) -> int:
+        """One cascade's share of the textures."""
+        return 3 * self.n ** 3 * VEC4
+
+    @property
     def nbytes(self) -> int:
         """The textures and their staging copies."""
-        return (self.layers + 1) * 3 * self.n ** 3 * VEC4
+        return (self.layers + 1) * self.layer_nbytes
 
     def upload(self, volume: LightVolume, layer: int = 0) -> None:
         n, size = self.n, self.n ** 3 * VEC4

@@ -29,16 +29,15 @@ class PropagatePass:
         # A variant per feature set, so that what is off costs nothing.
         features = {"OCCLUSION": int(geometry is not None),
                     "REFLECTION": int(geometry is not None and albedo is not None)}
-        programs = [self.programs.compute("propagate.glsl", {**features, "INFLOW": 0})]
+        regular = first_step = self.programs.compute("propagate.glsl", {**features, "INFLOW": 0})
         if inflow is not None:
             textures, grids, parent = inflow
-            first_program = self.programs.compute(
+            first_step = self.programs.compute(
                 "propagate.glsl", {**features, "INFLOW": 1, "MAX_CASCADES": MAX_CASCADES})
-            set_uniforms(first_program, {**cascade_uniforms(grids), "parent": parent,
-                                         "lpv_r": 2, "lpv_g": 3, "lpv_b": 4})
+            set_uniforms(first_step, {**cascade_uniforms(grids), "parent": parent,
+                                      "lpv_r": 2, "lpv_g": 3, "lpv_b": 4})
             textures.use(2)
-            programs.insert(0, first_program)
-        for program in programs:
+        for program in {regular, first_step}:
             set_uniforms(program, {**grid_uniforms(grid), "geometry": 0, "geometry_albedo": 1})
         if geometry is not None:
             geometry.use(0)
@@ -50,7 +49,7 @@ class PropagatePass:
         for k in range(iterations):
             src.bind(0)
             dst.bind(1)
-            (programs[0] if k == 0 else programs[-1]).run(*groups)
+            (first_step if k == 0 else regular).run(*groups)
             self.ctx.memory_barrier()
             src, dst = dst, src
         return src

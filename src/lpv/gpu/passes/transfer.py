@@ -7,11 +7,10 @@ import moderngl
 import numpy as np
 
 from ...grid import Grid
+from ...settings import MAX_CASCADES  # the GLSL arrays' length (a compile-time define)
 from ..programs import Programs, set_uniforms
 from ..volume import VolumeTextures
 from .inject import grid_uniforms
-
-MAX_CASCADES = 8  # the GLSL arrays' length (a compile-time define)
 
 
 def cascade_uniforms(grids: list[Grid]) -> dict:
