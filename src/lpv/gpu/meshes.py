@@ -100,19 +100,18 @@ class SceneBuffers:
         """The mipmapped opacity map of a masked material (one with `opacity`)."""
         return self._upload(self._opacities, material, material.opacity)
 
-    def draw(self, scene, program: moderngl.Program, masked: moderngl.Program,
-             materials: bool = True, min_size: float = 0.0):
-        """Draw every mesh of `scene`. Ranges of masked materials go through `masked`, the
-        ALPHA_MASK variant of `program` (the caller sets the same uniforms on both), the
-        others through `program`; with `materials`, albedo uniforms are set per range.
-        Meshes whose bounding box's diagonal is below `min_size` [m] are skipped."""
+    def draw(self, scene, program, materials: bool = True, min_size: float = 0.0):
+        """Draw every mesh of `scene` with `program` (a SurfaceProgram): ranges of masked
+        materials with its masked variant, the others with its opaque one; with
+        `materials`, albedo uniforms are set per range. Meshes whose bounding box's
+        diagonal is below `min_size` [m] are skipped."""
         for mesh in scene.meshes:
             buf = self.mesh(mesh)
             if buf.size < min_size:
                 continue
             for start, stop, mat_index in buf.ranges:
                 mat = scene.materials[mat_index]
-                prog = program if mat.opacity is None else masked
+                prog = program.opaque if mat.opacity is None else program.masked
                 if materials:
                     prog["albedo"].value = mat.albedo
                     self.texture(mat).use(location=0)

@@ -68,6 +68,10 @@ class Programs:
             self.compiled += 1
         return self._cache[key]
 
+    def surface(self, name: str) -> "SurfaceProgram":
+        """A rasterising program and its ALPHA_MASK variant (masked materials draw with it)."""
+        return SurfaceProgram(self.render(name), self.render(name, {"ALPHA_MASK": 1}))
+
     def compute(self, name: str, defines: dict | None = None) -> moderngl.ComputeShader:
         key = self._key(name, defines)
         if key not in self._cache:
@@ -79,6 +83,18 @@ class Programs:
         for prog in self._cache.values():
             prog.release()
         self._cache.clear()
+
+
+class SurfaceProgram:
+    """The two variants a scene is drawn with (SceneBuffers.draw): `opaque`, and `masked`
+    for materials with an opacity map, which discards their holes. Uniforms go to both."""
+
+    def __init__(self, opaque: moderngl.Program, masked: moderngl.Program):
+        self.opaque, self.masked = opaque, masked
+
+    def set(self, values: dict) -> None:
+        for program in (self.opaque, self.masked):
+            set_uniforms(program, values)
 
 
 def set_uniforms(program, values: dict) -> None:

@@ -6,7 +6,7 @@ import math
 import moderngl
 
 from ... import transforms
-from ..programs import Programs, set_uniforms
+from ..programs import Programs
 
 
 class GBufferPass:
@@ -18,8 +18,7 @@ class GBufferPass:
         self.albedo = ctx.texture(size, 4, dtype="f2")
         self.depth = ctx.depth_texture(size)
         self.fbo = ctx.framebuffer([self.position, self.normal, self.albedo], self.depth)
-        self.program = programs.render("gbuffer.glsl")
-        self.masked = programs.render("gbuffer.glsl", {"ALPHA_MASK": 1})
+        self.program = programs.surface("gbuffer.glsl")
 
     def run(self, buffers, scene, camera, near: float, far: float):
         w, h = self.size
@@ -29,12 +28,10 @@ class GBufferPass:
         self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        for program in (self.program, self.masked):
-            set_uniforms(program, {"view_proj": transforms.gl_bytes(proj @ view),
-                                   "eye": camera.position,
-                                   "tan_half_fov": math.tan(math.radians(camera.fov) / 2),
-                                   "image_size": (w, h)})
-        buffers.draw(scene, self.program, self.masked)
+        self.program.set({"view_proj": transforms.gl_bytes(proj @ view), "eye": camera.position,
+                          "tan_half_fov": math.tan(math.radians(camera.fov) / 2),
+                          "image_size": (w, h)})
+        buffers.draw(scene, self.program)
 
     def release(self):
         for obj in (self.fbo, self.position, self.normal, self.albedo, self.depth):

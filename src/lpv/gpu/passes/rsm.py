@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import moderngl
 
 from ... import transforms
-from ..programs import Programs, set_uniforms
+from ..programs import Programs
 
 
 @dataclass
@@ -27,8 +27,7 @@ class RSMPass:
     def __init__(self, ctx: moderngl.Context, programs: Programs, size: int):
         self.ctx = ctx
         self.size = size
-        self.program = programs.render("rsm.glsl")
-        self.masked = programs.render("rsm.glsl", {"ALPHA_MASK": 1})
+        self.program = programs.surface("rsm.glsl")
         self.maps: list[RSM] = []
 
     def _ensure(self, count: int):
@@ -49,10 +48,9 @@ class RSMPass:
         for rsm, view, min_size in zip(self.maps, views, min_sizes or [0.0] * len(views)):
             rsm.fbo.use()
             rsm.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-            for program in (self.program, self.masked):
-                program["view_proj"].write(transforms.gl_bytes(view.view_proj))
-                set_uniforms(program, {**view.uniforms, "rsm_size": self.size})
-            buffers.draw(scene, self.program, self.masked, min_size=min_size)
+            self.program.set({"view_proj": transforms.gl_bytes(view.view_proj),
+                              **view.uniforms, "rsm_size": self.size})
+            buffers.draw(scene, self.program, min_size=min_size)
         return self.maps[:len(views)]
 
     def release(self):

@@ -11,8 +11,7 @@ class ShadowPass:
     def __init__(self, ctx: moderngl.Context, programs: Programs, size: int):
         self.ctx = ctx
         self.size = size
-        self.program = programs.render("shadow.glsl")
-        self.masked = programs.render("shadow.glsl", {"ALPHA_MASK": 1})
+        self.program = programs.surface("shadow.glsl")
         self.maps: list[moderngl.Texture] = []
         self._fbos: list[moderngl.Framebuffer] = []
 
@@ -32,9 +31,8 @@ class ShadowPass:
         for fbo, view in zip(self._fbos, views):
             fbo.use()
             fbo.clear(depth=1.0)
-            for program in (self.program, self.masked):
-                program["view_proj"].write(transforms.gl_bytes(view.view_proj))
-            buffers.draw(scene, self.program, self.masked, materials=False)
+            self.program.set({"view_proj": transforms.gl_bytes(view.view_proj)})
+            buffers.draw(scene, self.program, materials=False)
         return self.maps[:len(views)]
 
     def release(self):
