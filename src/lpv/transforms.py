@@ -48,3 +48,13 @@ def box_corners(lo, hi) -> np.ndarray:
     lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
     return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                      for z in (lo[2], hi[2])])
+
+
+def normal_matrix(linear: np.ndarray) -> np.ndarray:
+    """The matrix that carries normals through the linear part of a node transform: the
+    inverse transpose, as the cofactor matrix (it exists for singular matrices too) with the
+    sign of the determinant, so that a mirroring transform keeps normals on the side of the
+    surface they were on, and a non-uniform scale keeps them perpendicular to it."""
+    cofactor = np.stack([np.cross(linear[1], linear[2]), np.cross(linear[2], linear[0]),
+                         np.cross(linear[0], linear[1])])
+    return cofactor * (-1.0 if np.linalg.det(linear) < 0 else 1.0)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import transforms
 from .model import Camera, DirectionalLight, Material, Mesh, Scene, SpotLight
 
 
@@ -33,7 +34,7 @@ class _Builder:
         """Mitsuba's `cube` ([-1, 1]^3, outward normals) under a 3x4 affine `rows`."""
         m = np.asarray(rows, np.float64).reshape(3, 4)
         lin, t = m[:, :3], m[:, 3]
-        normal_matrix = np.linalg.inv(lin).T
+        normals = transforms.normal_matrix(lin)
         for axis in range(3):
             for sign in (-1.0, 1.0):
                 n = np.zeros(3)
@@ -41,7 +42,7 @@ class _Builder:
                 u, v = np.eye(3)[(axis + 1) % 3], np.eye(3)[(axis + 2) % 3]
                 local = [n + a * u + b * v for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
                 world = [lin @ q + t for q in local]
-                self.quad(mat, world, normal_matrix @ n)
+                self.quad(mat, world, normals @ n)
 
     def box(self, mat: int, lo, hi):
         lo, hi = np.asarray(lo, float), np.asarray(hi, float)

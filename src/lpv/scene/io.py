@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import transforms
 from ..errors import InputError
 from .materials import convert
 from .model import Camera, DirectionalLight, Mesh, Scene
@@ -50,22 +51,12 @@ def load_file(path: str | Path) -> Scene:
         raise InputError(f"{path}: {_first_line(exc)}") from None
 
 
-def normal_matrix(linear: np.ndarray) -> np.ndarray:
-    """The matrix that carries normals through the linear part of a node transform: the
-    inverse transpose, as the cofactor matrix (it exists for singular matrices too) with the
-    sign of the determinant, so that a mirroring transform keeps normals on the side of the
-    surface they were on, and a non-uniform scale keeps them perpendicular to it."""
-    cofactor = np.stack([np.cross(linear[1], linear[2]), np.cross(linear[2], linear[0]),
-                         np.cross(linear[0], linear[1])])
-    return cofactor * (-1.0 if np.linalg.det(linear) < 0 else 1.0)
-
-
 def _world(geom, transform: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """World positions and unit normals of a trimesh geometry under its node's transform
     (trimesh computes normals from the faces where the file has none)."""
     linear, offset = transform[:3, :3], transform[:3, 3]
     positions = np.asarray(geom.vertices, np.float64) @ linear.T + offset
-    normals = np.asarray(geom.vertex_normals, np.float64) @ normal_matrix(linear).T
+    normals = np.asarray(geom.vertex_normals, np.float64) @ transforms.normal_matrix(linear).T
     length = np.linalg.norm(normals, axis=1, keepdims=True)
     return positions, normals / np.where(length > 0, length, 1.0)
 
