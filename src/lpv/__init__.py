@@ -7,9 +7,9 @@
 """
 from .errors import GLContextError, InputError
 from .renderer import AOVS, Frame, Renderer
-from .scene import (Camera, DirectionalLight, Material, Mesh, Scene, SpotLight, load_scene)
+from .scene import (Camera, DirectionalLight, Material, Mesh, PointLight, Scene, SpotLight, load_scene)
 from .settings import Settings
 
 __all__ = ["AOVS", "Camera", "DirectionalLight", "Frame", "GLContextError", "InputError",
-           "Material", "Mesh", "Renderer", "Scene", "Settings", "SpotLight", "load_scene"]
+           "Material", "Mesh", "PointLight", "Renderer", "Scene", "Settings", "SpotLight", "load_scene"]
 __version__ = "0.1.0"

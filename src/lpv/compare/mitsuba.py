@@ -25,7 +25,7 @@ import numpy as np
 
 from .. import transforms
 from ..errors import InputError
-from ..scene.model import Camera, DirectionalLight, Material, Mesh, Scene, SpotLight
+from ..scene.model import Camera, DirectionalLight, Material, Mesh, PointLight, Scene, SpotLight
 
 PREFERRED_VARIANT = "llvm_ad_rgb"
 FALLBACK_VARIANT = "scalar_rgb"
@@ -196,6 +196,9 @@ def _emitter(mi, light) -> dict:
                                       (0.0, 1.0, 0.0)),
                 "intensity": _rgb(light.intensity),  # W/sr on the axis
                 "cutoff_angle": light.cutoff_angle, "beam_width": light.beam_width}  # degrees
+    if isinstance(light, PointLight):
+        return {"type": "point", "position": [float(x) for x in light.position],
+                "intensity": _rgb(light.intensity)}  # W/sr
     raise TypeError(f"no Mitsuba emitter for {type(light).__name__}")
 
 

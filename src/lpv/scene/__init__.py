@@ -6,9 +6,9 @@ from pathlib import Path
 from ..errors import InputError
 from .builtin import BUILTIN
 from .io import SUFFIXES, load_file
-from .model import Camera, DirectionalLight, Material, Mesh, Scene, SpotLight
+from .model import Camera, DirectionalLight, Material, Mesh, PointLight, Scene, SpotLight
 
-__all__ = ["Camera", "DirectionalLight", "Material", "Mesh", "Scene", "SpotLight",
+__all__ = ["Camera", "DirectionalLight", "Material", "Mesh", "PointLight", "Scene", "SpotLight",
            "BUILTIN", "load_scene"]
 
 

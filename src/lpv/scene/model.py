@@ -7,6 +7,7 @@ Units of the lights (the same quantities Mitsuba 3's emitters take):
 - DirectionalLight.irradiance: W/m^2 on a surface perpendicular to the light.
 - SpotLight.intensity: W/sr on the axis; off axis it is scaled by Mitsuba's `spot` falloff
   (1 inside beam_width, linear in angle down to 0 at cutoff_angle).
+- PointLight.intensity: W/sr in every direction (Mitsuba's `point`); its flux is 4 pi I.
 """
 from __future__ import annotations
 
@@ -157,6 +158,33 @@ class SpotLight:
         ramp = (cutoff - theta) / max(cutoff - beam, 1e-12)
         inner = np.where(cos_theta >= np.cos(beam), 1.0, ramp)
         return np.where(cos_theta > np.cos(cutoff), inner, 0.0)
+
+
+@dataclass(eq=False)
+class PointLight:
+    """Isotropic point light; `intensity` in W/sr (RGB) in every direction, so its flux is
+    4 pi intensity [W].
+
+    `shadows`: True for a lamp that casts shadows and bounces light (an omnidirectional
+    shadow map and RSM of its own); False for the many small lights (lamps, sparks) that
+    are injected straight into the light volume and lit without shadows, as the slides'
+    "massive lighting" does.
+    """
+    position: tuple = (0.0, 1.0, 0.0)
+    intensity: tuple = (1.0, 1.0, 1.0)
+    shadows: bool = True
+
+    def __post_init__(self):
+        self.position = _vec3(self.position, "light position")
+        self.intensity = _vec3(self.intensity, "intensity")
+        if np.any(self.intensity < 0):
+            raise ValueError("intensity must be non-negative")
+        self.shadows = bool(self.shadows)
+
+    @property
+    def flux(self) -> np.ndarray:
+        """Total emitted flux [W, RGB]: intensity integrated over the sphere."""
+        return 4 * np.pi * self.intensity
 
 
 @dataclass(eq=False)
