@@ -13,13 +13,20 @@ def look_at(eye, target, up) -> np.ndarray:
     f /= np.linalg.norm(f)
     if abs(np.dot(f, up / np.linalg.norm(up))) > 0.999:  # up parallel to the view direction
         up = np.array([1.0, 0.0, 0.0]) if abs(f[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
-    r = np.cross(f, up)
+    r = cross3(f, up)
     r /= np.linalg.norm(r)
-    u = np.cross(r, f)
+    u = cross3(r, f)
     m = np.eye(4)
     m[0, :3], m[1, :3], m[2, :3] = r, u, -f
     m[:3, 3] = -m[:3, :3] @ eye
     return m
+
+
+def cross3(a, b) -> np.ndarray:
+    """a x b of two 3-vectors: np.cross's axis handling costs ten times this per call, and
+    the renderer builds several views a frame."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
 
 
 def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:

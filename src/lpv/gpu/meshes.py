@@ -7,6 +7,7 @@ import moderngl
 import numpy as np
 
 from ..scene.model import Material, Mesh
+from .programs import set_uniforms
 
 # Interleaved vertex attributes and their float counts.
 ATTRIBUTES = (("in_position", 3), ("in_normal", 3), ("in_uv", 2))
@@ -113,12 +114,10 @@ class SceneBuffers:
                 mat = scene.materials[mat_index]
                 prog = program.opaque if mat.opacity is None else program.masked
                 if materials:
-                    prog["albedo"].value = mat.albedo
+                    set_uniforms(prog, {"albedo": mat.albedo, "albedo_map": 0})
                     self.texture(mat).use(location=0)
-                    prog["albedo_map"].value = 0
                 if mat.opacity is not None:
                     self.opacity(mat).use(location=1)
-                    prog["opacity_map"].value = 1
-                    prog["alpha_cutoff"].value = mat.alpha_cutoff
+                    set_uniforms(prog, {"opacity_map": 1, "alpha_cutoff": mat.alpha_cutoff})
                 buf.vao(prog).render(moderngl.TRIANGLES, vertices=3 * (stop - start),
                                      first=3 * start)

@@ -11,6 +11,7 @@ import re
 from importlib import resources
 
 import moderngl
+import numpy as np
 
 from .. import sh
 
@@ -99,12 +100,31 @@ class SurfaceProgram:
 
 def set_uniforms(program, values: dict) -> None:
     """Set the uniforms the program has; the GLSL compiler drops unused ones, so a shared
-    set of values (a light's, a grid's) may name more than one program reads."""
+    set of values (a light's, a grid's) may name more than one program reads.
+
+    Values equal to the last ones set are skipped: most uniforms stay the same from frame
+    to frame, and a write through moderngl costs a few microseconds of Python (packing and
+    a GL call) against a tuple comparison. The cache lives on the program object, so the
+    renderer's programs are only ever given uniforms through here."""
+    cache = program.extra
+    if cache is None:
+        cache = program.extra = {}
     for name, value in values.items():
-        if name in program:
-            if isinstance(value, bytes):
-                program[name].write(value)
-            elif hasattr(value, "__len__"):
-                program[name].value = tuple(float(v) for v in value)
-            else:
-                program[name].value = value
+        kind = type(value)
+        if kind is not bytes and kind not in _SCALARS:
+            value = tuple(map(float, value))  # vectors, numpy arrays
+        old = cache.get(name, _UNSET)
+        if old == value and type(old) is type(value):
+            continue
+        member = program.get(name, None)
+        if member is None:
+            continue
+        if kind is bytes:
+            member.write(value)
+        else:
+            member.value = value
+        cache[name] = value
+
+
+_UNSET = object()
+_SCALARS = (int, float, bool, np.float32, np.float64, np.int32, np.int64)

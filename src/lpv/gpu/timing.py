@@ -4,7 +4,6 @@ per cascade) reports the sum."""
 from __future__ import annotations
 
 import time
-from contextlib import contextmanager
 
 import moderngl
 
@@ -21,22 +20,18 @@ class PassTimer:
         self._wall.clear()
         self._uses.clear()
 
-    @contextmanager
-    def __call__(self, name: str):
+    def __call__(self, name: str) -> "_Span":
+        """`with timer(name):` times the block. A small class rather than a generator-based
+        context manager: the renderer opens about 20 of these a frame, and contextlib's
+        machinery costs several times the timing itself in Python."""
         k = self._uses.get(name, 0)
         self._uses[name] = k + 1
+        query = None
         if self.use_queries:
             query = self._queries.get((name, k))
             if query is None:
                 query = self._queries[name, k] = self.ctx.query(time=True)
-            with query:
-                yield
-        else:
-            self.ctx.finish()
-            t0 = time.perf_counter()
-            yield
-            self.ctx.finish()
-            self._wall[name] = self._wall.get(name, 0.0) + time.perf_counter() - t0
+        return _Span(self, name, query)
 
     def results_ms(self) -> dict[str, float]:
         if self.use_queries:
@@ -47,3 +42,26 @@ class PassTimer:
     @property
     def method(self) -> str:
         return "gl-timer-query" if self.use_queries else "finish+wall-clock"
+
+
+class _Span:
+    __slots__ = ("timer", "name", "query", "t0")
+
+    def __init__(self, timer: PassTimer, name: str, query):
+        self.timer, self.name, self.query = timer, name, query
+
+    def __enter__(self):
+        if self.query is not None:
+            self.query.__enter__()
+        else:
+            self.timer.ctx.finish()
+            self.t0 = time.perf_counter()
+
+    def __exit__(self, *exc):
+        if self.query is not None:
+            self.query.__exit__(*exc)
+        else:
+            self.timer.ctx.finish()
+            wall = self.timer._wall
+            wall[self.name] = wall.get(self.name, 0.0) + time.perf_counter() - self.t0
+        return False

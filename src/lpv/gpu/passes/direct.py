@@ -26,8 +26,8 @@ class DirectPass:
                                     "shadow_map": 3, "shadow_size": shadow_size})
         for shadow, view in zip(shadow_maps, views):
             shadow.use(3)
-            self.program["light_view_proj"].write(transforms.gl_bytes(view.view_proj))
-            set_uniforms(self.program, view.uniforms)
+            set_uniforms(self.program, {**view.uniforms,
+                                        "light_view_proj": transforms.gl_bytes(view.view_proj)})
             self.vao.render(moderngl.TRIANGLES, vertices=3)
         self.ctx.disable(moderngl.BLEND)
 

@@ -63,12 +63,12 @@ class GeometryPass:
         set_uniforms(inject, values)
         self.sums.bind_to_storage_buffer(0)  # bindings as in the GLSL
         for source, surfels in enumerate((rsm_surfels, camera_surfels)):
-            inject["source"].value = source
+            set_uniforms(inject, {"source": source})
             for position, normal, surface_albedo in surfels:
                 position.use(0), normal.use(1), surface_albedo.use(2)
                 w, h = position.size
                 stride = surfel_stride(w, h)
-                inject["stride"].value = stride
+                set_uniforms(inject, {"stride": stride})
                 inject.run(math.ceil(w / stride / 8), math.ceil(h / stride / 8), 1)
         self.ctx.memory_barrier()
         set_uniforms(self.resolve, values)

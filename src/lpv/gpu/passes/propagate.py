@@ -26,30 +26,34 @@ class PropagatePass:
         `inflow` = (textures, grids, parent): in the first iteration, light enters from
         the parent cascade grids[parent] (its layer of `textures`). Returns the volume
         holding the last iteration (first or spare)."""
-        # A variant per feature set, so that what is off costs nothing.
+        # A variant per feature set, so that what is off costs nothing; of each, one that
+        # reads binding 0 and writes 1 (even steps) and one the other way (odd steps).
         features = {"OCCLUSION": int(geometry is not None),
                     "REFLECTION": int(geometry is not None and albedo is not None)}
-        regular = first_step = self.programs.compute("propagate.glsl", {**features, "INFLOW": 0})
+        even, odd = (self.programs.compute("propagate.glsl", {**features, "INFLOW": 0,
+                                                               "SOURCE": k}) for k in (0, 1))
+        first_step = even
         if inflow is not None:
             textures, grids, parent = inflow
             first_step = self.programs.compute(
-                "propagate.glsl", {**features, "INFLOW": 1, "MAX_CASCADES": MAX_CASCADES})
+                "propagate.glsl", {**features, "INFLOW": 1, "SOURCE": 0, "MAX_CASCADES": MAX_CASCADES})
             set_uniforms(first_step, {**cascade_uniforms(grids), "parent": parent,
                                       "lpv_r": 2, "lpv_g": 3, "lpv_b": 4})
             textures.use(2)
-        for program in {regular, first_step}:
+        for program in {even, odd, first_step}:
             set_uniforms(program, {**grid_uniforms(grid), "geometry": 0, "geometry_albedo": 1})
         if geometry is not None:
             geometry.use(0)
         if albedo is not None:
             albedo.use(1)
-        acc.bind(2)  # bindings as in the GLSL
+        first.bind(0)  # bindings as in the GLSL
+        spare.bind(1)
+        acc.bind(2)
         groups = (math.ceil(grid.n / 8), math.ceil(grid.n / 8), grid.n)  # 8 x 8 x 1 cells each
-        src, dst = first, spare
-        for k in range(iterations):
-            src.bind(0)
-            dst.bind(1)
-            (first_step if k == 0 else regular).run(*groups)
-            self.ctx.memory_barrier()
-            src, dst = dst, src
-        return src
+        steps = [first_step] + [odd, even] * (iterations // 2)
+        barrier = self.ctx.memory_barrier
+        for program in steps[:iterations]:
+            program.run(*groups)
+            barrier()
+        # Step k writes spare when k is even: the last one, k = iterations - 1, tells.
+        return first if iterations % 2 == 0 else spare

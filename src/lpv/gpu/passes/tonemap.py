@@ -4,7 +4,7 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from ..programs import Programs
+from ..programs import Programs, set_uniforms
 
 
 class TonemapPass:
@@ -20,8 +20,7 @@ class TonemapPass:
         self.fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
         color.use(0)
-        self.program["color_map"].value = 0
-        self.program["exposure"].value = float(exposure)
+        set_uniforms(self.program, {"color_map": 0, "exposure": float(exposure)})
         self.vao.render(moderngl.TRIANGLES, vertices=3)
 
     def read(self) -> np.ndarray:

@@ -22,8 +22,15 @@
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "sh.glsl"
 #include "volume.glsl"
+// The two ping-pong volumes stay bound at 0 and 1; the variant with SOURCE 1 reads the
+// second and writes the first, so alternate steps need no rebinding.
+#if SOURCE
+layout(std430, binding = 1) readonly buffer Source { vec4 src[]; };
+layout(std430, binding = 0) writeonly buffer Destination { vec4 dst[]; };
+#else
 layout(std430, binding = 0) readonly buffer Source { vec4 src[]; };
 layout(std430, binding = 1) writeonly buffer Destination { vec4 dst[]; };
+#endif
 layout(std430, binding = 2) buffer Accumulated { vec4 acc[]; };
 // Compiled in variants: OCCLUSION 1 attenuates by the geometry volume (else free space);
 // REFLECTION 1 reflects what it blocks (bounces > 1).
