@@ -62,15 +62,18 @@ def test_no_seam_where_the_finest_cascade_ends_on_a_straight_wall(frame):
 
 
 def test_snapped_cascades_are_steadier_than_unsnapped_ones(ctx, atrium):
-    """The sub-cell camera path of `lpv bench --stability`, geometry volume from the RSMs
-    (the camera's own surfels change with the view whatever the grid does: with them the
-    snapped path measured 0.135 against 0.036 unsnapped at 320x180, see benchmarks/)."""
-    settings = lpv.Settings(width=160, height=90, iterations=16, camera_surfels=False)
-    path = camera_path(atrium, settings, 8, 0.1)
+    """The sub-cell camera path of `lpv bench --stability` from the courtyard, sideways (the
+    grids follow it there; from the gallery they are held at the scene's side), with the
+    default geometry volume: RSM and camera surfels. Before camera surfels were splatted
+    trilinearly the snapped path flickered more than the unsnapped one (0.135 vs 0.036 at
+    320x180): each surfel jumped between cells as the camera moved."""
+    settings = lpv.Settings(width=160, height=90, iterations=16)
+    path, direction = camera_path(atrium, settings, 8, 0.1, atrium.cameras["courtyard"])
+    assert direction == "sideways"
     r = lpv.Renderer(settings, ctx=ctx)
     snapped = flicker(r, atrium, path)
     r.settings = replace(settings, snap=False)
     unsnapped = flicker(r, atrium, path)
     r.release()
-    assert snapped < 0.035  # measured 0.024
-    assert snapped < 0.95 * unsnapped  # measured 0.024 vs 0.027
+    assert snapped < 0.045  # measured 0.033
+    assert snapped < 0.9 * unsnapped  # measured 0.033 vs 0.040

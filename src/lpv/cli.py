@@ -101,7 +101,8 @@ def _bench(args) -> None:
 
         report = run_stability(scene, settings, frames=max(args.frames, 2))
         print(f"{scene.name} {settings.width}x{settings.height}: mean |change| / mean of the "
-              f"indirect image per frame, camera moving {report['step_cells']} finest cell a frame:")
+              f"indirect image per frame, camera moving {report['direction']} {report['step_cells']} "
+              f"finest cell a frame:")
         for key in ("snapped", "unsnapped", "snapped_rsm_surfels", "unsnapped_rsm_surfels"):
             print(f"  {key:<22} {report[key]:.4f}")
         if args.json:

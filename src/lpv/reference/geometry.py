@@ -18,20 +18,29 @@ def inject_geometry(grid: Grid, sources) -> tuple[np.ndarray, np.ndarray]:
     (sum of coverage * albedo, sum of coverage), from surfel sources, each (positions (S, 3),
     areas (S,) [m^2], albedos (S, 3)).
 
-    A surfel of area A covers A / h^2 (capped at 1) of its cell's cross-section; it blocks
+    A surfel of area A covers A / h^2 (capped at 1) of a cell's cross-section, shared out
+    to the 8 cells around it with trilinear weights (cells centred on `grid`'s corners); it
+    blocks
     light travelling along w by A / h^2 |n.w|, whose 2-band projection is A / (2 h^2) in
     every direction (see blocking()). Per cell, the source that saw more coverage is kept,
     so that a surface seen by both the light and the camera counts once."""
     gv = geometry_grid(grid)
     per_source = []
     for positions, areas, albedos in sources:
-        cells = gv.cell_of(np.asarray(positions, np.float64))
-        inside = np.all((cells >= 0) & (cells < gv.n), axis=1) & (np.asarray(areas) > 0)
+        positions = np.asarray(positions, np.float64)
         coverage = np.minimum(np.asarray(areas, np.float64) / grid.cell_size ** 2, 1.0)
         values = np.concatenate([coverage[:, None], coverage[:, None] * np.asarray(albedos, np.float64)], 1)
         vol = np.zeros((gv.n,) * 3 + (4,))
-        c = cells[inside]
-        np.add.at(vol, (c[:, 0], c[:, 1], c[:, 2]), values[inside])
+        # Position in geometry cells, whose centres lie at integers (grid's corners).
+        f = (positions - np.asarray(grid.origin)) / grid.cell_size
+        base = np.floor(f).astype(np.int64)
+        frac = f - base
+        for corner in np.ndindex(2, 2, 2):
+            c = base + np.array(corner)
+            weight = np.prod(np.where(np.array(corner) == 1, frac, 1 - frac), axis=1)
+            inside = np.all((c >= 0) & (c < gv.n), axis=1) & (np.asarray(areas) > 0)
+            np.add.at(vol, (c[inside, 0], c[inside, 1], c[inside, 2]),
+                      weight[inside, None] * values[inside])
         per_source.append(vol)
     if not per_source:
         return np.zeros((gv.n,) * 3), np.zeros((gv.n,) * 3 + (4,))

@@ -1,7 +1,10 @@
-// Geometry volume injection: every surfel (an RSM texel or a G-buffer pixel) adds to the
-// geometry-volume cell it lies in its coverage A / h^2 (capped at 1): the share of the
-// cell's cross-section h^2 that its area A covers. The blocking potential of a surfel for
-// light travelling along w is A / h^2 |n.w| (two-sided, as our surfaces are); |n.w| is
+// Geometry volume injection: every surfel (an RSM texel or a G-buffer pixel) adds its
+// coverage A / h^2 (capped at 1), the share of a cell's cross-section h^2 that its area A
+// covers, to the 8 geometry-volume cells around it with trilinear weights. Adding it all
+// to the one cell it lies in made the volume jump whenever a surfel crossed a cell border:
+// camera surfels slide over the surfaces as the camera moves, and a fixed (snapped) grid
+// then flickered (lpv/stability.py); splatted, a surfel's share moves with it smoothly.
+// The blocking potential of a surfel for light travelling along w is A / h^2 |n.w| (two-sided, as our surfaces are); |n.w| is
 // even, so its 2-band SH has no band 1 and band 0 evaluates to 1/2 everywhere (its mean
 // over the sphere): the 2-band blocking potential of a cell is coverage / 2 in every
 // direction, and the coverage is all that needs storing. (A one-sided lobe max(0, -n.w)
@@ -33,17 +36,29 @@ void main() {
     float area = n_area.w * float(stride * stride);
     if (pos.w == 0.0 || n_area.w <= 0.0 || area > max_area) return;
     int m = grid_n + 1;
-    ivec3 c = ivec3(floor((pos.xyz - grid_origin) / grid_cell + 0.5));
-    if (any(lessThan(c, ivec3(0))) || any(greaterThanEqual(c, ivec3(m)))) return;
+    // Geometry cell i is centred on grid_origin + i h: f is the position in cells, the
+    // surfel lies between cells base .. base + 1 per axis.
+    vec3 f = (pos.xyz - grid_origin) / grid_cell;
+    ivec3 base = ivec3(floor(f));
+    vec3 w1 = f - vec3(base), w0 = 1.0 - w1;
+    if (any(lessThan(base, ivec3(-1))) || any(greaterThanEqual(base, ivec3(m)))) return;
     float coverage = min(area / (grid_cell * grid_cell), 1.0);
     vec3 albedo = texelFetch(surfel_albedo, t, 0).rgb;
     float values[GV_VALUES] = float[GV_VALUES](coverage, coverage * albedo.r,
                                                coverage * albedo.g, coverage * albedo.b);
-    int i = (c.z * m + c.y) * m + c.x, m3 = m * m * m;
-    // ALBEDO (compiled in) 0: only the coverage; the albedo sums serve reflections alone.
-    for (int k = 0; k < (ALBEDO != 0 ? GV_VALUES : 1); k++) {
-        int v = int(round(values[k] * fixed_scale));
-        if (v != 0)  // black surfels add no albedo
-            atomicAdd(gv_sums[(GV_VALUES * source + k) * m3 + i], v);
+    int m3 = m * m * m;
+    for (int corner = 0; corner < 8; corner++) {
+        ivec3 o = ivec3(corner & 1, (corner >> 1) & 1, corner >> 2);
+        ivec3 c = base + o;
+        if (any(lessThan(c, ivec3(0))) || any(greaterThanEqual(c, ivec3(m)))) continue;
+        vec3 w = mix(w0, w1, vec3(o));
+        float weight = w.x * w.y * w.z;
+        int i = (c.z * m + c.y) * m + c.x;
+        // ALBEDO (compiled in) 0: only the coverage; the albedo sums serve reflections alone.
+        for (int k = 0; k < (ALBEDO != 0 ? GV_VALUES : 1); k++) {
+            int v = int(round(weight * values[k] * fixed_scale));
+            if (v != 0)  // black surfels add no albedo
+                atomicAdd(gv_sums[(GV_VALUES * source + k) * m3 + i], v);
+        }
     }
 }
