@@ -106,24 +106,24 @@ def set_uniforms(program, values: dict) -> None:
     to frame, and a write through moderngl costs a few microseconds of Python (packing and
     a GL call) against a tuple comparison. The cache lives on the program object, so the
     renderer's programs are only ever given uniforms through here."""
-    cache = program.extra
+    cache = program.extra  # name -> [last value, the program's uniform or None]
     if cache is None:
         cache = program.extra = {}
     for name, value in values.items():
         kind = type(value)
         if kind is not bytes and kind not in _SCALARS:
             value = tuple(map(float, value))  # vectors, numpy arrays
-        old = cache.get(name, _UNSET)
-        if old == value and type(old) is type(value):
-            continue
-        member = program.get(name, None)
-        if member is None:
+        entry = cache.get(name)
+        if entry is None:
+            entry = cache[name] = [_UNSET, program.get(name, None)]
+        member = entry[1]
+        if member is None or entry[0] == value:
             continue
         if kind is bytes:
             member.write(value)
         else:
             member.value = value
-        cache[name] = value
+        entry[0] = value
 
 
 _UNSET = object()
