@@ -96,13 +96,13 @@ def test_reflection_returns_at_most_albedo_times_the_light_sent():
     vol = np.zeros((n, n, n, 3, 4))
     vol[..., 0] = rng.uniform(0, 1, (n, n, n, 3))
     vol[..., 1:] = rng.uniform(-0.5, 0.5, (n, n, n, 3, 3)) * vol[..., :1]
-    coverage = rng.uniform(0, 3, (n + 1,) * 3)  # blocking up to (and past) 1
+    axes = rng.uniform(0, 1.5, (n + 1,) * 3 + (3,))  # blocking up to (and past) 1
     a_max = 0.8
     albedo = np.concatenate([np.full((n + 1,) * 3 + (3,), a_max), np.ones((n + 1,) * 3 + (1,))], -1)
     sent = sum(sa * np.maximum(0, vol @ sh.basis(w)).sum() for _, faces in sh.propagation_faces()
                for sa, w, _ in faces)
-    reflected = _reflected(vol, coverage, albedo)
+    reflected = _reflected(vol, axes, albedo)
     flux_reflected = reflected[..., 0].sum() * math.sqrt(4 * math.pi)  # integral of the SH
     assert 0 < flux_reflected <= a_max * sent * (1 + 1e-12)
     albedo[..., :3] = 0.0
-    assert not np.any(_reflected(vol, coverage, albedo))
+    assert not np.any(_reflected(vol, axes, albedo))

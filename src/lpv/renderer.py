@@ -227,7 +227,7 @@ class Renderer:
                                     [(gbuffer.position, gbuffer.normal, gbuffer.albedo)]
                                     if s.camera_surfels else [],
                                     albedo=s.bounces > 1, max_area=max_area)
-                occluders = geometry[c].coverage
+                occluders = geometry[c].occluders
                 albedo = geometry[c].albedo if s.bounces > 1 else None
             inflow = (volumes.textures, grids, c + 1) if c < len(grids) - 1 else None
             with timer("propagate"):
@@ -266,15 +266,16 @@ class Renderer:
         """The volumes of the frame just rendered, one dict per cascade, finest first:
         "grid", its placement; "light", the summed light's lookup textures (VolumeTextures:
         R, G, B rgba32f 3D textures of the 4 SH coefficients [W/sr] per cell, every
-        cascade's stacked along z) and "layer", this cascade's layer of them; "coverage",
-        its geometry volume's (n+1)^3 r32f coverage texture (None without occlusion).
+        cascade's stacked along z) and "layer", this cascade's layer of them; "geometry",
+        its geometry volume's (n+1)^3 rgba8 texture (None without occlusion): rgb the
+        coverage's axis shares, a the coverage, over GV_RANGE (gpu/passes/geometry.py).
         Empty unless gi is lpv. Read-only, valid as long as textures()."""
         s, sized = self.settings, self._sized
         if s.gi != "lpv" or "volumes" not in sized:
             return []
         geometry = sized["geometry"][1] if s.occlusion and "geometry" in sized else None
         return [{"grid": grid, "light": sized["volumes"][1].textures, "layer": c,
-                 "coverage": geometry[c].coverage if geometry else None}
+                 "geometry": geometry[c].occluders if geometry else None}
                 for c, grid in enumerate(self._grids)]
 
     def release(self):

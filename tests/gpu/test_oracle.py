@@ -6,6 +6,7 @@ import pytest
 from lpv import reference
 from lpv.grid import Grid
 from lpv.gpu.passes.inject import InjectPass, fixed_point_scale
+from lpv.gpu.passes.geometry import GV_RANGE
 from lpv.gpu.passes.propagate import PropagatePass
 from lpv.gpu.programs import Programs
 from lpv.gpu.volume import LightVolume
@@ -148,14 +149,17 @@ def test_geometry_volume_matches_oracle(ctx, programs):
     textures = [_surfel_textures(ctx, *a, 32), _surfel_textures(ctx, *b, 32)]
     gv = GeometryPass(ctx, programs, grid.n)
     gv.run(grid, [textures[0]], [textures[1]])
-    expected = reference.inject_geometry(grid, [(p, area, albedo) for p, _, area, albedo in (a, b)])
-    for got, want in zip(gv.read(), expected):
-        np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-5)
-    assert np.any(expected[0] > 0)
-    # Without reflections the albedo sums are skipped: same coverage, no albedo.
+    expected = reference.inject_geometry(grid, [(p, n, area, albedo) for p, n, area, albedo in (a, b)])
+    axes, albedo = gv.read()
+    # The occluders are 8-bit in units of GV_RANGE, clamped there: within half a step.
+    step = GV_RANGE / 255
+    np.testing.assert_allclose(axes, np.minimum(expected[0], GV_RANGE), rtol=0, atol=0.5 * step + 1e-6)
+    np.testing.assert_allclose(albedo, expected[1], rtol=1e-5, atol=1e-5)
+    assert np.any(expected[0] > 5 * step) and np.any(np.abs(np.diff(expected[0], axis=-1)) > 5 * step)
+    # Without reflections the albedo sums are skipped: same occluders, no albedo.
     gv.run(grid, [textures[0]], [textures[1]], albedo=False)
-    coverage, albedo = gv.read()
-    np.testing.assert_allclose(coverage, expected[0], rtol=1e-5, atol=1e-5)
+    axes_only, albedo = gv.read()
+    np.testing.assert_array_equal(axes_only, axes)
     assert not np.any(albedo[..., :3])
     # Sums are cleared: a frame without surfels gives empty volumes.
     gv.run(grid, [], [])
@@ -172,27 +176,35 @@ def test_occluded_propagation_matches_oracle(ctx, programs, iterations, reflect)
     n = 8
     grid = Grid((0.0, 0.0, 0.0), 1.0, n)
     vol = _random_light(rng, n)
-    coverage = rng.uniform(0.0, 2.5, size=(n + 1,) * 3)  # blocking clamps at 1
+    # Axis shares in the occluder texture's 8-bit steps; some cells block completely.
+    levels = rng.integers(0, 256, size=(n + 1,) * 3 + (3,)) * rng.integers(0, 2, size=(n + 1,) * 3 + (1,))
+    axes = levels * (GV_RANGE / 255)
+    coverage = axes.sum(-1)
+    occluders = np.concatenate([levels, np.minimum(np.round(coverage / GV_RANGE * 255), 255)[..., None]], -1)
     albedo = np.concatenate([coverage[..., None] * rng.uniform(0, 1, size=(n + 1,) * 3 + (3,)),
                              coverage[..., None]], -1)
 
-    def texture3d(v):  # [x, y, z, ...] -> a GL 3D texture
-        t = ctx.texture3d((n + 1,) * 3, 1 if v.ndim == 3 else 4,
-                          np.ascontiguousarray(v.transpose(2, 1, 0, *range(3, v.ndim)), np.float32).tobytes(),
-                          dtype="f4")
+    def texture3d(v, dtype):  # [x, y, z, 4] -> a GL 3D texture
+        t = ctx.texture3d((n + 1,) * 3, 4, np.ascontiguousarray(v.transpose(2, 1, 0, 3), dtype).tobytes(),
+                          dtype={np.uint8: "f1", np.float32: "f4"}[dtype])
         t.filter = (moderngl.LINEAR, moderngl.LINEAR)
         t.repeat_x = t.repeat_y = t.repeat_z = False
         return t
 
-    geometry_tex, albedo_tex = texture3d(coverage), texture3d(albedo)
+    geometry_tex, albedo_tex = texture3d(occluders, np.uint8), texture3d(albedo, np.float32)
     first, spare, acc = (LightVolume(ctx, n) for _ in range(3))
     first.write(vol)
     acc.write(vol)
     PropagatePass(ctx, programs).run(grid, iterations, first, spare, acc, geometry_tex,
                                      albedo_tex if reflect else None)
-    expected_acc, _ = reference.propagate(vol, iterations, coverage, albedo if reflect else None)
+    expected_acc, _ = reference.propagate(vol, iterations, axes, albedo if reflect else None)
     free_acc, _ = reference.propagate(vol, iterations)
     assert np.abs(expected_acc - free_acc).max() > 0.05 * np.abs(free_acc).max()  # it blocks
-    np.testing.assert_allclose(acc.read(), expected_acc, rtol=1e-4, atol=1e-5 * np.abs(expected_acc).max())
+    # The 8-bit occluder texture is also filtered in 8 bits (llvmpipe): a blocking
+    # potential may be off by about 1/255 of GV_RANGE x (3 x 3/16 + 15/16) = 0.012, each
+    # face's light by that fraction; a direction evaluated wrongly would be off by ~B.
+    got, scale = acc.read(), np.abs(expected_acc).max()
+    np.testing.assert_allclose(got, expected_acc, rtol=0, atol=0.012 * scale)
+    assert np.abs(got - expected_acc).mean() < 1e-3 * scale
     for v in (first, spare, acc, geometry_tex, albedo_tex):
         v.release()

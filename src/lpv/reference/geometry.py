@@ -1,5 +1,6 @@
-"""The geometry volume: how much of each cell surfels cover (their 2-band blocking
-potential, see blocking()) and their mean albedo."""
+"""The geometry volume: how much of each cell surfels cover, shared out over the axes by
+their normals (their blocking potential in any direction, see blocking()), and their mean
+albedo."""
 from __future__ import annotations
 
 import numpy as np
@@ -14,23 +15,26 @@ def geometry_grid(grid: Grid) -> Grid:
 
 
 def inject_geometry(grid: Grid, sources) -> tuple[np.ndarray, np.ndarray]:
-    """The coverage volume (n+1, n+1, n+1) [x, y, z] and the albedo volume (n+1, n+1, n+1, 4):
-    (sum of coverage * albedo, sum of coverage), from surfel sources, each (positions (S, 3),
-    areas (S,) [m^2], albedos (S, 3)).
+    """The occluders' axis shares (n+1, n+1, n+1, 3) [x, y, z, axis] and the albedo volume
+    (n+1, n+1, n+1, 4): (sum of coverage * albedo, sum of coverage), from surfel sources,
+    each (positions (S, 3), normals (S, 3), areas (S,) [m^2], albedos (S, 3)).
 
-    A surfel of area A covers A / h^2 (capped at 1) of a cell's cross-section, shared out
-    to the 8 cells around it with trilinear weights (cells centred on `grid`'s corners); it
-    blocks
-    light travelling along w by A / h^2 |n.w|, whose 2-band projection is A / (2 h^2) in
-    every direction (see blocking()). Per cell, the source that saw more coverage is kept,
-    so that a surface seen by both the light and the camera counts once."""
+    A surfel of area A covers c = A / h^2 (capped at 1) of a cell's cross-section, shared
+    out to the 8 cells around it with trilinear weights (cells centred on `grid`'s
+    corners), and along each axis k it adds c n_k^2 (the shares add up to c), from which
+    blocking() evaluates how much it stops light travelling in any direction. Per cell, the
+    source that saw more coverage is kept, so that a surface seen by both the light and the
+    camera counts once."""
     gv = geometry_grid(grid)
     per_source = []
-    for positions, areas, albedos in sources:
+    for positions, normals, areas, albedos in sources:
         positions = np.asarray(positions, np.float64)
+        normals = np.asarray(normals, np.float64)
+        n2 = normals ** 2 / np.sum(normals ** 2, axis=1, keepdims=True)
         coverage = np.minimum(np.asarray(areas, np.float64) / grid.cell_size ** 2, 1.0)
-        values = np.concatenate([coverage[:, None], coverage[:, None] * np.asarray(albedos, np.float64)], 1)
-        vol = np.zeros((gv.n,) * 3 + (4,))
+        values = np.concatenate([coverage[:, None] * n2,
+                                 coverage[:, None] * np.asarray(albedos, np.float64)], 1)
+        vol = np.zeros((gv.n,) * 3 + (6,))
         # Position in geometry cells, whose centres lie at integers (grid's corners).
         f = (positions - np.asarray(grid.origin)) / grid.cell_size
         base = np.floor(f).astype(np.int64)
@@ -43,14 +47,21 @@ def inject_geometry(grid: Grid, sources) -> tuple[np.ndarray, np.ndarray]:
                       weight[inside, None] * values[inside])
         per_source.append(vol)
     if not per_source:
-        return np.zeros((gv.n,) * 3), np.zeros((gv.n,) * 3 + (4,))
+        return np.zeros((gv.n,) * 3 + (3,)), np.zeros((gv.n,) * 3 + (4,))
     stacked = np.stack(per_source)
-    best = np.argmax(stacked[..., 0], axis=0)  # first source wins ties, as on the GPU
+    coverage = stacked[..., :3].sum(-1)
+    best = np.argmax(coverage, axis=0)  # first source wins ties, as on the GPU
     chosen = np.take_along_axis(stacked, best[None, ..., None], axis=0)[0]
-    return chosen[..., 0], np.concatenate([chosen[..., 1:], chosen[..., :1]], axis=-1)
+    total = chosen[..., :3].sum(-1, keepdims=True)
+    return chosen[..., :3], np.concatenate([chosen[..., 3:], total], axis=-1)
 
 
-def blocking(coverage) -> np.ndarray:
-    """2-band blocking potential of a cell, the same in every direction: the SH projection
-    of A / h^2 |n.w| evaluated anywhere is coverage / 2, clamped to [0, 1]."""
-    return np.clip(0.5 * np.asarray(coverage), 0.0, 1.0)
+def blocking(axes, w) -> np.ndarray:
+    """Blocking potential, in [0, 1], for light travelling along unit w (3,) of occluders
+    whose coverage's axis shares are `axes` (..., 3): the sum over surfels of c |n.w| to
+    SH bands 0 and 2 (|x| is even; its 2-band projection, 1/2, holds no direction):
+    |x| ~ 3/16 + 15/16 x^2, with sum c (n.w)^2 taken as sum_k w_k^2 axes_k (the diagonal of
+    sum c n n^T; exact along the axes). See gpu/shaders/geometry_volume.glsl."""
+    axes = np.asarray(axes, np.float64)
+    w2 = np.asarray(w, np.float64) ** 2
+    return np.clip(3 / 16 * axes.sum(-1) + 15 / 16 * (axes @ w2), 0.0, 1.0)

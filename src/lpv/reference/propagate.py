@@ -31,22 +31,24 @@ def _at_shared_faces(volume: np.ndarray, m: np.ndarray) -> np.ndarray:
     return sample(volume, corners, faces).reshape((n, n, n) + volume.shape[3:])
 
 
-def _reflected(volume: np.ndarray, coverage: np.ndarray, albedo: np.ndarray) -> np.ndarray:
+def _reflected(volume: np.ndarray, axes: np.ndarray, albedo: np.ndarray) -> np.ndarray:
     """Light each cell sends towards each neighbour c + m that the geometry at their shared
-    face blocks, times the occluders' mean albedo, re-emitted in the cell as a cosine lobe
-    back along -m (the occluder faces the light it blocks)."""
+    face blocks (each face's light in its own direction), times the occluders' mean albedo,
+    re-emitted in the cell as a cosine lobe back along -m (the occluder faces the light it
+    blocks)."""
     out = np.zeros_like(volume)
     for m, faces in sh.propagation_faces():
-        b, a = blocking_of(_at_shared_faces(coverage, -m)), _at_shared_faces(albedo, -m)
-        sent = np.zeros(volume.shape[:3] + (3,))
+        at_face, a = _at_shared_faces(axes, -m), _at_shared_faces(albedo, -m)
+        blocked = np.zeros(volume.shape[:3] + (3,))
         for solid_angle, w, _ in faces:
-            sent += solid_angle * np.maximum(0.0, volume @ sh.basis(w))
+            b = blocking_of(at_face, w)[..., None]
+            blocked += solid_angle * b * np.maximum(0.0, volume @ sh.basis(w))
         mean_albedo = np.where(a[..., 3:] > 0, a[..., :3] / np.maximum(a[..., 3:], 1e-30), 0.0)
-        out += (mean_albedo * b[..., None] * sent)[..., None] * sh.cosine_lobe(-m) / math.pi
+        out += (mean_albedo * blocked)[..., None] * sh.cosine_lobe(-m) / math.pi
     return out
 
 
-def propagate_step(volume: np.ndarray, coverage: np.ndarray | None = None,
+def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
                    albedo: np.ndarray | None = None, outside: np.ndarray | None = None) -> np.ndarray:
     """One iteration: every cell gathers from its 6 neighbours.
 
@@ -56,24 +58,26 @@ def propagate_step(volume: np.ndarray, coverage: np.ndarray | None = None,
     clamped cosine lobe about the face's outward normal n_f, whose intensity integrates to
     Phi_f when scaled by 1/pi: coeffs += dOmega/pi * max(0, I_s(w_f)) * lobe(n_f).
 
-    With a coverage volume (n+1)^3, each face's flux is multiplied by 1 - B, the 2-band
-    blocking potential at the shared face (the same in every direction, see
-    geometry.blocking); with the albedo volume too, what is blocked is reflected. With
+    With the occluders' axis shares (n+1)^3 x 3 (geometry.inject_geometry), each face's
+    flux is multiplied by 1 - B(w_f), the blocking potential at the shared face in the
+    face's direction (geometry.blocking); with the albedo volume too, what is blocked is
+    reflected. With
     `outside` (see _from_neighbour), light also enters from beyond the grid's faces.
     """
     out = np.zeros_like(volume)
     for m, faces in sh.propagation_faces():
         src = _from_neighbour(volume, m, outside)
-        transmitted = 1.0 if coverage is None else (1.0 - blocking_of(_at_shared_faces(coverage, m)))[..., None]
+        at_face = None if axes is None else _at_shared_faces(axes, m)
         for solid_angle, w, normal in faces:
+            transmitted = 1.0 if axes is None else (1.0 - blocking_of(at_face, w))[..., None]
             intensity = transmitted * np.maximum(0.0, src @ sh.basis(w))  # (n, n, n, 3)
             out += (solid_angle / math.pi) * intensity[..., None] * sh.cosine_lobe(normal)
-    if coverage is not None and albedo is not None:
-        out += _reflected(volume, coverage, albedo)
+    if axes is not None and albedo is not None:
+        out += _reflected(volume, axes, albedo)
     return out
 
 
-def propagate(volume: np.ndarray, iterations: int, coverage: np.ndarray | None = None,
+def propagate(volume: np.ndarray, iterations: int, axes: np.ndarray | None = None,
               albedo: np.ndarray | None = None, inflow: np.ndarray | None = None
               ) -> tuple[np.ndarray, np.ndarray]:
     """(sum of the injected volume and all iterations, last iteration alone).
@@ -85,6 +89,6 @@ def propagate(volume: np.ndarray, iterations: int, coverage: np.ndarray | None =
     accumulated = volume.copy()
     current = volume
     for k in range(iterations):
-        current = propagate_step(current, coverage, albedo, inflow if k == 0 else None)
+        current = propagate_step(current, axes, albedo, inflow if k == 0 else None)
         accumulated += current
     return accumulated, current

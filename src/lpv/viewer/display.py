@@ -9,6 +9,7 @@ import numpy as np
 
 from .. import transforms
 from ..gpu.lights import light_view
+from ..gpu.passes.geometry import GV_RANGE
 from .programs import render_program
 
 VIEWS = ("final", "direct", "indirect", "albedo", "normal", "rsm-flux", "rsm-normal",
@@ -58,7 +59,7 @@ class Display:
         if mode in VOLUME_VIEWS:
             cascades = renderer.cascades()
             cascade = cascades[min(view.cascade, len(cascades) - 1)] if cascades else None
-            volume = cascade and (cascade["light"] if mode == "lpv-slice" else cascade["coverage"])
+            volume = cascade and (cascade["light"] if mode == "lpv-slice" else cascade["geometry"])
             if volume is None:  # no volume this frame (gi is not lpv, or no occlusion)
                 mode = "final"
             else:
@@ -105,6 +106,7 @@ class Display:
         values = {"vol_r": 0, "vol_g": 1, "vol_b": 2, "kind": 0 if light else 1,
                   "axis": int(view.axis), "slice": min(int(view.slice * n), n - 1), "layer": layer,
                   "cell": float(cell), "exposure": float(exposure * view.gain if light else view.gain),
+                  "geometry_range": GV_RANGE,
                   "rect": tuple(float(v) for v in fit_square(size))}
         for k, v in values.items():
             if k in p:

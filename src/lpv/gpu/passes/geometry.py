@@ -1,6 +1,7 @@
-"""The geometry volume: how much of each cell the scene's surfaces cover (their 2-band
-blocking potential is half of it in every direction, see geometry_inject.glsl) and their
-mean albedo, from the RSM surfels and the camera's G-buffer surfels, rebuilt every frame."""
+"""The geometry volume: how much of each cell the scene's surfaces cover and how that
+coverage is shared out over the axes (from which propagation evaluates their blocking
+potential in any direction, see geometry_volume.glsl), and their mean albedo, from the RSM
+surfels and the camera's G-buffer surfels, rebuilt every frame."""
 from __future__ import annotations
 
 import math
@@ -19,6 +20,11 @@ FIXED_SCALE = float(2 ** 20)
 # texels it skips: a 256^2 RSM gives every 2nd texel per axis, a 640x360 G-buffer every
 # 4th pixel; still several surfels per geometry cell on a surface (cells are much larger).
 MAX_SURFELS = 128 * 128
+# The occluder texture is 8-bit, in units of GV_RANGE coverage (geometry_volume.glsl): a
+# step is 0.008 of a cell's cross-section, and light crossing one cell of coverage 1 is
+# already blocked completely.
+GV_RANGE = 2.0
+DEFINES = {"GV_RANGE": f"{GV_RANGE:.1f}"}
 
 
 def surfel_stride(width: int, height: int) -> int:
@@ -30,27 +36,31 @@ class GeometryPass:
         self.ctx = ctx
         self.n = n
         m = n + 1  # cells centred on the light volume's n + 1 corners per side
-        # Per source and cell: coverage, coverage * albedo (3); as in geometry_sums.glsl.
-        self.sums = ctx.buffer(np.zeros(2 * 4 * m ** 3, np.int32).tobytes())
-        self.coverage = ctx.texture3d((m, m, m), 1, dtype="f4")
+        # Per source and cell: the coverage's 3 axis shares, coverage * albedo (3); as in
+        # geometry_sums.glsl.
+        self.sums = ctx.buffer(np.zeros(2 * 6 * m ** 3, np.int32).tobytes())
+        # rgb: axis shares, a: coverage, over GV_RANGE (geometry_volume.glsl).
+        self.occluders = ctx.texture3d((m, m, m), 4, dtype="f1")
         self.albedo = ctx.texture3d((m, m, m), 4, dtype="f4")
-        for tex in (self.coverage, self.albedo):
+        for tex in (self.occluders, self.albedo):
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
             tex.repeat_x = tex.repeat_y = tex.repeat_z = False
         self.programs = programs
-        self.resolve = programs.compute("geometry_resolve.glsl")
+        self.resolve = programs.compute("geometry_resolve.glsl", DEFINES)
 
     @property
     def nbytes(self) -> dict:
         m3 = (self.n + 1) ** 3
-        return {"coverage": 4 * m3, "albedo": 16 * m3, "sums": self.sums.size}
+        return {"occluders": 4 * m3, "albedo": 16 * m3, "sums": self.sums.size}
 
     def read(self) -> tuple[np.ndarray, np.ndarray]:
-        """Coverage (n+1, n+1, n+1) and albedo volume (n+1, n+1, n+1, 4), float32 [x, y, z]."""
+        """The axis shares of the coverage (n+1, n+1, n+1, 3), as the 8-bit texture holds
+        them, and the albedo volume (n+1, n+1, n+1, 4), float32 [x, y, z]."""
         m = self.n + 1
-        coverage = np.frombuffer(self.coverage.read(), np.float32).reshape(m, m, m)
+        texels = np.frombuffer(self.occluders.read(), np.uint8).reshape(m, m, m, 4)
+        axes = texels[..., :3].astype(np.float32) * (GV_RANGE / 255.0)
         albedo = np.frombuffer(self.albedo.read(), np.float32).reshape(m, m, m, 4)
-        return coverage.transpose(2, 1, 0), albedo.transpose(2, 1, 0, 3)
+        return axes.transpose(2, 1, 0, 3), albedo.transpose(2, 1, 0, 3)
 
     def run(self, grid: Grid, rsm_surfels, camera_surfels, albedo: bool = True,
             max_area: float = math.inf):
@@ -72,12 +82,12 @@ class GeometryPass:
                 inject.run(math.ceil(w / stride / 8), math.ceil(h / stride / 8), 1)
         self.ctx.memory_barrier()
         set_uniforms(self.resolve, values)
-        self.coverage.bind_to_image(0, read=False, write=True)  # units as in the GLSL
+        self.occluders.bind_to_image(0, read=False, write=True)  # units as in the GLSL
         self.albedo.bind_to_image(1, read=False, write=True)
         m = self.n + 1
         self.resolve.run(math.ceil(m / 8), math.ceil(m / 8), m)
         self.ctx.memory_barrier()
 
     def release(self):
-        for obj in (self.sums, self.coverage, self.albedo):
+        for obj in (self.sums, self.occluders, self.albedo):
             obj.release()

@@ -8,6 +8,7 @@ import moderngl
 from ...grid import Grid
 from ..programs import Programs, set_uniforms
 from ..volume import LightVolume
+from .geometry import DEFINES as GEOMETRY_DEFINES
 from .inject import grid_uniforms
 from .transfer import MAX_CASCADES, cascade_uniforms
 
@@ -21,7 +22,8 @@ class PropagatePass:
             acc: LightVolume, geometry: moderngl.Texture | None = None,
             albedo: moderngl.Texture | None = None, inflow=None) -> LightVolume:
         """Propagate from `first` (the injected light) `iterations` times, each from the
-        previous result, adding each result to `acc`; with a geometry-volume texture, through
+        previous result, adding each result to `acc`; with a geometry-volume texture
+        (GeometryPass.occluders), through
         its occluders, and with its albedo volume too, reflecting what they block. With
         `inflow` = (textures, grids, parent): in the first iteration, light enters from
         the parent cascade grids[parent] (its layer of `textures`). Returns the volume
@@ -29,7 +31,8 @@ class PropagatePass:
         # A variant per feature set, so that what is off costs nothing; of each, one that
         # reads binding 0 and writes 1 (even steps) and one the other way (odd steps).
         features = {"OCCLUSION": int(geometry is not None),
-                    "REFLECTION": int(geometry is not None and albedo is not None)}
+                    "REFLECTION": int(geometry is not None and albedo is not None),
+                    **GEOMETRY_DEFINES}
         even, odd = (self.programs.compute("propagate.glsl", {**features, "INFLOW": 0,
                                                                "SOURCE": k}) for k in (0, 1))
         first_step = even

@@ -4,15 +4,12 @@
 // to the one cell it lies in made the volume jump whenever a surfel crossed a cell border:
 // camera surfels slide over the surfaces as the camera moves, and a fixed (snapped) grid
 // then flickered (lpv/stability.py); splatted, a surfel's share moves with it smoothly.
-// The blocking potential of a surfel for light travelling along w is A / h^2 |n.w| (two-sided, as our surfaces are); |n.w| is
-// even, so its 2-band SH has no band 1 and band 0 evaluates to 1/2 everywhere (its mean
-// over the sphere): the 2-band blocking potential of a cell is coverage / 2 in every
-// direction, and the coverage is all that needs storing. (A one-sided lobe max(0, -n.w)
-// keeps a direction but blocks nothing from the unseen side; measured worse on cornell and
-// sunroom, NRMSE 0.768 vs 0.737 and 0.479 vs 0.382.) Geometry cells are centred on the
-// light volume's corners: cell i spans grid_origin + (i - 1/2 .. i + 1/2) h, i = 0 .. n.
+// Each surfel also adds its coverage's share along each axis, c n_k^2, from which
+// propagation evaluates the blocking potential in any direction (geometry_volume.glsl;
+// two-sided, as our surfaces are). Geometry cells are centred on the light volume's
+// corners: cell i spans grid_origin + (i - 1/2 .. i + 1/2) h, i = 0 .. n.
 // Each source (0: RSMs, 1: camera) has its own integer sums, so that a surface seen by both
-// is not counted twice (the resolve keeps the larger of the two). Each also sums
+// is not counted twice (the resolve keeps the one with the larger coverage). Each also sums
 // coverage * albedo, for the cells' mean albedo (reflections, bounces > 1).
 // In a cascade finer than the coarsest, surfels larger than a cell's face are left to the
 // coarser cascades: one such surfel per cell would be capped at full coverage and leave
@@ -44,8 +41,10 @@ void main() {
     if (any(lessThan(base, ivec3(-1))) || any(greaterThanEqual(base, ivec3(m)))) return;
     float coverage = min(area / (grid_cell * grid_cell), 1.0);
     vec3 albedo = texelFetch(surfel_albedo, t, 0).rgb;
-    float values[GV_VALUES] = float[GV_VALUES](coverage, coverage * albedo.r,
-                                               coverage * albedo.g, coverage * albedo.b);
+    vec3 n2 = n_area.xyz * n_area.xyz / dot(n_area.xyz, n_area.xyz);
+    float values[GV_VALUES] = float[GV_VALUES](coverage * n2.x, coverage * n2.y, coverage * n2.z,
+                                               coverage * albedo.r, coverage * albedo.g,
+                                               coverage * albedo.b);
     int m3 = m * m * m;
     for (int corner = 0; corner < 8; corner++) {
         ivec3 o = ivec3(corner & 1, (corner >> 1) & 1, corner >> 2);
@@ -55,7 +54,7 @@ void main() {
         float weight = w.x * w.y * w.z;
         int i = (c.z * m + c.y) * m + c.x;
         // ALBEDO (compiled in) 0: only the coverage; the albedo sums serve reflections alone.
-        for (int k = 0; k < (ALBEDO != 0 ? GV_VALUES : 1); k++) {
+        for (int k = 0; k < (ALBEDO != 0 ? GV_VALUES : GV_AXES); k++) {
             int v = int(round(weight * values[k] * fixed_scale));
             if (v != 0)  // black surfels add no albedo
                 atomicAdd(gv_sums[(GV_VALUES * source + k) * m3 + i], v);

@@ -1,4 +1,5 @@
-// Geometry sums -> the coverage volume (r32f) and the albedo volume (rgba32f), per cell
+// Geometry sums -> the geometry volume (rgba8, geometry_volume.glsl) and the albedo volume
+// (rgba32f), per cell
 // from the source (RSMs or camera) that saw more coverage, so that a surface seen by both
 // counts once. The albedo volume holds (sum of coverage * albedo, sum of coverage), left
 // unnormalised so that interpolating it and then dividing gives the coverage-weighted mean
@@ -8,7 +9,7 @@ layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 uniform float fixed_scale;
 #include "geometry_sums.glsl"
 // Image units fixed here: moderngl does not set image uniforms reliably.
-layout(r32f, binding = 0) writeonly uniform image3D coverage_volume;
+layout(rgba8, binding = 0) writeonly uniform image3D coverage_volume;
 layout(rgba32f, binding = 1) writeonly uniform image3D albedo_volume;
 
 void main() {
@@ -21,7 +22,10 @@ void main() {
         v[k] = float(gv_sums[k * m3 + i]) / fixed_scale;
         gv_sums[k * m3 + i] = 0;
     }
-    int s = v[0] >= v[GV_VALUES] ? 0 : GV_VALUES;  // the source with the larger coverage
-    imageStore(coverage_volume, c, vec4(v[s]));
-    imageStore(albedo_volume, c, vec4(v[s + 1], v[s + 2], v[s + 3], v[s]));
+    float coverage0 = v[0] + v[1] + v[2], coverage1 = v[GV_VALUES] + v[GV_VALUES + 1] + v[GV_VALUES + 2];
+    int s = coverage0 >= coverage1 ? 0 : GV_VALUES;  // the source with the larger coverage
+    vec3 axes = vec3(v[s], v[s + 1], v[s + 2]);
+    float coverage = axes.x + axes.y + axes.z;
+    imageStore(coverage_volume, c, vec4(axes, coverage) / GV_RANGE);
+    imageStore(albedo_volume, c, vec4(v[s + 3], v[s + 4], v[s + 5], coverage));
 }

@@ -5,13 +5,14 @@
 // lpv/reference/propagate.py derive it). The result goes to dst and is added to acc.
 // With occlusion, each face's flux is first multiplied by 1 - B(w_f), the blocking
 // potential in that face's direction, interpolated at the centre of the face that the
-// source and destination share (where the light crosses into the destination). In 2-band
-// SH a two-sided surface blocks the same in every direction, B = coverage / 2 clamped to
-// [0, 1] (geometry_inject.glsl), so one value serves all five faces.
+// source and destination share (where the light crosses into the destination): the
+// geometry there is read once and evaluated in each face's own direction
+// (geometry_volume.glsl).
 // With reflection (more than one bounce), the light each cell sends towards a neighbour
 // and that the geometry there blocks is reflected diffusely: times the occluders' mean
 // albedo it is re-emitted in the cell it came from, a half cell before the occluder, as a
-// cosine lobe pointing back (the occluder faces the light it blocks).
+// cosine lobe pointing back (the occluder faces the light it blocks); what each of the five
+// faces' light meets is blocked in that face's direction.
 // With inflow (the first iteration of a cascade nested in a coarser one), a neighbour
 // outside the grid is not empty: it holds the parent cascade's accumulated light there,
 // which enters once through the grid's faces and then propagates inside. The parent's
@@ -22,6 +23,7 @@
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "sh.glsl"
 #include "volume.glsl"
+#include "geometry_volume.glsl"
 // The two ping-pong volumes stay bound at 0 and 1; the variant with SOURCE 1 reads the
 // second and writes the first, so alternate steps need no rebinding.
 #if SOURCE
@@ -34,7 +36,7 @@ layout(std430, binding = 1) writeonly buffer Destination { vec4 dst[]; };
 layout(std430, binding = 2) buffer Accumulated { vec4 acc[]; };
 // Compiled in variants: OCCLUSION 1 attenuates by the geometry volume (else free space);
 // REFLECTION 1 reflects what it blocks (bounces > 1).
-uniform sampler3D geometry;         // coverage of (n+1)^3 cells on this grid's corners
+uniform sampler3D geometry;         // (n+1)^3 cells on this grid's corners (geometry_volume.glsl)
 uniform sampler3D geometry_albedo;  // (sum of coverage * albedo, sum of coverage)
 #if INFLOW
 #include "cascades.glsl"
@@ -65,12 +67,17 @@ void load_inflow(ivec3 cell) {
     src_cb = scale * texture(lpv_b, uvw);
 }
 #endif
-float transmitted;  // 1 - blocking potential at the shared face
+vec3 face_axes;  // the geometry's axis shares at the shared face
 
-float blocking_at(vec3 face) { return clamp(0.5 * texture(geometry, geometry_uvw(face)).x, 0.0, 1.0); }
+vec3 axes_at(vec3 face) { return geometry_axes(texture(geometry, geometry_uvw(face))); }
 
 void through_face(vec3 w, vec3 normal, float solid_angle) {
     vec4 y = sh_basis(w);
+#if OCCLUSION
+    float transmitted = 1.0 - blocking(face_axes, w);
+#else
+    float transmitted = 1.0;
+#endif
     vec3 intensity = transmitted * max(vec3(0.0), vec3(dot(src_cr, y), dot(src_cg, y), dot(src_cb, y)));
     vec4 lobe = sh_cosine_lobe(normal) * (solid_angle / PI);
     out_r += intensity.r * lobe;
@@ -93,9 +100,7 @@ void from_neighbour(ivec3 c, ivec3 m) {
 #endif
     vec3 f = vec3(m);
 #if OCCLUSION
-    transmitted = 1.0 - blocking_at(vec3(c) + 0.5 - 0.5 * f);  // the shared face's centre
-#else
-    transmitted = 1.0;
+    face_axes = axes_at(vec3(c) + 0.5 - 0.5 * f);  // the shared face's centre
 #endif
     through_face(f, f, FRONT_SOLID_ANGLE);
     through_face(SIDE_MAIN * f + SIDE_SIDE * f.yzx, f.yzx, SIDE_SOLID_ANGLE);
@@ -111,15 +116,17 @@ void reflect_towards(ivec3 c, ivec3 m) {
     vec3 face = vec3(c) + 0.5 + 0.5 * f;
     vec4 a = texture(geometry_albedo, geometry_uvw(face));
     if (a.w <= 0.0) return;
+    vec3 axes = axes_at(face);
     vec3 sides[4] = vec3[4](f.yzx, -f.yzx, f.zxy, -f.zxy);
     vec3 sent = vec3(0.0);
     for (int k = 0; k < 5; k++) {
         vec3 w = k == 0 ? f : SIDE_MAIN * f + SIDE_SIDE * sides[k - 1];
         vec4 y = sh_basis(w);
         float solid_angle = k == 0 ? FRONT_SOLID_ANGLE : SIDE_SOLID_ANGLE;
-        sent += solid_angle * max(vec3(0.0), vec3(dot(src_cr, y), dot(src_cg, y), dot(src_cb, y)));
+        sent += solid_angle * blocking(axes, w) *
+                max(vec3(0.0), vec3(dot(src_cr, y), dot(src_cg, y), dot(src_cb, y)));
     }
-    vec3 reflected = a.rgb / a.w * blocking_at(face) * sent;
+    vec3 reflected = a.rgb / a.w * sent;
     vec4 lobe = sh_cosine_lobe(-f) / PI;
     out_r += reflected.r * lobe;
     out_g += reflected.g * lobe;

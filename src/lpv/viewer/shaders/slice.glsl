@@ -1,7 +1,8 @@
 // One slice of a volume of the last frame, cell by cell (no filtering), fitted into `rect`.
 // Light volume: the band-0 coefficient of each cell's intensity is its mean over directions
 // times 1/Y00; as a radiance (intensity over the cell's cross-section h^2, as shade.glsl
-// reads the volume) it is tone-mapped like the picture. Geometry volume: coverage, grey.
+// reads the volume) it is tone-mapped like the picture. Geometry volume: coverage, grey
+// (the occluder texture's alpha, in units of geometry_range; gpu/shaders/geometry_volume.glsl).
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif
@@ -9,7 +10,7 @@
 #ifdef FRAGMENT_SHADER
 #include "sh.glsl"
 #include "tonemap_curve.glsl"
-uniform sampler3D vol_r;   // light: R, G, B SH textures; geometry: coverage in vol_r
+uniform sampler3D vol_r;   // light: R, G, B SH textures; geometry: the occluders in vol_r
 uniform sampler3D vol_g;
 uniform sampler3D vol_b;
 uniform int kind;          // 0 light volume, 1 geometry coverage
@@ -18,6 +19,7 @@ uniform int slice;         // cell index along the axis
 uniform int layer;         // light volume: the cascade's layer along z (lpv/gpu/volume.py)
 uniform float cell;        // cell side h [m]
 uniform float exposure;
+uniform float geometry_range;
 uniform vec4 rect;
 out vec4 out_color;
 
@@ -38,7 +40,7 @@ void main() {
         vec3 band0 = vec3(texelFetch(vol_r, c, 0).x, texelFetch(vol_g, c, 0).x, texelFetch(vol_b, c, 0).x);
         v = srgb_encode(aces(max(band0 * sh_basis(vec3(0.0)).x / (cell * cell) * exposure, vec3(0.0))));
     } else {
-        v = vec3(clamp(texelFetch(vol_r, c, 0).x * exposure, 0.0, 1.0));
+        v = vec3(clamp(texelFetch(vol_r, c, 0).a * geometry_range * exposure, 0.0, 1.0));
     }
     out_color = vec4(v, 1.0);
 }
