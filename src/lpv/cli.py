@@ -71,8 +71,10 @@ def _render(args) -> None:
     from . import output
     from .renderer import Renderer
 
+    if args.frames is not None or args.animate:
+        return _render_animation(args)
     settings = _settings(args)
-    out = Path(args.output)
+    out = Path(args.output or "out.png")
     _require_suffix(out, ".png")
     if out.is_dir():
         raise InputError(f"output {out} is a directory")
@@ -87,6 +89,25 @@ def _render(args) -> None:
           else f"gi {settings.gi}")
     print(f"{scene.name}: {settings.width}x{settings.height}, {gi}, "
           f"{frame.timings['frame']:.0f} ms -> {out}" + (f" and AOVs in {args.aovs}" if args.aovs else ""))
+
+
+def _render_animation(args) -> None:
+    from .renderer import Renderer
+    from .sequence import render_sequence
+    from .video import check_target
+
+    if args.frames is None or not args.animate:
+        raise InputError("an animation needs both --frames N and --animate")
+    out = args.output or "anim.mp4"
+    check_target(out)  # before anything is rendered
+    if args.aovs and Path(args.aovs).exists() and not Path(args.aovs).is_dir():
+        raise InputError(f"--aovs {args.aovs} exists and is not a directory")
+    settings = _settings(args)
+    scene = _load_view(args)
+    report = render_sequence(Renderer(settings), scene, args.frames, args.fps, out, args.aovs)
+    print(f"{scene.name}: {report['frames']} frames at {settings.width}x{settings.height}, "
+          f"{args.fps:g} fps, median {report['median_ms']:.0f} ms a frame -> {out}"
+          + (f" and per-frame AOVs in {args.aovs}/NNNN" if args.aovs else ""))
 
 
 def _bench(args) -> None:
@@ -243,8 +264,17 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     r = sub.add_parser("render", help="render a scene to PNG (and linear AOVs)")
     _common(r)
-    r.add_argument("-o", "--output", default="out.png", help="PNG file (default %(default)s)")
-    r.add_argument("--aovs", default=None, help="directory for color/direct/indirect/albedo/normal .npy")
+    r.add_argument("-o", "--output", default=None,
+                   help="PNG file (default out.png); with --frames: .mp4, .gif or numbered PNGs "
+                        "such as frames/%%04d.png (default anim.mp4)")
+    r.add_argument("--aovs", default=None, help="directory for color/direct/indirect/albedo/normal "
+                                                ".npy; with --frames, one folder per frame in it")
+    r.add_argument("--frames", type=int, default=None,
+                   help="with --animate: render N frames of the scene's animation")
+    r.add_argument("--animate", action="store_true",
+                   help="play the scene's animation (cornell: the tall box slides)")
+    r.add_argument("--fps", type=float, default=24.0,
+                   help="animation frames per second of scene time and of the movie (24)")
     r.set_defaults(run=_render)
     b = sub.add_parser("bench", help="median per-pass and frame times")
     _common(b)

@@ -58,3 +58,16 @@ def normal_matrix(linear: np.ndarray) -> np.ndarray:
     cofactor = np.stack([np.cross(linear[1], linear[2]), np.cross(linear[2], linear[0]),
                          np.cross(linear[0], linear[1])])
     return cofactor * (-1.0 if np.linalg.det(linear) < 0 else 1.0)
+
+
+def translation(offset) -> np.ndarray:
+    m = np.eye(4)
+    m[:3, 3] = np.asarray(offset, np.float64)
+    return m
+
+
+def transform_box(matrix: np.ndarray, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """The axis-aligned bounds of the box [lo, hi] under an affine 4x4 `matrix`: those of its
+    8 transformed corners, which contain every point of the transformed box."""
+    corners = box_corners(lo, hi) @ matrix[:3, :3].T + matrix[:3, 3]
+    return corners.min(axis=0), corners.max(axis=0)

@@ -207,16 +207,6 @@ def test_cache_returns_the_same_arrays_without_rendering(monkeypatch, tmp_path):
         lm.reference_aovs(_textured_quad(), scene.camera, 16, 16, 4, seed=1, progress=False)
 
 
-def test_progress_bar_only_after_a_second(capsys):
-    quick = lm._Progress(2, True, "ref")
-    quick.step(), quick.step(), quick.close()
-    assert capsys.readouterr().err == ""
-    slow = lm._Progress(2, True, "ref")
-    slow.start -= 2.0
-    slow.step(), slow.step(), slow.close()
-    assert capsys.readouterr().err.endswith("2/2\n")
-
-
 @pytest.fixture
 def fresh_choice(monkeypatch):
     """choose_variant() as in a new process, with a failing probe and a fake libLLVM 19."""

@@ -4,11 +4,12 @@
     ref = reference_aovs(scene, scene.camera, 256, 256, spp=256)
     ref["indirect"]  # (256, 256, 3) float32, the same quantity as our frame.aovs["indirect"]
 
-The export is exact for what the scene model holds: the same world-space triangles with
-their vertex normals and UVs, two-sided diffuse materials (alpha-masked ones inside a
-`mask`), Mitsuba's own `directional` and `spot` emitters (whose units and falloff the model
-copies) and a pinhole camera with our vertical field of view and our view frame. References
-are cached on disk, keyed by a hash of everything that determines them.
+The export is exact for what the scene model holds: the same world-space triangles (each
+mesh's vertices through its transform) with their vertex normals and UVs, two-sided diffuse
+materials (alpha-masked ones inside a `mask`), Mitsuba's own `directional` and `spot`
+emitters (whose units and falloff the model copies) and a pinhole camera with our vertical
+field of view and our view frame. References are cached on disk, keyed by a hash of
+everything that determines them.
 """
 from __future__ import annotations
 
@@ -18,13 +19,14 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
 from .. import transforms
 from ..errors import InputError
+from ..progress import Progress
+from ..reference.placement import world_vertices
 from ..scene.model import Camera, DirectionalLight, Material, Mesh, PointLight, Scene, SpotLight
 
 PREFERRED_VARIANT = "llvm_ad_rgb"
@@ -166,7 +168,9 @@ def _mask_opacity(mi, material: Material) -> dict:
 
 
 def _mesh(mi, mesh: Mesh, start: int, stop: int, material: Material, name: str):
-    """Triangles [start, stop) of `mesh` as a Mitsuba mesh with only the vertices they use."""
+    """Triangles [start, stop) of `mesh` as a Mitsuba mesh with only the vertices they use,
+    in world space: the vertices go through the mesh's transform here (what a `to_world`
+    would do on loading a file), as our vertex stage moves them."""
     used, faces = np.unique(mesh.indices[start:stop].ravel(), return_inverse=True)
     uvs = mesh.uvs[used].copy()
     # Our v (OpenGL, trimesh) is 0 at the bottom of the image; Mitsuba's is 0 at the top,
@@ -177,8 +181,9 @@ def _mesh(mi, mesh: Mesh, start: int, stop: int, material: Material, name: str):
     shape = mi.Mesh(name, vertex_count=len(used), face_count=stop - start, props=props,
                     has_vertex_normals=True, has_vertex_texcoords=True)
     params = mi.traverse(shape)
-    params["vertex_positions"] = mesh.positions[used].ravel()
-    params["vertex_normals"] = mesh.normals[used].ravel()
+    positions, normals = world_vertices(mesh)
+    params["vertex_positions"] = positions[used].astype(np.float32).ravel()
+    params["vertex_normals"] = normals[used].astype(np.float32).ravel()
     params["vertex_texcoords"] = uvs.ravel()
     params["faces"] = faces.astype(np.uint32)
     params.update()
@@ -251,27 +256,6 @@ def to_mitsuba(scene: Scene, camera: Camera, width: int, height: int, spp: int,
 
 # ---------------------------------------------------------------------------- rendering
 
-class _Progress:
-    """A one-line bar on stderr, shown only once the work has taken more than a second."""
-
-    def __init__(self, total: int, enabled: bool, label: str):
-        self.total, self.enabled, self.label = total, enabled, label
-        self.done, self.shown = 0, False
-        self.start = time.perf_counter()
-
-    def step(self):
-        self.done += 1
-        if self.enabled and time.perf_counter() - self.start > 1.0:
-            filled = round(30 * self.done / self.total)
-            print(f"\r{self.label} [{'#' * filled}{'.' * (30 - filled)}] {self.done}/{self.total}",
-                  end="", file=sys.stderr, flush=True)
-            self.shown = True
-
-    def close(self):
-        if self.shown:
-            print(file=sys.stderr, flush=True)
-
-
 def _chunk_spp(spp: int) -> list[int]:
     n = min(CHUNKS, spp)
     base, extra = divmod(spp, n)
@@ -287,8 +271,8 @@ def _render(scene: Scene, camera: Camera, width: int, height: int, spp: int, bou
                    "direct": mi.load_dict(_integrator("path", 2, masks)),
                    "color": mi.load_dict(_integrator("path", 2 + bounces, masks))}
     chunks = _chunk_spp(spp)
-    bar = _Progress(len(chunks) * len(integrators), progress,
-                    f"mitsuba {width}x{height} {spp} spp")
+    bar = Progress(len(chunks) * len(integrators), progress,
+                   f"mitsuba {width}x{height} {spp} spp")
     sums = {}
     for c, n in enumerate(chunks):
         # The same seed for `direct` and `color` within a chunk: their first two path
@@ -330,7 +314,10 @@ def _feed(h, value):
 
 def _cache_key(scene: Scene, camera: Camera, settings: tuple) -> str:
     h = hashlib.sha256()
-    _feed(h, [(m.positions, m.normals, m.uvs, m.indices, m.ranges) for m in scene.meshes])
+    # A transform counts where it moves a mesh, so that still scenes keep the keys they had.
+    _feed(h, [(m.positions, m.normals, m.uvs, m.indices, m.ranges)
+              + ((m.transform,) if not np.array_equal(m.transform, np.eye(4)) else ())
+              for m in scene.meshes])
     _feed(h, [(m.albedo, m.texture, m.opacity, m.alpha_cutoff) for m in scene.materials])
     _feed(h, [(type(light).__name__, sorted(vars(light).items())) for light in scene.lights])
     _feed(h, (camera.position, camera.target, camera.up, camera.fov))

@@ -6,6 +6,7 @@ import weakref
 import moderngl
 import numpy as np
 
+from .. import transforms
 from ..scene.model import Material, Mesh
 
 # Interleaved vertex attributes and their float counts.
@@ -17,8 +18,6 @@ class MeshBuffers:
         self.vbo = ctx.buffer(_interleaved(mesh))
         self.ibo = ctx.buffer(mesh.indices.tobytes())
         self.ranges = list(mesh.ranges)
-        # The diagonal of its bounding box [m]: cascades leave meshes smaller than a cell out.
-        self.size = _diagonal(mesh)
         self._ctx = ctx
         self._vaos: dict[int, moderngl.VertexArray] = {}
 
@@ -40,7 +39,15 @@ class MeshBuffers:
 
 
 def _diagonal(mesh: Mesh) -> float:
-    return float(np.linalg.norm(np.ptp(mesh.positions, axis=0))) if len(mesh.positions) else 0.0
+    """The diagonal [m] of the mesh's world bounding box, where its transform puts it."""
+    box = mesh.bounds()
+    return float(np.linalg.norm(box[1] - box[0])) if box is not None else 0.0
+
+
+def placement(mesh: Mesh) -> dict:
+    """The vertex stage's per-draw uniforms (surface_vertex.glsl) for the mesh's transform."""
+    return {"model": transforms.gl_bytes(mesh.transform),
+            "normal_matrix": transforms.gl_bytes(transforms.normal_matrix(mesh.transform[:3, :3]))}
 
 
 def _interleaved(mesh: Mesh) -> bytes:
@@ -65,15 +72,6 @@ class SceneBuffers:
             weakref.finalize(mesh, buf.release)
             self.uploads += 1
         return buf
-
-    def refresh(self, mesh: Mesh) -> None:
-        """Rewrite the GPU copy of a mesh whose vertex data changed in place (same vertex
-        count): an animated mesh then costs one small buffer write per frame, not a new
-        upload with new vertex arrays."""
-        buf = self._meshes.get(mesh)
-        if buf is not None:
-            buf.vbo.write(_interleaved(mesh))
-            buf.size = _diagonal(mesh)
 
     def _upload(self, cache, material: Material, img: np.ndarray) -> moderngl.Texture:
         tex = cache.get(material)
@@ -103,12 +101,13 @@ class SceneBuffers:
     def draw(self, scene, program, materials: bool = True, min_size: float = 0.0):
         """Draw every mesh of `scene` with `program` (a SurfaceProgram): ranges of masked
         materials with its masked variant, the others with its opaque one; with
-        `materials`, albedo uniforms are set per range. Meshes whose bounding box's
-        diagonal is below `min_size` [m] are skipped."""
+        `materials`, albedo uniforms are set per range; each mesh's transform per mesh.
+        Meshes whose world bounding box's diagonal is below `min_size` [m] are skipped."""
         for mesh in scene.meshes:
             buf = self.mesh(mesh)
-            if buf.size < min_size:
+            if min_size > 0.0 and _diagonal(mesh) < min_size:
                 continue
+            program.set(placement(mesh))
             for start, stop, mat_index in buf.ranges:
                 mat = scene.materials[mat_index]
                 prog = program.opaque if mat.opacity is None else program.masked

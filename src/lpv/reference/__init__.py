@@ -7,8 +7,9 @@ from .cascades import cascaded_irradiance, inflow_shell, transfer
 from .geometry import blocking, geometry_grid, inject_geometry
 from .inject import inject
 from .lookup import irradiance, sample
+from .placement import world_vertices
 from .propagate import propagate, propagate_step
 from .tonemap import tonemap
 
 __all__ = ["blocking", "cascaded_irradiance", "inflow_shell", "transfer", "geometry_grid", "inject", "inject_geometry", "irradiance", "propagate", "propagate_step", "sample",
-           "tonemap"]
+           "tonemap", "world_vertices"]

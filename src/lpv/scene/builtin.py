@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import transforms
+from .animation import Slide
 from .model import Camera, DirectionalLight, Material, Mesh, Scene, SpotLight
 
 
@@ -50,6 +51,7 @@ class _Builder:
         self.transformed_cube(mat, np.hstack([np.diag(h), c[:, None]]))
 
     def mesh(self, name: str) -> Mesh:
+        """The triangles added since the last mesh() as one Mesh."""
         pos, nrm, uvs, idx, ranges = [], [], [], [], []
         base, tri = 0, 0
         for mat in sorted(self.parts):
@@ -60,6 +62,7 @@ class _Builder:
                 base += len(p)
                 tri += len(faces)
             ranges.append((start, tri, mat))
+        self.parts = {}
         return Mesh(np.vstack(pos), np.vstack(nrm), np.vstack(idx), np.vstack(uvs), ranges, name)
 
 
@@ -69,7 +72,9 @@ def cornell() -> Scene:
     Geometry, colours and camera of `mi.cornell_box()` (values in REFERENCE.md). The area
     light is replaced by a spot at (0, 0.95, 0) whose 60 degree cone lights the floor, the
     boxes and the lower walls; the ceiling lies outside any cone pointing down, so it
-    receives indirect light alone.
+    receives indirect light alone. The tall box is a mesh of its own, "tall box": its
+    animation (`--animate`) slides it under the spot from beside the red wall to beside
+    the green one and back, every 2 s.
     """
     b = _Builder()
     white = b.material("white", (0.885809, 0.698859, 0.666422))
@@ -83,9 +88,14 @@ def cornell() -> Scene:
     b.transformed_cube(white, [[0.286891, 0, -0.0877115, 0.335],
                                [0, 0.3, 0, -0.7],
                                [0.0877115, 0, 0.286891, 0.38]])
+    room = b.mesh("cornell")
     b.transformed_cube(white, [[0.28491, 0, 0.0939491, -0.33],
                                [0, 0.61, 0, -0.4],
                                [-0.0939491, 0, 0.28491, -0.28]])
+    tall = b.mesh("tall box")
+    # 0.9 m right stops 5 cm short of the green wall; 0.2 m back keeps it at least 5 cm
+    # from the short box all the way (a straight slide would cut through its corner).
+    slide = Slide("tall box", offset=(0.9, 0.0, -0.2), period_s=2.0)
     # The on-axis intensity of Mitsuba's area light, L * A = (18.387, 13.9873, 6.75357) W/m^2/sr
     # * 0.46 m * 0.38 m; this cone then emits about 1.1 x that light's power pi L A.
     spot = SpotLight(position=(0.0, 0.95, 0.0), direction=(0, -1, 0),
@@ -98,8 +108,8 @@ def cornell() -> Scene:
         "red_wall": ((-1.01, -1, -1), (-0.99, 1, 1)),
         "green_wall": ((0.99, -1, -1), (1.01, 1, 1)),
     }
-    return Scene([b.mesh("cornell")], b.materials, [spot], camera, "cornell",
-                 exposure=4.0, regions=regions)
+    return Scene([room, tall], b.materials, [spot], camera, "cornell",
+                 exposure=4.0, regions=regions, animation=slide)
 
 
 def sunroom() -> Scene:

@@ -1,4 +1,8 @@
-"""Scene files (.obj, .gltf, .glb) through trimesh, turned into our Scene model."""
+"""Scene files (.obj, .gltf, .glb) through trimesh, turned into our Scene model.
+
+Node transforms are baked into the vertices: a mesh's object space is where the file puts
+it, its Mesh.transform starts as the identity, and Scene.set_transform(node name, M) moves
+the node from there (M is applied after the file's own transform)."""
 from __future__ import annotations
 
 from pathlib import Path

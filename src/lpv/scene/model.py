@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import transforms
+
 
 def _vec3(v, name: str) -> np.ndarray:
     a = np.asarray(v, dtype=np.float64).reshape(-1)
@@ -74,12 +76,15 @@ class Material:
 
 @dataclass(eq=False)
 class Mesh:
-    """An indexed triangle mesh in world space.
+    """An indexed triangle mesh in object space, placed in the world by `transform`.
 
     positions, normals: (V, 3) float32; uvs: (V, 2) float32; indices: (T, 3) uint32.
     Triangles [ranges[i][0], ranges[i][1]) use material ranges[i][2] (index into
-    Scene.materials). Meshes are compared by identity, so the renderer can keep one GPU copy
-    per Mesh object for as long as the object lives.
+    Scene.materials). `transform`: the 4x4 affine object -> world matrix (column vectors,
+    identity by default); normals go through transforms.normal_matrix of its linear part.
+    Meshes are compared by identity, so the renderer can keep one GPU copy per Mesh object
+    for as long as the object lives: the vertex data is fixed once made, and a moving
+    object changes its `transform` (Scene.set_transform), which costs no upload.
     """
     positions: np.ndarray
     normals: np.ndarray
@@ -87,6 +92,7 @@ class Mesh:
     uvs: np.ndarray | None = None
     ranges: list = field(default_factory=list)
     name: str = "mesh"
+    transform: np.ndarray | None = None
 
     def __post_init__(self):
         self.positions = np.ascontiguousarray(self.positions, dtype=np.float32).reshape(-1, 3)
@@ -105,10 +111,35 @@ class Mesh:
         if not self.ranges:
             self.ranges = [(0, len(self.indices), 0)]
         self.ranges = [(int(a), int(b), int(m)) for a, b, m in self.ranges]
+        self.transform = np.eye(4) if self.transform is None else self.transform
+        # Object-space bounds, once: bounds() then costs 8 corners, not a pass over vertices.
+        self._local_bounds = ((self.positions.min(axis=0).astype(np.float64),
+                               self.positions.max(axis=0).astype(np.float64)) if nv else None)
+
+    def __setattr__(self, key, value):
+        if key == "transform" and value is not None:
+            value = _affine(value, f"mesh {getattr(self, 'name', 'mesh')!r}: transform")
+        super().__setattr__(key, value)
 
     @property
     def triangle_count(self) -> int:
         return len(self.indices)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """World-space axis-aligned bounds (float64 min, max) under the transform; None for
+        a mesh without vertices."""
+        if self._local_bounds is None:
+            return None
+        return transforms.transform_box(self.transform, *self._local_bounds)
+
+
+def _affine(m, name: str) -> np.ndarray:
+    a = np.array(m, dtype=np.float64)
+    if a.shape != (4, 4) or not np.all(np.isfinite(a)) or not np.array_equal(a[3], [0, 0, 0, 1]):
+        raise ValueError(f"{name} must be a finite 4x4 affine matrix (last row 0 0 0 1)")
+    if np.linalg.det(a[:3, :3]) == 0.0:
+        raise ValueError(f"{name} is singular: it would flatten the mesh")
+    return a
 
 
 @dataclass(eq=False)
@@ -228,6 +259,9 @@ class Scene:
     regions: dict = field(default_factory=dict)
     # Named views (`lpv render SCENE --camera NAME`), so that views are reproducible.
     cameras: dict = field(default_factory=dict)
+    # A function of the time t [s] to {mesh name: 4x4 transform} (`lpv render --animate`,
+    # pose()); None for a still scene.
+    animation: object = None
 
     def __post_init__(self):
         if not self.meshes or sum(m.triangle_count for m in self.meshes) == 0:
@@ -239,16 +273,34 @@ class Scene:
                 if not 0 <= mat < len(self.materials):
                     raise ValueError(f"mesh {m.name!r} refers to missing material {mat}")
 
+    def set_transform(self, name: str, matrix) -> None:
+        """Place every mesh called `name` in the world by the 4x4 affine `matrix` (object ->
+        world). Nothing is uploaded again: the next frame draws the same GPU copy moved."""
+        meshes = [m for m in self.meshes if m.name == name]
+        if not meshes:
+            raise ValueError(f"scene {self.name!r} has no mesh {name!r} "
+                             f"(meshes: {', '.join(sorted({m.name for m in self.meshes}))})")
+        for m in meshes:
+            m.transform = matrix
+
+    def pose(self, t: float) -> None:
+        """Set the transforms the scene's animation gives for time t [s]."""
+        if self.animation is None:
+            raise ValueError(f"scene {self.name!r} has no animation")
+        for name, matrix in self.animation(float(t)).items():
+            self.set_transform(name, matrix)
+
     def surface_area(self) -> float:
-        """Total area of all triangles [m^2]."""
+        """Total area of all triangles [m^2], as placed by their transforms."""
         total = 0.0
         for m in self.meshes:
-            p = m.positions.astype(np.float64)[m.indices]
+            p = (m.positions.astype(np.float64) @ m.transform[:3, :3].T)[m.indices]
             total += 0.5 * float(np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum())
         return total
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Axis-aligned bounds of all geometry (float64 min, max)."""
-        lo = np.min([m.positions.min(axis=0) for m in self.meshes if len(m.positions)], axis=0)
-        hi = np.max([m.positions.max(axis=0) for m in self.meshes if len(m.positions)], axis=0)
-        return lo.astype(np.float64), hi.astype(np.float64)
+        """Axis-aligned world bounds of all geometry (float64 min, max), under the meshes'
+        transforms (each mesh's object-space box transformed: it may exceed the tight box
+        of the transformed vertices when a mesh is rotated)."""
+        boxes = [b for b in (m.bounds() for m in self.meshes) if b is not None]
+        return np.min([lo for lo, _ in boxes], axis=0), np.max([hi for _, hi in boxes], axis=0)

@@ -1,7 +1,7 @@
 """The animated object: a box that circles through the scene, turning as it goes, to show
-moving geometry and moving colour bleeding. It is one Mesh of 12 triangles whose vertices
-are transformed on the CPU (24 vertices: microseconds) and written into its existing GPU
-copy (SceneBuffers.refresh), so a frame makes no new upload and no new GL objects."""
+moving geometry and moving colour bleeding. It is one Mesh of 12 triangles in object space
+that moves by its transform (Mesh.transform), so a frame makes no upload and no new GL
+objects: the renderer draws the same vertex buffer with another matrix."""
 from __future__ import annotations
 
 import math
@@ -40,19 +40,20 @@ class MovingBox:
         self.radius = 0.3 * min(extent[0], extent[2])
         self.half = 0.08 * float(np.min(extent))
         self.period = period_s
-        self._local, self._normals, faces = _unit_cube()
-        self.mesh = Mesh(self._pose(0.0)[0], self._normals, faces,
-                         ranges=[(0, len(faces), material_index)], name="moving box")
+        positions, normals, faces = _unit_cube()
+        self.mesh = Mesh(positions * self.half, normals, faces,
+                         ranges=[(0, len(faces), material_index)], name="moving box",
+                         transform=self._pose(0.0))
         self.material = Material("moving box", ALBEDO)
 
-    def _pose(self, t: float):
+    def _pose(self, t: float) -> np.ndarray:
         a = 2 * math.pi * t / self.period
         c, s = math.cos(a), math.sin(a)
-        turn = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])  # about +y, once per circuit
-        offset = self.centre + self.radius * np.array([c, 0.0, -s])
-        return self._local * self.half @ turn.T + offset, self._normals @ turn.T
+        m = np.eye(4)
+        m[:3, :3] = [[c, 0, s], [0, 1, 0], [-s, 0, c]]  # about +y, once per circuit
+        m[:3, 3] = self.centre + self.radius * np.array([c, 0.0, -s])
+        return m
 
-    def update(self, t: float, buffers) -> None:
-        """Move the box to where it is at time t [s] and refresh its GPU copy."""
-        self.mesh.positions[:], self.mesh.normals[:] = self._pose(t)
-        buffers.refresh(self.mesh)
+    def update(self, t: float) -> None:
+        """Move the box to where it is at time t [s]."""
+        self.mesh.transform = self._pose(t)

@@ -179,7 +179,7 @@ class Viewer:
             self.scene.meshes = meshes
         if self.animate:
             self.time += dt
-            self.box.update(self.time, self.renderer.buffers)
+            self.box.update(self.time)
 
     def step(self) -> None:
         now = time.perf_counter()

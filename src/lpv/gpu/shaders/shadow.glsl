@@ -5,8 +5,9 @@
 #include "surface_vertex.glsl"
 #else
 uniform mat4 view_proj;
+uniform mat4 model;  // object -> world, as surface_vertex.glsl
 in vec3 in_position;
-void main() { gl_Position = view_proj * vec4(in_position, 1.0); }
+void main() { gl_Position = view_proj * (model * vec4(in_position, 1.0)); }
 #endif
 #endif
 

@@ -1,5 +1,9 @@
-// World-space triangles through a view-projection; positions are already in world space.
+// A mesh's triangles placed in the world by its transform (Mesh.transform), then through a
+// view-projection. Set per draw by SceneBuffers.draw: a moving object is the same vertex
+// buffer with another matrix, so moving it uploads nothing.
 uniform mat4 view_proj;
+uniform mat4 model;          // object -> world
+uniform mat3 normal_matrix;  // transforms.normal_matrix of model's linear part (not unit)
 in vec3 in_position;
 in vec3 in_normal;
 in vec2 in_uv;
@@ -8,8 +12,9 @@ out vec3 v_normal;
 out vec2 v_uv;
 
 void main() {
-    v_position = in_position;
-    v_normal = in_normal;
+    vec4 world = model * vec4(in_position, 1.0);
+    v_position = world.xyz;
+    v_normal = normal_matrix * in_normal;  // the fragment stages normalise it
     v_uv = in_uv;
-    gl_Position = view_proj * vec4(in_position, 1.0);
+    gl_Position = view_proj * world;
 }
