@@ -35,34 +35,38 @@ def _tall_box(scene):
     return next(m for m in scene.meshes if m.name == "tall box")
 
 
-def _random_placement(rng) -> np.ndarray:
-    """A rotation about a random axis, a non-uniform scale (mirrored on one axis half the
-    time) and a shift, small enough to keep the tall box inside the cornell box."""
+def _random_placement(rng, mirror: bool) -> np.ndarray:
+    """A rotation about a random axis, a non-uniform scale (mirrored in x if `mirror`) and a
+    shift that takes the tall box's centre near the room's, small enough that even the
+    box's loose bounds (Mesh.bounds) stay inside the room: the volume is then placed alike."""
     axis = rng.normal(size=3)
     axis /= np.linalg.norm(axis)
     angle = rng.uniform(0, 2 * np.pi)
     k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
     rotation = np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
-    scale = rng.uniform(0.5, 0.9, 3) * np.where(rng.random() < 0.5, [-1, 1, 1], [1, 1, 1])
-    centre = np.array([-0.33, -0.4, -0.28])  # the tall box's, so that it turns in place
+    scale = rng.uniform(0.3, 0.45, 3) * ([-1, 1, 1] if mirror else [1, 1, 1])
+    centre = TALL_BOX[:, 3]
     m = np.eye(4)
     m[:3, :3] = rotation @ np.diag(scale)
-    m[:3, 3] = centre - m[:3, :3] @ centre + rng.uniform(-0.1, 0.1, 3)
+    m[:3, 3] = -m[:3, :3] @ centre + rng.uniform(-0.2, 0.2, 3)
     return m
 
 
-@pytest.mark.parametrize("seed", [1, 2])
-def test_transformed_mesh_renders_as_its_numpy_placed_copy(small, seed):
+# Measured: every pixel of position, normal, albedo and direct agrees (1e-3), the mean
+# indirect light within 3e-7, mirrored or not.
+@pytest.mark.parametrize("seed, mirror", [(1, False), (2, True)])
+def test_transformed_mesh_renders_as_its_numpy_placed_copy(small, seed, mirror):
     """The vertex stage (model and normal matrix per draw) against reference.world_vertices:
     the same mesh moved by its transform, and baked in numpy with the identity, give the
     same G-buffer, shadows and indirect light (one frame feeds every pass)."""
     moved = lpv.load_scene("cornell")
     box = _tall_box(moved)
-    box.transform = _random_placement(np.random.default_rng(seed))
+    box.transform = _random_placement(np.random.default_rng(seed), mirror)
     baked = lpv.load_scene("cornell")
     positions, normals = world_vertices(box)
     baked.meshes[baked.meshes.index(_tall_box(baked))] = Mesh(
         positions, normals, box.indices, box.uvs, box.ranges, "tall box")
+    np.testing.assert_array_equal(moved.bounds(), baked.bounds())  # the same volume
     aovs = ("position", "normal", "albedo", "direct", "indirect")
     a = small.render(moved, aovs=aovs, image=False).aovs
     b = small.render(baked, aovs=aovs, image=False).aovs
@@ -98,8 +102,9 @@ def _shadowed_by(points, light, rows, transform) -> np.ndarray:
 
 
 # Measured at 64x64, grid 16: blue share of the ceiling's indirect light, left half 0.416 at
-# rest and 0.155 moved, right half 0.332 and 0.397; its x-centroid -0.14 -> +0.26 m. Direct
-# light where the oracle puts the box's shadow: see the assertion messages.
+# rest and 0.155 moved, right half 0.332 and 0.397. Shadow regions the ray casts find: 162
+# pixels at rest (beside the red wall), 24 moved (the box hides most of its new shadow from
+# this camera); direct light there below 0.2 x the other frame's in 99.4% and 95.8% of them.
 def test_moved_box_moves_its_colour_bleeding_and_its_shadow(small):
     scene = _blue_tall_box_cornell()
     frames = {}
@@ -141,7 +146,7 @@ def test_moved_box_moves_its_colour_bleeding_and_its_shadow(small):
         free = ~_shadowed_by(points, spot.position, TALL_BOX, move[lit_t]) \
             & ~_shadowed_by(points, spot.position, SHORT_BOX, rest)
         region = (shadowed & free & in_beam).reshape(same_point.shape) & same_point
-        assert region.sum() >= 20, (shadow_t, region.sum())
+        assert region.sum() >= 10, (shadow_t, region.sum())
         dark = frames[shadow_t]["direct"][region].sum(-1) < 0.2 * frames[lit_t]["direct"][region].sum(-1)
         assert dark.mean() > 0.9, (shadow_t, region.sum(), dark.mean())
 

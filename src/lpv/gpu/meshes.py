@@ -20,6 +20,19 @@ class MeshBuffers:
         self.ranges = list(mesh.ranges)
         self._ctx = ctx
         self._vaos: dict[int, moderngl.VertexArray] = {}
+        self._placed: tuple = (None, None)  # (transform bytes, its uniforms)
+
+    def placement(self, mesh: Mesh) -> dict:
+        """The vertex stage's per-draw uniforms (surface_vertex.glsl) for the mesh's
+        transform, remade only when it changed (the normal matrix costs ~0.1 ms in numpy:
+        per pass and mesh, it would add up in scenes of many meshes)."""
+        key = mesh.transform.tobytes()
+        if key != self._placed[0]:
+            m = mesh.transform
+            self._placed = (key, {
+                "model": transforms.gl_bytes(m),
+                "normal_matrix": transforms.gl_bytes(transforms.normal_matrix(m[:3, :3]))})
+        return self._placed[1]
 
     def vao(self, program: moderngl.Program) -> moderngl.VertexArray:
         key = program.glo
@@ -42,12 +55,6 @@ def _diagonal(mesh: Mesh) -> float:
     """The diagonal [m] of the mesh's world bounding box, where its transform puts it."""
     box = mesh.bounds()
     return float(np.linalg.norm(box[1] - box[0])) if box is not None else 0.0
-
-
-def placement(mesh: Mesh) -> dict:
-    """The vertex stage's per-draw uniforms (surface_vertex.glsl) for the mesh's transform."""
-    return {"model": transforms.gl_bytes(mesh.transform),
-            "normal_matrix": transforms.gl_bytes(transforms.normal_matrix(mesh.transform[:3, :3]))}
 
 
 def _interleaved(mesh: Mesh) -> bytes:
@@ -107,7 +114,7 @@ class SceneBuffers:
             buf = self.mesh(mesh)
             if min_size > 0.0 and _diagonal(mesh) < min_size:
                 continue
-            program.set(placement(mesh))
+            program.set(buf.placement(mesh))
             for start, stop, mat_index in buf.ranges:
                 mat = scene.materials[mat_index]
                 prog = program.opaque if mat.opacity is None else program.masked
