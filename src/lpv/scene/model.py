@@ -12,6 +12,7 @@ Units of the lights (the same quantities Mitsuba 3's emitters take):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -261,7 +262,7 @@ class Scene:
     cameras: dict = field(default_factory=dict)
     # A function of the time t [s] to {mesh name: 4x4 transform} (`lpv render --animate`,
     # pose()); None for a still scene.
-    animation: object = None
+    animation: Callable[[float], dict] | None = None
 
     def __post_init__(self):
         if not self.meshes or sum(m.triangle_count for m in self.meshes) == 0:
