@@ -214,16 +214,18 @@ def _run(*args, cwd=None):
 QUICK = ["--size", "64x64", "--grid", "16", "--rsm", "64", "--shadow-map", "256"]
 
 
-def test_render_frames_writes_a_gif_of_the_moving_box(tmp_path):
+@pytest.mark.parametrize("suffix", [".gif", ".mp4"])
+def test_render_frames_writes_a_movie_of_the_moving_box(tmp_path, suffix):
     import imageio.v3 as iio
 
-    out = tmp_path / "x.gif"
+    out = tmp_path / f"x{suffix}"
     r = _run("render", "cornell", "--frames", "3", "--animate", "-o", str(out), "--fps", "3", *QUICK)
     assert r.returncode == 0, r.stderr
     assert "3 frames" in r.stdout
     frames = iio.imread(out, index=None)
     assert frames.shape == (3, 64, 64, 3)
-    # t = 0, 1/3, 2/3 s of a 2 s slide: each frame differs from the one before.
+    # t = 0, 1/3, 2/3 s of a 2 s slide: each frame differs from the one before (by more
+    # than H.264's loss).
     assert all(np.abs(frames[i + 1].astype(int) - frames[i]).mean() > 1 for i in range(2))
     assert not list(tmp_path.rglob(".*"))  # no temporary file left behind
 
