@@ -10,7 +10,7 @@ import numpy as np
 from . import cascades, transforms
 from .errors import InputError
 from .gpu import context as glctx
-from .gpu.lights import light_view
+from .gpu.lights import light_views
 from .gpu.meshes import SceneBuffers
 from .gpu.passes.direct import DirectPass
 from .gpu.passes.gather import GatherPass
@@ -108,8 +108,9 @@ class Renderer:
 
     def _cascade_rsm_views(self, scene: Scene, lo, hi, grids: list[Grid]):
         """The RSM views of camera-centred cascades, per cascade and light (cascade-major),
-        and the smallest mesh each RSM draws. A cascade's sun RSM covers that cascade
-        (within the scene), snapped to whole texels (unless settings.snap is off); a
+        and the smallest mesh each RSM draws (a point light has six views, its cube's faces;
+        a spot's or point light's views are the same in every cascade). A cascade's sun RSM
+        covers that cascade (within the scene), snapped to whole texels (unless settings.snap is off); a
         cascade coarser than the finest leaves out meshes smaller than one of its cells."""
         s = self.settings
         views, min_sizes = [], []
@@ -119,9 +120,10 @@ class Renderer:
             g_hi = np.minimum(np.asarray(grid.origin) + grid.cell_size * grid.n, hi)
             focus = ((g_lo + g_hi) / 2, min(math.sqrt(3) / 2 * grid.cell_size * grid.n, radius))
             for light in scene.lights:
-                views.append(light_view(light, lo, hi, focus=focus,
-                                        texels=s.rsm if s.snap else None))
-                min_sizes.append(grid.cell_size if c > 0 else 0.0)
+                for view in light_views(light, lo, hi, focus=focus,
+                                        texels=s.rsm if s.snap else None):
+                    views.append(view)
+                    min_sizes.append(grid.cell_size if c > 0 else 0.0)
         return views, min_sizes
 
     def render(self, scene: Scene, camera: Camera | None = None, aovs=AOVS,
@@ -136,7 +138,9 @@ class Renderer:
             self._check_grid(s.grid, s.occlusion)
         camera = camera or scene.camera
         lo, hi = scene.bounds()
-        views = [light_view(light, lo, hi) for light in scene.lights]  # direct light
+        # Direct light: a view per shadow map (a shadowed point light has six; one without
+        # shadows has none here).
+        views = [v for light in scene.lights for v in light_views(light, lo, hi)]
         count = cascades.count_for(s.cascades, lo, hi, camera)
         grids = (cascades.place(lo, hi, camera, s.grid, count, s.cascade_extent, s.snap)
                  if s.gi == "lpv" else [])
@@ -165,7 +169,7 @@ class Renderer:
             shadow_maps = shadow.run(self.buffers, scene, views)
         with timer("rsm"):
             rsms = rsm.run(self.buffers, scene, rsm_views, rsm_min_sizes)
-        lights = len(scene.lights)
+        lights = len(views)  # RSMs per cascade
         self._vpl_maps = rsms[-lights:] if lights else []  # the coarsest sees the whole scene
         volumes = None
         if s.gi == "lpv":

@@ -8,9 +8,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import transforms
-from ..scene.model import DirectionalLight, SpotLight
+from ..scene.model import DirectionalLight, PointLight, SpotLight
 
-DIRECTIONAL, SPOT = 0, 1
+DIRECTIONAL, SPOT, POINT = 0, 1, 2
+# A shadowed point light is seen through the six 90-degree faces of a cube around it, in
+# this order (face i looks along CUBE_AXES[i]); lights.glsl's cube_face() numbers them alike.
+CUBE_AXES = np.array([(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)],
+                     np.float64)
 
 
 @dataclass
@@ -19,6 +23,41 @@ class LightView:
     view_proj: np.ndarray
     uniforms: dict
     max_flux: float  # upper bound on the flux [W, per channel] the RSM can capture
+
+
+def light_views(light, lo: np.ndarray, hi: np.ndarray, focus=None, texels: int | None = None
+                ) -> list[LightView]:
+    """The views a light's shadow maps and RSMs are rendered from: one for a directional or
+    spot light (light_view), the six cube faces of a point light that casts shadows
+    (point_faces), none for a point light without shadows (lit and injected without maps)."""
+    if isinstance(light, PointLight):
+        return point_faces(light, lo, hi) if light.shadows else []
+    return [light_view(light, lo, hi, focus, texels)]
+
+
+def point_faces(light: PointLight, lo: np.ndarray, hi: np.ndarray) -> list[LightView]:
+    """Six perspective views of 90 degrees (a cube map's faces, as six 2D maps) from the
+    light's position out to the far corner of the scene box [lo, hi]; together they see
+    every direction once. Each face is a spot of half-angle 45 degrees without falloff
+    (light_tan_half = 1), so the RSM's texel solid angle and the shadow lookup are the
+    spot's; the direct pass lets a face light only the points in its own pyramid
+    (light_face). The view does not depend on a cascade's focus."""
+    p = light.position
+    far = float(np.max(np.linalg.norm(transforms.box_corners(lo, hi) - p, axis=1))) * 1.01
+    near = max(far * 1e-3, 1e-4)
+    proj = transforms.perspective(90.0, 1.0, near, far)
+    # A face subtends 4 pi / 6 sr, so the flux into it is at most I_max 4 pi / 6 [W]; the
+    # six faces' bounds add up to the light's 4 pi I_max. (The RSM's midpoint texel solid
+    # angles overshoot 4 pi / 6 by 0.1% at 16^2 texels, 4e-6 at 256^2: within the 2x
+    # headroom fixed_point_scale leaves.)
+    max_flux = float(np.max(light.intensity)) * 4 * math.pi / 6
+    views = []
+    for face, axis in enumerate(CUBE_AXES):
+        uniforms = dict(light_kind=POINT, light_dir=axis, light_pos=p,
+                        light_power=light.intensity, light_tan_half=1.0, light_face=face)
+        views.append(LightView(POINT, proj @ transforms.look_at(p, p + axis, (0, 1, 0)),
+                               uniforms, max_flux))
+    return views
 
 
 def light_view(light, lo: np.ndarray, hi: np.ndarray, focus=None, texels: int | None = None
@@ -64,5 +103,6 @@ def light_view(light, lo: np.ndarray, hi: np.ndarray, focus=None, texels: int | 
         # Flux into the cone is at most I_max * 2 pi (1 - cos cutoff).
         max_flux = float(np.max(light.intensity)) * 2 * math.pi * (1 - math.cos(cutoff))
     else:
-        raise TypeError(f"unsupported light type {type(light).__name__}")
+        raise TypeError(f"light_view takes a directional or spot light, not "
+                        f"{type(light).__name__} (light_views takes every kind)")
     return LightView(uniforms["light_kind"], proj @ view, uniforms, max_flux)

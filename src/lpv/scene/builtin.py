@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import transforms
-from .model import Camera, DirectionalLight, Material, Mesh, Scene, SpotLight
+from .model import Camera, DirectionalLight, Material, Mesh, PointLight, Scene, SpotLight
 
 
 class _Builder:
@@ -195,6 +195,51 @@ def leak() -> Scene:
                  regions=regions)
 
 
+def lamp() -> Scene:
+    """Two closed rooms joined by a door, lit only by a shadowed lamp (a point light) in one.
+
+    Inside 6 x 2.6 x 4 m (x in [-3, 3], y in [0, 2.6], z in [-2, 2]), split at x = 0 by a
+    partition 0.1 m thick with a door 0.9 m wide and 2 m high (z in [-0.45, 0.45]). The
+    lamp hangs at (-1.6, 2.1, 0.6) in the left room: the right room gets direct light only
+    through the door, on a patch of its floor and a band of its far wall; the partition's
+    shadow covers the rest of it (the region "shadowed_floor" is lit by bounces alone:
+    every ray from the lamp to it meets the partition at z > 0.45). Nothing is outside the
+    rooms, so no shell is needed: the lamp lights only their insides.
+    """
+    b = _Builder()
+    wall = b.material("wall", (0.8, 0.78, 0.74))
+    floor = b.material("floor", (0.6, 0.45, 0.3))
+    ceiling = b.material("ceiling", (0.85, 0.85, 0.85))
+    sofa = b.material("sofa", (0.7, 0.15, 0.1))
+    cabinet = b.material("cabinet", (0.2, 0.3, 0.6))
+    x0, x1, y0, y1, z0, z1 = -3.0, 3.0, 0.0, 2.6, -2.0, 2.0
+    t, dz, dy = 0.05, 0.45, 2.0  # half the partition's thickness; the door's half width, height
+    b.quad(floor, [(x0, y0, z0), (x1, y0, z0), (x1, y0, z1), (x0, y0, z1)], (0, 1, 0))
+    b.quad(ceiling, [(x0, y1, z0), (x1, y1, z0), (x1, y1, z1), (x0, y1, z1)], (0, -1, 0))
+    b.quad(wall, [(x0, y0, z0), (x1, y0, z0), (x1, y1, z0), (x0, y1, z0)], (0, 0, 1))
+    b.quad(wall, [(x0, y0, z1), (x1, y0, z1), (x1, y1, z1), (x0, y1, z1)], (0, 0, -1))
+    b.quad(wall, [(x0, y0, z0), (x0, y1, z0), (x0, y1, z1), (x0, y0, z1)], (1, 0, 0))
+    b.quad(wall, [(x1, y0, z0), (x1, y1, z0), (x1, y1, z1), (x1, y0, z1)], (-1, 0, 0))
+    b.box(wall, (-t, y0, z0), (t, y1, -dz))   # the partition either side of the door
+    b.box(wall, (-t, y0, dz), (t, y1, z1))
+    b.box(wall, (-t, dy, -dz), (t, y1, dz))   # and above it
+    b.box(sofa, (-2.9, 0.0, -1.9), (-2.1, 0.7, -0.6))
+    b.box(cabinet, (2.2, 0.0, -1.9), (2.9, 1.6, -1.2))
+    light = PointLight(position=(-1.6, 2.1, 0.6), intensity=(3.0, 2.6, 2.0), shadows=True)
+    camera = Camera(position=(-2.8, 1.6, -1.7), target=(0.6, 0.8, 0.4), fov=65.0)
+    cameras = {"dark_room": Camera(position=(2.8, 1.8, 0.0), target=(0.3, 0.3, 1.0), fov=70.0)}
+    e = 0.01
+    regions = {
+        "lamp_room": ((x0, y0, z0), (-t - e, y1, z1)),
+        "dark_room": ((t + e, y0, z0), (x1, y1, z1)),
+        "lit_floor": ((0.8, y0 - e, -0.6), (1.4, y0 + e, 0.1)),  # lit through the door
+        "shadowed_floor": ((t + e, y0 - e, 1.0), (1.5, y0 + e, z1)),
+        "ceiling": ((x0, y1 - e, z0), (x1, y1 + e, z1)),
+    }
+    return Scene([b.mesh("lamp")], b.materials, [light], camera, "lamp", exposure=3.0,
+                 regions=regions, cameras=cameras)
+
+
 def atrium() -> Scene:
     """An open courtyard 40 x 16 x 25 m, two storeys of arcades, textured, with banners."""
     from .atrium import atrium as build  # a module of its own: it is the largest scene
@@ -202,4 +247,4 @@ def atrium() -> Scene:
     return build()
 
 
-BUILTIN = {"atrium": atrium, "cornell": cornell, "leak": leak, "sunroom": sunroom}
+BUILTIN = {"atrium": atrium, "cornell": cornell, "lamp": lamp, "leak": leak, "sunroom": sunroom}

@@ -1,4 +1,10 @@
-"""Reflective shadow maps: per light, flux [W], normal and position of every texel's VPL."""
+"""Reflective shadow maps: per light view, flux [W], normal and position of every texel's VPL.
+
+A shadowed point light has six views, the faces of a cube (gpu/lights.py point_faces), so
+six RSMs of rsm^2 texels, each texel a VPL of flux albedo * I * dw (rsm.glsl) taken by
+injection and the geometry volume as a spot's are. Memory per RSM: rsm^2 x 60 bytes (flux,
+normal, position rgba32f, albedo rgba16f, depth), six of them per point light (per cascade,
+as every RSM view is)."""
 from __future__ import annotations
 
 from dataclasses import dataclass

@@ -1,4 +1,10 @@
-"""Shadow maps: depth from each light, sampled with hardware comparison for PCF."""
+"""Shadow maps: depth from each light view, sampled with hardware comparison for PCF.
+
+A shadowed point light is six views (gpu/lights.py point_faces), so its omnidirectional
+map is six 2D depth maps of 90 degrees drawn one after the other: moderngl 5 refuses a
+depth cube map as a depth attachment ("invalid depth attachment") and has no way to attach
+one layer of an array, and a layered draw would need a geometry shader emitting each
+triangle to six layers. Memory: 6 x shadow_map^2 x 4 bytes per point light."""
 from __future__ import annotations
 
 import moderngl

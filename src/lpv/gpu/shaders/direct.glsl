@@ -1,5 +1,7 @@
-// Direct light of one light with a percentage-closer filtered shadow map, added (blending)
-// into the direct-radiance target: L = albedo/pi * E_perp * max(0, n.l) * visibility.
+// Direct light of one light view with a percentage-closer filtered shadow map, added
+// (blending) into the direct-radiance target: L = albedo/pi * E_perp * max(0, n.l) * visibility.
+// A point light's six face views each light only the points in their own face's pyramid
+// (cube_face), so that the six passes add up to the light once.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif
@@ -13,18 +15,27 @@ uniform mat4 light_view_proj;
 uniform int shadow_size;
 out vec4 out_direct;
 
-// World-space size of one shadow-map texel at p.
+// World-space size of one shadow-map texel at p (a spot's or a cube face's on its axis,
+// where its texels are largest: towards a face's edges they subtend less).
 float shadow_texel(vec3 p) {
     if (light_kind == LIGHT_DIRECTIONAL) return 2.0 * light_half_extent / float(shadow_size);
     return 2.0 * light_tan_half * distance(p, light_pos) / float(shadow_size);
 }
 
 float visibility(vec3 p, vec3 n, vec3 to_light) {
-    // Normal offset (1.5 texels, more at grazing angles) against shadow acne.
+    // Bias against shadow acne: a normal offset of 1 texel, up to 2.5 at grazing angles,
+    // and 1e-4 of the window depth range in the comparison. The same for every kind of
+    // light: a point light's faces are spots of tan_half 1 (measured: no acne on the walls
+    // of a box around one, tests/test_point_shadow.py).
     float texel = shadow_texel(p);
     float slope = 1.0 - max(dot(n, to_light), 0.0);
     vec4 clip = light_view_proj * vec4(p + n * texel * (1.0 + 1.5 * slope), 1.0);
     vec3 uvz = clip.xyz / clip.w * 0.5 + 0.5;
+    // A point in a cube face's pyramid, pushed along its normal, may leave the face's
+    // frustum by up to the offset (a texel or two) near the face's edge: the edge texels
+    // (clamped lookup) stand for it there. Outside a spot's or the sun's map nothing casts
+    // a shadow.
+    if (light_kind == LIGHT_POINT) uvz.xy = clamp(uvz.xy, vec2(0.0), vec2(1.0));
     if (any(lessThan(uvz, vec3(0.0))) || any(greaterThan(uvz, vec3(1.0)))) return 1.0;
     // 4 hardware-filtered comparisons half a texel apart: a tent over 3 x 3 texels.
     float sum = 0.0;
@@ -39,6 +50,7 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
 void main() {
     Surface s = read_gbuffer(ivec2(gl_FragCoord.xy));
     if (!s.valid) discard;
+    if (light_kind == LIGHT_POINT && cube_face(s.position - light_pos) != light_face) discard;
     vec3 to_light;
     vec3 e_perp = light_incident(s.position, to_light);
     float cos_i = dot(s.normal, to_light);
