@@ -17,7 +17,7 @@ import lpv
 from lpv.compare import mitsuba as lm
 from lpv.compare.metrics import nrmse
 from lpv.scene.builtin import BUILTIN, _Builder
-from lpv.scene.model import Camera, DirectionalLight, Material, Scene, SpotLight
+from lpv.scene.model import Camera, DirectionalLight, Material, PointLight, Scene, SpotLight
 
 # Not imported here: lm.choose_variant() may have to set DRJIT_LIBLLVM_PATH before the
 # first import of Mitsuba (Dr.Jit reads it then).
@@ -81,6 +81,7 @@ def test_exported_scene_loads_with_every_range_and_light(builtin):
 #                    leak 1.0000 (all pixels 0.951)
 #   normal agree     cornell 1.0000 (all pixels 0.873)  sunroom 1.0000 (all pixels 0.947)
 #                    leak 1.0000 (all pixels 0.889)
+# lamp: interior 0.806; albedo 1.0000 (all 0.968); normal 0.9976 (all 0.947)
 # atrium (textured: few pixels have 8 neighbours of the same albedo): interior 0.174;
 #   albedo 1.0000 (all 0.779); normal 0.976 (all 0.874): the 17 interior pixels that differ
 #   are on the 0.6 m piers, a few pixels wide here, whose corners Mitsuba's 16 samples per
@@ -90,10 +91,12 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
     name, _, mine, ref = builtin
     inside = interior(mine["albedo"], mine["normal"])
     agree = np.abs(mine[aov] - ref[aov]).max(axis=-1) < AGREE
-    assert inside.mean() > {"cornell": 0.65, "sunroom": 0.78, "leak": 0.65, "atrium": 0.15}[name]
+    assert inside.mean() > {"cornell": 0.65, "sunroom": 0.78, "leak": 0.65, "atrium": 0.15,
+                            "lamp": 0.78}[name]
     assert agree[inside].mean() >= (0.97 if name == "atrium" else 0.995), (name, aov, agree[inside].mean())
     # Over all pixels the edges count too: bounds 0.02 below the lower measured fraction.
-    assert agree.mean() >= {"cornell": 0.85, "sunroom": 0.92, "leak": 0.86, "atrium": 0.75}[name], (name, aov, agree.mean())
+    assert agree.mean() >= {"cornell": 0.85, "sunroom": 0.92, "leak": 0.86, "atrium": 0.75,
+                            "lamp": 0.92}[name], (name, aov, agree.mean())
 
 
 # NRMSE of our direct AOV against Mitsuba's at 64x64, 16 spp, measured 0.342 (cornell) and
@@ -105,10 +108,12 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
 # atrium: NRMSE 2.74, mean -4.2%: its sunlit parts are thin slivers between piers at 64x64.
 # The mean gap is not understood yet: a 4096^2 shadow map makes it -6.8%, so it is not the
 # shadow map's resolution over 40 m; shadow acne at grazing sun on the walls is suspected.
+# lamp (a shadowed point light, six cube faces): NRMSE 0.092, mean -0.19% (llvm_ad_rgb);
+# from its dark_room camera, which sees the door's shadow edges, NRMSE 0.32, mean -0.55%.
 def test_direct_light_agrees(builtin):
     name, _, mine, ref = builtin
     assert nrmse(mine["direct"], ref["direct"]) < {"cornell": 0.40, "sunroom": 0.27, "leak": 1.25,
-                                                   "atrium": 2.9}[name]
+                                                   "atrium": 2.9, "lamp": 0.12}[name]
     assert abs(mine["direct"].mean() / ref["direct"].mean() - 1) < {"leak": 0.03,
                                                                     "atrium": 0.05}.get(name, 0.02)
 
@@ -138,13 +143,15 @@ def _lit_plane(light) -> Scene:
 
 # A plane that fills the view under one light: no edges or shadows, so this checks the
 # light units (W/sr, W/m^2) and the spot's falloff. Measured NRMSE at 64x64, 16 spp:
-# spot 0.041, sun 0.0004. The spot's is antialiasing where the falloff has kinks
+# spot 0.041, sun 0.0004, point 0.0070 (mean -0.03%: a shadowed point light's six cube
+# faces add up to the light once). The spot's is antialiasing where the falloff has kinks
 # (beam_width and cutoff_angle) plus sampling noise: against the falloff averaged over
 # each pixel, Mitsuba's band 38-42 degrees is within 0.3%, ours at pixel centres within 0.5%.
 @pytest.mark.parametrize("light, bound", [
     (SpotLight((0.3, 1, 0), (0, -1, 0.2), (2.0, 1.5, 1.0), cutoff_angle=40, beam_width=25), 0.05),
     (DirectionalLight((0.5, -1, 0.3), (0.3, 0.3, 0.4)), 0.002),
-], ids=["spot", "sun"])
+    (PointLight((0.3, 1, -0.2), (2.0, 1.5, 1.0)), 0.012),
+], ids=["spot", "sun", "point"])
 def test_light_units_and_spot_falloff_on_a_plane(small, light, bound):
     scene = _lit_plane(light)
     mine, ref = ours(small, scene, ("direct",)), reference(scene)
