@@ -36,5 +36,5 @@ def run_bench(scene: Scene, settings: Settings, frames: int, renderer: Renderer 
         "uploads_after_warmup": last.info["uploads"] - uploads,
         "memory_bytes": renderer.memory_bytes(),
         "triangles": sum(m.triangle_count for m in scene.meshes),
-        "vpls": settings.rsm ** 2 * len(scene.lights),
+        "vpls": settings.rsm ** 2 * last.info["lights"],  # per cascade; a point light has 6 RSMs
     }

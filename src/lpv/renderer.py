@@ -256,8 +256,9 @@ class Renderer:
         (the viewer draws them). Read them, never write them; they are valid until the next
         render(), settings change or release(). Linear HDR RGB: color, direct, indirect;
         tone-mapped sRGB RGBA8: image; G-buffer: albedo, normal (w: pixel area), position
-        (w: 1 on a surface); "rsm": the RSM of each light (flux, normal, position textures;
-        see gpu/passes/rsm.py), the first frame.info["lights"] of them this frame's."""
+        (w: 1 on a surface); "rsm": the RSM of each light view (flux, normal, position textures;
+        see gpu/passes/rsm.py), the first frame.info["lights"] of them this frame's (a
+        shadowed point light has six views, its cube's faces +x, -x, +y, -y, +z, -z)."""
         s, sized = self.settings, self._sized
         gbuffer, direct = sized["gbuffer"][1], sized["direct"][1]
         final = sized["gather" if s.gi == "rsm-gather" else "shade"][1]

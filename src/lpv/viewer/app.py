@@ -52,7 +52,8 @@ class Viewer:
         lo, hi = scene.bounds()
         self.centre = (lo + hi) / 2
         self.fly = FlyCamera(scene.camera, speed=0.5 * float(np.max(hi - lo)))
-        self.rig = LightRig(scene.lights[0]) if scene.lights else None
+        self.rig = (LightRig(scene.lights[0])
+                    if scene.lights and LightRig.can_steer(scene.lights[0]) else None)
         if self.rig is not None and self.script.light_elevation is not None:
             self.rig.turn(0.0, self.script.light_elevation - self.rig.elevation)
         self.view = ViewState(mode=view)

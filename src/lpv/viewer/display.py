@@ -8,7 +8,7 @@ import moderngl
 import numpy as np
 
 from .. import transforms
-from ..gpu.lights import light_view
+from ..gpu.lights import light_views
 from .programs import render_program
 
 VIEWS = ("final", "direct", "indirect", "albedo", "normal", "rsm-flux", "rsm-normal",
@@ -73,10 +73,9 @@ class Display:
         name, kind = _IMAGE_VIEWS[mode]
         if mode.startswith("rsm"):
             rsm = textures["rsm"][0]
-            light = scene.lights[0]
-            gain = view.gain * _texel_flux_scale(light, scene, rsm.flux.size[0]) if kind == HDR else 1.0
+            gain = view.gain * _texel_flux_scale(scene, rsm.flux.size[0]) if kind == HDR else 1.0
             self._image(getattr(rsm, name), kind, fit_square(size), gain,
-                        light_pos=_light_eye(light, scene), max_distance=_scene_reach(scene, light))
+                        light_pos=_light_eye(scene), max_distance=_scene_reach(scene))
         else:
             gain = exposure * (view.gain if mode != "final" else 1.0)
             self._image(textures[name], kind, (0, 0, *size), gain)
@@ -122,7 +121,7 @@ class Display:
             transforms.look_at(camera.position, camera.target, camera.up)
         p["view_proj"].write(transforms.gl_bytes(vp))
         for k, v in {"rsm_position": 0, "rsm_flux": 1, "g_position": 2,
-                     "flux_scale": view.gain * _texel_flux_scale(scene.lights[0], scene, side),
+                     "flux_scale": view.gain * _texel_flux_scale(scene, side),
                      "eye": tuple(float(x) for x in camera.position)}.items():
             p[k].value = v
         self._vaos[2].render(moderngl.POINTS, vertices=side * side)
@@ -132,18 +131,23 @@ class Display:
             obj.release()
 
 
-def _texel_flux_scale(light, scene, side: int) -> float:
+def _first_view(scene):
+    """The view of the first RSM: the first light's that has maps (a point light's +x
+    cube face; point lights without shadows have none)."""
+    lo, hi = scene.bounds()
+    return next(v for light in scene.lights for v in light_views(light, lo, hi))
+
+
+def _texel_flux_scale(scene, side: int) -> float:
     """1 / the mean flux per RSM texel if all the light's flux fell on the map: makes a
     typical VPL's flux about 1 for display."""
+    return side * side / max(_first_view(scene).max_flux, 1e-30)
+
+
+def _light_eye(scene) -> np.ndarray:
+    return np.asarray(_first_view(scene).uniforms["light_pos"])
+
+
+def _scene_reach(scene) -> float:
     lo, hi = scene.bounds()
-    return side * side / max(light_view(light, lo, hi).max_flux, 1e-30)
-
-
-def _light_eye(light, scene) -> np.ndarray:
-    lo, hi = scene.bounds()
-    return np.asarray(light_view(light, lo, hi).uniforms["light_pos"])
-
-
-def _scene_reach(scene, light) -> float:
-    lo, hi = scene.bounds()
-    return float(np.linalg.norm(hi - lo)) + float(np.linalg.norm(_light_eye(light, scene) - (lo + hi) / 2))
+    return float(np.linalg.norm(hi - lo)) + float(np.linalg.norm(_light_eye(scene) - (lo + hi) / 2))

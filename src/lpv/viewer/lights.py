@@ -24,8 +24,13 @@ def _direction(azimuth: float, elevation: float) -> np.ndarray:
 
 
 class LightRig:
+    @staticmethod
+    def can_steer(light) -> bool:
+        """Lights with a direction to turn: a point light shines everywhere alike."""
+        return isinstance(light, (DirectionalLight, SpotLight))
+
     def __init__(self, light):
-        if not isinstance(light, (DirectionalLight, SpotLight)):
+        if not self.can_steer(light):
             raise TypeError(f"cannot steer a {type(light).__name__}")
         self.original = light
         self.reset()
