@@ -86,9 +86,9 @@ def test_rsm_faces_match_reference_and_capture_the_light(small, seed):
 
 @pytest.mark.parametrize("seed", [5, 6])
 def test_direct_light_in_a_box_matches_reference(small, seed):
-    """Inside a convex box nothing casts a shadow: the six faces' passes must add up to the
-    reference's unshadowed albedo/pi I cos/d^2 at every pixel (a face counted twice or not
-    at all, or shadow acne, would show)."""
+    """Inside a convex box nothing casts a shadow: the direct pass, which looks each pixel
+    up in its own face's shadow map, must give the reference's unshadowed
+    albedo/pi I cos/d^2 at every pixel (a wrong face, or shadow acne, would show)."""
     scene, albedo = _box_room(np.random.default_rng(seed))
     light = scene.lights[0]
     a = small.render(scene, aovs=("direct", "position", "normal", "albedo"), image=False).aovs

@@ -40,8 +40,8 @@ def point_faces(light: PointLight, lo: np.ndarray, hi: np.ndarray) -> list[Light
     light's position out to the far corner of the scene box [lo, hi]; together they see
     every direction once. Each face is a spot of half-angle 45 degrees without falloff
     (light_tan_half = 1), so the RSM's texel solid angle and the shadow lookup are the
-    spot's; the direct pass lets a face light only the points in its own pyramid
-    (light_face). The view does not depend on a cascade's focus."""
+    spot's; the direct pass takes the six in a row (light_face 0 .. 5) and looks each point
+    up in the face whose pyramid holds it. The view does not depend on a cascade's focus."""
     p = light.position
     far = float(np.max(np.linalg.norm(transforms.box_corners(lo, hi) - p, axis=1))) * 1.01
     near = max(far * 1e-3, 1e-4)

@@ -4,7 +4,10 @@ from __future__ import annotations
 import moderngl
 
 from ... import transforms
+from ..lights import POINT
 from ..programs import Programs, set_uniforms
+
+FACES = 6  # views of a shadowed point light, in a row (gpu/lights.py point_faces)
 
 
 class DirectPass:
@@ -12,8 +15,11 @@ class DirectPass:
         self.ctx = ctx
         self.radiance = ctx.texture(size, 4, dtype="f4")
         self.fbo = ctx.framebuffer([self.radiance])
-        self.program = programs.render("direct.glsl")
+        # One full-screen pass per light: a point light's six face maps in one pass.
+        self.program = programs.render("direct.glsl", {"POINT_FACES": 0})
+        self.point_program = programs.render("direct.glsl", {"POINT_FACES": 1})
         self.vao = ctx.vertex_array(self.program, [])
+        self.point_vao = ctx.vertex_array(self.point_program, [])
 
     def run(self, gbuffer, shadow_maps, views, shadow_size: int):
         self.fbo.use()
@@ -22,15 +28,31 @@ class DirectPass:
         self.ctx.enable(moderngl.BLEND)
         self.ctx.blend_func = moderngl.ONE, moderngl.ONE
         gbuffer.position.use(0), gbuffer.normal.use(1), gbuffer.albedo.use(2)
-        set_uniforms(self.program, {"g_position": 0, "g_normal": 1, "g_albedo": 2,
-                                    "shadow_map": 3, "shadow_size": shadow_size})
-        for shadow, view in zip(shadow_maps, views):
-            shadow.use(3)
-            self.program["light_view_proj"].write(transforms.gl_bytes(view.view_proj))
-            set_uniforms(self.program, view.uniforms)
-            self.vao.render(moderngl.TRIANGLES, vertices=3)
+        common = {"g_position": 0, "g_normal": 1, "g_albedo": 2, "shadow_size": shadow_size}
+        set_uniforms(self.program, {**common, "shadow_map": 3})
+        set_uniforms(self.point_program, {**common, **{f"shadow_face{f}": 3 + f
+                                                       for f in range(FACES)}})
+        i = 0
+        while i < len(views):
+            view = views[i]
+            if view.kind == POINT:
+                faces = views[i:i + FACES]
+                assert [v.uniforms["light_face"] for v in faces] == list(range(FACES))
+                for f, shadow in enumerate(shadow_maps[i:i + FACES]):
+                    shadow.use(3 + f)
+                self.point_program["face_view_proj"].write(
+                    b"".join(transforms.gl_bytes(v.view_proj) for v in faces))
+                set_uniforms(self.point_program, view.uniforms)
+                self.point_vao.render(moderngl.TRIANGLES, vertices=3)
+                i += FACES
+            else:
+                shadow_maps[i].use(3)
+                self.program["light_view_proj"].write(transforms.gl_bytes(view.view_proj))
+                set_uniforms(self.program, view.uniforms)
+                self.vao.render(moderngl.TRIANGLES, vertices=3)
+                i += 1
         self.ctx.disable(moderngl.BLEND)
 
     def release(self):
-        for obj in (self.vao, self.fbo, self.radiance):
+        for obj in (self.vao, self.point_vao, self.fbo, self.radiance):
             obj.release()

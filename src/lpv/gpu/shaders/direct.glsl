@@ -1,7 +1,8 @@
-// Direct light of one light view with a percentage-closer filtered shadow map, added
-// (blending) into the direct-radiance target: L = albedo/pi * E_perp * max(0, n.l) * visibility.
-// A point light's six face views each light only the points in their own face's pyramid
-// (cube_face), so that the six passes add up to the light once.
+// Direct light of one light with a percentage-closer filtered shadow map, added (blending)
+// into the direct-radiance target: L = albedo/pi * E_perp * max(0, n.l) * visibility.
+// POINT_FACES (compiled in) 1: a shadowed point light in one pass, its shadow map the six
+// 2D maps of its cube's faces; each point looks up the face whose pyramid holds it
+// (cube_face), so every point is lit by the light once.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif
@@ -10,8 +11,31 @@
 #include "sh.glsl"
 #include "lights.glsl"
 #include "gbuffer_read.glsl"
+#if POINT_FACES
+uniform sampler2DShadow shadow_face0;  // +x, -x, +y, -y, +z, -z (gpu/lights.py CUBE_AXES)
+uniform sampler2DShadow shadow_face1;
+uniform sampler2DShadow shadow_face2;
+uniform sampler2DShadow shadow_face3;
+uniform sampler2DShadow shadow_face4;
+uniform sampler2DShadow shadow_face5;
+uniform mat4 face_view_proj[6];
+// Separately named samplers: an array indexed per pixel is not allowed in GLSL 4.30.
+// textureLod: the maps have no mipmaps, and the face differs between neighbouring pixels.
+float shadow_test(int face, vec3 uvz) {
+    switch (face) {
+        case 0: return textureLod(shadow_face0, uvz, 0.0);
+        case 1: return textureLod(shadow_face1, uvz, 0.0);
+        case 2: return textureLod(shadow_face2, uvz, 0.0);
+        case 3: return textureLod(shadow_face3, uvz, 0.0);
+        case 4: return textureLod(shadow_face4, uvz, 0.0);
+        default: return textureLod(shadow_face5, uvz, 0.0);
+    }
+}
+#else
 uniform sampler2DShadow shadow_map;
 uniform mat4 light_view_proj;
+float shadow_test(int face, vec3 uvz) { return texture(shadow_map, uvz); }
+#endif
 uniform int shadow_size;
 out vec4 out_direct;
 
@@ -29,20 +53,28 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
     // of a box around one, tests/test_point_shadow.py).
     float texel = shadow_texel(p);
     float slope = 1.0 - max(dot(n, to_light), 0.0);
-    vec4 clip = light_view_proj * vec4(p + n * texel * (1.0 + 1.5 * slope), 1.0);
+    vec3 q = p + n * texel * (1.0 + 1.5 * slope);
+#if POINT_FACES
+    // The face of the point itself: pushed along its normal it may leave that face's
+    // frustum by the offset (a texel or two) near the face's edge, where the edge texels
+    // (clamped lookup) stand for it.
+    int face = cube_face(p - light_pos);
+    vec4 clip = face_view_proj[face] * vec4(q, 1.0);
     vec3 uvz = clip.xyz / clip.w * 0.5 + 0.5;
-    // A point in a cube face's pyramid, pushed along its normal, may leave the face's
-    // frustum by up to the offset (a texel or two) near the face's edge: the edge texels
-    // (clamped lookup) stand for it there. Outside a spot's or the sun's map nothing casts
-    // a shadow.
-    if (light_kind == LIGHT_POINT) uvz.xy = clamp(uvz.xy, vec2(0.0), vec2(1.0));
+    uvz.xy = clamp(uvz.xy, vec2(0.0), vec2(1.0));
+#else
+    int face = 0;
+    vec4 clip = light_view_proj * vec4(q, 1.0);
+    vec3 uvz = clip.xyz / clip.w * 0.5 + 0.5;
+#endif
+    // Outside a spot's or the sun's map nothing casts a shadow.
     if (any(lessThan(uvz, vec3(0.0))) || any(greaterThan(uvz, vec3(1.0)))) return 1.0;
     // 4 hardware-filtered comparisons half a texel apart: a tent over 3 x 3 texels.
     float sum = 0.0;
     for (int y = 0; y < 2; y++)
         for (int x = 0; x < 2; x++) {
             vec2 offset = (vec2(x, y) - 0.5) / float(shadow_size);
-            sum += texture(shadow_map, vec3(uvz.xy + offset, uvz.z - 1e-4));
+            sum += shadow_test(face, vec3(uvz.xy + offset, uvz.z - 1e-4));
         }
     return sum / 4.0;
 }
@@ -50,7 +82,6 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
 void main() {
     Surface s = read_gbuffer(ivec2(gl_FragCoord.xy));
     if (!s.valid) discard;
-    if (light_kind == LIGHT_POINT && cube_face(s.position - light_pos) != light_face) discard;
     vec3 to_light;
     vec3 e_perp = light_incident(s.position, to_light);
     float cos_i = dot(s.normal, to_light);

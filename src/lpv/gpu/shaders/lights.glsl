@@ -12,11 +12,10 @@ uniform float light_cutoff;    // spot: radians from the axis where the falloff 
 uniform float light_beam;      // spot: radians up to which the falloff is 1
 uniform float light_tan_half;  // spot: tan(cutoff), half the RSM/shadow frustum
 uniform float light_half_extent;  // directional: half the side of the orthographic frustum
-uniform int light_face;        // point: which face of the cube this view is (cube_face)
 
 // The cube face whose 90-degree pyramid holds direction v: the axis of v's largest
 // component (ties go to x, then y), +x, -x, +y, -y, +z, -z = 0 .. 5, as CUBE_AXES in
-// lights.py. Every direction has exactly one face, so a point is lit by one view.
+// lights.py. Every direction has exactly one face, so a point is lit by one of them.
 int cube_face(vec3 v) {
     vec3 a = abs(v);
     if (a.x >= a.y && a.x >= a.z) return v.x >= 0.0 ? 0 : 1;
