@@ -146,8 +146,11 @@ def test_lamp_lights_the_dark_room_indirectly(ctx):
     r = lpv.Renderer(lpv.Settings(width=SIZE, height=SIZE, rsm=64, shadow_map=512, grid=16),
                      ctx=ctx)
     try:
-        a = r.render(scene, scene.cameras["dark_room"], aovs=("direct", "indirect", "position"),
-                     image=False).aovs
+        frame = r.render(scene, scene.cameras["dark_room"],
+                         aovs=("direct", "indirect", "position"), image=False)
+        a = frame.aovs
+        # Three camera-centred cascades share the lamp's six RSM faces: 6 x rsm^2 texels.
+        assert len(frame.grids) == 3 and len(r.textures()["rsm"]) == 6
     finally:
         r.release()
     shadowed = _region(a["position"], scene.regions["shadowed_floor"])

@@ -10,7 +10,7 @@ import numpy as np
 from . import cascades, transforms
 from .errors import InputError
 from .gpu import context as glctx
-from .gpu.lights import light_views
+from .gpu.lights import follows_focus, light_views
 from .gpu.meshes import SceneBuffers
 from .gpu.passes.direct import DirectPass
 from .gpu.passes.gather import GatherPass
@@ -106,12 +106,14 @@ class Renderer:
                         for k, b in self._sized["geometry"][1][0].nbytes.items()})
         return out
 
-    def _cascade_rsm_views(self, scene: Scene, lo, hi, grids: list[Grid]):
+    def _cascade_rsm_views(self, scene: Scene, lo, hi, grids: list[Grid], own: list):
         """The RSM views of camera-centred cascades, per cascade and light (cascade-major),
-        and the smallest mesh each RSM draws (a point light has six views, its cube's faces;
-        a spot's or point light's views are the same in every cascade). A cascade's sun RSM
-        covers that cascade (within the scene), snapped to whole texels (unless settings.snap is off); a
-        cascade coarser than the finest leaves out meshes smaller than one of its cells."""
+        and the smallest mesh each RSM draws. A cascade's sun RSM covers that cascade
+        (within the scene), snapped to whole texels (unless settings.snap is off); a spot's
+        or point light's views (six, its cube's faces) do not depend on the cascade, and
+        every cascade takes the same objects, `own` (per light, as the shadow maps'), so
+        that RSMPass renders them once where the cascades draw the same meshes. A cascade
+        coarser than the finest leaves out meshes smaller than one of its cells."""
         s = self.settings
         views, min_sizes = [], []
         radius = float(np.linalg.norm(hi - lo)) / 2
@@ -119,11 +121,12 @@ class Renderer:
             g_lo = np.maximum(np.asarray(grid.origin), lo)
             g_hi = np.minimum(np.asarray(grid.origin) + grid.cell_size * grid.n, hi)
             focus = ((g_lo + g_hi) / 2, min(math.sqrt(3) / 2 * grid.cell_size * grid.n, radius))
-            for light in scene.lights:
-                for view in light_views(light, lo, hi, focus=focus,
-                                        texels=s.rsm if s.snap else None):
-                    views.append(view)
-                    min_sizes.append(grid.cell_size if c > 0 else 0.0)
+            for light, light_own in zip(scene.lights, own):
+                cascade_views = (light_views(light, lo, hi, focus=focus,
+                                             texels=s.rsm if s.snap else None)
+                                 if follows_focus(light) else light_own)
+                views += cascade_views
+                min_sizes += [grid.cell_size if c > 0 else 0.0] * len(cascade_views)
         return views, min_sizes
 
     def render(self, scene: Scene, camera: Camera | None = None, aovs=AOVS,
@@ -140,13 +143,14 @@ class Renderer:
         lo, hi = scene.bounds()
         # Direct light: a view per shadow map (a shadowed point light has six; one without
         # shadows has none here).
-        views = [v for light in scene.lights for v in light_views(light, lo, hi)]
+        own = [light_views(light, lo, hi) for light in scene.lights]
+        views = [v for light_own in own for v in light_own]
         count = cascades.count_for(s.cascades, lo, hi, camera)
         grids = (cascades.place(lo, hi, camera, s.grid, count, s.cascade_extent, s.snap)
                  if s.gi == "lpv" else [])
         self._grids = grids
         # Without camera-centred cascades the RSMs see the whole scene, as the shadow maps do.
-        rsm_views, rsm_min_sizes = (self._cascade_rsm_views(scene, lo, hi, grids)
+        rsm_views, rsm_min_sizes = (self._cascade_rsm_views(scene, lo, hi, grids, own)
                                     if grids and count > 0 else (views, None))
         far = float(np.max(np.linalg.norm(transforms.box_corners(lo, hi) - camera.position,
                                           axis=1))) * 1.01

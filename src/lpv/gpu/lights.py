@@ -35,6 +35,12 @@ def light_views(light, lo: np.ndarray, hi: np.ndarray, focus=None, texels: int |
     return [light_view(light, lo, hi, focus, texels)]
 
 
+def follows_focus(light) -> bool:
+    """Whether the light's RSM view changes with a cascade's focus: only the sun's (an
+    orthographic view that can cover a part of the scene); cones and cubes see it whole."""
+    return isinstance(light, DirectionalLight)
+
+
 def point_faces(light: PointLight, lo: np.ndarray, hi: np.ndarray) -> list[LightView]:
     """Six perspective views of 90 degrees (a cube map's faces, as six 2D maps) from the
     light's position out to the far corner of the scene box [lo, hi]; together they see

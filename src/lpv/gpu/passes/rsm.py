@@ -3,8 +3,8 @@
 A shadowed point light has six views, the faces of a cube (gpu/lights.py point_faces), so
 six RSMs of rsm^2 texels, each texel a VPL of flux albedo * I * dw (rsm.glsl) taken by
 injection and the geometry volume as a spot's are. Memory per RSM: rsm^2 x 60 bytes (flux,
-normal, position rgba32f, albedo rgba16f, depth), six of them per point light (per cascade,
-as every RSM view is)."""
+normal, position rgba32f, albedo rgba16f, depth), six of them per point light; the
+cascades share a spot's or point light's RSMs unless they leave out different meshes."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -47,17 +47,30 @@ class RSMPass:
 
     def run(self, buffers, scene, views, min_sizes=None) -> list[RSM]:
         """One RSM per view; with `min_sizes`, the view's RSM leaves out meshes smaller than
-        its entry [m] (a cascade's small objects)."""
-        self._ensure(len(views))
+        its entry [m] (a cascade's small objects). A view object that comes again with the
+        same meshes to draw (a spot's or point light's in every cascade) is rendered once:
+        its entries in the returned list are the same RSM."""
+        min_sizes = min_sizes or [0.0] * len(views)
+        keys = [(id(view), tuple(buffers.mesh(m).size >= size for m in scene.meshes))
+                for view, size in zip(views, min_sizes)]
+        first: dict = {}  # key -> index of its RSM in self.maps
+        for key in keys:
+            first.setdefault(key, len(first))
+        self._ensure(len(first))
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        for rsm, view, min_size in zip(self.maps, views, min_sizes or [0.0] * len(views)):
+        done = set()
+        for key, view, min_size in zip(keys, views, min_sizes):
+            if key in done:
+                continue
+            done.add(key)
+            rsm = self.maps[first[key]]
             rsm.fbo.use()
             rsm.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
             self.program.set({"view_proj": transforms.gl_bytes(view.view_proj),
                               **view.uniforms, "rsm_size": self.size})
             buffers.draw(scene, self.program, min_size=min_size)
-        return self.maps[:len(views)]
+        return [self.maps[first[key]] for key in keys]
 
     def release(self):
         for rsm in self.maps:
