@@ -35,12 +35,14 @@ def _texture_bytes(tex) -> int:
     return w * h * tex.components * _BYTES.get(tex.dtype, 4)
 
 
-def _map_bytes(renderer, frame) -> dict:
+def _map_bytes(renderer, frame, frame_lights) -> dict:
     """GPU memory of this frame's shadow maps and RSMs (all cascades' RSM views)."""
     views = frame.info["lights"]
-    shadow = renderer._sized["shadow"][1].maps[:views]
-    rsms = renderer._sized["rsm"][1].maps[:views * max(len(frame.grids), 1)]
-    return {"shadow_maps": views, "shadow_bytes": sum(_texture_bytes(t) for t in shadow),
+    passes = renderer._sized["shadow"][1]
+    points = sum(isinstance(light, lpv.PointLight) and light.shadows for light in frame_lights)
+    shadow = passes.maps[:views - 6 * points] + passes.atlases[:points]
+    rsms = renderer._sized["rsm"][1].maps[:frame.info["rsm_maps"]]  # rendered this frame
+    return {"shadow_views": views, "shadow_bytes": sum(_texture_bytes(t) for t in shadow),
             "rsms": len(rsms), "rsm_bytes": sum(_texture_bytes(t) for r in rsms
                                                 for t in (r.flux, r.normal, r.position,
                                                           r.albedo, r.depth))}
@@ -67,7 +69,7 @@ def main():
                 frame = renderer.render(scene, image=True, aovs=())
                 if i > 0:
                     samples[name].append(frame.timings)
-                memory[name] = _map_bytes(renderer, frame)
+                memory[name] = _map_bytes(renderer, frame, scene.lights)
                 grids = len(frame.grids)
         renderer.release()
         for name in lights:

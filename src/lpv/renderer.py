@@ -206,7 +206,7 @@ class Renderer:
         glctx.check_error(ctx, "render")
         info = {"renderer": glctx.renderer_name(ctx), "timing": timer.method,
                 "programs_compiled": self.programs.compiled, "uploads": self.buffers.uploads,
-                "lights": len(views)}
+                "lights": len(views), "rsm_maps": len({id(m) for m in rsms})}
         return Frame(picture, out, timings, grids, s, info)
 
     def _indirect(self, grids, rsms, rsm_views, lights: int, gbuffer, volumes: "_Volumes"):

@@ -15,6 +15,7 @@ DIRECTIONAL, SPOT, POINT = 0, 1, 2
 # this order (face i looks along CUBE_AXES[i]); lights.glsl's cube_face() numbers them alike.
 CUBE_AXES = np.array([(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)],
                      np.float64)
+FACES = len(CUBE_AXES)
 
 
 @dataclass

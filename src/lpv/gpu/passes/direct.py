@@ -4,10 +4,8 @@ from __future__ import annotations
 import moderngl
 
 from ... import transforms
-from ..lights import POINT
+from ..lights import FACES, POINT
 from ..programs import Programs, set_uniforms
-
-FACES = 6  # views of a shadowed point light, in a row (gpu/lights.py point_faces)
 
 
 class DirectPass:
@@ -15,7 +13,7 @@ class DirectPass:
         self.ctx = ctx
         self.radiance = ctx.texture(size, 4, dtype="f4")
         self.fbo = ctx.framebuffer([self.radiance])
-        # One full-screen pass per light: a point light's six face maps in one pass.
+        # One full-screen pass per light: a point light's six faces in one.
         self.program = programs.render("direct.glsl", {"POINT_FACES": 0})
         self.point_program = programs.render("direct.glsl", {"POINT_FACES": 1})
         self.vao = ctx.vertex_array(self.program, [])
@@ -30,16 +28,14 @@ class DirectPass:
         gbuffer.position.use(0), gbuffer.normal.use(1), gbuffer.albedo.use(2)
         common = {"g_position": 0, "g_normal": 1, "g_albedo": 2, "shadow_size": shadow_size}
         set_uniforms(self.program, {**common, "shadow_map": 3})
-        set_uniforms(self.point_program, {**common, **{f"shadow_face{f}": 3 + f
-                                                       for f in range(FACES)}})
+        set_uniforms(self.point_program, {**common, "shadow_atlas": 3})
         i = 0
         while i < len(views):
             view = views[i]
             if view.kind == POINT:
                 faces = views[i:i + FACES]
                 assert [v.uniforms["light_face"] for v in faces] == list(range(FACES))
-                for f, shadow in enumerate(shadow_maps[i:i + FACES]):
-                    shadow.use(3 + f)
+                shadow_maps[i].use(3)  # the faces' atlas (gpu/passes/shadow.py)
                 self.point_program["face_view_proj"].write(
                     b"".join(transforms.gl_bytes(v.view_proj) for v in faces))
                 set_uniforms(self.point_program, view.uniforms)

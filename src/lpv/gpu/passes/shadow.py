@@ -1,16 +1,29 @@
 """Shadow maps: depth from each light view, sampled with hardware comparison for PCF.
 
-A shadowed point light is six views (gpu/lights.py point_faces), so its omnidirectional
-map is six 2D depth maps of 90 degrees drawn one after the other: moderngl 5 refuses a
-depth cube map as a depth attachment ("invalid depth attachment") and has no way to attach
-one layer of an array, and a layered draw would need a geometry shader emitting each
-triangle to six layers. Memory: 6 x shadow_map^2 x 4 bytes per point light."""
+A shadowed point light is six views (gpu/lights.py point_faces), drawn one after the other
+into the six tiles of one depth atlas, 3 x 2 faces of shadow_map^2 texels: face f is tile
+(f mod 3, f div 3). moderngl 5 refuses a depth cube map as a depth attachment ("invalid
+depth attachment") and cannot attach one layer of an array; and one texture, unlike six,
+lets the direct pass look every pixel up in its own face without a branch per face (six
+samplers behind a switch cost 27 ms more per 640x360 frame on llvmpipe, which runs every
+case). Memory: 6 x shadow_map^2 x 4 bytes per point light."""
 from __future__ import annotations
 
 import moderngl
 
 from ... import transforms
+from ..lights import FACES, POINT
 from ..programs import Programs
+
+ATLAS_TILES = (3, 2)  # faces across and up the atlas
+
+
+def _depth(ctx, size) -> moderngl.Texture:
+    depth = ctx.depth_texture(size)
+    depth.compare_func = "<="
+    depth.filter = (moderngl.LINEAR, moderngl.LINEAR)
+    depth.repeat_x = depth.repeat_y = False
+    return depth
 
 
 class ShadowPass:
@@ -18,29 +31,51 @@ class ShadowPass:
         self.ctx = ctx
         self.size = size
         self.program = programs.surface("shadow.glsl")
-        self.maps: list[moderngl.Texture] = []
+        self.maps: list[moderngl.Texture] = []     # one per spot or directional view
+        self.atlases: list[moderngl.Texture] = []  # one per point light
         self._fbos: list[moderngl.Framebuffer] = []
+        self._atlas_fbos: list[moderngl.Framebuffer] = []
 
-    def _ensure(self, count: int):
-        while len(self.maps) < count:
-            depth = self.ctx.depth_texture((self.size, self.size))
-            depth.compare_func = "<="
-            depth.filter = (moderngl.LINEAR, moderngl.LINEAR)
-            depth.repeat_x = depth.repeat_y = False
-            self.maps.append(depth)
-            self._fbos.append(self.ctx.framebuffer(depth_attachment=depth))
+    def _ensure(self, maps: int, atlases: int):
+        while len(self.maps) < maps:
+            self.maps.append(_depth(self.ctx, (self.size, self.size)))
+            self._fbos.append(self.ctx.framebuffer(depth_attachment=self.maps[-1]))
+        while len(self.atlases) < atlases:
+            tiles = ATLAS_TILES
+            self.atlases.append(_depth(self.ctx, (tiles[0] * self.size, tiles[1] * self.size)))
+            self._atlas_fbos.append(self.ctx.framebuffer(depth_attachment=self.atlases[-1]))
+
+    def _draw(self, buffers, scene, view):
+        self.program.set({"view_proj": transforms.gl_bytes(view.view_proj)})
+        buffers.draw(scene, self.program, materials=False)
 
     def run(self, buffers, scene, views) -> list[moderngl.Texture]:
-        self._ensure(len(views))
+        """The shadow map of each view: a point light's six views each get its atlas."""
+        points = sum(v.kind == POINT for v in views) // FACES
+        self._ensure(len(views) - FACES * points, points)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        for fbo, view in zip(self._fbos, views):
-            fbo.use()
-            fbo.clear(depth=1.0)
-            self.program.set({"view_proj": transforms.gl_bytes(view.view_proj)})
-            buffers.draw(scene, self.program, materials=False)
-        return self.maps[:len(views)]
+        out, single, atlas, i = [], 0, 0, 0
+        while i < len(views):
+            if views[i].kind == POINT:
+                fbo = self._atlas_fbos[atlas]
+                fbo.use()
+                fbo.clear(depth=1.0)
+                for face, view in enumerate(views[i:i + FACES]):
+                    x, y = face % ATLAS_TILES[0], face // ATLAS_TILES[0]
+                    fbo.viewport = (x * self.size, y * self.size, self.size, self.size)
+                    self._draw(buffers, scene, view)
+                out += [self.atlases[atlas]] * FACES
+                atlas, i = atlas + 1, i + FACES
+            else:
+                fbo = self._fbos[single]
+                fbo.use()
+                fbo.clear(depth=1.0)
+                self._draw(buffers, scene, views[i])
+                out.append(self.maps[single])
+                single, i = single + 1, i + 1
+        return out
 
     def release(self):
-        for obj in self._fbos + self.maps:
+        for obj in self._fbos + self._atlas_fbos + self.maps + self.atlases:
             obj.release()

@@ -1,7 +1,7 @@
 // Direct light of one light with a percentage-closer filtered shadow map, added (blending)
 // into the direct-radiance target: L = albedo/pi * E_perp * max(0, n.l) * visibility.
-// POINT_FACES (compiled in) 1: a shadowed point light in one pass, its shadow map the six
-// 2D maps of its cube's faces; each point looks up the face whose pyramid holds it
+// POINT_FACES (compiled in) 1: a shadowed point light in one pass, its shadow map the
+// atlas of its cube's six faces; each point looks up the face whose pyramid holds it
 // (cube_face), so every point is lit by the light once.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
@@ -12,31 +12,24 @@
 #include "lights.glsl"
 #include "gbuffer_read.glsl"
 #if POINT_FACES
-uniform sampler2DShadow shadow_face0;  // +x, -x, +y, -y, +z, -z (gpu/lights.py CUBE_AXES)
-uniform sampler2DShadow shadow_face1;
-uniform sampler2DShadow shadow_face2;
-uniform sampler2DShadow shadow_face3;
-uniform sampler2DShadow shadow_face4;
-uniform sampler2DShadow shadow_face5;
+// The six faces' maps in one atlas, face f in tile (f mod 3, f div 3) (gpu/passes/shadow.py).
+uniform sampler2DShadow shadow_atlas;
 uniform mat4 face_view_proj[6];
-// Separately named samplers: an array indexed per pixel is not allowed in GLSL 4.30.
-// textureLod: the maps have no mipmaps, and the face differs between neighbouring pixels.
+uniform int shadow_size;  // one face's side [texels]
+// Within its tile, uv stays a texel from the border, so that the 2 x 2 taps half a texel
+// either side, each filtered over 2 x 2 texels, read this face alone.
 float shadow_test(int face, vec3 uvz) {
-    switch (face) {
-        case 0: return textureLod(shadow_face0, uvz, 0.0);
-        case 1: return textureLod(shadow_face1, uvz, 0.0);
-        case 2: return textureLod(shadow_face2, uvz, 0.0);
-        case 3: return textureLod(shadow_face3, uvz, 0.0);
-        case 4: return textureLod(shadow_face4, uvz, 0.0);
-        default: return textureLod(shadow_face5, uvz, 0.0);
-    }
+    float inset = 1.0 / float(shadow_size);
+    vec2 tile = vec2(face % 3, face / 3);
+    vec2 uv = (tile + clamp(uvz.xy, vec2(inset), vec2(1.0 - inset))) / vec2(3.0, 2.0);
+    return texture(shadow_atlas, vec3(uv, uvz.z));
 }
 #else
 uniform sampler2DShadow shadow_map;
 uniform mat4 light_view_proj;
+uniform int shadow_size;
 float shadow_test(int face, vec3 uvz) { return texture(shadow_map, uvz); }
 #endif
-uniform int shadow_size;
 out vec4 out_direct;
 
 // World-space size of one shadow-map texel at p (a spot's or a cube face's on its axis,
@@ -56,8 +49,8 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
     vec3 q = p + n * texel * (1.0 + 1.5 * slope);
 #if POINT_FACES
     // The face of the point itself: pushed along its normal it may leave that face's
-    // frustum by the offset (a texel or two) near the face's edge, where the edge texels
-    // (clamped lookup) stand for it.
+    // frustum by the offset (a texel or two) near the face's edge, where the texels by the
+    // edge (clamped lookup, shadow_test) stand for it.
     int face = cube_face(p - light_pos);
     vec4 clip = face_view_proj[face] * vec4(q, 1.0);
     vec3 uvz = clip.xyz / clip.w * 0.5 + 0.5;
