@@ -36,15 +36,14 @@ class DirectPass:
                 faces = views[i:i + FACES]
                 assert [v.uniforms["light_face"] for v in faces] == list(range(FACES))
                 shadow_maps[i].use(3)  # the faces' atlas (gpu/passes/shadow.py)
-                self.point_program["face_view_proj"].write(
-                    b"".join(transforms.gl_bytes(v.view_proj) for v in faces))
-                set_uniforms(self.point_program, view.uniforms)
+                matrices = b"".join(transforms.gl_bytes(v.view_proj) for v in faces)
+                set_uniforms(self.point_program, {**view.uniforms, "face_view_proj": matrices})
                 self.point_vao.render(moderngl.TRIANGLES, vertices=3)
                 i += FACES
             else:
                 shadow_maps[i].use(3)
-                self.program["light_view_proj"].write(transforms.gl_bytes(view.view_proj))
-                set_uniforms(self.program, view.uniforms)
+                set_uniforms(self.program, {**view.uniforms,
+                                            "light_view_proj": transforms.gl_bytes(view.view_proj)})
                 self.vao.render(moderngl.TRIANGLES, vertices=3)
                 i += 1
         self.ctx.disable(moderngl.BLEND)
