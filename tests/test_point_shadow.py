@@ -24,8 +24,8 @@ def small(ctx):
 
 def _box_room(rng):
     """A closed box of random size with a point light at a random place inside it, and a
-    camera in a corner looking at the opposite one (so it sees five walls and several of
-    the light's faces). Uniform albedo."""
+    camera near one corner looking at the opposite one, wide enough to see points of all
+    six of the light's faces (measured for the seeds used here). Uniform albedo."""
     half = rng.uniform(0.8, 2.5, 3)
     b = _Builder()
     albedo = tuple(rng.uniform(0.2, 0.9, 3))
