@@ -146,11 +146,8 @@ def test_lamp_lights_the_dark_room_indirectly(ctx):
     r = lpv.Renderer(lpv.Settings(width=SIZE, height=SIZE, rsm=64, shadow_map=512, grid=16),
                      ctx=ctx)
     try:
-        frame = r.render(scene, scene.cameras["dark_room"],
-                         aovs=("direct", "indirect", "position"), image=False)
-        a = frame.aovs
-        # Three camera-centred cascades share the lamp's six RSM faces: 6 x rsm^2 texels.
-        assert len(frame.grids) == 3 and len(r.textures()["rsm"]) == 6
+        a = r.render(scene, scene.cameras["dark_room"], aovs=("direct", "indirect", "position"),
+                     image=False).aovs
     finally:
         r.release()
     shadowed = _region(a["position"], scene.regions["shadowed_floor"])
@@ -165,3 +162,28 @@ def test_lamp_lights_the_dark_room_indirectly(ctx):
     # Mitsuba's with the point light, 0.38x with a spot pointing down; the RSM gather,
     # 1.02x with either, shows that the VPLs' flux is right).
     assert bounce > 0.01 * a["direct"][lit].mean()
+
+
+def test_cascades_share_the_lamps_rsms_unless_they_draw_different_meshes(ctx):
+    """Three camera-centred cascades take the lamp's six RSM faces once (6 x rsm^2 texels).
+    A mesh larger than the middle cascade's cell but smaller than the coarsest's is left
+    out of the coarsest cascade's RSMs only: that cascade gets six of its own."""
+    scene = lpv.load_scene("lamp")
+    r = lpv.Renderer(lpv.Settings(width=32, height=32, rsm=32, shadow_map=128, grid=16),
+                     ctx=ctx)
+    try:
+        frame = r.render(scene, aovs=(), image=False)
+        assert len(frame.grids) == 3 and frame.info["lights"] == 6
+        assert frame.info["rsm_maps"] == 6 and len(r.textures()["rsm"]) == 6
+        middle, coarsest = frame.grids[1].cell_size, frame.grids[2].cell_size
+        side = (middle + coarsest) / 2 / math.sqrt(3)  # its diagonal lies between the two
+        b = _Builder()
+        b.box(b.material("small", (0.5, 0.5, 0.5)), (-1.0, 0.0, 0.0), (-1.0 + side, side, side))
+        small = b.mesh("small")
+        small.ranges = [(0, small.triangle_count, len(scene.materials))]
+        scene.meshes.append(small)
+        scene.materials.extend(b.materials)
+        frame = r.render(scene, aovs=(), image=False)
+        assert frame.info["rsm_maps"] == 12
+    finally:
+        r.release()
