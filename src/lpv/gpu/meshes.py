@@ -52,7 +52,7 @@ class MeshBuffers:
         self.ibo.release()
 
 
-def _diagonal(mesh: Mesh) -> float:
+def world_size(mesh: Mesh) -> float:
     """The diagonal [m] of the mesh's world bounding box, where its transform puts it."""
     box = mesh.bounds()
     return float(np.linalg.norm(box[1] - box[0])) if box is not None else 0.0
@@ -113,7 +113,7 @@ class SceneBuffers:
         Meshes whose world bounding box's diagonal is below `min_size` [m] are skipped."""
         for mesh in scene.meshes:
             buf = self.mesh(mesh)
-            if min_size > 0.0 and _diagonal(mesh) < min_size:
+            if min_size > 0.0 and world_size(mesh) < min_size:
                 continue
             program.set(buf.placement(mesh))
             for start, stop, mat_index in buf.ranges:

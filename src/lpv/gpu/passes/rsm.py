@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import moderngl
 
 from ... import transforms
+from ..meshes import world_size
 from ..programs import Programs
 
 
@@ -51,7 +52,7 @@ class RSMPass:
         same meshes to draw (a spot's or point light's in every cascade) is rendered once:
         its entries in the returned list are the same RSM."""
         min_sizes = min_sizes or [0.0] * len(views)
-        keys = [(id(view), tuple(buffers.mesh(m).size >= size for m in scene.meshes))
+        keys = [(id(view), tuple(world_size(m) >= size for m in scene.meshes))
                 for view, size in zip(views, min_sizes)]
         first: dict = {}  # key -> index of its RSM in self.maps
         for key in keys:
