@@ -10,6 +10,7 @@ import numpy as np
 from . import cascades, transforms
 from .errors import InputError
 from .gpu import context as glctx
+from .gpu.brdf_table import make_brdf_table
 from .gpu.lights import light_view
 from .gpu.meshes import SceneBuffers
 from .gpu.passes.direct import DirectPass
@@ -19,7 +20,7 @@ from .gpu.passes.gbuffer import GBufferPass
 from .gpu.passes.inject import InjectPass, fixed_point_scale
 from .gpu.passes.propagate import PropagatePass
 from .gpu.passes.rsm import RSMPass
-from .gpu.passes.shade import ShadePass
+from .gpu.passes.shade import GLOSSY_CELLS, ShadePass
 from .gpu.passes.shadow import ShadowPass
 from .gpu.passes.tonemap import TonemapPass
 from .gpu.passes.transfer import TransferPass
@@ -31,7 +32,9 @@ from .scene.model import Camera, Scene
 from .settings import Settings
 
 AOVS = ("color", "direct", "indirect", "albedo", "normal")  # what `--aovs DIR` writes
-EXTRA_AOVS = ("position",)  # world position [m], zero where no surface; on request
+# On request: world position [m], zero where no surface; glossy, the specular part of
+# indirect (zero for Lambertian surfaces, with --no-glossy and without the LPV).
+EXTRA_AOVS = ("position", "glossy")
 
 
 @dataclass
@@ -154,6 +157,12 @@ class Renderer:
         rsm = self._resource("rsm", s.rsm, lambda: RSMPass(ctx, self.programs, s.rsm))
         direct = self._resource("direct", s.size, lambda: DirectPass(ctx, self.programs, s.size))
         tonemap = self._resource("tonemap", s.size, lambda: TonemapPass(ctx, self.programs, s.size))
+        # Glossy materials: the BRDF table, and for the glossy march an earlier accumulation.
+        table = (self._resource("brdf_table", 0, lambda: make_brdf_table(ctx))
+                 if any(not m.diffuse for m in scene.materials) else None)
+        early = (self._resource("glossy_early", (s.grid, len(grids)),
+                                lambda: VolumeTextures(ctx, s.grid, len(grids)))
+                 if table is not None and s.glossy and s.gi == "lpv" else None)
 
         timer = self.timer
         timer.start_frame()
@@ -170,9 +179,9 @@ class Renderer:
         volumes = None
         if s.gi == "lpv":
             volumes = self._volumes(s.grid, len(grids))
-            self._indirect(grids, rsms, rsm_views, lights, gbuffer, volumes)
+            self._indirect(grids, rsms, rsm_views, lights, gbuffer, volumes, early)
         with timer("direct"):
-            direct.run(gbuffer, shadow_maps, views, s.shadow_map)
+            direct.run(gbuffer, shadow_maps, views, s.shadow_map, camera.position, table)
         if s.gi == "rsm-gather":
             side = min(s.gather_vpls, s.rsm)
             final = self._resource("gather", (s.size, side),
@@ -183,14 +192,17 @@ class Renderer:
             final = self._resource("shade", s.size, lambda: ShadePass(ctx, self.programs, s.size))
             with timer("shade"):
                 final.run(gbuffer, direct.radiance, volumes.textures if volumes else None,
-                          grids or [Grid.fit(lo, hi, s.grid)], s.damping)
+                          grids or [Grid.fit(lo, hi, s.grid)], s.damping,
+                          (table, camera.position, early) if table is not None else None)
         with timer("tonemap"):
             tonemap.run(final.color, s.exposure if s.exposure is not None else scene.exposure)
         with timer("readback"):
             sources = {"color": final.color, "direct": direct.radiance,
                        "indirect": final.indirect, "albedo": gbuffer.albedo,
-                       "normal": gbuffer.normal, "position": gbuffer.position}
-            out = {name: _read_rgb(sources[name], s.size) for name in aovs}
+                       "normal": gbuffer.normal, "position": gbuffer.position,
+                       "glossy": getattr(final, "glossy", None)}  # the RSM gather has none
+            out = {name: _read_rgb(sources[name], s.size) if sources[name] is not None
+                   else np.zeros((s.height, s.width, 3), np.float32) for name in aovs}
             picture = tonemap.read() if image else None
         ctx.finish()
         timings = timer.results_ms()
@@ -201,9 +213,12 @@ class Renderer:
                 "lights": len(views)}
         return Frame(picture, out, timings, grids, s, info)
 
-    def _indirect(self, grids, rsms, rsm_views, lights: int, gbuffer, volumes: "_Volumes"):
+    def _indirect(self, grids, rsms, rsm_views, lights: int, gbuffer, volumes: "_Volumes",
+                  early: VolumeTextures | None = None):
         """Inject, build the geometry volume and propagate, cascade by cascade; leave every
-        cascade's accumulated light in its layer of volumes.textures."""
+        cascade's accumulated light in its layer of volumes.textures, and with `early` the
+        accumulation GLOSSY_CELLS steps before the last in its layer of that (the glossy
+        march's; the transfer to the parent cascade is not applied to it)."""
         s, ctx, timer = self.settings, self.ctx, self.timer
         inject = self._resource("inject", s.grid, lambda: InjectPass(ctx, self.programs, s.grid))
         geometry = None
@@ -230,9 +245,13 @@ class Renderer:
                 occluders = geometry[c].coverage
                 albedo = geometry[c].albedo if s.bounces > 1 else None
             inflow = (volumes.textures, grids, c + 1) if c < len(grids) - 1 else None
+            snapshot = None
+            if early is not None:
+                snapshot = (max(s.steps - GLOSSY_CELLS, 0),
+                            lambda acc, c=c: early.upload(acc, c))
             with timer("propagate"):
                 self.propagate_pass.run(grid, s.steps, volumes.a, volumes.b, volumes.acc,
-                                        occluders, albedo, inflow)
+                                        occluders, albedo, inflow, snapshot)
                 volumes.textures.upload(volumes.acc, c)
             if inflow is not None:
                 with timer("transfer"):

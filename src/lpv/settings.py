@@ -62,6 +62,11 @@ class Settings:
     cascades: int | None = None
     cascade_extent: float | None = None
     snap: bool = True
+    # Glossy reflections of materials with roughness < 1 or metallic > 0: their specular
+    # lobe's indirect light, marched for through the volume (gpu/shaders/glossy.glsl).
+    # False: only their diffuse part gets indirect light (their direct light keeps its
+    # specular highlight: that is the material, not the feature).
+    glossy: bool = True
 
     def __post_init__(self):
         def check(ok, message):
@@ -96,6 +101,7 @@ class Settings:
               f"cascade extent must be a positive length, got {self.cascade_extent!r}")
         check(isinstance(self.snap, bool) and isinstance(self.camera_surfels, bool),
               "snap and camera_surfels must be True or False")
+        check(isinstance(self.glossy, bool), "glossy must be True or False")
         check(self.gi in GI_MODES, f"gi {self.gi!r} is not one of {', '.join(GI_MODES)}")
         check(isinstance(self.gather_vpls, int) and self.gather_vpls >= 1,
               f"gather_vpls must be a positive integer, got {self.gather_vpls!r}")

@@ -114,6 +114,9 @@ class SceneBuffers:
                 prog = program.opaque if mat.opacity is None else program.masked
                 if materials:
                     prog["albedo"].value = mat.albedo
+                    for name in ("roughness", "metallic"):  # read by the G-buffer alone
+                        if name in prog:
+                            prog[name].value = getattr(mat, name)
                     self.texture(mat).use(location=0)
                     prog["albedo_map"].value = 0
                 if mat.opacity is not None:

@@ -33,8 +33,15 @@ def _unit(v, name: str) -> np.ndarray:
 
 @dataclass(eq=False)
 class Material:
-    """Diffuse material: linear RGB albedo times an optional base-colour texture, with an
-    optional alpha mask.
+    """Material: linear RGB albedo (base colour) times an optional base-colour texture, with
+    an optional alpha mask, and glTF's metallic-roughness parameters.
+
+    `roughness` and `metallic` in [0, 1] as glTF's roughnessFactor and metallicFactor: the
+    GGX distribution's alpha is roughness^2; metallic 0 is a dielectric (a diffuse base
+    under a specular coat with F0 = 0.04, Mitsuba's `roughplastic` of IOR 1.5), 1 a
+    conductor whose F0 is the base colour, and values between blend the two BRDFs. The
+    defaults, roughness 1 and metallic 0, are the purely diffuse (Lambertian) material, as
+    before glossy materials existed: see `diffuse` and lpv/brdf.py.
 
     `texture` is linear RGB float32 (H, W, 3) with row 0 at v = 1 (the top of the image
     file), as glTF and OBJ store images; sRGB files are decoded when loaded.
@@ -48,6 +55,13 @@ class Material:
     texture: np.ndarray | None = None
     opacity: np.ndarray | None = None
     alpha_cutoff: float = 0.5
+    roughness: float = 1.0
+    metallic: float = 0.0
+
+    @property
+    def diffuse(self) -> bool:
+        """Whether this is the plain Lambertian material (roughness 1, metallic 0)."""
+        return self.roughness == 1.0 and self.metallic == 0.0
 
     def __post_init__(self):
         a = np.asarray(self.albedo, dtype=np.float64).reshape(-1)
@@ -70,6 +84,11 @@ class Material:
         if not 0.0 <= cutoff <= 1.0:  # also rejects NaN
             raise ValueError(f"material {self.name!r}: alpha_cutoff must be in [0, 1]")
         self.alpha_cutoff = cutoff
+        for name in ("roughness", "metallic"):
+            value = float(getattr(self, name))
+            if not 0.0 <= value <= 1.0:  # also rejects NaN
+                raise ValueError(f"material {self.name!r}: {name} must be in [0, 1]")
+            setattr(self, name, value)
 
 
 @dataclass(eq=False)

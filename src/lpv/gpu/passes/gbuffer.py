@@ -1,4 +1,4 @@
-"""Camera G-buffer: world position, normal (facing the camera), albedo."""
+"""Camera G-buffer: world position, normal (facing the camera), albedo, roughness/metallic."""
 from __future__ import annotations
 
 import math
@@ -16,8 +16,10 @@ class GBufferPass:
         self.position = ctx.texture(size, 4, dtype="f4")
         self.normal = ctx.texture(size, 4, dtype="f4")
         self.albedo = ctx.texture(size, 4, dtype="f2")
+        self.material = ctx.texture(size, 2, dtype="f1")  # roughness, metallic
         self.depth = ctx.depth_texture(size)
-        self.fbo = ctx.framebuffer([self.position, self.normal, self.albedo], self.depth)
+        self.fbo = ctx.framebuffer([self.position, self.normal, self.albedo, self.material],
+                                   self.depth)
         self.program = programs.surface("gbuffer.glsl")
 
     def run(self, buffers, scene, camera, near: float, far: float):
@@ -34,5 +36,5 @@ class GBufferPass:
         buffers.draw(scene, self.program)
 
     def release(self):
-        for obj in (self.fbo, self.position, self.normal, self.albedo, self.depth):
+        for obj in (self.fbo, self.position, self.normal, self.albedo, self.material, self.depth):
             obj.release()

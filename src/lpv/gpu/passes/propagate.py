@@ -19,13 +19,15 @@ class PropagatePass:
 
     def run(self, grid: Grid, iterations: int, first: LightVolume, spare: LightVolume,
             acc: LightVolume, geometry: moderngl.Texture | None = None,
-            albedo: moderngl.Texture | None = None, inflow=None) -> LightVolume:
+            albedo: moderngl.Texture | None = None, inflow=None, snapshot=None) -> LightVolume:
         """Propagate from `first` (the injected light) `iterations` times, each from the
         previous result, adding each result to `acc`; with a geometry-volume texture, through
         its occluders, and with its albedo volume too, reflecting what they block. With
         `inflow` = (textures, grids, parent): in the first iteration, light enters from
-        the parent cascade grids[parent] (its layer of `textures`). Returns the volume
-        holding the last iteration (first or spare)."""
+        the parent cascade grids[parent] (its layer of `textures`). With `snapshot` =
+        (k, call): call(acc) once `acc` holds the sum of the first k iterations (0: the
+        injected light alone), for the glossy lookup's earlier accumulation. Returns the
+        volume holding the last iteration (first or spare)."""
         # A variant per feature set, so that what is off costs nothing.
         features = {"OCCLUSION": int(geometry is not None),
                     "REFLECTION": int(geometry is not None and albedo is not None)}
@@ -47,9 +49,14 @@ class PropagatePass:
         groups = (math.ceil(grid.n / 8), math.ceil(grid.n / 8), grid.n)  # 8 x 8 x 1 cells each
         src, dst = first, spare
         for k in range(iterations):
+            if snapshot is not None and snapshot[0] == k:
+                snapshot[1](acc)
+                acc.bind(2)
             src.bind(0)
             dst.bind(1)
             (first_step if k == 0 else regular).run(*groups)
             self.ctx.memory_barrier()
             src, dst = dst, src
+        if snapshot is not None and snapshot[0] >= iterations:
+            snapshot[1](acc)
         return src

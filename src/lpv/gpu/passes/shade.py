@@ -1,4 +1,5 @@
-"""Final shading: indirect light looked up in the accumulated volume, plus direct light."""
+"""Final shading: indirect light looked up in the accumulated volume, plus direct light;
+glossy materials' specular part from a march through the volume (glossy.glsl)."""
 from __future__ import annotations
 
 import moderngl
@@ -9,35 +10,55 @@ from ..volume import VolumeTextures
 from .inject import grid_uniforms
 from .transfer import MAX_CASCADES, cascade_uniforms
 
+# The glossy march's length in cells, and how many propagation steps earlier the
+# accumulation it reads at its far end is (glossy.glsl): the slides' 4.
+GLOSSY_CELLS = 4
+
 
 class ShadePass:
     def __init__(self, ctx: moderngl.Context, programs: Programs, size: tuple[int, int]):
         self.ctx = ctx
         self.color = ctx.texture(size, 4, dtype="f4")
         self.indirect = ctx.texture(size, 4, dtype="f4")
-        self.fbo = ctx.framebuffer([self.color, self.indirect])
+        self.glossy = ctx.texture(size, 4, dtype="f4")  # the specular part of `indirect`
+        self.fbo = ctx.framebuffer([self.color, self.indirect, self.glossy])
         self.programs = programs
-        self.vaos: dict[bool, moderngl.VertexArray] = {}  # per variant: with, without damping
+        self.vaos: dict[tuple, moderngl.VertexArray] = {}  # per variant (its defines)
 
     def run(self, gbuffer, direct: moderngl.Texture, volume: VolumeTextures | None,
-            grids: list[Grid], damping: bool = True):
+            grids: list[Grid], damping: bool = True, materials=None):
         """`volume` None: no indirect light (direct only); else it holds the light of the
-        cascades `grids` (finest first), one layer each."""
+        cascades `grids` (finest first), one layer each. `materials`: None where every
+        surface is Lambertian, else (brdf_table, eye, early): the BRDF table texture, the
+        camera's position and, for the glossy march, the accumulation GLOSSY_CELLS steps
+        before the last (VolumeTextures laid out as `volume`; None: no glossy term)."""
         self.fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
         gbuffer.position.use(0), gbuffer.normal.use(1), gbuffer.albedo.use(2), direct.use(3)
         if volume is not None:
             volume.use(4)
-        program = self.programs.render("shade.glsl", {"DAMPING": int(damping),
-                                                      "MAX_CASCADES": MAX_CASCADES})
-        if damping not in self.vaos:
-            self.vaos[damping] = self.ctx.vertex_array(program, [])
+        defines = {"DAMPING": int(damping), "MAX_CASCADES": MAX_CASCADES}
+        if materials is not None:
+            table, eye, early = materials
+            glossy = early is not None and volume is not None
+            defines.update({"G_MATERIAL": 1, "GLOSSY": int(glossy), "GLOSSY_CELLS": GLOSSY_CELLS})
+            gbuffer.material.use(7), table.use(8)
+            if glossy:
+                early.use(9)
+        program = self.programs.render("shade.glsl", defines)
+        key = tuple(sorted(defines.items()))
+        if key not in self.vaos:
+            self.vaos[key] = self.ctx.vertex_array(program, [])
         set_uniforms(program, {"g_position": 0, "g_normal": 1, "g_albedo": 2,
                                "direct_map": 3, "lpv_r": 4, "lpv_g": 5, "lpv_b": 6,
+                               "g_material": 7, "brdf_table": 8,
+                               "early_r": 9, "early_g": 10, "early_b": 11,
                                "indirect_scale": 0.0 if volume is None else 1.0,
                                **grid_uniforms(grids[0]), **cascade_uniforms(grids)})
-        self.vaos[damping].render(moderngl.TRIANGLES, vertices=3)
+        if materials is not None:
+            set_uniforms(program, {"eye": materials[1]})
+        self.vaos[key].render(moderngl.TRIANGLES, vertices=3)
 
     def release(self):
-        for obj in (*self.vaos.values(), self.fbo, self.color, self.indirect):
+        for obj in (*self.vaos.values(), self.fbo, self.color, self.indirect, self.glossy):
             obj.release()

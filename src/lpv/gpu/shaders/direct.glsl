@@ -1,5 +1,8 @@
 // Direct light of one light with a percentage-closer filtered shadow map, added (blending)
-// into the direct-radiance target: L = albedo/pi * E_perp * max(0, n.l) * visibility.
+// into the direct-radiance target: L = albedo/pi * E_perp * max(0, n.l) * visibility, or
+// with G_MATERIAL (a scene with glossy materials), L = f(v, l) cos_l * E_perp * visibility
+// for the pixels whose material is not Lambertian (brdf.glsl): the same BRDF that the
+// Mitsuba export gives the path tracer.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif
@@ -7,10 +10,12 @@
 #ifdef FRAGMENT_SHADER
 #include "sh.glsl"
 #include "lights.glsl"
+#include "brdf.glsl"
 #include "gbuffer_read.glsl"
 uniform sampler2DShadow shadow_map;
 uniform mat4 light_view_proj;
 uniform int shadow_size;
+uniform vec3 eye;  // the camera's position, for the glossy materials' view direction
 out vec4 out_direct;
 
 // World-space size of one shadow-map texel at p.
@@ -43,6 +48,15 @@ void main() {
     vec3 e_perp = light_incident(s.position, to_light);
     float cos_i = dot(s.normal, to_light);
     if (cos_i <= 0.0 || all(equal(e_perp, vec3(0.0)))) discard;
+#ifdef G_MATERIAL
+    Material m = read_material(ivec2(gl_FragCoord.xy));
+    if (!is_lambertian(m)) {
+        vec3 v = normalize(eye - s.position);  // the G-buffer's normal faces the camera
+        out_direct = vec4(glossy_brdf_cos(s.albedo, m, s.normal, v, to_light) * e_perp
+                          * visibility(s.position, s.normal, to_light), 1.0);
+        return;
+    }
+#endif
     out_direct = vec4(s.albedo / PI * e_perp * cos_i * visibility(s.position, s.normal, to_light), 1.0);
 }
 #endif

@@ -1,5 +1,6 @@
 // Camera G-buffer: world position (w = 1 where there is a surface), normal (w: the area
-// [m^2] of the surface patch the pixel covers, for the geometry volume), albedo.
+// [m^2] of the surface patch the pixel covers, for the geometry volume), albedo, and the
+// material's roughness and metallic (brdf.glsl).
 #ifdef VERTEX_SHADER
 #include "surface_vertex.glsl"
 #endif
@@ -16,6 +17,7 @@ in vec2 v_uv;
 layout(location = 0) out vec4 out_position;
 layout(location = 1) out vec4 out_normal;
 layout(location = 2) out vec4 out_albedo;
+layout(location = 3) out vec4 out_material;
 
 void main() {
     alpha_test(v_uv);
@@ -32,5 +34,6 @@ void main() {
                  / max(dot(n, normalize(to_eye)), 0.1);
     out_normal = vec4(n, area);
     out_albedo = vec4(surface_albedo(v_uv), 1.0);
+    out_material = vec4(roughness, metallic, 0.0, 1.0);
 }
 #endif

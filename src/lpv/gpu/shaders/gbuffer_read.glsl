@@ -15,3 +15,14 @@ Surface read_gbuffer(ivec2 px) {
     return Surface(p.xyz, texelFetch(g_normal, px, 0).xyz, texelFetch(g_albedo, px, 0).rgb,
                    p.w != 0.0);
 }
+
+#ifdef G_MATERIAL
+// The pixel's roughness and metallic (brdf.glsl's Material), in passes that shade with
+// the microfacet BRDF. RG8: 1 and 0, the Lambertian material's, are stored exactly.
+uniform sampler2D g_material;
+
+Material read_material(ivec2 px) {
+    vec2 rm = texelFetch(g_material, px, 0).rg;
+    return Material(rm.x, rm.y);
+}
+#endif

@@ -12,6 +12,10 @@
 // cascade's border (after its outermost cell, which holds only the half-cell offset of the
 // VPLs beyond it) its light fades into the next coarser cascade's, so that no seam shows
 // where one grid ends; the coarsest cascade is used wherever the finer ones are not.
+// Glossy materials (G_MATERIAL, a compile-time switch: the scene has some; brdf.glsl):
+// their diffuse part reflects E through their coat, and with GLOSSY their specular lobe
+// reflects the radiance from the mirror direction that glossy.glsl marches for, weighted
+// by the lobe's directional albedo (the split sum). out_glossy is that specular part.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif
@@ -20,11 +24,14 @@
 #include "sh.glsl"
 #include "volume.glsl"
 #include "cascades.glsl"
+#include "brdf.glsl"
 #include "indirect_output.glsl"
 uniform sampler3D lpv_r;  // every cascade, stacked along z
 uniform sampler3D lpv_g;
 uniform sampler3D lpv_b;
 uniform float indirect_scale;  // 1, or 0 for direct light alone (--gi none)
+uniform vec3 eye;              // the camera's position
+layout(location = 2) out vec4 out_glossy;
 // DAMPING (a compile-time switch) 1: damp light from behind, 0: off.
 const float DAMPING_STEP = 0.2;  // cells
 const float BLEND = 3.0;         // cells
@@ -67,11 +74,31 @@ vec3 cascaded_irradiance(vec3 p, vec3 n) {
     }
     return e;
 }
+#ifdef G_MATERIAL
+#if GLOSSY
+#include "glossy.glsl"
+#endif
+#endif
+
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
+    out_glossy = vec4(0.0, 0.0, 0.0, 1.0);
     Surface s;
     if (!read_surface(px, s)) return;
     vec3 e = cascaded_irradiance(s.position, s.normal);
+#ifdef G_MATERIAL
+    Material m = read_material(px);
+    vec3 v = normalize(eye - s.position);  // the normal faces the camera
+    float cos_v = max(dot(s.normal, v), 0.0);
+    vec3 glossy = vec3(0.0);
+#if GLOSSY
+    if (!is_lambertian(m))
+        glossy = specular_albedo(s.albedo, m, cos_v) * glossy_radiance(s.position, reflect(-v, s.normal));
+#endif
+    out_glossy = vec4(indirect_scale * glossy, 1.0);
+    write_indirect(px, indirect_scale * (indirect_diffuse_factor(s.albedo, m, cos_v) * e + glossy));
+#else
     write_indirect(px, indirect_scale * s.albedo / PI * e);
+#endif
 }
 #endif

@@ -1,0 +1,68 @@
+// Glossy reflections from the light volume (the slides' "Glossy Reflections"): the
+// radiance arriving at a surface point from its mirror direction r, estimated by marching
+// along r through the volume and averaging lookups in GLOSSY_CELLS cells.
+// Units: a cell of side h holding intensity I(w) [W/sr] is, seen from inside, the
+// radiance field L(w) = I(w) / h^2 [W/(m^2 sr)] travelling along w (as shade.glsl's
+// irradiance); light arriving from r travels along -r, so L_in(r) = max(0, I(-r)) / h^2.
+// Why march, and why several cells: the volume at the surface's own cell is dominated by
+// the light that the surface itself and its neighbours injected and that propagation has
+// blurred over all directions; a few cells out along r, the cells hold light that is on
+// its way towards the surface from that side. Averaging the lookups one cell apart (each
+// trilinear) makes the estimate vary smoothly with p and r: no seams where r crosses
+// from one cell into the next.
+// Going back in propagation time (against smearing): light k cells out along r still
+// needs k propagation steps to reach the surface, so what the volume holds there after
+// all K steps includes light that, in the propagation's own time, would not arrive
+// within the frame; it is also the most blurred (each step keeps 0.37 of a field's
+// directional part, REFERENCE.md). The lookup k cells out reads the accumulation of K - k
+// steps, linearly between the final one (lpv_*) and the one GLOSSY_CELLS steps earlier
+// (early_*, kept by the renderer for this): mix(final, early, k / GLOSSY_CELLS).
+// Cascades: each lookup blends the cascades as the diffuse lookup does (cascade_weight);
+// the step is a cell of the finest cascade that takes the surface point.
+// Needs shade.glsl's samplers lpv_r/g/b and cascade_weight().
+uniform sampler3D early_r;  // the accumulation GLOSSY_CELLS steps before the last, per cascade
+uniform sampler3D early_g;
+uniform sampler3D early_b;
+// GLOSSY_CELLS (a define, lpv/gpu/passes/shade.py): 4, the slides' figure for moderately
+// glossy surfaces.
+
+// Radiance [W/(m^2 sr), RGB] arriving at q from direction w_in, in cascade c, `back` of
+// the way from the final accumulation to the earlier one.
+vec3 volume_radiance(vec3 q, vec3 w_in, float back, int c) {
+    vec3 uvw = cascade_uvw(q, c);
+    vec4 y = sh_basis(-w_in);
+    vec3 now = vec3(dot(texture(lpv_r, uvw), y), dot(texture(lpv_g, uvw), y), dot(texture(lpv_b, uvw), y));
+    vec3 before = vec3(dot(texture(early_r, uvw), y), dot(texture(early_g, uvw), y),
+                       dot(texture(early_b, uvw), y));
+    float h = cascade_cell[c];
+    return max(vec3(0.0), mix(now, before, back)) / (h * h);
+}
+
+vec3 cascaded_radiance(vec3 q, vec3 w_in, float back) {
+    vec3 l = vec3(0.0);
+    float rest = 1.0;
+    for (int c = 0; c < cascade_count && rest > 0.0; c++) {
+        float w = c == cascade_count - 1 ? 1.0 : cascade_weight(q, c);
+        if (w > 0.0) {
+            l += rest * w * volume_radiance(q, w_in, back, c);
+            rest *= 1.0 - w;
+        }
+    }
+    return l;
+}
+
+// The cell size [m] of the finest cascade that takes p.
+float march_cell(vec3 p) {
+    for (int c = 0; c < cascade_count - 1; c++)
+        if (cascade_weight(p, c) > 0.0) return cascade_cell[c];
+    return cascade_cell[cascade_count - 1];
+}
+
+// Radiance [W/(m^2 sr), RGB] arriving at p from the unit direction r.
+vec3 glossy_radiance(vec3 p, vec3 r) {
+    float h = march_cell(p);
+    vec3 sum = vec3(0.0);
+    for (int k = 1; k <= GLOSSY_CELLS; k++)
+        sum += cascaded_radiance(p + float(k) * h * r, r, float(k) / float(GLOSSY_CELLS));
+    return sum / float(GLOSSY_CELLS);
+}
