@@ -31,7 +31,7 @@ def _settings(args):
                     occlusion=not args.no_occlusion, damping=not args.no_damping,
                     bounces=args.bounces, cascades=args.cascades,
                     cascade_extent=args.cascade_extent, snap=not args.no_snap,
-                    camera_surfels=not args.no_camera_surfels)
+                    camera_surfels=not args.no_camera_surfels, glossy=not args.no_glossy)
 
 
 def _vector(text: str, flag: str):
@@ -228,6 +228,9 @@ def _common(p, size_default="640x360"):
                         "scene's bounds, else 0); 0: one volume fitted to the scene")
     p.add_argument("--cascade-extent", type=float, default=None,
                    help="side of the coarsest cascade [scene units] (default: the whole scene)")
+    p.add_argument("--no-glossy", action="store_true",
+                   help="no glossy reflections from the volume (glossy materials keep their "
+                        "diffuse indirect light and their direct highlights)")
     p.add_argument("--no-camera-surfels", action="store_true",
                    help="build the geometry volume from the RSMs alone, not the camera's view")
     p.add_argument("--camera", default=None, help="a camera preset of the scene (see `lpv scenes`)")

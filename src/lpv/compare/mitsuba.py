@@ -5,7 +5,8 @@
     ref["indirect"]  # (256, 256, 3) float32, the same quantity as our frame.aovs["indirect"]
 
 The export is exact for what the scene model holds: the same world-space triangles with
-their vertex normals and UVs, two-sided diffuse materials (alpha-masked ones inside a
+their vertex normals and UVs, two-sided materials (diffuse; glossy ones as `roughplastic`,
+`roughconductor` or a `blendbsdf` of both, see _glossy_bsdf; alpha-masked ones inside a
 `mask`), Mitsuba's own `directional` and `spot` emitters (whose units and falloff the model
 copies) and a pinhole camera with our vertical field of view and our view frame. References
 are cached on disk, keyed by a hash of everything that determines them.
@@ -23,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import transforms
+from .. import brdf, transforms
 from ..errors import InputError
 from ..scene.model import Camera, DirectionalLight, Material, Mesh, PointLight, Scene, SpotLight
 
@@ -145,10 +146,37 @@ def _bsdf(mi, material: Material):
         texels = material.texture * np.asarray(material.albedo, np.float32)
         reflectance = {"type": "bitmap", "bitmap": mi.Bitmap(texels), "raw": True,
                        "filter_type": "bilinear", "wrap_mode": "repeat"}
-    bsdf = {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": reflectance}}
+    inner = ({"type": "diffuse", "reflectance": reflectance} if material.diffuse
+             else _glossy_bsdf(material, reflectance))
+    bsdf = {"type": "twosided", "bsdf": inner}
     if material.opacity is not None:
         bsdf = {"type": "mask", "opacity": _mask_opacity(mi, material), "bsdf": bsdf}
     return mi.load_dict(bsdf)
+
+
+def _glossy_bsdf(material: Material, reflectance: dict) -> dict:
+    """Our microfacet BRDF (lpv/brdf.py) in Mitsuba's terms, GGX with alpha = roughness^2
+    (at least brdf.ALPHA_MIN) and Smith's separable masking in both:
+    metallic 0: `roughplastic`, int_ior 1.5 and ext_ior 1 (F0 0.04), the base colour as its
+    diffuse_reflectance (linear: nonlinear false, its default);
+    metallic 1: `roughconductor` with eta = (1 + sqrt F0) / (1 - sqrt F0) and k = 0 per
+    channel, F0 the base colour: the exact Fresnel whose normal-incidence reflectance is F0,
+    which ours approximates by Schlick's formula (F0 is capped at 0.98, eta ~ 197, where
+    eta would be infinite for a white conductor);
+    between: `blendbsdf` of the two, weight = metallic (glTF's linear mix).
+    A base-colour texture of a conductor is not exported (only its factor): Mitsuba's
+    conductor takes eta and k as textures, which would need per-texel inversion."""
+    a = float(brdf.alpha(material.roughness))
+    plastic = {"type": "roughplastic", "distribution": "ggx", "alpha": a, "int_ior": brdf.IOR,
+               "ext_ior": 1.0, "diffuse_reflectance": reflectance}
+    root = np.sqrt(np.minimum(np.asarray(material.albedo, np.float64), 0.98))
+    conductor = {"type": "roughconductor", "distribution": "ggx", "alpha": a,
+                 "eta": _rgb((1.0 + root) / (1.0 - root)), "k": _rgb((0.0, 0.0, 0.0))}
+    if material.metallic == 0.0:
+        return plastic
+    if material.metallic == 1.0:
+        return conductor
+    return {"type": "blendbsdf", "weight": material.metallic, "a": plastic, "b": conductor}
 
 
 def _mask_opacity(mi, material: Material) -> dict:
@@ -331,7 +359,8 @@ def _feed(h, value):
 def _cache_key(scene: Scene, camera: Camera, settings: tuple) -> str:
     h = hashlib.sha256()
     _feed(h, [(m.positions, m.normals, m.uvs, m.indices, m.ranges) for m in scene.meshes])
-    _feed(h, [(m.albedo, m.texture, m.opacity, m.alpha_cutoff) for m in scene.materials])
+    _feed(h, [(m.albedo, m.texture, m.opacity, m.alpha_cutoff) + (() if m.diffuse else
+              (m.roughness, m.metallic)) for m in scene.materials])
     _feed(h, [(type(light).__name__, sorted(vars(light).items())) for light in scene.lights])
     _feed(h, (camera.position, camera.target, camera.up, camera.fov))
     _feed(h, settings)

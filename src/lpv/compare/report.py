@@ -42,6 +42,12 @@ def run_compare(scene: Scene, settings: Settings, spp: int, bounces: int = 1, se
     lpv_frame = renderer.render(scene, aovs=names, image=False)
     lpv_frame = renderer.render(scene, aovs=names, image=False)  # timed without compilation
     flux = renderer.vpl_flux(lpv_frame)
+    # Glossy reflections on vs off, where the scene has glossy materials.
+    glossy_scene = any(not m.diffuse for m in scene.materials)
+    no_glossy_frame = None
+    if glossy_scene and settings.glossy:
+        renderer.settings = replace(settings, glossy=False)
+        no_glossy_frame = renderer.render(scene, aovs=names, image=False)
     renderer.settings = replace(settings, gi="rsm-gather")
     gather_frame = renderer.render(scene, aovs=names, image=False)
     renderer.settings = settings
@@ -60,6 +66,10 @@ def run_compare(scene: Scene, settings: Settings, spp: int, bounces: int = 1, se
         "ambient": {"color": direct + ambient, "indirect": ambient},
         "reference": ref,
     }
+    methods = ["lpv", "rsm_gather", "direct_only", "ambient"]
+    if no_glossy_frame is not None:
+        images["lpv_no_glossy"] = no_glossy_frame.aovs
+        methods.insert(1, "lpv_no_glossy")
     masks = metrics.region_masks(lpv_frame.aovs["position"], scene.regions)
     ours, theirs = (metrics.region_means(images[k]["indirect"], masks) for k in ("lpv", "reference"))
     report = {
@@ -69,6 +79,7 @@ def run_compare(scene: Scene, settings: Settings, spp: int, bounces: int = 1, se
                          "shadow_map": settings.shadow_map, "gi": settings.gi,
                          "occlusion": settings.occlusion, "damping": settings.damping,
                          "bounces": settings.bounces,
+                         "glossy": settings.glossy and glossy_scene,
                      "cascades": len(lpv_frame.grids), "snap": settings.snap},
         "reference_settings": {"spp": spp, "bounces": bounces, "seed": seed,
                                "integrator": "path", "max_depth": 2 + bounces},
@@ -76,7 +87,7 @@ def run_compare(scene: Scene, settings: Settings, spp: int, bounces: int = 1, se
                   "rsm_gather_frame_ms": gather_frame.timings["frame"],
                   "reference_s": ref_seconds},
         "renderer": lpv_frame.info["renderer"],
-        "scores": {k: _scores(images[k], ref) for k in ("lpv", "rsm_gather", "direct_only", "ambient")},
+        "scores": {k: _scores(images[k], ref) for k in methods},
         "regions": {name: {"lpv": ours[name], "reference": theirs[name],
                            "ratio": ours[name] / theirs[name] if theirs[name] > 0 else None}
                     for name in masks},

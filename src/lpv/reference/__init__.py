@@ -4,11 +4,12 @@ Volumes are arrays (n, n, n, 3, 4) indexed [x, y, z, rgb, sh] holding the SH coe
 of radiant intensity [W/sr] per cell (lpv.sh for the basis).
 """
 from .cascades import cascaded_irradiance, inflow_shell, transfer
+from .glossy import glossy_radiance
 from .geometry import blocking, geometry_grid, inject_geometry
 from .inject import inject
 from .lookup import irradiance, sample
 from .propagate import propagate, propagate_step
 from .tonemap import tonemap
 
-__all__ = ["blocking", "cascaded_irradiance", "inflow_shell", "transfer", "geometry_grid", "inject", "inject_geometry", "irradiance", "propagate", "propagate_step", "sample",
+__all__ = ["blocking", "cascaded_irradiance", "inflow_shell", "transfer", "geometry_grid", "glossy_radiance", "inject", "inject_geometry", "irradiance", "propagate", "propagate_step", "sample",
            "tonemap"]

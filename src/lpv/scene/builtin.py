@@ -15,7 +15,8 @@ class _Builder:
         self.parts: dict[int, list] = {}
 
     def material(self, name, albedo, **maps) -> int:
-        """A material (texture=, opacity= as Material takes them); returns its index."""
+        """A material (texture=, opacity=, roughness=, ... as Material takes them); returns
+        its index."""
         self.materials.append(Material(name=name, albedo=albedo, **maps))
         return len(self.materials) - 1
 
@@ -202,4 +203,12 @@ def atrium() -> Scene:
     return build()
 
 
-BUILTIN = {"atrium": atrium, "cornell": cornell, "leak": leak, "sunroom": sunroom}
+def glossy() -> Scene:
+    """A glossy floor next to a red wall (scene/glossy.py)."""
+    from .glossy import glossy as build
+
+    return build()
+
+
+BUILTIN = {"atrium": atrium, "cornell": cornell, "glossy": glossy, "leak": leak,
+           "sunroom": sunroom}

@@ -1,4 +1,4 @@
-"""trimesh's materials (glTF's PBRMaterial, OBJ's SimpleMaterial) as our diffuse Material."""
+"""trimesh's materials (glTF's PBRMaterial, OBJ's SimpleMaterial) as our Material."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -35,11 +35,30 @@ def _gltf_opacity(mat, factor_alpha: float, image) -> tuple[np.ndarray | None, f
     return np.clip(factor_alpha * texels, 0.0, 1.0).astype(np.float32), cutoff
 
 
+def _metallic_roughness(mat) -> tuple[float, float]:
+    """glTF's roughnessFactor and metallicFactor (trimesh keeps None for an absent one).
+
+    A file that gives neither is read as our Lambertian material (roughness 1, metallic 0),
+    although glTF's default metallicFactor is 1: trimesh cannot tell whether the file had
+    a pbrMetallicRoughness block at all, and many files (trimesh's own exports, OBJ
+    conversions) leave the factors out of materials meant as plain colours; taking the
+    default literally would turn them all into metal. A file that gives either factor gets
+    glTF's default (1) for the other. metallicRoughnessTexture is not read: the factors
+    hold for the whole material."""
+    rough, metal = getattr(mat, "roughnessFactor", None), getattr(mat, "metallicFactor", None)
+    if rough is None and metal is None:
+        return 1.0, 0.0
+    clip = lambda v: float(np.clip(1.0 if v is None else float(v), 0.0, 1.0))
+    return clip(rough), clip(metal)
+
+
 def convert(visual, name: str, folder: Path) -> Material:
     """Base colour factor (linear, as glTF defines it), texture (sRGB, decoded) and mask."""
     mat = getattr(visual, "material", None)
     factor, image, opacity, cutoff = np.ones(4), None, None, GLTF_DEFAULT_CUTOFF
+    roughness, metallic = 1.0, 0.0
     if mat is not None and (hasattr(mat, "baseColorFactor") or hasattr(mat, "baseColorTexture")):
+        roughness, metallic = _metallic_roughness(mat)
         if getattr(mat, "baseColorFactor", None) is not None:
             f = _unit_colour(mat.baseColorFactor)
             factor = np.append(f[:3], f[3] if len(f) > 3 else 1.0)
@@ -56,4 +75,4 @@ def convert(visual, name: str, folder: Path) -> Material:
     if opacity is not None and opacity.min() >= cutoff:
         opacity = None
     return Material(name=name, albedo=tuple(np.clip(factor[:3], 0.0, 1.0)), texture=texture,
-                    opacity=opacity, alpha_cutoff=cutoff)
+                    opacity=opacity, alpha_cutoff=cutoff, roughness=roughness, metallic=metallic)

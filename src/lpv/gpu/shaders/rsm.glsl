@@ -43,7 +43,13 @@ void main() {
     float area = texel_area(v_position);
     // The patch on the surface is larger than its cross-section by 1/cos (capped at grazing).
     float surface_area = area / max(dot(n, to_light), 0.1);
-    vec3 a = surface_albedo(v_uv);
+    // VPLs are diffuse: a conductor (metallic 1) reflects nothing diffusely, so only the
+    // dielectric share of the base colour is injected, as if Lambertian. A dielectric's
+    // coat passes most of it (lpv/brdf.py: t_i (1 - E_mean) / (eta^2 (1 - R_int)) is 0.85
+    // to 0.94 for light within 60 degrees of the normal and roughness up to 0.3, 0.4 to 0.6
+    // at grazing light); the light that coats and metals reflect specularly is not
+    // injected at all (a mirror's bounce of a light is missing from the volume).
+    vec3 a = surface_albedo(v_uv) * (1.0 - metallic);
     out_flux = vec4(a * e_perp * area, 0.0);
     out_albedo = vec4(a, 1.0);
     out_normal = vec4(n, surface_area);
