@@ -17,14 +17,21 @@ The material with r = 1 and m = 0 is not this BRDF but the plain Lambertian a/pi
 was before glossy materials (Material.diffuse).
 
 Where Mitsuba differs (compare/mitsuba.py exports roughplastic and roughconductor):
-- Fresnel: Mitsuba uses the exact dielectric Fresnel of eta 1.5 (plastic) and the exact
-  conductor Fresnel of (eta, k) = ((1 + sqrt F0) / (1 - sqrt F0), 0) (conductor: that is
-  the dielectric whose normal-incidence reflectance is F0); Schlick's approximation of it
-  is off by at most 0.036 in reflectance (eta 1.5, grazing light; measured in
-  tests/test_glossy.py).
+- Fresnel: Mitsuba uses the exact dielectric Fresnel of eta 1.5 (plastic), which Schlick's
+  approximation misses by at most 0.036 in reflectance (measured in tests/test_glossy.py),
+  and the exact conductor Fresnel of a complex index (eta, k) (conductor): the export
+  picks, per channel, the (eta, k) whose normal-incidence reflectance is F0 and whose
+  curve is closest to Schlick's (conductor_ior; within 0.03, 0.004 for F0 >= 0.6). The
+  plain choice k = 0, eta = (1 + sqrt F0) / (1 - sqrt F0) would miss it by up to 0.5 at
+  grazing angles (its Brewster dip).
 - The plastic's t and R_int: Mitsuba tabulates them for its exact Fresnel; ours take E
   from the Schlick table below, and R_int (light inside the coat, with total internal
-  reflection, which Schlick cannot express) from the exact Fresnel of eta 1 / 1.5.
+  reflection, which Schlick cannot express) from the exact Fresnel of eta 1 / 1.5, summed
+  over mu as Mitsuba sums it. R_int agrees with the value implied by Mitsuba's roughplastic
+  eval (diffuse part at normal incidence) within 0.001 at roughness 0.3, but Mitsuba's is
+  lower for rougher coats (0.352 vs our 0.374 at roughness 0.6, 0.020 vs 0.164 at 0.9),
+  so there our plastic's diffuse part is 4% (0.6) to 20% (0.9) brighter than Mitsuba's.
+  Measured against Mitsuba's BSDF eval in tests/test_glossy.py.
 
 The table (split_sum_table) is the "split-sum" factorisation of the specular integral
 (Karis 2013): for a radiance L that varies slowly over the lobe,
@@ -44,6 +51,7 @@ F0_DIELECTRIC = ((IOR - 1) / (IOR + 1)) ** 2  # 0.04
 ALPHA_MIN = 2e-3     # GGX alpha floor: a perfect mirror (alpha 0) is a delta lobe
 TABLE_SIZE = 32      # the table's samples of mu = cos_v and of roughness, each from 0 to 1
 SAMPLES = 48         # per axis of the stratified half-vector quadrature (48^2 per entry)
+INTERNAL_MU_SAMPLES = 64  # R_int's sum over mu, as Mitsuba's (MI_ROUGH_TRANSMITTANCE_RES)
 
 
 def alpha(roughness):
@@ -77,6 +85,34 @@ def fresnel_dielectric(cos_i, eta):
     rs = (cos_i - eta * cos_t) / np.maximum(cos_i + eta * cos_t, 1e-12)
     rp = (eta * cos_i - cos_t) / np.maximum(eta * cos_i + cos_t, 1e-12)
     return np.where(sin_t2 >= 1.0, 1.0, 0.5 * (rs * rs + rp * rp))
+
+
+def fresnel_conductor(cos_i, eta, k):
+    """Exact unpolarised Fresnel reflectance of a conductor of complex index eta + i k,
+    light arriving from vacuum at cos_i (arrays broadcast)."""
+    c = np.clip(np.asarray(cos_i, np.float64), 0.0, 1.0)
+    m = np.asarray(eta, np.float64) + 1j * np.asarray(k, np.float64)
+    cos_t = np.sqrt(1.0 - (1.0 - c * c) / (m * m))
+    rs = (c - m * cos_t) / (c + m * cos_t)
+    rp = (m * c - cos_t) / (m * c + cos_t)
+    return 0.5 * (np.abs(rs) ** 2 + np.abs(rp) ** 2)
+
+
+def conductor_ior(f0) -> tuple[np.ndarray, np.ndarray]:
+    """Per channel of F0 (capped at 0.999): the complex index (eta, k) whose reflectance
+    at normal incidence, ((eta - 1)^2 + k^2) / ((eta + 1)^2 + k^2), is F0 and whose exact
+    Fresnel curve is closest to Schlick's in the largest difference over all angles:
+    eta from a grid, k from the normal-incidence equation."""
+    f0 = np.minimum(np.asarray(f0, np.float64).reshape(-1, 1, 1), 0.999)
+    eta = np.linspace(0.01, 4.0, 400).reshape(1, -1, 1)
+    k2 = (f0 * (eta + 1) ** 2 - (eta - 1) ** 2) / (1.0 - f0)
+    cos = np.linspace(0.0, 1.0, 101).reshape(1, 1, -1)
+    k = np.sqrt(np.maximum(k2, 0.0))
+    err = np.abs(fresnel_conductor(cos, eta, k) - schlick(f0, cos)).max(axis=-1)
+    err = np.where(k2[..., 0] >= 0, err, np.inf)
+    best = np.argmin(err, axis=1)
+    rows = np.arange(len(best))
+    return eta[0, best, 0], k[rows, best, 0]
 
 
 def _half_vectors(a):
@@ -118,18 +154,19 @@ def split_sum_table() -> np.ndarray:
     albedo (F0 0.04) for such light: what indirect light from all sides loses to it.
     Both depend on roughness only and are repeated along mu."""
     mus = mu_samples()
+    inner_mus = np.linspace(0.0, 1.0, INTERNAL_MU_SAMPLES)
     out = np.zeros((TABLE_SIZE, TABLE_SIZE, 4), np.float64)
     for j, r in enumerate(np.linspace(0.0, 1.0, TABLE_SIZE)):
         a = float(alpha(r))
-        internal = np.zeros(TABLE_SIZE)
         for i, mu in enumerate(mus):
             vh, w = _reflectance_weights(mu, a)
             fc = (1.0 - vh) ** 5
             out[j, i, 0] = np.mean((1.0 - fc) * w)
             out[j, i, 1] = np.mean(fc * w)
-            internal[i] = np.mean(fresnel_dielectric(vh, 1.0 / IOR) * w)
+        internal = [np.mean(fresnel_dielectric(vh, 1.0 / IOR) * w)
+                    for vh, w in (_reflectance_weights(mu, a) for mu in inner_mus)]
         e = F0_DIELECTRIC * out[j, :, 0] + out[j, :, 1]
-        out[j, :, 2] = 2.0 * np.mean(internal * mus)  # Mitsuba's sum, over the same mu
+        out[j, :, 2] = 2.0 * np.mean(np.asarray(internal) * inner_mus)  # Mitsuba's sum
         out[j, :, 3] = 2.0 * np.trapezoid(e * mus, mus)
     return out.astype(np.float32)
 

@@ -159,19 +159,18 @@ def _glossy_bsdf(material: Material, reflectance: dict) -> dict:
     (at least brdf.ALPHA_MIN) and Smith's separable masking in both:
     metallic 0: `roughplastic`, int_ior 1.5 and ext_ior 1 (F0 0.04), the base colour as its
     diffuse_reflectance (linear: nonlinear false, its default);
-    metallic 1: `roughconductor` with eta = (1 + sqrt F0) / (1 - sqrt F0) and k = 0 per
-    channel, F0 the base colour: the exact Fresnel whose normal-incidence reflectance is F0,
-    which ours approximates by Schlick's formula (F0 is capped at 0.98, eta ~ 197, where
-    eta would be infinite for a white conductor);
+    metallic 1: `roughconductor` with, per channel, the complex index (eta, k) whose exact
+    Fresnel has F0 = the base colour at normal incidence and follows our Schlick curve
+    closest (brdf.conductor_ior);
     between: `blendbsdf` of the two, weight = metallic (glTF's linear mix).
     A base-colour texture of a conductor is not exported (only its factor): Mitsuba's
     conductor takes eta and k as textures, which would need per-texel inversion."""
     a = float(brdf.alpha(material.roughness))
     plastic = {"type": "roughplastic", "distribution": "ggx", "alpha": a, "int_ior": brdf.IOR,
                "ext_ior": 1.0, "diffuse_reflectance": reflectance}
-    root = np.sqrt(np.minimum(np.asarray(material.albedo, np.float64), 0.98))
+    eta, k = brdf.conductor_ior(material.albedo)
     conductor = {"type": "roughconductor", "distribution": "ggx", "alpha": a,
-                 "eta": _rgb((1.0 + root) / (1.0 - root)), "k": _rgb((0.0, 0.0, 0.0))}
+                 "eta": _rgb(eta), "k": _rgb(k)}
     if material.metallic == 0.0:
         return plastic
     if material.metallic == 1.0:

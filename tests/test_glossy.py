@@ -1,0 +1,318 @@
+"""Glossy materials and reflections: the BRDF and its table against independent
+quadrature and Mitsuba's BSDFs, the GPU's glossy march against the numpy reference, the
+glossy term in a scene, and the improvement over diffuse-only against the path tracer."""
+import importlib.util
+import json
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import trimesh
+
+import lpv
+from lpv import brdf, reference
+from lpv.cli import _settings, build_parser
+from lpv.compare.metrics import nrmse, region_masks
+from lpv.renderer import _read_rgb
+from lpv.scene.builtin import _Builder, cornell
+from lpv.scene.model import Camera, Material, Scene, SpotLight
+
+needs_mitsuba = pytest.mark.skipif(importlib.util.find_spec("mitsuba") is None,
+                                   reason="Mitsuba 3 is not installed")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def cache(tmp_path_factory):
+    """References go to a cache of this module's own (as tests/compare/conftest.py)."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("LPV_CACHE", str(tmp_path_factory.mktemp("lpv-cache")))
+        yield
+
+
+def test_material_fields_are_validated():
+    assert Material().diffuse and not Material(roughness=0.5).diffuse
+    assert not Material(metallic=0.1).diffuse
+    for bad in (dict(roughness=1.5), dict(metallic=-0.1), dict(roughness=float("nan"))):
+        with pytest.raises(ValueError, match="roughness|metallic"):
+            Material(**bad)
+
+
+def _hemisphere(n_theta=400, n_phi=200):
+    """Midpoint quadrature of the hemisphere about +z: directions (N, 3), weights dw."""
+    mu = (np.arange(n_theta) + 0.5) / n_theta  # uniform in cos theta: dw = dmu dphi
+    phi = (np.arange(n_phi) + 0.5) / n_phi * 2 * np.pi
+    m, p = (x.ravel() for x in np.meshgrid(mu, phi, indexing="ij"))
+    s = np.sqrt(1 - m * m)
+    return np.stack([s * np.cos(p), s * np.sin(p), m], -1), np.full(m.size, 2 * np.pi / m.size)
+
+
+@pytest.mark.parametrize("mu, roughness", [(0.9, 0.4), (0.5, 0.5), (0.25, 0.7), (0.7, 1.0)])
+def test_split_sum_table_matches_plain_quadrature(mu, roughness):
+    """The table's A and B come from importance-sampled half vectors; integrate the specular
+    lobe f_s(F0) cos_l over plain directions instead (rough enough lobes for that grid):
+    int = F0 A + B for every F0."""
+    l, dw = _hemisphere()
+    n, v = np.array([0, 0, 1.0]), np.array([np.sqrt(1 - mu * mu), 0, mu])
+    h = (v + l) / np.linalg.norm(v + l, axis=1, keepdims=True)
+    a = brdf.alpha(roughness)
+    spec = brdf.ggx_d(h[:, 2], a) * brdf.smith_g1(mu, a) * brdf.smith_g1(l[:, 2], a) / (4 * mu)
+    entry = brdf.table_lookup(mu, roughness)
+    for f0 in (0.04, 0.5, 1.0):
+        direct = np.sum(brdf.schlick(f0, h @ v) * spec * dw)
+        assert abs(brdf.directional_albedo(entry, f0)[0] - direct) < 0.01 * direct + 1e-4, f0
+
+
+def test_internal_reflectance_of_a_smooth_coat():
+    """At roughness 0 R_int is the smooth interface's: 2 int F(mu, 1/1.5) mu dmu by dense
+    quadrature of the exact Fresnel (0.596, the textbook internal diffuse reflectance of
+    n = 1.5); Mitsuba's 64-point sum, which ours copies, is within 0.01 of it."""
+    mu = (np.arange(100000) + 0.5) / 100000
+    exact = 2 * np.mean(brdf.fresnel_dielectric(mu, 1 / brdf.IOR) * mu)
+    assert abs(exact - 0.596) < 0.001
+    assert abs(brdf.split_sum_table()[0, 0, 2] - exact) < 0.01
+
+
+def test_schlick_is_close_to_the_exact_dielectric_fresnel():
+    """The difference from Mitsuba's exact Fresnel that lpv/brdf.py documents (0.036)."""
+    c = np.linspace(0, 1, 10001)
+    err = np.abs(brdf.schlick(brdf.F0_DIELECTRIC, c) - brdf.fresnel_dielectric(c, brdf.IOR))
+    assert abs(brdf.fresnel_dielectric(1.0, brdf.IOR) - 0.04) < 1e-12
+    assert 0.03 < err.max() < 0.04
+
+
+# Measured against Mitsuba 3.9 (llvm_ad_rgb), 64 random direction pairs each, the largest
+# relative error over RGB: median plastic (roughness 0.3) 5.2%, conductor (0.4) 1.0%,
+# blend (0.5) 4.8%; the worst pair: plastic 19.6% (Schlick's Fresnel 0.070 against the
+# exact 0.089 at a half-vector angle of 60 degrees, where the lobe dominates), conductor
+# 6.3% (the fitted (eta, k) of F0 0.3 in blue, lpv/brdf.conductor_ior), blend 16.8% (its
+# diffuse part at grazing light: the coat's transmission from Schlick's E, and R_int).
+@needs_mitsuba
+@pytest.mark.parametrize("material, median, worst", [
+    (Material("plastic", (0.8, 0.2, 0.1), roughness=0.3), 0.06, 0.21),
+    (Material("conductor", (0.9, 0.6, 0.3), roughness=0.4, metallic=1.0), 0.015, 0.07),
+    (Material("blend", (0.5, 0.5, 0.5), roughness=0.5, metallic=0.5), 0.055, 0.18),
+], ids=lambda m: getattr(m, "name", None))
+def test_brdf_matches_mitsubas_bsdf(material, median, worst):
+    from lpv.compare import mitsuba as lm
+
+    mi = lm._mitsuba_with_variant()
+    bsdf = mi.load_dict(lm._glossy_bsdf(material, lm._rgb(material.albedo)))
+    rng = np.random.default_rng(3)
+
+    def direction():
+        w = rng.normal(size=3)
+        w[2] = abs(w[2]) + 0.2
+        return w / np.linalg.norm(w)
+
+    errors = []
+    for _ in range(64):
+        wi, wo = direction(), direction()
+        si = mi.SurfaceInteraction3f()
+        si.wi = mi.Vector3f(*map(float, wi))
+        si.sh_frame = mi.Frame3f(mi.Normal3f(0, 0, 1))
+        theirs = np.array(bsdf.eval(mi.BSDFContext(), si, mi.Vector3f(*map(float, wo)))).ravel()
+        mine = brdf.eval_brdf_cos(np.array(material.albedo), np.array(material.roughness),
+                                  np.array(material.metallic), np.array([0, 0, 1.0]), wi, wo)
+        errors.append(np.max(np.abs(mine - theirs) / np.maximum(theirs, 1e-6)))
+    assert np.median(errors) < median and np.max(errors) < worst, (np.median(errors), np.max(errors))
+
+
+def _glossy_plane(material) -> Scene:
+    b = _Builder()
+    b.materials.append(material)
+    b.quad(0, [(-2, 0, -2), (2, 0, -2), (2, 0, 2), (-2, 0, 2)], (0, 1, 0))
+    spot = SpotLight((0.6, 1, 0), (-0.3, -1, 0.2), (2.0, 1.5, 1.0), cutoff_angle=50, beam_width=35)
+    return Scene([b.mesh("plane")], b.materials, [spot],
+                 Camera(position=(-1.2, 2.5, 1.0), target=(0.3, 0, -0.3), fov=50), "plane")
+
+
+# A plane filling the view under a spot, its highlight in view: our direct light through
+# brdf.glsl against Mitsuba's BSDFs at 64x64, 16 spp. Measured NRMSE / mean ratio:
+# plastic 0.063 / 1.002, conductor 0.079 / 0.998, blend 0.032 / 1.010 (most of the NRMSE
+# is Mitsuba's sampling noise in the highlight).
+@needs_mitsuba
+@pytest.mark.parametrize("material, bound", [
+    (Material("plastic", (0.3, 0.2, 0.1), roughness=0.3), 0.075),
+    (Material("conductor", (0.9, 0.6, 0.3), roughness=0.4, metallic=1.0), 0.09),
+    (Material("blend", (0.5, 0.5, 0.5), roughness=0.5, metallic=0.5), 0.04),
+], ids=lambda m: getattr(m, "name", None))
+def test_direct_specular_light_agrees_with_mitsuba(ctx, material, bound):
+    from lpv.compare.mitsuba import reference_aovs
+
+    scene = _glossy_plane(material)
+    renderer = lpv.Renderer(lpv.Settings(width=64, height=64, gi="none"), ctx=ctx)
+    mine = renderer.render(scene, aovs=("direct",), image=False).aovs["direct"]
+    renderer.release()
+    ref = reference_aovs(scene, scene.camera, 64, 64, 16, progress=False)["direct"]
+    assert mine.max() > 2 * np.percentile(mine, 50)  # a highlight, not a flat diffuse plane
+    assert nrmse(mine, ref) < bound
+    assert abs(mine.mean() / ref.mean() - 1) < 0.02
+
+
+def _volumes(textures, n, layers):
+    data = np.stack([np.frombuffer(t.read(), np.float32).reshape(layers * n, n, n, 4)
+                     for t in textures.channels], axis=3)
+    return [data[c * n:(c + 1) * n].transpose(2, 1, 0, 3, 4) for c in range(layers)]
+
+
+def _write_random(textures, rng, n, layers):
+    data = rng.normal(size=(layers * n, n, n, 3, 4)) * [0.3, 0.5, 0.5, 0.5] + [1.0, 0, 0, 0]
+    for ch, tex in enumerate(textures.channels):  # [z, y, x, sh] per channel
+        tex.write(np.ascontiguousarray(data[..., ch, :], np.float32).tobytes())
+
+
+@pytest.mark.parametrize("cascades", [0, 3])
+def test_gpu_glossy_term_matches_reference_on_random_volumes(ctx, cascades):
+    """The glossy scene's G-buffer, random final and earlier accumulations: the shading
+    pass's glossy AOV equals the numpy march (reference.glossy_radiance) times the lobe's
+    directional albedo from the table, at every glossy pixel."""
+    settings = lpv.Settings(width=64, height=64, grid=16, cascades=cascades)
+    renderer = lpv.Renderer(settings, ctx=ctx)
+    scene = lpv.load_scene("glossy")
+    camera = Camera(position=(0.8, 1.0, 1.2), target=(-1.2, 0.3, -0.6), fov=60.0)  # inside
+    frame = renderer.render(scene, camera, aovs=("position", "normal", "albedo"), image=False)
+    assert len(frame.grids) == max(cascades, 1)
+    sized = renderer._sized
+    final, early = sized["volumes"][1].textures, sized["glossy_early"][1]
+    rng = np.random.default_rng(11 + cascades)
+    layers, n = len(frame.grids), settings.grid
+    _write_random(final, rng, n, layers)
+    _write_random(early, rng, n, layers)
+    shade = sized["shade"][1]
+    shade.run(sized["gbuffer"][1], sized["direct"][1].radiance, final, frame.grids,
+              settings.damping, (sized["brdf_table"][1], camera.position, early))
+    got = _read_rgb(shade.glossy, settings.size)
+    material = np.frombuffer(sized["gbuffer"][1].material.read(), np.uint8).reshape(64, 64, 2)[::-1] / 255.0
+    pos, nrm, albedo = (frame.aovs[k] for k in ("position", "normal", "albedo"))
+    glossy = (np.linalg.norm(nrm, axis=-1) > 0.5) & (material[..., 0] < 1.0)
+    assert glossy.mean() > 0.2  # the floor
+    p, nn = pos[glossy], nrm[glossy]
+    v = camera.position - p
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    cos_v = np.sum(nn * v, axis=1)
+    r = 2 * cos_v[:, None] * nn - v
+    radiance = reference.glossy_radiance(_volumes(final, n, layers), _volumes(early, n, layers),
+                                         frame.grids, p, r)
+    rough, metal = material[glossy, 0], material[glossy, 1][:, None]
+    f0 = (1 - metal) * brdf.F0_DIELECTRIC + metal * albedo[glossy]
+    expected = brdf.directional_albedo(brdf.table_lookup(cos_v, rough), f0) * radiance
+    assert np.all(got[~glossy] == 0)
+    np.testing.assert_allclose(got[glossy], expected, rtol=0.02, atol=0.01 * expected.max())
+    assert np.abs(got[glossy] - expected).mean() < 0.005 * expected.mean()
+    renderer.release()
+
+
+def _mirror_beside_red_wall() -> Scene:
+    """A near-mirror plane (grey dielectric, roughness 0.05) and a red wall standing on its
+    edge, lit by a spot aimed at the wall; the camera looks down at the plane."""
+    b = _Builder()
+    mirror = b.material("mirror", (0.2, 0.2, 0.2), roughness=0.05)
+    red = b.material("red", (0.8, 0.05, 0.05))
+    b.quad(mirror, [(-1, 0, -1), (1, 0, -1), (1, 0, 1), (-1, 0, 1)], (0, 1, 0))
+    b.quad(red, [(-1, 0, -1), (-1, 1.5, -1), (-1, 1.5, 1), (-1, 0, 1)], (1, 0, 0))
+    spot = SpotLight((0.6, 1.2, 0.0), (-1.6, -0.5, 0.0), (4.0, 4.0, 4.0), cutoff_angle=35)
+    return Scene([b.mesh("mirror")], b.materials, [spot],
+                 Camera(position=(1.6, 1.0, 0.0), target=(-0.2, 0.0, 0.0), fov=50), "mirror",
+                 regions={"plane": ((-1, -0.01, -1), (1, 0.01, 1))})
+
+
+@pytest.fixture(scope="module")
+def glossy_frames(ctx):
+    """A near-mirror beside a red wall at 64x64, grid 16, with the glossy term and without."""
+    renderer = lpv.Renderer(lpv.Settings(width=64, height=64, grid=16), ctx=ctx)
+    scene = _mirror_beside_red_wall()
+    names = ("color", "indirect", "glossy", "position")
+    on = renderer.render(scene, aovs=names, image=False).aovs
+    renderer.settings = replace(renderer.settings, glossy=False)
+    off = renderer.render(scene, aovs=names, image=False).aovs
+    renderer.release()
+    return scene, on, off
+
+
+def test_mirror_beside_a_red_wall_reflects_red(glossy_frames):
+    """The plane's glossy term is red (the wall's light, marched for along the mirror
+    direction) and a large share of its indirect light; there is none with glossy off,
+    where the plane's indirect light is its diffuse part alone. Measured: glossy red 6.6x
+    its green and blue, 0.73 of the plane's indirect red (3.7x its indirect without)."""
+    scene, on, off = glossy_frames
+    floor = region_masks(on["position"], scene.regions)["plane"]
+    assert floor.mean() > 0.3
+    g = on["glossy"][floor].mean(axis=0)
+    assert g[0] > 5 * g[1] and g[0] > 5 * g[2] and g[0] > 0.2 * on["indirect"][floor].mean(0)[0]
+    assert np.all(off["glossy"] == 0)
+    np.testing.assert_allclose(on["indirect"] - off["indirect"], on["glossy"], atol=1e-6)
+    # Off the floor every surface is Lambertian: nothing changes there.
+    assert np.array_equal(on["color"][~floor], off["color"][~floor])
+
+
+def test_lambertian_pixels_shade_as_before(ctx):
+    """A scene with a glossy material compiles the material variants of the direct and
+    shading passes; their Lambertian pixels must come out as the plain variants' do."""
+    renderer = lpv.Renderer(lpv.Settings(width=48, height=48, grid=12), ctx=ctx)
+    plain = cornell()
+    before = renderer.render(plain, aovs=("color", "indirect"), image=False).aovs
+    with_unused = cornell()
+    with_unused.materials.append(Material("unused glossy", roughness=0.2))
+    after = renderer.render(with_unused, aovs=("color", "indirect"), image=False).aovs
+    assert "brdf_table" in renderer._sized  # the material variants ran
+    for name in ("color", "indirect"):
+        np.testing.assert_allclose(after[name], before[name], rtol=1e-6, atol=1e-9)
+    renderer.release()
+
+
+def test_gltf_metallic_roughness_factors(tmp_path):
+    def load(**factors):
+        mesh = trimesh.creation.box()
+        mesh.visual = trimesh.visual.TextureVisuals(
+            material=trimesh.visual.material.PBRMaterial(baseColorFactor=[200, 50, 50, 255], **factors))
+        trimesh.Scene(mesh).export(tmp_path / "m.glb")
+        m = lpv.load_scene(tmp_path / "m.glb").materials[0]
+        return m.roughness, m.metallic
+
+    assert load(roughnessFactor=0.25, metallicFactor=0.0) == (0.25, 0.0)
+    assert load(roughnessFactor=0.5, metallicFactor=1.0) == (0.5, 1.0)
+    assert load(roughnessFactor=0.3) == (0.3, 1.0)  # glTF's default metallicFactor
+    assert load() == (1.0, 0.0)  # neither factor: the Lambertian material
+
+
+def test_no_glossy_flag():
+    parser = build_parser()
+    assert _settings(parser.parse_args(["render", "glossy", "--no-glossy"])).glossy is False
+    assert _settings(parser.parse_args(["render", "glossy"])).glossy is True
+
+
+# NRMSE of the whole image against Mitsuba's 1-bounce path tracer (roughplastic floor),
+# 96x96, 64 spp, default settings (32^3, 32 steps, no cascades: the camera is outside the
+# room's bounds): measured 0.370 with the glossy term, 0.386 without (direct only 0.440,
+# RSM gather 0.220). Most of the rest: the volume brings the floor 0.19 of the reference's
+# indirect light, glossy or not (the LPV's own error, as in cornell). Lower the gate as
+# the LPV improves; never raise it.
+GLOSSY_GATE = 0.38
+@needs_mitsuba
+def test_glossy_improves_on_diffuse_only_against_mitsuba(ctx):
+    from lpv.compare.report import run_compare
+
+    renderer = lpv.Renderer(lpv.Settings(width=96, height=96), ctx=ctx)
+    report, _ = run_compare(lpv.load_scene("glossy"), renderer.settings, spp=64,
+                            renderer=renderer, progress=False)
+    renderer.release()
+    s = report["scores"]
+    assert report["lpv_settings"]["glossy"] is True
+    assert s["lpv"]["nrmse_total"] < s["lpv_no_glossy"]["nrmse_total"]
+    assert s["lpv"]["nrmse_total"] < GLOSSY_GATE
+    json.dumps(report)
+
+
+@needs_mitsuba
+def test_compare_cli_reports_glossy_on_and_off(tmp_path):
+    out = tmp_path / "r.json"
+    r = subprocess.run([sys.executable, "-m", "lpv", "compare", "glossy", "--size", "24x24",
+                        "--spp", "4", "--grid", "8", "--json", str(out)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    data = json.loads(out.read_text())
+    assert data["lpv_settings"]["glossy"] is True
+    assert {"lpv", "lpv_no_glossy"} <= set(data["scores"])
+    assert "lpv_no_glossy" in r.stdout
