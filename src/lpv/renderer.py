@@ -104,6 +104,8 @@ class Renderer:
             out["volumes_total"] = v.a.nbytes + v.b.nbytes + v.acc.nbytes + v.textures.nbytes
         if "inject" in self._sized:
             out["injection_sums"] = self._sized["inject"][1].nbytes
+        if "glossy_early" in self._sized:  # the glossy march's earlier accumulation
+            out["glossy_early_total"] = self._sized["glossy_early"][1].nbytes
         if self.settings.occlusion and "geometry" in self._sized:
             out.update({f"geometry_{k}_per_cascade": b
                         for k, b in self._sized["geometry"][1][0].nbytes.items()})
