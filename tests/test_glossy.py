@@ -17,7 +17,7 @@ from lpv.cli import _settings, build_parser
 from lpv.compare.metrics import nrmse, region_masks
 from lpv.renderer import _read_rgb
 from lpv.scene.builtin import _Builder, cornell
-from lpv.scene.model import Camera, Material, Scene, SpotLight
+from lpv.scene.model import Camera, DirectionalLight, Material, Scene, SpotLight
 
 needs_mitsuba = pytest.mark.skipif(importlib.util.find_spec("mitsuba") is None,
                                    reason="Mitsuba 3 is not installed")
@@ -119,13 +119,40 @@ def test_brdf_matches_mitsubas_bsdf(material, median, worst):
     assert np.median(errors) < median and np.max(errors) < worst, (np.median(errors), np.max(errors))
 
 
-def _glossy_plane(material) -> Scene:
+def _glossy_plane(material, light=None) -> Scene:
     b = _Builder()
     b.materials.append(material)
     b.quad(0, [(-2, 0, -2), (2, 0, -2), (2, 0, 2), (-2, 0, 2)], (0, 1, 0))
-    spot = SpotLight((0.6, 1, 0), (-0.3, -1, 0.2), (2.0, 1.5, 1.0), cutoff_angle=50, beam_width=35)
-    return Scene([b.mesh("plane")], b.materials, [spot],
+    light = light or SpotLight((0.6, 1, 0), (-0.3, -1, 0.2), (2.0, 1.5, 1.0), cutoff_angle=50,
+                               beam_width=35)
+    return Scene([b.mesh("plane")], b.materials, [light],
                  Camera(position=(-1.2, 2.5, 1.0), target=(0.3, 0, -0.3), fov=50), "plane")
+
+
+def test_gpu_direct_light_matches_the_numpy_brdf(ctx):
+    """Random glossy materials on a plane under a sun (nothing shadows it): the direct AOV
+    is brdf.eval_brdf_cos(v, l) times the irradiance at every pixel."""
+    rng = np.random.default_rng(5)
+    renderer = lpv.Renderer(lpv.Settings(width=48, height=48, gi="none"), ctx=ctx)
+    sun = DirectionalLight((0.4, -1.0, 0.3), (1.5, 1.2, 1.0))
+    for _ in range(4):
+        material = Material("random", tuple(rng.uniform(0.05, 0.95, 3)),
+                            roughness=float(rng.uniform(0.1, 0.9)),
+                            metallic=float(rng.choice([0.0, 1.0, rng.uniform()])))
+        scene = _glossy_plane(material, sun)
+        aovs = renderer.render(scene, aovs=("direct", "position", "normal"), image=False).aovs
+        valid = np.linalg.norm(aovs["normal"], axis=-1) > 0.5
+        p, n = aovs["position"][valid], aovs["normal"][valid]
+        v = scene.camera.position - p
+        v /= np.linalg.norm(v, axis=1, keepdims=True)
+        # The G-buffer holds roughness and metallic in 8 bits.
+        rough, metal = (np.round(np.full(len(p), x) * 255) / 255 for x in (material.roughness,
+                                                                            material.metallic))
+        expected = brdf.eval_brdf_cos(np.array(material.albedo), rough, metal, n, v,
+                                      np.broadcast_to(-sun.direction, p.shape)) * sun.irradiance
+        np.testing.assert_allclose(aovs["direct"][valid], expected, rtol=2e-3,
+                                   atol=1e-3 * expected.max())
+    renderer.release()
 
 
 # A plane filling the view under a spot, its highlight in view: our direct light through
@@ -195,12 +222,17 @@ def test_gpu_glossy_term_matches_reference_on_random_volumes(ctx, cascades):
     r = 2 * cos_v[:, None] * nn - v
     radiance = reference.glossy_radiance(_volumes(final, n, layers), _volumes(early, n, layers),
                                          frame.grids, p, r)
-    rough, metal = material[glossy, 0], material[glossy, 1][:, None]
-    f0 = (1 - metal) * brdf.F0_DIELECTRIC + metal * albedo[glossy]
-    expected = brdf.directional_albedo(brdf.table_lookup(cos_v, rough), f0) * radiance
+    diffuse, specular = brdf.indirect_factors(albedo[glossy], material[glossy, 0],
+                                              material[glossy, 1], cos_v)
+    expected = specular * radiance
     assert np.all(got[~glossy] == 0)
     np.testing.assert_allclose(got[glossy], expected, rtol=0.02, atol=0.01 * expected.max())
     assert np.abs(got[glossy] - expected).mean() < 0.005 * expected.mean()
+    # The rest of their indirect light: the coat-dimmed diffuse part of the irradiance.
+    indirect = _read_rgb(shade.indirect, settings.size)[glossy] - got[glossy]
+    e = reference.cascaded_irradiance(_volumes(final, n, layers), frame.grids, p, nn,
+                                      damping=settings.damping)
+    np.testing.assert_allclose(indirect, diffuse * e, rtol=0.03, atol=0.01 * (diffuse * e).max())
     renderer.release()
 
 

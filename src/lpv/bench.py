@@ -24,7 +24,7 @@ def run_bench(scene: Scene, settings: Settings, frames: int, renderer: Renderer 
                      "grid": settings.grid, "iterations": settings.steps,
                      "rsm": settings.rsm, "shadow_map": settings.shadow_map, "gi": settings.gi,
                      "occlusion": settings.occlusion, "damping": settings.damping,
-                     "bounces": settings.bounces,
+                     "bounces": settings.bounces, "glossy": settings.glossy,
                      "cascades": len(last.grids), "snap": settings.snap},
         "frames": frames,
         "median_ms": {p: statistics.median(f.timings[p] for f in samples) for p in passes},

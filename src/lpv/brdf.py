@@ -195,6 +195,22 @@ def directional_albedo(table_entry, f0):
     return np.asarray(f0) * table_entry[..., 0:1] + table_entry[..., 1:2]
 
 
+def indirect_factors(albedo, roughness, metallic, cos_v) -> tuple[np.ndarray, np.ndarray]:
+    """For the indirect light of a glossy (not Lambertian) material, (P, 3) each: the
+    radiance its diffuse part reflects per unit irradiance, (1 - m) a/pi t(cos_v)
+    (1 - E_mean) / (eta^2 (1 - R_int)) (light from all sides loses E_mean to the coat on
+    the way in), and the specular lobe's directional albedo F0 A + B with
+    F0 = (1 - m) 0.04 + m a, which multiplies the radiance from the mirror direction."""
+    albedo = np.asarray(albedo, np.float64)
+    metallic = np.asarray(metallic, np.float64)[..., None]
+    entry = table_lookup(cos_v, roughness)
+    t_v = 1.0 - directional_albedo(entry, F0_DIELECTRIC)
+    diffuse = ((1.0 - metallic) * albedo / np.pi * t_v * (1.0 - entry[..., 3:4])
+               * coat_scale(entry)[..., None])
+    f0 = (1.0 - metallic) * F0_DIELECTRIC + metallic * albedo
+    return diffuse, directional_albedo(entry, f0)
+
+
 def eval_brdf_cos(albedo, roughness, metallic, n, v, l) -> np.ndarray:
     """f(v, l) cos_l (RGB) of our BRDF for unit vectors (..., 3); 0 below the surface."""
     albedo = np.asarray(albedo, np.float64)

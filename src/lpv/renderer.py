@@ -272,15 +272,18 @@ class Renderer:
         """The GPU textures of the frame just rendered, by name, for display and debugging
         (the viewer draws them). Read them, never write them; they are valid until the next
         render(), settings change or release(). Linear HDR RGB: color, direct, indirect;
-        tone-mapped sRGB RGBA8: image; G-buffer: albedo, normal (w: pixel area), position
-        (w: 1 on a surface); "rsm": the RSM of each light (flux, normal, position textures;
+        tone-mapped sRGB RGBA8: image; glossy, the specular part of indirect (None with the
+        RSM gather); G-buffer: albedo, normal (w: pixel area), position (w: 1 on a surface),
+        material (RG8: roughness, metallic); "rsm": the RSM of each light (flux, normal, position textures;
         see gpu/passes/rsm.py), the first frame.info["lights"] of them this frame's."""
         s, sized = self.settings, self._sized
         gbuffer, direct = sized["gbuffer"][1], sized["direct"][1]
         final = sized["gather" if s.gi == "rsm-gather" else "shade"][1]
         return {"color": final.color, "direct": direct.radiance, "indirect": final.indirect,
+                "glossy": getattr(final, "glossy", None),
                 "image": sized["tonemap"][1].output, "albedo": gbuffer.albedo,
                 "normal": gbuffer.normal, "position": gbuffer.position,
+                "material": gbuffer.material,
                 "rsm": sized["rsm"][1].maps}
 
     def cascades(self) -> list[dict]:

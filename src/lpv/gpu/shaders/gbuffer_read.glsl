@@ -18,7 +18,8 @@ Surface read_gbuffer(ivec2 px) {
 
 #ifdef G_MATERIAL
 // The pixel's roughness and metallic (brdf.glsl's Material), in passes that shade with
-// the microfacet BRDF. RG8: 1 and 0, the Lambertian material's, are stored exactly.
+// the microfacet BRDF. RG8: 1 and 0, the Lambertian material's, are stored exactly (and a
+// roughness above 0.998 with metallic below 0.002 reads as Lambertian).
 uniform sampler2D g_material;
 
 Material read_material(ivec2 px) {

@@ -17,6 +17,10 @@
 // directional part, REFERENCE.md). The lookup k cells out reads the accumulation of K - k
 // steps, linearly between the final one (lpv_*) and the one GLOSSY_CELLS steps earlier
 // (early_*, kept by the renderer for this): mix(final, early, k / GLOSSY_CELLS).
+// Measured on the glossy scene (benchmarks/README.md) it changes the NRMSE against the
+// path tracer by less than 0.002 either way: there the error is how little of the wall's
+// light the volume brings near the floor at all, not smearing. It costs a copy of the
+// accumulation per cascade and frame and three more fetches per lookup.
 // Cascades: each lookup blends the cascades as the diffuse lookup does (cascade_weight);
 // the step is a cell of the finest cascade that takes the surface point.
 // Needs shade.glsl's samplers lpv_r/g/b and cascade_weight().
