@@ -313,6 +313,8 @@ def test_no_glossy_flag():
     parser = build_parser()
     assert _settings(parser.parse_args(["render", "glossy", "--no-glossy"])).glossy is False
     assert _settings(parser.parse_args(["render", "glossy"])).glossy is True
+    with pytest.raises(lpv.InputError, match="glossy"):
+        lpv.Settings(glossy="yes")
 
 
 # NRMSE of the whole image against Mitsuba's 1-bounce path tracer (roughplastic floor),
