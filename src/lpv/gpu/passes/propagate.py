@@ -51,7 +51,6 @@ class PropagatePass:
         for k in range(iterations):
             if snapshot is not None and snapshot[0] == k:
                 snapshot[1](acc)
-                acc.bind(2)
             src.bind(0)
             dst.bind(1)
             (first_step if k == 0 else regular).run(*groups)
