@@ -120,7 +120,10 @@ class SceneBuffers:
                 mat = scene.materials[mat_index]
                 prog = program.opaque if mat.opacity is None else program.masked
                 if materials:
-                    set_uniforms(prog, {"albedo": mat.albedo, "albedo_map": 0})
+                    # roughness, metallic: read by the G-buffer alone (set_uniforms skips
+                    # the names a program lacks)
+                    set_uniforms(prog, {"albedo": mat.albedo, "albedo_map": 0,
+                                        "roughness": mat.roughness, "metallic": mat.metallic})
                     self.texture(mat).use(location=0)
                 if mat.opacity is not None:
                     self.opacity(mat).use(location=1)

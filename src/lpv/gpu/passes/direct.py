@@ -1,4 +1,5 @@
-"""Shadow-mapped direct light of every light, summed into one radiance target."""
+"""Shadow-mapped direct light of every light, summed into one radiance target; glossy
+materials through the microfacet BRDF (brdf.glsl) where a BRDF table is given."""
 from __future__ import annotations
 
 import moderngl
@@ -13,41 +14,54 @@ class DirectPass:
         self.ctx = ctx
         self.radiance = ctx.texture(size, 4, dtype="f4")
         self.fbo = ctx.framebuffer([self.radiance])
-        # One full-screen pass per light: a point light's six faces in one.
-        self.program = programs.render("direct.glsl", {"POINT_FACES": 0})
-        self.point_program = programs.render("direct.glsl", {"POINT_FACES": 1})
-        self.vao = ctx.vertex_array(self.program, [])
-        self.point_vao = ctx.vertex_array(self.point_program, [])
+        self.programs = programs
+        # Per (glossy, point faces) variant: one full-screen pass per light, a shadowed
+        # point light's six faces in one; glossy materials only where the scene has them.
+        self.vaos: dict[tuple[bool, bool], moderngl.VertexArray] = {}
 
-    def run(self, gbuffer, shadow_maps, views, shadow_size: int):
+    def _variant(self, glossy: bool, point: bool):
+        defines = {"POINT_FACES": int(point), **({"G_MATERIAL": 1} if glossy else {})}
+        program = self.programs.render("direct.glsl", defines)
+        if (glossy, point) not in self.vaos:
+            self.vaos[glossy, point] = self.ctx.vertex_array(program, [])
+        return program, self.vaos[glossy, point]
+
+    def run(self, gbuffer, shadow_maps, views, shadow_size: int, eye=None, brdf_table=None):
+        """`brdf_table` (a scene with glossy materials; `eye` the camera's position): read
+        the G-buffer's roughness/metallic and shade those pixels with the microfacet BRDF.
+        None: every surface is Lambertian, as before glossy materials."""
+        glossy = brdf_table is not None
         self.fbo.use()
         self.fbo.clear(0.0, 0.0, 0.0, 0.0)
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         self.ctx.enable(moderngl.BLEND)
         self.ctx.blend_func = moderngl.ONE, moderngl.ONE
         gbuffer.position.use(0), gbuffer.normal.use(1), gbuffer.albedo.use(2)
-        common = {"g_position": 0, "g_normal": 1, "g_albedo": 2, "shadow_size": shadow_size}
-        set_uniforms(self.program, {**common, "shadow_map": 3})
-        set_uniforms(self.point_program, {**common, "shadow_atlas": 3})
+        common = {"g_position": 0, "g_normal": 1, "g_albedo": 2, "shadow_size": shadow_size,
+                  "shadow_map": 3, "shadow_atlas": 3}
+        if glossy:
+            gbuffer.material.use(4), brdf_table.use(5)
+            common.update({"g_material": 4, "brdf_table": 5, "eye": eye})
         i = 0
         while i < len(views):
             view = views[i]
             if view.kind == POINT:
                 faces = views[i:i + FACES]
                 assert [v.uniforms["light_face"] for v in faces] == list(range(FACES))
+                program, vao = self._variant(glossy, True)
                 shadow_maps[i].use(3)  # the faces' atlas (gpu/passes/shadow.py)
                 matrices = b"".join(transforms.gl_bytes(v.view_proj) for v in faces)
-                set_uniforms(self.point_program, {**view.uniforms, "face_view_proj": matrices})
-                self.point_vao.render(moderngl.TRIANGLES, vertices=3)
+                set_uniforms(program, {**common, **view.uniforms, "face_view_proj": matrices})
                 i += FACES
             else:
+                program, vao = self._variant(glossy, False)
                 shadow_maps[i].use(3)
-                set_uniforms(self.program, {**view.uniforms,
-                                            "light_view_proj": transforms.gl_bytes(view.view_proj)})
-                self.vao.render(moderngl.TRIANGLES, vertices=3)
+                set_uniforms(program, {**common, **view.uniforms,
+                                       "light_view_proj": transforms.gl_bytes(view.view_proj)})
                 i += 1
+            vao.render(moderngl.TRIANGLES, vertices=3)
         self.ctx.disable(moderngl.BLEND)
 
     def release(self):
-        for obj in (self.vao, self.point_vao, self.fbo, self.radiance):
+        for obj in (*self.vaos.values(), self.fbo, self.radiance):
             obj.release()

@@ -20,14 +20,16 @@ class PropagatePass:
 
     def run(self, grid: Grid, iterations: int, first: LightVolume, spare: LightVolume,
             acc: LightVolume, geometry: moderngl.Texture | None = None,
-            albedo: moderngl.Texture | None = None, inflow=None) -> LightVolume:
+            albedo: moderngl.Texture | None = None, inflow=None, snapshot=None) -> LightVolume:
         """Propagate from `first` (the injected light) `iterations` times, each from the
         previous result, adding each result to `acc`; with a geometry-volume texture
         (GeometryPass.occluders), through
         its occluders, and with its albedo volume too, reflecting what they block. With
         `inflow` = (textures, grids, parent): in the first iteration, light enters from
-        the parent cascade grids[parent] (its layer of `textures`). Returns the volume
-        holding the last iteration (first or spare)."""
+        the parent cascade grids[parent] (its layer of `textures`). With `snapshot` =
+        (k, call): call(acc) once `acc` holds the sum of the first k iterations (0: the
+        injected light alone), for the glossy lookup's earlier accumulation. Returns the
+        volume holding the last iteration (first or spare)."""
         # A variant per feature set, so that what is off costs nothing; of each, one that
         # reads binding 0 and writes 1 (even steps) and one the other way (odd steps).
         features = {"OCCLUSION": int(geometry is not None),
@@ -55,8 +57,12 @@ class PropagatePass:
         groups = (math.ceil(grid.n / 8), math.ceil(grid.n / 8), grid.n)  # 8 x 8 x 1 cells each
         steps = [first_step] + [odd, even] * (iterations // 2)
         barrier = self.ctx.memory_barrier
-        for program in steps[:iterations]:
+        for k, program in enumerate(steps[:iterations]):
+            if snapshot is not None and snapshot[0] == k:
+                snapshot[1](acc)
             program.run(*groups)
             barrier()
+        if snapshot is not None and snapshot[0] >= iterations:
+            snapshot[1](acc)
         # Step k writes spare when k is even: the last one, k = iterations - 1, tells.
         return first if iterations % 2 == 0 else spare
