@@ -319,11 +319,11 @@ def test_no_glossy_flag():
 
 # NRMSE of the whole image against Mitsuba's 1-bounce path tracer (roughplastic floor),
 # 96x96, 64 spp, default settings (32^3, 32 steps, no cascades: the camera is outside the
-# room's bounds): measured 0.370 with the glossy term, 0.386 without (direct only 0.440,
-# RSM gather 0.220). Most of the rest: the volume brings the floor 0.19 of the reference's
+# room's bounds): measured 0.359 with the glossy term, 0.378 without (direct only 0.440,
+# RSM gather 0.220; 0.370 and 0.386 with the 2-band blocking potential alone). Most of the rest: the volume brings the floor 0.19 of the reference's
 # indirect light, glossy or not (the LPV's own error, as in cornell). Lower the gate as
 # the LPV improves; never raise it.
-GLOSSY_GATE = 0.38
+GLOSSY_GATE = 0.37
 @needs_mitsuba
 def test_glossy_improves_on_diffuse_only_against_mitsuba(ctx):
     from lpv.compare.report import run_compare

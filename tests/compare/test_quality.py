@@ -37,13 +37,14 @@ def test_report_has_finite_scores_for_every_method(cornell_report):
 
 def test_quality_gate_on_cornell(cornell_report):
     """NRMSE of the whole image against the 1-bounce path tracer, 64x64, 64 spp, default
-    settings (32^3, 32 steps, occlusion and damping on). Measured 0.768 (LPV; it was 1.411
-    before the geometry volume), 0.313 (RSM gather), 0.774 (direct only), 0.541 (ambient).
+    settings (32^3, 32 steps, occlusion and damping on). Measured 0.735 (LPV; 0.768 with the
+    2-band blocking potential alone, 1.411 before the geometry volume), 0.313 (RSM gather),
+    0.774 (direct only), 0.541 (ambient).
     Most of the LPV's error: the floor lights itself (2.2x the reference's indirect there)
     while the ceiling gets almost nothing. Lower these bounds as the LPV improves; never
     raise them."""
     s = cornell_report[0]["scores"]
-    assert s["lpv"]["nrmse_total"] < 0.80
+    assert s["lpv"]["nrmse_total"] < 0.76
     assert s["rsm_gather"]["nrmse_total"] < 0.33
     # The baselines are what they are; they only check that the harness is sane.
     assert s["rsm_gather"]["nrmse_total"] < s["ambient"]["nrmse_total"] < s["direct_only"]["nrmse_total"]

@@ -58,10 +58,13 @@ def inject_geometry(grid: Grid, sources) -> tuple[np.ndarray, np.ndarray]:
 
 def blocking(axes, w) -> np.ndarray:
     """Blocking potential, in [0, 1], for light travelling along unit w (3,) of occluders
-    whose coverage's axis shares are `axes` (..., 3): the sum over surfels of c |n.w| to
-    SH bands 0 and 2 (|x| is even; its 2-band projection, 1/2, holds no direction):
-    |x| ~ 3/16 + 15/16 x^2, with sum c (n.w)^2 taken as sum_k w_k^2 axes_k (the diagonal of
-    sum c n n^T; exact along the axes). See gpu/shaders/geometry_volume.glsl."""
+    whose coverage's axis shares are `axes` (..., 3). The surfels block sum c |n.w|: its
+    2-band projection is c / 2 whatever w (|x| is even), to bands 0 and 2 it is
+    3/16 c + 15/16 sum c (n.w)^2, with sum c (n.w)^2 taken as sum_k w_k^2 axes_k (the
+    diagonal of sum c n n^T; exact along the axes). The larger of the two is used: the
+    second for light crossing a surface, the first keeps grazing light blocked as in 2
+    bands (gpu/shaders/geometry_volume.glsl has the reasons and the measurements)."""
     axes = np.asarray(axes, np.float64)
     w2 = np.asarray(w, np.float64) ** 2
-    return np.clip(3 / 16 * axes.sum(-1) + 15 / 16 * (axes @ w2), 0.0, 1.0)
+    c = axes.sum(-1)
+    return np.clip(np.maximum(0.5 * c, 3 / 16 * c + 15 / 16 * (axes @ w2)), 0.0, 1.0)

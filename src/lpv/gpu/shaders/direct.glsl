@@ -13,8 +13,8 @@
 #ifdef FRAGMENT_SHADER
 #include "sh.glsl"
 #include "lights.glsl"
-#include "gbuffer_read.glsl"
 #include "brdf.glsl"
+#include "gbuffer_read.glsl"
 uniform vec3 eye;  // the camera's position, for the glossy materials' view direction
 #if POINT_FACES
 // The six faces' maps in one atlas, face f in tile (f mod 3, f div 3) (gpu/passes/shadow.py).
