@@ -80,3 +80,24 @@ def test_compare_cli_writes_report_and_figure(tmp_path, cache):
     assert np.isfinite(data["scores"]["lpv"]["nrmse_total"])
     assert data["lpv_settings"]["iterations"] == 4
     assert figure.stat().st_size > 10_000
+
+
+def test_second_bounce_brings_cornell_closer_to_two_bounce_light(ctx, cache):
+    """NRMSE of the whole image against the 2-bounce path tracer, 64x64, 64 spp: measured
+    1 bounce 0.783, 2 bounces 0.771 (96^2: 0.784, 0.762). Before the reflection took only
+    the light that meets the occluders face on (geometry_volume.glsl, crossing()), 2 bounces
+    were worse: 0.842 against 0.769 at 128^2. On sunroom they still are (0.381 vs 0.311 at
+    64^2): its floor already lights itself twice over, and the walls and ceiling, which
+    should carry the second bounce, get almost none of the first."""
+    from lpv.compare.metrics import nrmse
+    from lpv.compare.mitsuba import reference_aovs
+
+    scene = lpv.load_scene("cornell")
+    ref = reference_aovs(scene, scene.camera, 64, 64, 64, bounces=2, progress=False)["color"]
+    scores = {}
+    for bounces in (1, 2):
+        renderer = lpv.Renderer(lpv.Settings(width=64, height=64, bounces=bounces), ctx=ctx)
+        color = renderer.render(scene, aovs=("color",), image=False).aovs["color"]
+        scores[bounces] = nrmse(color, ref)
+        renderer.release()
+    assert scores[2] < scores[1], scores

@@ -68,3 +68,11 @@ def blocking(axes, w) -> np.ndarray:
     w2 = np.asarray(w, np.float64) ** 2
     c = axes.sum(-1)
     return np.clip(np.maximum(0.5 * c, 3 / 16 * c + 15 / 16 * (axes @ w2)), 0.0, 1.0)
+
+
+def crossing(axes, w) -> np.ndarray:
+    """The part of blocking() that meets the surfels face on, bands 0 and 2 alone: what
+    is reflected (bounces > 1); never more than blocking()."""
+    axes = np.asarray(axes, np.float64)
+    w2 = np.asarray(w, np.float64) ** 2
+    return np.clip(3 / 16 * axes.sum(-1) + 15 / 16 * (axes @ w2), 0.0, 1.0)

@@ -8,6 +8,7 @@ import numpy as np
 from .. import sh
 from ..grid import Grid
 from .geometry import blocking as blocking_of
+from .geometry import crossing
 from .lookup import sample
 
 
@@ -32,8 +33,9 @@ def _at_shared_faces(volume: np.ndarray, m: np.ndarray) -> np.ndarray:
 
 
 def _reflected(volume: np.ndarray, axes: np.ndarray, albedo: np.ndarray) -> np.ndarray:
-    """Light each cell sends towards each neighbour c + m that the geometry at their shared
-    face blocks (each face's light in its own direction), times the occluders' mean albedo,
+    """Light each cell sends towards each neighbour c + m that meets the geometry at their
+    shared face face on (geometry.crossing, each face's light in its own direction), times
+    the occluders' mean albedo,
     re-emitted in the cell as a cosine lobe back along -m (the occluder faces the light it
     blocks)."""
     out = np.zeros_like(volume)
@@ -41,7 +43,7 @@ def _reflected(volume: np.ndarray, axes: np.ndarray, albedo: np.ndarray) -> np.n
         at_face, a = _at_shared_faces(axes, -m), _at_shared_faces(albedo, -m)
         blocked = np.zeros(volume.shape[:3] + (3,))
         for solid_angle, w, _ in faces:
-            b = blocking_of(at_face, w)[..., None]
+            b = crossing(at_face, w)[..., None]
             blocked += solid_angle * b * np.maximum(0.0, volume @ sh.basis(w))
         mean_albedo = np.where(a[..., 3:] > 0, a[..., :3] / np.maximum(a[..., 3:], 1e-30), 0.0)
         out += (mean_albedo * blocked)[..., None] * sh.cosine_lobe(-m) / math.pi

@@ -31,3 +31,14 @@ float blocking(vec3 axes, vec3 w) {
     float c = axes.x + axes.y + axes.z;
     return clamp(max(0.5 * c, 3.0 / 16.0 * c + 15.0 / 16.0 * dot(w * w, axes)), 0.0, 1.0);
 }
+
+// The share of light along w that meets the surfels face on, bands 0 and 2 alone: what
+// reflects (bounces > 1). Grazing light is still blocked by blocking()'s 2-band floor, but
+// it does not hit the surfaces, and reflecting it made surfaces light themselves: cornell
+// against the 2-bounce path tracer, NRMSE 1 bounce 0.769, 2 bounces 0.842 reflecting
+// blocking(), 0.755 reflecting this; sunroom 0.302, 0.452, 0.374 (128^2). It never exceeds
+// blocking(), so what is reflected stays within albedo x what is blocked.
+float crossing(vec3 axes, vec3 w) {
+    float c = axes.x + axes.y + axes.z;
+    return clamp(3.0 / 16.0 * c + 15.0 / 16.0 * dot(w * w, axes), 0.0, 1.0);
+}

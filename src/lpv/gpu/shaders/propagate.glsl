@@ -11,8 +11,8 @@
 // With reflection (more than one bounce), the light each cell sends towards a neighbour
 // and that the geometry there blocks is reflected diffusely: times the occluders' mean
 // albedo it is re-emitted in the cell it came from, a half cell before the occluder, as a
-// cosine lobe pointing back (the occluder faces the light it blocks); what each of the five
-// faces' light meets is blocked in that face's direction.
+// cosine lobe pointing back (the occluder faces the light it blocks); of each of the five
+// faces' light, what meets the occluders face on in that face's direction (crossing()).
 // With inflow (the first iteration of a cascade nested in a coarser one), a neighbour
 // outside the grid is not empty: it holds the parent cascade's accumulated light there,
 // which enters once through the grid's faces and then propagates inside. The parent's
@@ -123,7 +123,7 @@ void reflect_towards(ivec3 c, ivec3 m) {
         vec3 w = k == 0 ? f : SIDE_MAIN * f + SIDE_SIDE * sides[k - 1];
         vec4 y = sh_basis(w);
         float solid_angle = k == 0 ? FRONT_SOLID_ANGLE : SIDE_SOLID_ANGLE;
-        sent += solid_angle * blocking(axes, w) *
+        sent += solid_angle * crossing(axes, w) *
                 max(vec3(0.0), vec3(dot(src_cr, y), dot(src_cg, y), dot(src_cb, y)));
     }
     vec3 reflected = a.rgb / a.w * sent;
