@@ -7,9 +7,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import cascades, transforms
+from . import cascades, lamps as lamp_lights, transforms
 from .errors import InputError
 from .gpu import context as glctx
+from .gpu.lamp_buffer import LampBuffer
 from .gpu.lights import light_view
 from .gpu.meshes import SceneBuffers
 from .gpu.passes.direct import DirectPass
@@ -17,10 +18,12 @@ from .gpu.passes.gather import GatherPass
 from .gpu.passes.geometry import GeometryPass
 from .gpu.passes.gbuffer import GBufferPass
 from .gpu.passes.inject import InjectPass, fixed_point_scale
+from .gpu.passes.point_lights import PointLightPass, max_coefficient_sum
 from .gpu.passes.propagate import PropagatePass
 from .gpu.passes.rsm import RSMPass
 from .gpu.passes.shade import ShadePass
 from .gpu.passes.shadow import ShadowPass
+from .gpu.passes.tiled_direct import TiledDirectPass
 from .gpu.passes.tonemap import TonemapPass
 from .gpu.passes.transfer import TransferPass
 from .gpu.programs import Programs
@@ -61,6 +64,9 @@ class Renderer:
         self._parking = self.ctx.framebuffer([self.ctx.renderbuffer((1, 1))])
         self.propagate_pass = PropagatePass(self.ctx, self.programs)
         self.transfer_pass = TransferPass(self.ctx, self.programs)
+        self.lamp_buffer = LampBuffer(self.ctx)  # unshadowed point lights, one upload a frame
+        self.point_light_pass = PointLightPass(self.ctx, self.programs)
+        self.tiled_direct_pass = TiledDirectPass(self.ctx, self.programs)
         self._vpl_maps: list = []  # the RSMs that see the whole scene (for vpl_flux)
         self._grids: list = []     # the last frame's cascades (for cascades())
 
@@ -135,6 +141,10 @@ class Renderer:
         if s.gi == "lpv":
             self._check_grid(s.grid, s.occlusion)
         camera = camera or scene.camera
+        # Unshadowed point lights skip the shadow maps and RSMs: injected and lit directly.
+        scene, lamps = lamp_lights.split(scene)
+        lamps = lamp_lights.select(lamps, s.max_lights,
+                                   s.exposure if s.exposure is not None else scene.exposure)
         lo, hi = scene.bounds()
         views = [light_view(light, lo, hi) for light in scene.lights]  # direct light
         count = cascades.count_for(s.cascades, lo, hi, camera)
@@ -159,6 +169,7 @@ class Renderer:
         timer.start_frame()
         ctx.finish()
         t0 = time.perf_counter()
+        self.lamp_buffer.upload(lamps)
         with timer("gbuffer"):
             gbuffer.run(self.buffers, scene, camera, near, far)
         with timer("shadow"):
@@ -170,9 +181,13 @@ class Renderer:
         volumes = None
         if s.gi == "lpv":
             volumes = self._volumes(s.grid, len(grids))
-            self._indirect(grids, rsms, rsm_views, lights, gbuffer, volumes)
+            self._indirect(grids, rsms, rsm_views, lights, gbuffer, volumes,
+                           max_coefficient_sum(lamps.intensities))
         with timer("direct"):
             direct.run(gbuffer, shadow_maps, views, s.shadow_map)
+        if len(lamps):
+            with timer("direct_lamps"):
+                self.tiled_direct_pass.run(gbuffer, direct.radiance, self.lamp_buffer)
         if s.gi == "rsm-gather":
             side = min(s.gather_vpls, s.rsm)
             final = self._resource("gather", (s.size, side),
@@ -198,12 +213,14 @@ class Renderer:
         glctx.check_error(ctx, "render")
         info = {"renderer": glctx.renderer_name(ctx), "timing": timer.method,
                 "programs_compiled": self.programs.compiled, "uploads": self.buffers.uploads,
-                "lights": len(views)}
+                "lights": len(views), "point_lights": len(lamps)}
         return Frame(picture, out, timings, grids, s, info)
 
-    def _indirect(self, grids, rsms, rsm_views, lights: int, gbuffer, volumes: "_Volumes"):
-        """Inject, build the geometry volume and propagate, cascade by cascade; leave every
-        cascade's accumulated light in its layer of volumes.textures."""
+    def _indirect(self, grids, rsms, rsm_views, lights: int, gbuffer, volumes: "_Volumes",
+                  lamp_bound: float = 0.0):
+        """Inject (the RSMs' VPLs and the lamp buffer's point lights, whose largest per-cell
+        sum is `lamp_bound` [W/sr]), build the geometry volume and propagate, cascade by
+        cascade; leave every cascade's accumulated light in its layer of volumes.textures."""
         s, ctx, timer = self.settings, self.ctx, self.timer
         inject = self._resource("inject", s.grid, lambda: InjectPass(ctx, self.programs, s.grid))
         geometry = None
@@ -217,9 +234,15 @@ class Renderer:
             maps, cviews = rsms[c * lights:(c + 1) * lights], rsm_views[c * lights:(c + 1) * lights]
             # Patches larger than a cell go to coarser cascades; the coarsest takes all.
             max_area = grid.cell_size ** 2 if c < len(grids) - 1 else math.inf
+            scale = fixed_point_scale(sum(v.max_flux for v in cviews), lamp_bound)
             with timer("inject"):
-                scale = fixed_point_scale(sum(v.max_flux for v in cviews))
-                inject.run(maps, grid, scale, volumes.a, volumes.acc, max_area)
+                inject.add(maps, grid, scale, max_area)
+            if self.lamp_buffer.count:
+                # Every cascade that contains a lamp gets it, as every cascade gets the VPLs.
+                with timer("inject_lamps"):
+                    self.point_light_pass.run(self.lamp_buffer, grid, scale, inject.sums)
+            with timer("inject"):
+                inject.resolve(grid, scale, volumes.a, volumes.acc)
             occluders = albedo = None
             if geometry is not None:
                 with timer("geometry"):
@@ -282,6 +305,7 @@ class Renderer:
         for _, res in self._sized.values():
             res.release()
         self._sized.clear()
+        self.lamp_buffer.release()
         self.programs.release()
 
 

@@ -11,6 +11,7 @@ from .errors import InputError
 MAX_GRID = 256
 MAX_IMAGE_SIDE = 16384
 MAX_MAP = 8192
+MAX_LIGHTS = 1 << 20  # unshadowed point lights per frame: 32 MiB of lamp buffer
 MAX_CASCADES = 8  # also the length of the shaders' cascade arrays (gpu/passes/transfer.py)
 GI_MODES = ("lpv", "rsm-gather", "none")
 
@@ -62,6 +63,9 @@ class Settings:
     cascades: int | None = None
     cascade_extent: float | None = None
     snap: bool = True
+    # The most unshadowed point lights (PointLight(shadows=False)) a frame uses, the
+    # brightest first (lpv/lamps.py); the rest are left out of injection and direct light.
+    max_lights: int = 4096
 
     def __post_init__(self):
         def check(ok, message):
@@ -69,7 +73,7 @@ class Settings:
                 raise InputError(message)
 
         for name in ("width", "height", "grid", "iterations", "rsm", "shadow_map", "bounces",
-                     "cascades"):
+                     "cascades", "max_lights"):
             value = getattr(self, name)
             check(value is None and name in ("iterations", "cascades")
                   or isinstance(value, int) and not isinstance(value, bool),
@@ -96,6 +100,8 @@ class Settings:
               f"cascade extent must be a positive length, got {self.cascade_extent!r}")
         check(isinstance(self.snap, bool) and isinstance(self.camera_surfels, bool),
               "snap and camera_surfels must be True or False")
+        check(0 <= self.max_lights <= MAX_LIGHTS,
+              f"max lights must be between 0 and {MAX_LIGHTS}, got {self.max_lights}")
         check(self.gi in GI_MODES, f"gi {self.gi!r} is not one of {', '.join(GI_MODES)}")
         check(isinstance(self.gather_vpls, int) and self.gather_vpls >= 1,
               f"gather_vpls must be a positive integer, got {self.gather_vpls!r}")

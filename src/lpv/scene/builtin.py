@@ -202,4 +202,11 @@ def atrium() -> Scene:
     return build()
 
 
-BUILTIN = {"atrium": atrium, "cornell": cornell, "leak": leak, "sunroom": sunroom}
+def lamps() -> Scene:
+    """A market hall at night lit by 544 small coloured unshadowed point lights."""
+    from .lamps import lamps as build
+
+    return build()
+
+
+BUILTIN = {"atrium": atrium, "cornell": cornell, "lamps": lamps, "leak": leak, "sunroom": sunroom}

@@ -15,10 +15,11 @@ from ..volume import LightVolume
 MAX_COEFF_PER_FLUX = sh.COSINE_BAND[1] * sh.Y1 / math.pi
 
 
-def fixed_point_scale(max_total_flux: float) -> float:
+def fixed_point_scale(max_total_flux: float, other_sources: float = 0.0) -> float:
     """Units per W/sr such that the largest possible per-cell sum (every VPL's largest
-    coefficient, all in one cell) stays below 2^30, half the int32 range."""
-    bound = max(MAX_COEFF_PER_FLUX * max_total_flux, 1e-30)
+    coefficient, all in one cell, plus `other_sources` [W/sr], the bound of what else
+    goes into the sums: point lights) stays below 2^30, half the int32 range."""
+    bound = max(MAX_COEFF_PER_FLUX * max_total_flux + other_sources, 1e-30)
     return float(2 ** 30) / bound
 
 
@@ -33,7 +34,7 @@ class InjectPass:
         # 12 int32 sums per cell: SH coefficient k of channel c at (4 c + k) n^3 + cell.
         self.sums = ctx.buffer(np.zeros(12 * n ** 3, np.int32).tobytes())
         self.inject = programs.compute("inject.glsl")
-        self.resolve = programs.compute("inject_resolve.glsl")
+        self.resolver = programs.compute("inject_resolve.glsl")
 
     @property
     def nbytes(self) -> int:
@@ -44,6 +45,11 @@ class InjectPass:
         """Inject every RSM's VPLs, those whose patch is at most `max_area` [m^2]; write the
         volume to `out` and to `acc` (the start of the accumulation). `rsms` are objects with
         flux, normal and position textures."""
+        self.add(rsms, grid, scale, max_area)
+        self.resolve(grid, scale, out, acc)
+
+    def add(self, rsms, grid: Grid, scale: float, max_area: float = math.inf):
+        """The VPLs into the sums; other sources may add theirs before resolve()."""
         values = {**grid_uniforms(grid), "fixed_scale": scale, "max_area": min(max_area, 3e38),
                   "rsm_flux": 0, "rsm_normal": 1, "rsm_position": 2}
         set_uniforms(self.inject, values)
@@ -53,10 +59,14 @@ class InjectPass:
             w, h = rsm.flux.size
             self.inject.run(math.ceil(w / 8), math.ceil(h / 8), 1)
         self.ctx.memory_barrier()
-        set_uniforms(self.resolve, values)
+
+    def resolve(self, grid: Grid, scale: float, out: LightVolume, acc: LightVolume):
+        """The sums into `out` and `acc`; the sums are zeroed for the next frame."""
+        set_uniforms(self.resolver, {**grid_uniforms(grid), "fixed_scale": scale})
+        self.sums.bind_to_storage_buffer(0)
         out.bind(1)
         acc.bind(2)
-        self.resolve.run(math.ceil(self.n / 8), math.ceil(self.n / 8), self.n)
+        self.resolver.run(math.ceil(self.n / 8), math.ceil(self.n / 8), self.n)
         self.ctx.memory_barrier()
 
     def release(self):

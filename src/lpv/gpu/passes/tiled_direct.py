@@ -1,0 +1,36 @@
+"""Direct light of the unshadowed point lights: a tiled compute pass over the G-buffer that
+adds to the direct-radiance target of DirectPass (see tiled_direct.glsl)."""
+from __future__ import annotations
+
+import math
+
+import moderngl
+
+from ..lamp_buffer import LampBuffer
+from ..programs import Programs, set_uniforms
+
+TILE = 16  # pixels per side of a tile: the shader's work-group size
+
+
+class TiledDirectPass:
+    def __init__(self, ctx: moderngl.Context, programs: Programs):
+        self.ctx = ctx
+        self.program = programs.compute("tiled_direct.glsl")
+
+    def run(self, gbuffer, radiance: moderngl.Texture, lamps: LampBuffer):
+        """Add the lamps' direct radiance [W/(m^2 sr)] to `radiance` (rgba32f, the G-buffer's
+        size); `gbuffer` has position, normal and albedo textures."""
+        if lamps.count == 0:
+            return
+        self.ctx.memory_barrier()  # the direct pass's fragments are in `radiance`
+        gbuffer.position.use(0), gbuffer.normal.use(1), gbuffer.albedo.use(2)
+        set_uniforms(self.program, {"g_position": 0, "g_normal": 1, "g_albedo": 2,
+                                    "lamp_count": lamps.count})
+        radiance.bind_to_image(0, read=True, write=True)
+        lamps.bind()
+        w, h = radiance.size
+        self.program.run(math.ceil(w / TILE), math.ceil(h / TILE))
+        self.ctx.memory_barrier()
+
+    def release(self):
+        pass  # the program belongs to Programs

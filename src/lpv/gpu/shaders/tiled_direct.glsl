@@ -1,0 +1,77 @@
+// Direct light of the unshadowed point lights, tiled: a work group shades a 16 x 16 pixel
+// tile. It first bounds the tile's surface points by a world-space box, then takes the
+// lamps 256 at a time: each invocation tests one lamp's sphere (its range, lpv/lamps.py)
+// against the box and appends the lamps that reach it to a shared list, which every pixel
+// of the tile then sums. A lamp counts at a point only within its range, the same test the
+// numpy reference makes, so the tiling changes the cost and not the result:
+//   L += albedo / pi * I * max(0, n.l) / d^2   for every lamp with d <= range.
+layout(local_size_x = 16, local_size_y = 16) in;
+#include "sh.glsl"
+#include "gbuffer_read.glsl"
+#include "lamp.glsl"
+layout(rgba32f, binding = 0) uniform image2D radiance;  // the direct light, added to
+const int BATCH = 256;  // = the work group's size
+
+shared uint box_lo[3];
+shared uint box_hi[3];
+shared int found;
+shared int listed[BATCH];
+
+// Floats as uints whose order is the floats' order (for atomicMin/Max): flip all bits of a
+// negative float, only the sign bit of a positive one.
+uint ordered(float x) {
+    uint u = floatBitsToUint(x);
+    return (u & 0x80000000u) != 0u ? ~u : u | 0x80000000u;
+}
+float unordered(uint u) {
+    return uintBitsToFloat((u & 0x80000000u) != 0u ? u & 0x7fffffffu : ~u);
+}
+
+void main() {
+    ivec2 px = ivec2(gl_GlobalInvocationID.xy);
+    int me = int(gl_LocalInvocationIndex);
+    if (me < 3) {
+        box_lo[me] = 0xffffffffu;
+        box_hi[me] = 0u;
+    }
+    barrier();
+    bool inside = all(lessThan(px, imageSize(radiance)));
+    Surface s;
+    s.valid = false;
+    if (inside) s = read_gbuffer(px);
+    if (s.valid)
+        for (int k = 0; k < 3; k++) {
+            atomicMin(box_lo[k], ordered(s.position[k]));
+            atomicMax(box_hi[k], ordered(s.position[k]));
+        }
+    barrier();
+    // An empty tile keeps lo > hi: no lamp passes the test below.
+    vec3 lo = vec3(unordered(box_lo[0]), unordered(box_lo[1]), unordered(box_lo[2]));
+    vec3 hi = vec3(unordered(box_hi[0]), unordered(box_hi[1]), unordered(box_hi[2]));
+    bool empty = box_lo[0] > box_hi[0];
+    vec3 sum = vec3(0.0);
+    for (int first = 0; first < lamp_count; first += BATCH) {
+        if (me == 0) found = 0;
+        barrier();
+        int l = first + me;
+        if (!empty && l < lamp_count) {
+            vec4 pr = lamps[l].position_range;
+            vec3 near = clamp(pr.xyz, lo, hi);  // the box's point nearest the lamp
+            vec3 v = near - pr.xyz;
+            if (dot(v, v) <= pr.w * pr.w) listed[atomicAdd(found, 1)] = l;
+        }
+        barrier();
+        if (s.valid)
+            for (int k = 0; k < found; k++) {
+                Lamp lamp = lamps[listed[k]];
+                vec3 v = lamp.position_range.xyz - s.position;
+                float d2 = max(dot(v, v), 1e-12);
+                float cos_i = dot(s.normal, v) * inversesqrt(d2);
+                if (cos_i > 0.0 && d2 <= lamp.position_range.w * lamp.position_range.w)
+                    sum += lamp.intensity.rgb * (cos_i / d2);
+            }
+        barrier();  // the list is rewritten by the next batch
+    }
+    if (s.valid && any(greaterThan(sum, vec3(0.0))))
+        imageStore(radiance, px, imageLoad(radiance, px) + vec4(s.albedo / PI * sum, 0.0));
+}
