@@ -10,9 +10,11 @@ distance with 1/d^2; ours stops at the distance beyond which its light cannot sh
 picture: where a white surface facing it would get a displayed (exposure-scaled, linear)
 value below CUTOFF_DISPLAY,
     exposure * (1 / pi) * I_max / d^2 < CUTOFF_DISPLAY  <=>  d > sqrt(exposure I_max / (pi CUTOFF_DISPLAY)),
-I_max the largest channel. The bias against the unbounded 1/d^2 is a loss: each lamp beyond
-its range leaves out less than CUTOFF_DISPLAY / exposure of radiance at a point, and the
-sum of those tails over many lamps is what benchmarks/README.md measures on `lamps`.
+I_max the largest channel (Settings.light_cutoff is CUTOFF_DISPLAY; 0 means no cut-off).
+The bias against the unbounded 1/d^2 is a loss: each lamp beyond its range leaves out less
+than CUTOFF_DISPLAY / exposure of radiance at a point, but these tails add up over many
+lamps (1/d^2 summed over lamps spread on a plane grows like the log of the distance): on
+`lamps` the default cut-off loses 13% of the mean direct light (benchmarks/README.md).
 """
 from __future__ import annotations
 
@@ -23,10 +25,9 @@ from operator import attrgetter
 import numpy as np
 
 from .scene.model import PointLight, Scene
+from .settings import Settings
 
-# Displayed linear value (after exposure) below which one lamp's light is dropped: 1e-3 is
-# 1/3 of an 8-bit sRGB step at the dark end (1/255/12.92 = 3.0e-3 per step).
-CUTOFF_DISPLAY = 1e-3
+CUTOFF_DISPLAY = Settings.light_cutoff  # the default
 
 
 def is_unshadowed(light) -> bool:
@@ -64,10 +65,13 @@ def cutoff_range(intensities: np.ndarray, exposure: float,
                  cutoff: float = CUTOFF_DISPLAY) -> np.ndarray:
     """Culling radius [m] of lamps of intensities (N, 3) [W/sr] (derived above)."""
     i_max = np.max(np.asarray(intensities, np.float64), axis=-1)
+    if cutoff == 0:
+        return np.full(i_max.shape, np.inf)
     return np.sqrt(exposure * i_max / (math.pi * cutoff))
 
 
-def select(lamps: list, max_lights: int, exposure: float) -> LampSet:
+def select(lamps: list, max_lights: int, exposure: float,
+           cutoff: float = CUTOFF_DISPLAY) -> LampSet:
     """The `max_lights` brightest lamps (by their largest channel; ties keep scene order).
     The objects' arrays are gathered with C-level map/stack, no Python loop body per light."""
     if not lamps:
@@ -77,4 +81,4 @@ def select(lamps: list, max_lights: int, exposure: float) -> LampSet:
     intensities = np.stack(list(map(attrgetter("intensity"), lamps)))
     order = np.argsort(-intensities.max(axis=1), kind="stable")[:max_lights]
     positions, intensities = positions[order], intensities[order]
-    return LampSet(positions, intensities, cutoff_range(intensities, exposure))
+    return LampSet(positions, intensities, cutoff_range(intensities, exposure, cutoff))

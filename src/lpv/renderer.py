@@ -144,7 +144,8 @@ class Renderer:
         # Unshadowed point lights skip the shadow maps and RSMs: injected and lit directly.
         scene, lamps = lamp_lights.split(scene)
         lamps = lamp_lights.select(lamps, s.max_lights,
-                                   s.exposure if s.exposure is not None else scene.exposure)
+                                   s.exposure if s.exposure is not None else scene.exposure,
+                                   s.light_cutoff)
         lo, hi = scene.bounds()
         views = [light_view(light, lo, hi) for light in scene.lights]  # direct light
         count = cascades.count_for(s.cascades, lo, hi, camera)

@@ -66,6 +66,11 @@ class Settings:
     # The most unshadowed point lights (PointLight(shadows=False)) a frame uses, the
     # brightest first (lpv/lamps.py); the rest are left out of injection and direct light.
     max_lights: int = 4096
+    # Their direct light stops where it would add less than this to the displayed (linear,
+    # exposed) value of a white surface: the range the tiled pass culls by (lpv/lamps.py).
+    # 0: no cut-off, the unbounded 1/d^2 of a path tracer (every lamp in every tile).
+    # 1e-3 is a third of an 8-bit sRGB step at the dark end (1 / 255 / 12.92 = 3.0e-3).
+    light_cutoff: float = 1e-3
 
     def __post_init__(self):
         def check(ok, message):
@@ -102,6 +107,9 @@ class Settings:
               "snap and camera_surfels must be True or False")
         check(0 <= self.max_lights <= MAX_LIGHTS,
               f"max lights must be between 0 and {MAX_LIGHTS}, got {self.max_lights}")
+        check(isinstance(self.light_cutoff, (int, float)) and not isinstance(self.light_cutoff, bool)
+              and 0 <= self.light_cutoff < float("inf"),
+              f"light cutoff must be a non-negative number, got {self.light_cutoff!r}")
         check(self.gi in GI_MODES, f"gi {self.gi!r} is not one of {', '.join(GI_MODES)}")
         check(isinstance(self.gather_vpls, int) and self.gather_vpls >= 1,
               f"gather_vpls must be a positive integer, got {self.gather_vpls!r}")
