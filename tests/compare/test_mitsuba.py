@@ -85,15 +85,18 @@ def test_exported_scene_loads_with_every_range_and_light(builtin):
 #   albedo 1.0000 (all 0.779); normal 0.976 (all 0.874): the 17 interior pixels that differ
 #   are on the 0.6 m piers, a few pixels wide here, whose corners Mitsuba's 16 samples per
 #   pixel average (normals like (-0.5, 0, -0.5)) where our one sample sees one face.
+# lamps: interior 0.652; albedo 1.0000 (all 0.924); normal 0.9951 (all 0.869).
 @pytest.mark.parametrize("aov", ["albedo", "normal"])
 def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
     name, _, mine, ref = builtin
     inside = interior(mine["albedo"], mine["normal"])
     agree = np.abs(mine[aov] - ref[aov]).max(axis=-1) < AGREE
-    assert inside.mean() > {"cornell": 0.65, "sunroom": 0.78, "leak": 0.65, "atrium": 0.15}[name]
+    assert inside.mean() > {"cornell": 0.65, "sunroom": 0.78, "leak": 0.65, "atrium": 0.15,
+                            "lamps": 0.62}[name]
     assert agree[inside].mean() >= (0.97 if name == "atrium" else 0.995), (name, aov, agree[inside].mean())
     # Over all pixels the edges count too: bounds 0.02 below the lower measured fraction.
-    assert agree.mean() >= {"cornell": 0.85, "sunroom": 0.92, "leak": 0.86, "atrium": 0.75}[name], (name, aov, agree.mean())
+    assert agree.mean() >= {"cornell": 0.85, "sunroom": 0.92, "leak": 0.86, "atrium": 0.75,
+                            "lamps": 0.85}[name], (name, aov, agree.mean())
 
 
 # NRMSE of our direct AOV against Mitsuba's at 64x64, 16 spp, measured 0.342 (cornell) and
@@ -105,12 +108,17 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
 # atrium: NRMSE 2.74, mean -4.2%: its sunlit parts are thin slivers between piers at 64x64.
 # The mean gap is not understood yet: a 4096^2 shadow map makes it -6.8%, so it is not the
 # shadow map's resolution over 40 m; shadow acne at grazing sun on the walls is suspected.
+# lamps (544 unshadowed point lights): NRMSE 2.86 (seeds 1, 2 of the reference: 2.29, 2.32):
+# Mitsuba's 16 spp pick one of 544 lamps per sample, so its pixels are mostly noise. Mean
+# -3.9% (seeds 1, 2: -3.3%, +0.3%), the sum of two known biases and noise: the range
+# cut-off loses 13% (lpv/lamps.py; numpy, ranges against unbounded on our G-buffer) and our
+# lamps cast no shadows where Mitsuba's pillars and stalls do (+6.3% with light_cutoff 0).
 def test_direct_light_agrees(builtin):
     name, _, mine, ref = builtin
     assert nrmse(mine["direct"], ref["direct"]) < {"cornell": 0.40, "sunroom": 0.27, "leak": 1.25,
-                                                   "atrium": 2.9}[name]
-    assert abs(mine["direct"].mean() / ref["direct"].mean() - 1) < {"leak": 0.03,
-                                                                    "atrium": 0.05}.get(name, 0.02)
+                                                   "atrium": 2.9, "lamps": 3.0}[name]
+    assert abs(mine["direct"].mean() / ref["direct"].mean() - 1) < {"leak": 0.03, "atrium": 0.05,
+                                                                    "lamps": 0.06}.get(name, 0.02)
 
 
 def test_indirect_is_color_minus_direct_and_non_negative(builtin):
