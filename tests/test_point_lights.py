@@ -25,7 +25,7 @@ def test_select_takes_the_brightest_by_largest_channel():
     np.testing.assert_array_equal(chosen.intensities, [(0.5, 0, 0), (0.3, 0.3, 0.3), (0.1, 0.2, 0.1)])
     assert len(lamps.select(lights, 0, 1.0)) == 0 and len(lamps.select([], 5, 1.0)) == 0
     packed = chosen.packed()
-    assert packed.shape == (3, 8) and packed.dtype == np.float32
+    assert packed.shape == (3, 12) and packed.dtype == np.float32
     np.testing.assert_allclose(packed[:, 3], chosen.ranges)
 
 

@@ -14,6 +14,7 @@ from .gpu.lamp_buffer import LampBuffer
 from .gpu.lights import light_view
 from .gpu.meshes import SceneBuffers
 from .gpu.passes.direct import DirectPass
+from .gpu.passes.emission import EmissionPass
 from .gpu.passes.gather import GatherPass
 from .gpu.passes.geometry import GeometryPass
 from .gpu.passes.gbuffer import GBufferPass
@@ -142,10 +143,11 @@ class Renderer:
             self._check_grid(s.grid, s.occlusion)
         camera = camera or scene.camera
         # Unshadowed point lights skip the shadow maps and RSMs: injected and lit directly.
+        # Emissive surfaces light the scene the same way (lamps.emissive).
         scene, lamps = lamp_lights.split(scene)
         lamps = lamp_lights.select(lamps, s.max_lights,
                                    s.exposure if s.exposure is not None else scene.exposure,
-                                   s.light_cutoff)
+                                   s.light_cutoff, extra=lamp_lights.emissive(scene))
         lo, hi = scene.bounds()
         views = [light_view(light, lo, hi) for light in scene.lights]  # direct light
         count = cascades.count_for(s.cascades, lo, hi, camera)
@@ -189,6 +191,11 @@ class Renderer:
         if len(lamps):
             with timer("direct_lamps"):
                 self.tiled_direct_pass.run(gbuffer, direct.radiance, self.lamp_buffer)
+        if any(any(m.emission) for m in scene.materials):
+            emission = self._resource("emission", (gbuffer, direct), lambda: EmissionPass(
+                ctx, self.programs, gbuffer, direct.radiance))
+            with timer("emission"):
+                emission.run(self.buffers, scene, gbuffer, camera.position)
         if s.gi == "rsm-gather":
             side = min(s.gather_vpls, s.rsm)
             final = self._resource("gather", (s.size, side),

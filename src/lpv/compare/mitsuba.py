@@ -6,7 +6,8 @@
 
 The export is exact for what the scene model holds: the same world-space triangles with
 their vertex normals and UVs, two-sided diffuse materials (alpha-masked ones inside a
-`mask`), Mitsuba's own `directional` and `spot` emitters (whose units and falloff the model
+`mask`; emissive ones with an `area` emitter), Mitsuba's own `directional`, `spot` and
+`point` emitters (whose units and falloff the model
 copies) and a pinhole camera with our vertical field of view and our view frame. References
 are cached on disk, keyed by a hash of everything that determines them.
 """
@@ -174,6 +175,9 @@ def _mesh(mi, mesh: Mesh, start: int, stop: int, material: Material, name: str):
     uvs[:, 1] = 1.0 - uvs[:, 1]
     props = mi.Properties()
     props["bsdf"] = _bsdf(mi, material)
+    if any(material.emission):
+        # Radiance [W/(m^2 sr)] from the front side (the normals' side), as ours.
+        props["emitter"] = mi.load_dict({"type": "area", "radiance": _rgb(material.emission)})
     shape = mi.Mesh(name, vertex_count=len(used), face_count=stop - start, props=props,
                     has_vertex_normals=True, has_vertex_texcoords=True)
     params = mi.traverse(shape)
@@ -331,7 +335,8 @@ def _feed(h, value):
 def _cache_key(scene: Scene, camera: Camera, settings: tuple) -> str:
     h = hashlib.sha256()
     _feed(h, [(m.positions, m.normals, m.uvs, m.indices, m.ranges) for m in scene.meshes])
-    _feed(h, [(m.albedo, m.texture, m.opacity, m.alpha_cutoff) for m in scene.materials])
+    _feed(h, [(m.albedo, m.texture, m.opacity, m.alpha_cutoff) + ((m.emission,) if any(m.emission) else ())
+              for m in scene.materials])  # emission only where there is some: older keys stay
     _feed(h, [(type(light).__name__, sorted(vars(light).items())) for light in scene.lights])
     _feed(h, (camera.position, camera.target, camera.up, camera.fov))
     _feed(h, settings)

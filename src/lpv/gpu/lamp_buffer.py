@@ -1,13 +1,13 @@
 """The frame's unshadowed point lights on the GPU: one storage buffer, written once per frame
 and read by the injection (passes/point_lights.py) and the tiled direct light
-(passes/tiled_direct.py). Layout: lamp.glsl's Lamp struct, 32 bytes a lamp."""
+(passes/tiled_direct.py). Layout: lamp.glsl's Lamp struct, 48 bytes a lamp."""
 from __future__ import annotations
 
 import moderngl
 
 from ..lamps import LampSet
 
-LAMP_BYTES = 32
+LAMP_BYTES = 48
 BINDING = 3  # the storage-buffer binding point lamp.glsl reads from
 
 

@@ -28,16 +28,16 @@ def _hsv(h, s, v) -> np.ndarray:
     return (v[None] - v[None] * s[None] * np.clip(np.minimum(k, 4.0 - k), 0.0, 1.0)).T
 
 
-def _lamps(rng) -> list[PointLight]:
+def _lamps(rng, lanterns: int) -> list[PointLight]:
     # Garlands along x, sagging as parabolas between the walls.
     x = np.linspace(-X + 0.4, X - 0.4, BULBS)
     sag = 4.5 - 0.7 * (1.0 - (x / X) ** 2)
     zs = np.linspace(-Z + 1.5, Z - 1.5, GARLANDS)
     bulbs = np.stack([np.tile(x, GARLANDS), np.tile(sag, GARLANDS), np.repeat(zs, BULBS)], 1)
     # Lanterns where there is floor: not inside a stall or a pillar.
-    cand = np.column_stack([rng.uniform(-X + 0.5, X - 0.5, 4 * LANTERNS),
-                            rng.uniform(0.4, 1.5, 4 * LANTERNS),
-                            rng.uniform(-Z + 0.5, Z - 0.5, 4 * LANTERNS)])
+    cand = np.column_stack([rng.uniform(-X + 0.5, X - 0.5, 4 * lanterns),
+                            rng.uniform(0.4, 1.5, 4 * lanterns),
+                            rng.uniform(-Z + 0.5, Z - 0.5, 4 * lanterns)])
     free = np.ones(len(cand), bool)
     for (x0, z0), (x1, z1) in STALLS:
         free &= ~((cand[:, 0] > x0 - 0.2) & (cand[:, 0] < x1 + 0.2)
@@ -45,19 +45,19 @@ def _lamps(rng) -> list[PointLight]:
     for px in PILLAR_X:
         for pz in PILLAR_Z:
             free &= (np.abs(cand[:, 0] - px) > PILLAR) | (np.abs(cand[:, 2] - pz) > PILLAR)
-    lanterns = cand[free][:LANTERNS]
-    positions = np.vstack([bulbs, lanterns])
+    positions = np.vstack([bulbs, cand[free][:lanterns]])
     count = len(positions)
     colour = _hsv(rng.uniform(0.0, 1.0, count), rng.uniform(0.3, 0.9, count), np.ones(count))
     # Bulbs 0.03-0.06 W/sr, lanterns 0.1-0.2 W/sr (their largest channel).
     strength = np.concatenate([rng.uniform(0.03, 0.06, len(bulbs)),
-                               rng.uniform(0.1, 0.2, len(lanterns))])
+                               rng.uniform(0.1, 0.2, count - len(bulbs))])
     intensity = colour * strength[:, None]
     return [PointLight(position=p, intensity=i, shadows=False) for p, i in zip(positions, intensity)]
 
 
-def lamps() -> Scene:
-    """A market hall at night lit by 544 small coloured unshadowed point lights."""
+def lamps(lanterns: int = LANTERNS) -> Scene:
+    """A market hall at night lit by 544 small coloured unshadowed point lights (384 garland
+    bulbs and `lanterns` lanterns: 616 make the benchmark's 1000)."""
     rng = np.random.default_rng(7)
     b = _Builder()
     floor = b.material("floor", (0.55, 0.5, 0.45))
@@ -85,5 +85,5 @@ def lamps() -> Scene:
         "end_wall": ((X - e, 0, -Z), (X + e, HEIGHT, Z)),
         "stall_tops": ((-X, STALL_HEIGHT - e, -Z), (X, STALL_HEIGHT + e, Z)),
     }
-    return Scene([b.mesh("lamps")], b.materials, _lamps(rng), camera, "lamps",
+    return Scene([b.mesh("lamps")], b.materials, _lamps(rng, lanterns), camera, "lamps",
                  exposure=4.0, regions=regions)

@@ -56,4 +56,14 @@ def convert(visual, name: str, folder: Path) -> Material:
     if opacity is not None and opacity.min() >= cutoff:
         opacity = None
     return Material(name=name, albedo=tuple(np.clip(factor[:3], 0.0, 1.0)), texture=texture,
-                    opacity=opacity, alpha_cutoff=cutoff)
+                    opacity=opacity, alpha_cutoff=cutoff, emission=_gltf_emission(mat))
+
+
+def _gltf_emission(mat) -> tuple:
+    """glTF's emissiveFactor (linear RGB, in [0, 1]) as radiance: glTF gives emission no
+    physical unit, we read 1 as 1 W/(m^2 sr). Not read: emissiveTexture (the factor alone
+    is used) and KHR_materials_emissive_strength (trimesh drops it)."""
+    factor = getattr(mat, "emissiveFactor", None)
+    if factor is None:
+        return (0.0, 0.0, 0.0)
+    return tuple(float(x) for x in np.clip(_unit_colour(factor)[:3], 0.0, None))

@@ -42,12 +42,16 @@ class Material:
     the texture's): a surface point is kept where the filtered opacity(uv) >= alpha_cutoff
     and is a hole otherwise, for the camera and for the lights alike (alpha testing, as
     glTF's alphaMode MASK). None: the material is opaque everywhere.
+    `emission` is the radiance [W/(m^2 sr), linear RGB] the surface emits from its front
+    side (glTF's emissiveFactor, in these units): the renderer shows it and lights the scene
+    with it as unshadowed point lights (lpv/lamps.py); Mitsuba gets an `area` emitter.
     """
     name: str = "material"
     albedo: tuple = (0.8, 0.8, 0.8)
     texture: np.ndarray | None = None
     opacity: np.ndarray | None = None
     alpha_cutoff: float = 0.5
+    emission: tuple = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
         a = np.asarray(self.albedo, dtype=np.float64).reshape(-1)
@@ -70,6 +74,10 @@ class Material:
         if not 0.0 <= cutoff <= 1.0:  # also rejects NaN
             raise ValueError(f"material {self.name!r}: alpha_cutoff must be in [0, 1]")
         self.alpha_cutoff = cutoff
+        e = np.asarray(self.emission, dtype=np.float64).reshape(-1)
+        if e.shape != (3,) or not np.all(np.isfinite(e)) or np.any(e < 0):
+            raise ValueError(f"material {self.name!r}: emission must be 3 non-negative numbers")
+        self.emission = tuple(float(x) for x in e)
 
 
 @dataclass(eq=False)

@@ -24,11 +24,12 @@ class GBufferPass:
         w, h = self.size
         view = transforms.look_at(camera.position, camera.target, camera.up)
         proj = transforms.perspective(camera.fov, w / h, near, far)
+        self.view_proj = proj @ view  # the camera's, for passes that draw over the G-buffer
         self.fbo.use()
         self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        self.program.set({"view_proj": transforms.gl_bytes(proj @ view), "eye": camera.position,
+        self.program.set({"view_proj": transforms.gl_bytes(self.view_proj), "eye": camera.position,
                           "tan_half_fov": math.tan(math.radians(camera.fov) / 2),
                           "image_size": (w, h)})
         buffers.draw(scene, self.program)

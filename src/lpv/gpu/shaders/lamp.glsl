@@ -1,8 +1,18 @@
-// Unshadowed point lights (lpv/gpu/lamp_buffer.py): position [m] and culling range [m];
-// radiant intensity [W/sr], the same in every direction (lpv/lamps.py).
+// Unshadowed lamps (lpv/gpu/lamp_buffer.py, lpv/lamps.py): position [m] and culling range
+// [m]; radiant intensity [W/sr]; axis: zero for an isotropic point light (I in every
+// direction), else the unit normal of an emissive triangle, whose intensity in direction w
+// is I max(0, axis.w) (Lambertian); axis.w: soft [m^2], added to d^2 in the falloff (the
+// disc of a triangle's area, lpv/lamps.py; 0 for a point light).
 struct Lamp {
     vec4 position_range;
     vec4 intensity;  // rgb; w unused
+    vec4 axis;       // xyz; w soft
 };
 layout(std430, binding = 3) readonly buffer Lamps { Lamp lamps[]; };
 uniform int lamp_count;
+
+// The lamp's intensity towards direction w (unit, from the lamp).
+vec3 lamp_intensity(Lamp lamp, vec3 w) {
+    vec3 axis = lamp.axis.xyz;
+    return lamp.intensity.rgb * (axis == vec3(0.0) ? 1.0 : max(0.0, dot(axis, w)));
+}

@@ -4,7 +4,8 @@
 // against the box and appends the lamps that reach it to a shared list, which every pixel
 // of the tile then sums. A lamp counts at a point only within its range, the same test the
 // numpy reference makes, so the tiling changes the cost and not the result:
-//   L += albedo / pi * I * max(0, n.l) / d^2   for every lamp with d <= range.
+//   L += albedo / pi * I(-l) * max(0, n.l) / (d^2 + soft)   for every lamp with d <= range
+// (l: the unit vector to the lamp; I(w): lamp.glsl's lamp_intensity; soft: 0 for a point).
 layout(local_size_x = 16, local_size_y = 16) in;
 #include "sh.glsl"
 #include "gbuffer_read.glsl"
@@ -65,10 +66,11 @@ void main() {
             for (int k = 0; k < found; k++) {
                 Lamp lamp = lamps[listed[k]];
                 vec3 v = lamp.position_range.xyz - s.position;
-                float d2 = max(dot(v, v), 1e-12);
-                float cos_i = dot(s.normal, v) * inversesqrt(d2);
+                float d2 = dot(v, v);
+                vec3 l = v * inversesqrt(max(d2, 1e-24));
+                float cos_i = dot(s.normal, l);
                 if (cos_i > 0.0 && d2 <= lamp.position_range.w * lamp.position_range.w)
-                    sum += lamp.intensity.rgb * (cos_i / d2);
+                    sum += lamp_intensity(lamp, -l) * (cos_i / max(d2 + lamp.axis.w, 1e-12));
             }
         barrier();  // the list is rewritten by the next batch
     }

@@ -81,6 +81,14 @@ def test_thousand_lamps_in_free_space_inject_their_flux_over_4pi_in_band_0(ctx, 
     assert np.abs(got[..., 1:]).max() == 0.0
 
 
+def _axes(rng, count):
+    """Unit axes for every other lamp (emissive triangles), zero (isotropic) for the rest."""
+    axes = rng.normal(size=(count, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    axes[::2] = 0.0
+    return axes
+
+
 def test_lamps_and_vpls_share_one_injection(ctx, programs, lamp_buffer):
     rng = np.random.default_rng(4)
     grid = Grid((0.0, 0.0, 0.0), 0.5, 12)
@@ -92,10 +100,12 @@ def test_lamps_and_vpls_share_one_injection(ctx, programs, lamp_buffer):
     rsm = _FakeRSM(ctx, pos, n, flux, side)
     positions = rng.uniform(0.5, 5.5, (300, 3))
     intensities = rng.uniform(0.0, 0.5, (300, 3))
-    lamp_buffer.upload(LampSet(positions, intensities, np.full(300, np.inf)))
+    axes = _axes(rng, 300)
+    lamp_buffer.upload(LampSet(positions, intensities, np.full(300, np.inf), axes))
     got, _ = _inject(ctx, programs, grid, lamp_buffer, intensities, [rsm], float(flux.sum()))
     rsm.release()
-    expected = reference.inject(grid, pos, n, flux) + inject_point_lights(grid, positions, intensities)
+    expected = (reference.inject(grid, pos, n, flux)
+                + inject_point_lights(grid, positions, intensities, axes))
     np.testing.assert_allclose(got, expected, rtol=1e-3, atol=1e-5 * np.abs(expected).max())
 
 
@@ -131,7 +141,8 @@ def test_tiled_direct_light_equals_the_brute_force_sum(ctx, programs, lamp_buffe
                                  rng.uniform(-1, 5.5, count)])
     intensities = rng.uniform(0.0, 1.0, (count, 3))
     ranges = rng.uniform(0.2, 2.5, count)  # most lamps reach a few tiles only
-    lamp_buffer.upload(LampSet(positions, intensities, ranges))
+    axes, soft = _axes(rng, count), rng.uniform(0.0, 0.01, count) * (np.arange(count) % 2)
+    lamp_buffer.upload(LampSet(positions, intensities, ranges, axes, soft))
     gbuffer = _FakeGBuffer(ctx, points, normals, albedo, valid)
     base = rng.uniform(0.0, 0.2, (h, w, 4)).astype(np.float32)  # what the direct pass wrote
     radiance = ctx.texture((w, h), 4, base.tobytes(), dtype="f4")
@@ -140,9 +151,9 @@ def test_tiled_direct_light_equals_the_brute_force_sum(ctx, programs, lamp_buffe
     radiance.release(), gbuffer.release()
     expected = base.astype(np.float64)
     expected[..., :3][valid] += direct_radiance(points[valid], normals[valid], albedo[valid],
-                                                positions, intensities, ranges)
+                                                positions, intensities, ranges, axes, soft)
     np.testing.assert_allclose(got, expected, rtol=1e-4, atol=1e-6)
     # The ranges matter here: the sum over every lamp is a different picture.
     unbounded = direct_radiance(points[valid], normals[valid], albedo[valid], positions,
-                                intensities, np.full(count, np.inf))
+                                intensities, np.full(count, np.inf), axes, soft)
     assert unbounded.mean() > 1.2 * (expected[..., :3][valid] - base[..., :3][valid]).mean()

@@ -1,0 +1,47 @@
+"""Emitted radiance of the emissive surfaces the camera sees, added to the direct light."""
+from __future__ import annotations
+
+import moderngl
+import numpy as np
+
+from ... import transforms
+from ..programs import Programs
+
+
+class EmissionPass:
+    def __init__(self, ctx: moderngl.Context, programs: Programs, gbuffer, radiance: moderngl.Texture):
+        self.ctx = ctx
+        self.program = programs.surface("emission.glsl")
+        # The direct-light target over the G-buffer's depth.
+        self.fbo = ctx.framebuffer([radiance], gbuffer.depth)
+
+    def run(self, buffers, scene, gbuffer, eye) -> None:
+        """Draw the ranges of emissive materials (none: nothing is drawn)."""
+        emissive = [(mesh, r) for mesh in scene.meshes for r in mesh.ranges
+                    if np.any(np.asarray(scene.materials[r[2]].emission) > 0)]
+        if not emissive:
+            return
+        self.fbo.use()
+        self.fbo.depth_mask = False
+        ctx = self.ctx
+        ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND)
+        ctx.disable(moderngl.CULL_FACE)
+        ctx.depth_func = "<="
+        ctx.blend_func = moderngl.ONE, moderngl.ONE
+        self.program.set({"view_proj": transforms.gl_bytes(gbuffer.view_proj), "eye": eye})
+        for mesh, (start, stop, m) in emissive:
+            mat = scene.materials[m]
+            prog = self.program.opaque if mat.opacity is None else self.program.masked
+            prog["emission"].value = mat.emission
+            if mat.opacity is not None:
+                buffers.opacity(mat).use(location=1)
+                prog["opacity_map"].value = 1
+                prog["alpha_cutoff"].value = mat.alpha_cutoff
+            buffers.mesh(mesh).vao(prog).render(moderngl.TRIANGLES, vertices=3 * (stop - start),
+                                                first=3 * start)
+        ctx.depth_func = "<"
+        ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
+        self.fbo.depth_mask = True
+
+    def release(self):
+        self.fbo.release()
