@@ -38,3 +38,28 @@ def test_lamps_over_a_plane_match_the_path_tracer(ctx):
     ref = reference_aovs(scene, scene.camera, SIZE, SIZE, SPP, progress=False)["direct"]
     assert nrmse(_blocks(mine), _blocks(ref)) < 0.06
     assert abs(mine.mean() / ref.mean() - 1) < 0.02
+
+
+# An emissive 0.3 x 0.3 m panel 1 m over a floor (Mitsuba: an `area` emitter on the same
+# two triangles). Its two triangle lamps light the floor within 0.7% of the path tracer
+# (measured with reference seeds 0, 1: -0.5%, -0.7%; a 0.8 m panel, at 1 m no longer small:
+# -5.1%, -5.5%). Seen from below (its front) the panel shows its radiance in both.
+def test_emissive_panel_against_the_area_emitter(ctx):
+    from lpv.compare.mitsuba import reference_aovs
+    from test_emission import PANEL, panel_scene
+
+    scene = panel_scene(panel_half=0.15)
+    renderer = lpv.Renderer(lpv.Settings(width=SIZE, height=SIZE, gi="none", light_cutoff=0.0),
+                            ctx=ctx)
+    mine = renderer.render(scene, aovs=("direct", "position"), image=False).aovs
+    ref = reference_aovs(scene, scene.camera, SIZE, SIZE, SPP, progress=False)["direct"]
+    floor = np.isclose(mine["position"][..., 1], 0.0, atol=1e-4) & mine["position"].any(axis=-1)
+    assert floor.mean() > 0.4  # measured 0.434: the rest is the sky above the floor
+    assert abs(mine["direct"][floor].mean() / ref[floor].mean() - 1) < 0.02
+    below = panel_scene(panel_half=1.0)
+    below.camera = lpv.Camera(position=(0, 0.2, 0.01), target=(0, 1.0, 0), up=(0, 0, -1), fov=60)
+    front = renderer.render(below, aovs=("direct",), image=False).aovs["direct"]
+    renderer.release()
+    ref_front = reference_aovs(below, below.camera, 8, 8, 4, progress=False)["direct"]
+    np.testing.assert_allclose(front.mean(axis=(0, 1)), PANEL, rtol=1e-6)
+    np.testing.assert_allclose(ref_front.mean(axis=(0, 1)), PANEL, rtol=1e-3)
