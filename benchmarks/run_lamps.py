@@ -1,8 +1,9 @@
 """Massive lighting benchmark: the `lamps` hall with 1000 unshadowed point lights at 640x360,
 default settings (32^3, 3 cascades, 32 steps). Per-pass medians (Renderer timings) for:
-the default range cut-off, no cut-off (every lamp in every tile: the tiled pass without
-culling), and no lamps at all (max_lights 0); and the injection alone for 1000 to 64k
-lamps in one 32^3 grid.
+the default range cut-off (1e-3), a 10x coarser one (1e-2), no cut-off (every lamp in
+every tile: the tiled pass without culling), and no lamps at all (max_lights 0); the mean
+direct light each cut-off loses against the unbounded 1/d^2 (numpy, on a 160x90
+G-buffer); and the injection alone for 1000 to 64k lamps in one 32^3 grid.
 
     .venv/bin/python benchmarks/run_lamps.py [--frames N] [--out FILE.json]
 """
@@ -23,7 +24,9 @@ from lpv.gpu.lamp_buffer import LampBuffer
 from lpv.gpu.passes.inject import InjectPass, fixed_point_scale
 from lpv.gpu.passes.point_lights import PointLightPass, max_coefficient_sum
 from lpv.grid import Grid
+from lpv import lamps as lamp_lights
 from lpv.lamps import LampSet
+from lpv.reference.point_lights import direct_radiance
 from lpv.scene.lamps import lamps
 
 
@@ -55,6 +58,21 @@ def injection_only(renderer, counts, frames):
     return out
 
 
+def cutoff_loss(scene, cutoffs):
+    """Mean direct light with each cut-off over the unbounded sum, minus 1 (numpy)."""
+    renderer = lpv.Renderer(lpv.Settings(width=160, height=90, gi="none"))
+    a = renderer.render(scene, aovs=("albedo", "normal", "position"), image=False).aovs
+    renderer.release()
+    valid = a["position"].any(axis=-1)
+    points, normals, albedo = a["position"][valid], a["normal"][valid], a["albedo"][valid]
+    used = lamp_lights.select(scene.lights, 4096, scene.exposure, 0.0)
+    unbounded = direct_radiance(points, normals, albedo, used.positions, used.intensities,
+                                used.ranges).mean()
+    return {c: float(direct_radiance(points, normals, albedo, used.positions, used.intensities,
+                                     lamp_lights.cutoff_range(used.intensities, scene.exposure, c)
+                                     ).mean() / unbounded - 1) for c in cutoffs}
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--frames", type=int, default=7)
@@ -66,21 +84,24 @@ def main():
     assert len(scene.lights) == 1000
     renderer = lpv.Renderer(lpv.Settings(width=width, height=height))
     runs = {}
-    for name, extra in (("default_cutoff", {}), ("no_cutoff", {"light_cutoff": 0.0}),
-                        ("no_lamps", {"max_lights": 0})):
+    for name, extra in (("cutoff_1e-3", {}), ("cutoff_1e-2", {"light_cutoff": 1e-2}),
+                        ("no_cutoff", {"light_cutoff": 0.0}), ("no_lamps", {"max_lights": 0})):
         settings = lpv.Settings(width=width, height=height, **extra)
         runs[name] = run_bench(scene, settings, args.frames, renderer)
     alone = injection_only(renderer, (1000, 4096, 16384, 65536), args.frames)
-    print(f"{runs['default_cutoff']['renderer']}, {width}x{height}, 1000 lamps, median of "
+    loss = cutoff_loss(scene, (1e-3, 1e-2))
+    print(f"{runs['cutoff_1e-3']['renderer']}, {width}x{height}, 1000 lamps, median of "
           f"{args.frames} frames, ms")
     keys = ("inject_lamps", "direct_lamps", "inject", "propagate", "shade", "frame")
     print("| run | " + " | ".join(keys) + " |\n|---|" + "---|" * len(keys))
     for name, r in runs.items():
         print(f"| {name} | " + " | ".join(f"{r['median_ms'].get(k, 0.0):.1f}" for k in keys) + " |")
+    print("mean direct light lost to the cut-off: " + ", ".join(f"{c:g}: {100 * v:+.1f}%" for c, v in loss.items()))
     print("injection alone, one 32^3 grid: " + ", ".join(f"{n} lamps {ms:.2f} ms" for n, ms in alone.items()))
     if args.out:
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(json.dumps({"frames": runs, "injection_only_ms": alone},
+        Path(args.out).write_text(json.dumps({"frames": runs, "injection_only_ms": alone,
+                                              "cutoff_mean_loss": loss},
                                              indent=2) + "\n")
 
 

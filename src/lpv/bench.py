@@ -4,6 +4,7 @@ from __future__ import annotations
 import platform
 import statistics
 
+from .lamps import split
 from .renderer import Renderer
 from .scene.model import Scene
 from .settings import Settings
@@ -36,5 +37,6 @@ def run_bench(scene: Scene, settings: Settings, frames: int, renderer: Renderer 
         "uploads_after_warmup": last.info["uploads"] - uploads,
         "memory_bytes": renderer.memory_bytes(),
         "triangles": sum(m.triangle_count for m in scene.meshes),
-        "vpls": settings.rsm ** 2 * len(scene.lights),
+        "vpls": settings.rsm ** 2 * len(split(scene)[0].lights),  # lamps have no RSM
+        "point_lights": last.info["point_lights"],
     }

@@ -15,7 +15,7 @@ from imgui_bundle import imgui
 
 from .. import output
 from ..renderer import AOVS, Renderer
-from ..scene.model import Scene
+from ..scene.model import DirectionalLight, Scene, SpotLight
 from .animate import MovingBox
 from .camera import FlyCamera
 from .display import Display, ViewState
@@ -52,7 +52,9 @@ class Viewer:
         lo, hi = scene.bounds()
         self.centre = (lo + hi) / 2
         self.fly = FlyCamera(scene.camera, speed=0.5 * float(np.max(hi - lo)))
-        self.rig = LightRig(scene.lights[0]) if scene.lights else None
+        # The first light is steered if it is a sun or a spot (not one of many lamps).
+        self.rig = (LightRig(scene.lights[0]) if scene.lights
+                    and isinstance(scene.lights[0], (DirectionalLight, SpotLight)) else None)
         if self.rig is not None and self.script.light_elevation is not None:
             self.rig.turn(0.0, self.script.light_elevation - self.rig.elevation)
         self.view = ViewState(mode=view)

@@ -16,7 +16,10 @@ const int BATCH = 256;  // = the work group's size
 shared uint box_lo[3];
 shared uint box_hi[3];
 shared int found;
-shared int listed[BATCH];
+// The lamps that reach the tile, copied here: the pixels' loop reads shared memory only.
+shared vec4 listed_position[BATCH];   // xyz; w: range^2
+shared vec4 listed_intensity[BATCH];
+shared vec4 listed_axis[BATCH];
 
 // Floats as uints whose order is the floats' order (for atomicMin/Max): flip all bits of a
 // negative float, only the sign bit of a positive one.
@@ -59,18 +62,26 @@ void main() {
             vec4 pr = lamps[l].position_range;
             vec3 near = clamp(pr.xyz, lo, hi);  // the box's point nearest the lamp
             vec3 v = near - pr.xyz;
-            if (dot(v, v) <= pr.w * pr.w) listed[atomicAdd(found, 1)] = l;
+            if (dot(v, v) <= pr.w * pr.w) {
+                int k = atomicAdd(found, 1);
+                listed_position[k] = vec4(pr.xyz, pr.w * pr.w);
+                listed_intensity[k] = lamps[l].intensity;
+                listed_axis[k] = lamps[l].axis;
+            }
         }
         barrier();
         if (s.valid)
             for (int k = 0; k < found; k++) {
-                Lamp lamp = lamps[listed[k]];
-                vec3 v = lamp.position_range.xyz - s.position;
+                vec4 p = listed_position[k];
+                vec3 v = p.xyz - s.position;
                 float d2 = dot(v, v);
                 vec3 l = v * inversesqrt(max(d2, 1e-24));
                 float cos_i = dot(s.normal, l);
-                if (cos_i > 0.0 && d2 <= lamp.position_range.w * lamp.position_range.w)
-                    sum += lamp_intensity(lamp, -l) * (cos_i / max(d2 + lamp.axis.w, 1e-12));
+                if (cos_i > 0.0 && d2 <= p.w) {
+                    vec4 axis = listed_axis[k];
+                    float towards = axis.xyz == vec3(0.0) ? 1.0 : max(0.0, -dot(axis.xyz, l));
+                    sum += listed_intensity[k].rgb * (towards * cos_i / max(d2 + axis.w, 1e-12));
+                }
             }
         barrier();  // the list is rewritten by the next batch
     }
