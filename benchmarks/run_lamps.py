@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 
 import lpv
-from lpv.bench import run_bench
 from lpv.gpu.lamp_buffer import LampBuffer
 from lpv.gpu.passes.inject import InjectPass, fixed_point_scale
 from lpv.gpu.passes.point_lights import PointLightPass, max_coefficient_sum
@@ -83,14 +82,27 @@ def main():
     scene = lamps(lanterns=616)
     assert len(scene.lights) == 1000
     renderer = lpv.Renderer(lpv.Settings(width=width, height=height))
-    runs = {}
-    for name, extra in (("cutoff_1e-3", {}), ("cutoff_1e-2", {"light_cutoff": 1e-2}),
-                        ("no_cutoff", {"light_cutoff": 0.0}), ("no_lamps", {"max_lights": 0})):
-        settings = lpv.Settings(width=width, height=height, **extra)
-        runs[name] = run_bench(scene, settings, args.frames, renderer)
+    configs = {"cutoff_1e-3": {}, "cutoff_1e-2": {"light_cutoff": 1e-2},
+               "no_cutoff": {"light_cutoff": 0.0}, "no_lamps": {"max_lights": 0}}
+    settings = {name: lpv.Settings(width=width, height=height, **extra)
+                for name, extra in configs.items()}
+    # Frames of the four settings interleaved, so that a change in the machine's load (it
+    # is shared) falls on all of them alike.
+    samples = {name: [] for name in configs}
+    for frame in range(args.frames + 1):
+        for name, s in settings.items():
+            renderer.settings = s
+            timings = renderer.render(scene, aovs=()).timings
+            if frame > 0:  # the first is the warm-up (compilation)
+                samples[name].append(timings)
+    runs = {name: {"settings": {**configs[name], "width": width, "height": height},
+                   "median_ms": {k: statistics.median(t.get(k, 0.0) for t in samples[name])
+                                 for k in samples[name][0]}}
+            for name in configs}
+    renderer_name = renderer.render(scene, aovs=(), image=False).info["renderer"]
     alone = injection_only(renderer, (1000, 4096, 16384, 65536), args.frames)
     loss = cutoff_loss(scene, (1e-3, 1e-2))
-    print(f"{runs['cutoff_1e-3']['renderer']}, {width}x{height}, 1000 lamps, median of "
+    print(f"{renderer_name}, {width}x{height}, 1000 lamps, median of "
           f"{args.frames} frames, ms")
     keys = ("inject_lamps", "direct_lamps", "inject", "propagate", "shade", "frame")
     print("| run | " + " | ".join(keys) + " |\n|---|" + "---|" * len(keys))
@@ -100,7 +112,7 @@ def main():
     print("injection alone, one 32^3 grid: " + ", ".join(f"{n} lamps {ms:.2f} ms" for n, ms in alone.items()))
     if args.out:
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(json.dumps({"frames": runs, "injection_only_ms": alone,
+        Path(args.out).write_text(json.dumps({"renderer": renderer_name, "frames": runs, "injection_only_ms": alone,
                                               "cutoff_mean_loss": loss},
                                              indent=2) + "\n")
 

@@ -111,8 +111,9 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
 # lamps (544 unshadowed point lights): NRMSE 2.86 (seeds 1, 2 of the reference: 2.29, 2.32):
 # Mitsuba's 16 spp pick one of 544 lamps per sample, so its pixels are mostly noise. Mean
 # -3.9% (seeds 1, 2: -3.3%, +0.3%), the sum of two known biases and noise: the range
-# cut-off loses 13% (lpv/lamps.py; numpy, ranges against unbounded on our G-buffer) and our
-# lamps cast no shadows where Mitsuba's pillars and stalls do (+6.3% with light_cutoff 0).
+# cut-off loses 9.6% here (lpv/lamps.py; numpy, ranges against unbounded on our G-buffer)
+# and our lamps cast no shadows where Mitsuba's pillars and stalls do (+6.3% with
+# light_cutoff 0).
 def test_direct_light_agrees(builtin):
     name, _, mine, ref = builtin
     assert nrmse(mine["direct"], ref["direct"]) < {"cornell": 0.40, "sunroom": 0.27, "leak": 1.25,
