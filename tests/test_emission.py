@@ -88,3 +88,17 @@ def test_gltf_emissive_factor_becomes_the_materials_emission(tmp_path):
     trimesh.Scene({"lamp": mesh}).export(path)
     loaded = lpv.load_scene(path)
     np.testing.assert_allclose(loaded.materials[0].emission, (1.0, 0.5, 0.25), atol=1e-6)
+
+
+def test_gltf_emissive_strength_scales_the_factor(tmp_path):
+    import json
+
+    mesh = trimesh.creation.box(extents=(1, 1, 1))
+    mesh.visual = trimesh.visual.TextureVisuals(material=trimesh.visual.material.PBRMaterial(
+        name="glow", emissiveFactor=(1.0, 0.5, 0.25)))
+    path = tmp_path / "lamp.gltf"
+    trimesh.Scene({"lamp": mesh}).export(path)
+    tree = json.loads(path.read_text())
+    tree["materials"][0]["extensions"] = {"KHR_materials_emissive_strength": {"emissiveStrength": 6.0}}
+    path.write_text(json.dumps(tree))
+    np.testing.assert_allclose(lpv.load_scene(path).materials[0].emission, (6.0, 3.0, 1.5), atol=1e-6)

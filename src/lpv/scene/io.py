@@ -7,7 +7,7 @@ import numpy as np
 
 from .. import transforms
 from ..errors import InputError
-from .materials import convert
+from .materials import convert, gltf_emissive_strengths
 from .model import Camera, DirectionalLight, Mesh, Scene
 from .obj_indices import check_obj_indices
 from .references import check_references
@@ -65,6 +65,7 @@ def _convert(loaded, path: Path) -> Scene:
     import trimesh
 
     meshes, materials = [], []
+    strengths = gltf_emissive_strengths(path)
     for node in loaded.graph.nodes_geometry:
         transform, geom_name = loaded.graph[node]
         geom = loaded.geometry.get(geom_name)
@@ -73,7 +74,7 @@ def _convert(loaded, path: Path) -> Scene:
         positions, normals = _world(geom, np.asarray(transform, np.float64))
         uv = getattr(geom.visual, "uv", None)
         uvs = np.asarray(uv, np.float32) if uv is not None and len(uv) == len(geom.vertices) else None
-        materials.append(convert(geom.visual, f"{geom_name}", path.parent))
+        materials.append(convert(geom.visual, f"{geom_name}", path.parent, strengths))
         meshes.append(Mesh(positions=positions, normals=normals, indices=geom.faces, uvs=uvs,
                            ranges=[(0, len(geom.faces), len(materials) - 1)], name=str(node)))
     if not meshes:

@@ -7,6 +7,7 @@ import numpy as np
 
 from .images import alpha, has_alpha, linear_rgb
 from .model import Material
+from .references import _gltf_json
 from .mtl import obj_opacity
 
 GLTF_DEFAULT_CUTOFF = 0.5  # glTF 2.0's alphaCutoff when a MASK material gives none
@@ -35,8 +36,9 @@ def _gltf_opacity(mat, factor_alpha: float, image) -> tuple[np.ndarray | None, f
     return np.clip(factor_alpha * texels, 0.0, 1.0).astype(np.float32), cutoff
 
 
-def convert(visual, name: str, folder: Path) -> Material:
-    """Base colour factor (linear, as glTF defines it), texture (sRGB, decoded) and mask."""
+def convert(visual, name: str, folder: Path, emissive_strengths: dict | None = None) -> Material:
+    """Base colour factor (linear, as glTF defines it), texture (sRGB, decoded), mask and
+    emission (times the strength that `emissive_strengths` gives for the material's name)."""
     mat = getattr(visual, "material", None)
     factor, image, opacity, cutoff = np.ones(4), None, None, GLTF_DEFAULT_CUTOFF
     if mat is not None and (hasattr(mat, "baseColorFactor") or hasattr(mat, "baseColorTexture")):
@@ -56,14 +58,36 @@ def convert(visual, name: str, folder: Path) -> Material:
     if opacity is not None and opacity.min() >= cutoff:
         opacity = None
     return Material(name=name, albedo=tuple(np.clip(factor[:3], 0.0, 1.0)), texture=texture,
-                    opacity=opacity, alpha_cutoff=cutoff, emission=_gltf_emission(mat))
+                    opacity=opacity, alpha_cutoff=cutoff,
+                    emission=_gltf_emission(mat, emissive_strengths or {}))
 
 
-def _gltf_emission(mat) -> tuple:
-    """glTF's emissiveFactor (linear RGB, in [0, 1]) as radiance: glTF gives emission no
-    physical unit, we read 1 as 1 W/(m^2 sr). Not read: emissiveTexture (the factor alone
-    is used) and KHR_materials_emissive_strength (trimesh drops it)."""
+def _gltf_emission(mat, strengths: dict) -> tuple:
+    """glTF's emissiveFactor (linear RGB, in [0, 1]) times KHR_materials_emissive_strength's
+    emissiveStrength, as radiance: glTF gives emission no physical unit, we read 1 as
+    1 W/(m^2 sr). Not read: emissiveTexture (the factor alone is used)."""
     factor = getattr(mat, "emissiveFactor", None)
     if factor is None:
         return (0.0, 0.0, 0.0)
-    return tuple(float(x) for x in np.clip(_unit_colour(factor)[:3], 0.0, None))
+    strength = strengths.get(getattr(mat, "name", None), 1.0)
+    return tuple(float(x) * strength for x in np.clip(_unit_colour(factor)[:3], 0.0, None))
+
+
+def gltf_emissive_strengths(path: Path) -> dict:
+    """{material name: emissiveStrength} of a .gltf/.glb's KHR_materials_emissive_strength,
+    read from its JSON (trimesh drops the extension; its materials keep their names). A name
+    used by more than one material is left out: it would not say which one is meant."""
+    tree = _gltf_json(path) if path.suffix.lower() in (".gltf", ".glb") else None
+    materials = tree.get("materials") if isinstance(tree, dict) else None
+    if not isinstance(materials, list):
+        return {}
+    names = [m.get("name") if isinstance(m, dict) else None for m in materials]
+    out = {}
+    for name, m in zip(names, materials):
+        ext = ((m.get("extensions") or {}).get("KHR_materials_emissive_strength") or {}
+               if isinstance(m, dict) else {})
+        value = ext.get("emissiveStrength") if isinstance(ext, dict) else None
+        if (isinstance(name, str) and names.count(name) == 1 and isinstance(value, (int, float))
+                and 0 <= value < float("inf")):
+            out[name] = float(value)
+    return out
