@@ -56,12 +56,13 @@ def test_settings_reject_bad_lamp_values(field, value):
         lpv.Settings(**{field: value})
 
 
-@pytest.mark.parametrize("value", ["-1", "abc"])
-def test_bad_max_lights_exits_2_with_one_line(tmp_path, value):
-    r = subprocess.run([sys.executable, "-m", "lpv", "render", "--max-lights", value],
+@pytest.mark.parametrize("flag, value", [("--max-lights", "-1"), ("--max-lights", "abc"),
+                                         ("--light-cutoff", "-0.1")])
+def test_bad_lamp_flags_exit_2_with_one_line(tmp_path, flag, value):
+    r = subprocess.run([sys.executable, "-m", "lpv", "render", flag, value],
                        capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert r.returncode == 2 and r.stderr.startswith("lpv: error:")
-    assert len(r.stderr.strip().splitlines()) == 1 and "max" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and flag.strip("-").split("-")[-1] in r.stderr
     assert not list(tmp_path.iterdir())
 
 

@@ -31,7 +31,8 @@ def _settings(args):
                     occlusion=not args.no_occlusion, damping=not args.no_damping,
                     bounces=args.bounces, cascades=args.cascades,
                     cascade_extent=args.cascade_extent, snap=not args.no_snap,
-                    camera_surfels=not args.no_camera_surfels, max_lights=args.max_lights)
+                    camera_surfels=not args.no_camera_surfels, max_lights=args.max_lights,
+                    light_cutoff=args.light_cutoff)
 
 
 def _vector(text: str, flag: str):
@@ -232,6 +233,9 @@ def _common(p, size_default="640x360"):
                    help="build the geometry volume from the RSMs alone, not the camera's view")
     p.add_argument("--max-lights", type=int, default=4096,
                    help="most unshadowed point lights per frame, brightest first (4096)")
+    p.add_argument("--light-cutoff", type=float, default=1e-3,
+                   help="displayed value below which an unshadowed point light's direct light "
+                        "is cut off (1e-3); 0: unbounded 1/d^2, as a path tracer")
     p.add_argument("--camera", default=None, help="a camera preset of the scene (see `lpv scenes`)")
     p.add_argument("--eye", default=None, help="camera position x,y,z (overrides the preset's)")
     p.add_argument("--target", default=None, help="point the camera looks at, x,y,z")
