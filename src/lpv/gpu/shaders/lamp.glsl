@@ -10,9 +10,3 @@ struct Lamp {
 };
 layout(std430, binding = 3) readonly buffer Lamps { Lamp lamps[]; };
 uniform int lamp_count;
-
-// The lamp's intensity towards direction w (unit, from the lamp).
-vec3 lamp_intensity(Lamp lamp, vec3 w) {
-    vec3 axis = lamp.axis.xyz;
-    return lamp.intensity.rgb * (axis == vec3(0.0) ? 1.0 : max(0.0, dot(axis, w)));
-}

@@ -5,7 +5,8 @@
 // of the tile then sums. A lamp counts at a point only within its range, the same test the
 // numpy reference makes, so the tiling changes the cost and not the result:
 //   L += albedo / pi * I(-l) * max(0, n.l) / (d^2 + soft)   for every lamp with d <= range
-// (l: the unit vector to the lamp; I(w): lamp.glsl's lamp_intensity; soft: 0 for a point).
+// (l: the unit vector to the lamp; I(w) = I, or I max(0, axis.w) for an emissive triangle;
+// soft: 0 for a point light; lamp.glsl).
 layout(local_size_x = 16, local_size_y = 16) in;
 #include "sh.glsl"
 #include "gbuffer_read.glsl"
@@ -38,6 +39,7 @@ void main() {
         box_lo[me] = 0xffffffffu;
         box_hi[me] = 0u;
     }
+    memoryBarrierShared();
     barrier();
     bool inside = all(lessThan(px, imageSize(radiance)));
     Surface s;
@@ -48,6 +50,7 @@ void main() {
             atomicMin(box_lo[k], ordered(s.position[k]));
             atomicMax(box_hi[k], ordered(s.position[k]));
         }
+    memoryBarrierShared();
     barrier();
     // An empty tile keeps lo > hi: no lamp passes the test below.
     vec3 lo = vec3(unordered(box_lo[0]), unordered(box_lo[1]), unordered(box_lo[2]));
@@ -56,6 +59,7 @@ void main() {
     vec3 sum = vec3(0.0);
     for (int first = 0; first < lamp_count; first += BATCH) {
         if (me == 0) found = 0;
+        memoryBarrierShared();
         barrier();
         int l = first + me;
         if (!empty && l < lamp_count) {
@@ -69,6 +73,7 @@ void main() {
                 listed_axis[k] = lamps[l].axis;
             }
         }
+        memoryBarrierShared();
         barrier();
         if (s.valid)
             for (int k = 0; k < found; k++) {
@@ -83,6 +88,7 @@ void main() {
                     sum += listed_intensity[k].rgb * (towards * cos_i / max(d2 + axis.w, 1e-12));
                 }
             }
+        memoryBarrierShared();
         barrier();  // the list is rewritten by the next batch
     }
     if (s.valid && any(greaterThan(sum, vec3(0.0))))
