@@ -57,6 +57,23 @@ def injection_only(renderer, counts, frames):
     return out
 
 
+def direct_alone(scene, width, height, frames, cutoffs):
+    """Median direct_lamps [ms] per cut-off with --gi none (no volume work around it),
+    the cut-offs interleaved frame by frame."""
+    renderer = lpv.Renderer(lpv.Settings(width=width, height=height, gi="none"))
+    settings = {c: lpv.Settings(width=width, height=height, gi="none", light_cutoff=c)
+                for c in cutoffs}
+    samples = {c: [] for c in cutoffs}
+    for frame in range(frames + 1):
+        for c, s in settings.items():
+            renderer.settings = s
+            ms = renderer.render(scene, aovs=(), image=False).timings["direct_lamps"]
+            if frame > 0:
+                samples[c].append(ms)
+    renderer.release()
+    return {c: statistics.median(v) for c, v in samples.items()}
+
+
 def cutoff_loss(scene, cutoffs):
     """Mean direct light with each cut-off over the unbounded sum, minus 1 (numpy)."""
     renderer = lpv.Renderer(lpv.Settings(width=160, height=90, gi="none"))
@@ -102,18 +119,21 @@ def main():
     renderer_name = renderer.render(scene, aovs=(), image=False).info["renderer"]
     alone = injection_only(renderer, (1000, 4096, 16384, 65536), args.frames)
     loss = cutoff_loss(scene, (1e-3, 1e-2))
+    alone_direct = direct_alone(scene, width, height, args.frames, (1e-3, 1e-2, 0.0))
     print(f"{renderer_name}, {width}x{height}, 1000 lamps, median of "
           f"{args.frames} frames, ms")
     keys = ("inject_lamps", "direct_lamps", "inject", "propagate", "shade", "frame")
     print("| run | " + " | ".join(keys) + " |\n|---|" + "---|" * len(keys))
     for name, r in runs.items():
         print(f"| {name} | " + " | ".join(f"{r['median_ms'].get(k, 0.0):.1f}" for k in keys) + " |")
+    print("direct_lamps with --gi none: " + ", ".join(f"cutoff {c:g}: {ms:.0f} ms" for c, ms in alone_direct.items()))
     print("mean direct light lost to the cut-off: " + ", ".join(f"{c:g}: {100 * v:+.1f}%" for c, v in loss.items()))
     print("injection alone, one 32^3 grid: " + ", ".join(f"{n} lamps {ms:.2f} ms" for n, ms in alone.items()))
     if args.out:
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
         Path(args.out).write_text(json.dumps({"renderer": renderer_name, "frames": runs, "injection_only_ms": alone,
-                                              "cutoff_mean_loss": loss},
+                                              "cutoff_mean_loss": loss,
+                                              "direct_lamps_gi_none_ms": alone_direct},
                                              indent=2) + "\n")
 
 
