@@ -116,3 +116,15 @@ def test_render_lamps_shows_their_indirect_light(tmp_path):
     # No light but the lamps: every bit of the volume's light is theirs.
     assert direct.mean() > 0 and indirect.mean() > 0.1 * direct.mean()
     assert np.mean(indirect.max(axis=-1) > 0) > 0.9
+
+
+def test_every_cascade_injects_the_lamps_into_its_own_grid(ctx):
+    scene = lpv.load_scene("lamps")
+    renderer = lpv.Renderer(lpv.Settings(width=32, height=32, grid=8, iterations=1), ctx=ctx)
+    seen = []
+    run = renderer.point_light_pass.run
+    renderer.point_light_pass.run = lambda lamps, grid, scale, sums: (seen.append(grid),
+                                                                      run(lamps, grid, scale, sums))
+    frame = renderer.render(scene, aovs=(), image=False)
+    renderer.release()
+    assert len(frame.grids) == 3 and seen == frame.grids[::-1]  # coarsest first
