@@ -192,8 +192,8 @@ class Renderer:
             with timer("direct_lamps"):
                 self.tiled_direct_pass.run(gbuffer, direct.radiance, self.lamp_buffer)
         if any(any(m.emission) for m in scene.materials):
-            emission = self._resource("emission", (gbuffer, direct), lambda: EmissionPass(
-                ctx, self.programs, gbuffer, direct.radiance))
+            emission = self._resource("emission", direct, lambda: EmissionPass(
+                ctx, self.programs, direct.radiance))
             with timer("emission"):
                 emission.run(self.buffers, scene, gbuffer, camera.position)
         if s.gi == "rsm-gather":

@@ -9,11 +9,10 @@ from ..programs import Programs
 
 
 class EmissionPass:
-    def __init__(self, ctx: moderngl.Context, programs: Programs, gbuffer, radiance: moderngl.Texture):
+    def __init__(self, ctx: moderngl.Context, programs: Programs, radiance: moderngl.Texture):
         self.ctx = ctx
         self.program = programs.surface("emission.glsl")
-        # The direct-light target over the G-buffer's depth.
-        self.fbo = ctx.framebuffer([radiance], gbuffer.depth)
+        self.fbo = ctx.framebuffer([radiance])
 
     def run(self, buffers, scene, gbuffer, eye) -> None:
         """Draw the ranges of emissive materials (none: nothing is drawn)."""
@@ -22,13 +21,13 @@ class EmissionPass:
         if not emissive:
             return
         self.fbo.use()
-        self.fbo.depth_mask = False
         ctx = self.ctx
-        ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND)
-        ctx.disable(moderngl.CULL_FACE)
-        ctx.depth_func = "<="
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        ctx.enable(moderngl.BLEND)
         ctx.blend_func = moderngl.ONE, moderngl.ONE
-        self.program.set({"view_proj": transforms.gl_bytes(gbuffer.view_proj), "eye": eye})
+        gbuffer.position.use(0)
+        self.program.set({"view_proj": transforms.gl_bytes(gbuffer.view_proj), "eye": eye,
+                          "g_position": 0})
         for mesh, (start, stop, m) in emissive:
             mat = scene.materials[m]
             prog = self.program.opaque if mat.opacity is None else self.program.masked
@@ -39,9 +38,7 @@ class EmissionPass:
                 prog["alpha_cutoff"].value = mat.alpha_cutoff
             buffers.mesh(mesh).vao(prog).render(moderngl.TRIANGLES, vertices=3 * (stop - start),
                                                 first=3 * start)
-        ctx.depth_func = "<"
-        ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
-        self.fbo.depth_mask = True
+        ctx.disable(moderngl.BLEND)
 
     def release(self):
         self.fbo.release()

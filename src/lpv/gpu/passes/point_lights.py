@@ -18,7 +18,9 @@ ISOTROPIC_BAND0 = 4.0 * math.pi * sh.Y00
 
 def max_coefficient_sum(intensities: np.ndarray) -> float:
     """The largest fixed-point sum the lamps can make in one cell: all in it, each with its
-    largest channel [W/sr]; for the fixed-point scale of the injection."""
+    largest channel [W/sr]; for the fixed-point scale of the injection. An isotropic lamp's
+    largest coefficient is 2 sqrt(pi) I = 3.54 I, an emissive triangle's (a cosine lobe)
+    (2 pi / 3) Y1 I = 1.02 I: the first bounds both."""
     if len(intensities) == 0:
         return 0.0
     return ISOTROPIC_BAND0 * float(np.max(intensities, axis=1).sum())
@@ -41,6 +43,3 @@ class PointLightPass:
         lamps.bind()
         self.program.run(math.ceil(lamps.count / 64))
         self.ctx.memory_barrier()
-
-    def release(self):
-        pass  # the program belongs to Programs

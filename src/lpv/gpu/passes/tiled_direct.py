@@ -31,6 +31,3 @@ class TiledDirectPass:
         w, h = radiance.size
         self.program.run(math.ceil(w / TILE), math.ceil(h / TILE))
         self.ctx.memory_barrier()
-
-    def release(self):
-        pass  # the program belongs to Programs

@@ -1,13 +1,16 @@
 // Emissive surfaces seen by the camera: their emitted radiance [W/(m^2 sr)] is added to the
-// direct-radiance target, drawn over the G-buffer's depth (LEQUAL, no depth writes), so
-// only the visible surface of each pixel adds its emission. A surface emits from its front
-// side only (glTF's emission, Mitsuba's `area` emitter): the side its normal points to.
+// direct-radiance target where the fragment is the surface the G-buffer holds at its pixel
+// (within 1e-4 of the distance to the eye): a comparison of positions rather than of
+// depths, which two different programs need not rasterise to the same bits. A surface
+// emits from its front side only (glTF's emission, Mitsuba's `area` emitter): the side its
+// normal points to.
 #ifdef VERTEX_SHADER
 #include "surface_vertex.glsl"
 #endif
 
 #ifdef FRAGMENT_SHADER
 #include "alpha_mask.glsl"
+uniform sampler2D g_position;
 uniform vec3 eye;
 uniform vec3 emission;
 in vec3 v_position;
@@ -18,6 +21,9 @@ out vec4 out_direct;
 void main() {
     alpha_test(v_uv);
     if (dot(v_normal, eye - v_position) <= 0.0) discard;
+    vec4 seen = texelFetch(g_position, ivec2(gl_FragCoord.xy), 0);
+    if (seen.w == 0.0 || distance(seen.xyz, v_position) > 1e-4 * distance(eye, v_position))
+        discard;
     out_direct = vec4(emission, 0.0);
 }
 #endif
