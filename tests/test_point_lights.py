@@ -128,3 +128,26 @@ def test_every_cascade_injects_the_lamps_into_its_own_grid(ctx):
     frame = renderer.render(scene, aovs=(), image=False)
     renderer.release()
     assert len(frame.grids) == 3 and seen == frame.grids[::-1]  # coarsest first
+
+
+def test_lamp_bounce_injects_the_flux_the_visible_surfaces_reflect(ctx):
+    from lpv import sh
+
+    scene = _plane_with_lamps(200, 3)
+    renderer = lpv.Renderer(lpv.Settings(width=32, height=32, grid=8, cascades=0, iterations=0,
+                                         occlusion=False, lamp_bounce=True), ctx=ctx)
+    calls = []
+    run = renderer.point_light_pass.run
+    renderer.point_light_pass.run = lambda *args: (calls.append(args), run(*args))
+    frame = renderer.render(scene, aovs=("direct",), image=False)
+    assert not calls  # the lamps themselves stay out of the volume
+    # Each pixel's patch reflects albedo E A = pi L A [W] (L its direct radiance, A its area,
+    # the G-buffer normal's w), injected as a VPL whose band 0 is Phi Y00. With no step
+    # and one volume, the volume holds just that.
+    normal = renderer.textures()["normal"]
+    area = np.frombuffer(normal.read(), np.float32).reshape(32, 32, 4)[::-1, :, 3]
+    flux = (np.pi * frame.aovs["direct"] * area[..., None]).sum(axis=(0, 1))
+    light = renderer.cascades()[0]["light"]
+    band0 = [np.frombuffer(t.read(), np.float32).reshape(-1, 4)[:, 0].sum() for t in light.channels]
+    renderer.release()
+    np.testing.assert_allclose(band0, flux * sh.Y00, rtol=1e-3)

@@ -32,7 +32,7 @@ def _settings(args):
                     bounces=args.bounces, cascades=args.cascades,
                     cascade_extent=args.cascade_extent, snap=not args.no_snap,
                     camera_surfels=not args.no_camera_surfels, max_lights=args.max_lights,
-                    light_cutoff=args.light_cutoff)
+                    light_cutoff=args.light_cutoff, lamp_bounce=args.lamp_bounce)
 
 
 def _vector(text: str, flag: str):
@@ -236,6 +236,9 @@ def _common(p, size_default="640x360"):
     p.add_argument("--light-cutoff", type=float, default=1e-3,
                    help="displayed value below which an unshadowed point light's direct light "
                         "is cut off (1e-3); 0: unbounded 1/d^2, as a path tracer")
+    p.add_argument("--lamp-bounce", action="store_true",
+                   help="inject the lamps' first bounce off the visible surfaces into the volume, "
+                        "not the lamps themselves")
     p.add_argument("--camera", default=None, help="a camera preset of the scene (see `lpv scenes`)")
     p.add_argument("--eye", default=None, help="camera position x,y,z (overrides the preset's)")
     p.add_argument("--target", default=None, help="point the camera looks at, x,y,z")

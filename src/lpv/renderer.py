@@ -181,21 +181,26 @@ class Renderer:
             rsms = rsm.run(self.buffers, scene, rsm_views, rsm_min_sizes)
         lights = len(scene.lights)
         self._vpl_maps = rsms[-lights:] if lights else []  # the coarsest sees the whole scene
-        volumes = None
-        if s.gi == "lpv":
-            volumes = self._volumes(s.grid, len(grids))
-            self._indirect(grids, rsms, rsm_views, lights, gbuffer, volumes,
-                           max_coefficient_sum(lamps.intensities))
         with timer("direct"):
             direct.run(gbuffer, shadow_maps, views, s.shadow_map)
+        # With lamp_bounce the lamps' light reflected by the G-buffer's patches is what goes
+        # into the volume, as VPLs; else the lamps themselves do (in _indirect).
+        bounce = (self._resource("lamp_bounce", s.size, lambda: _Surfels(ctx, gbuffer))
+                  if s.lamp_bounce and len(lamps) and s.gi == "lpv" else None)
         if len(lamps):
             with timer("direct_lamps"):
-                self.tiled_direct_pass.run(gbuffer, direct.radiance, self.lamp_buffer)
+                self.tiled_direct_pass.run(gbuffer, direct.radiance, self.lamp_buffer,
+                                           bounce.flux if bounce else None)
         if any(any(m.emission) for m in scene.materials):
             emission = self._resource("emission", direct, lambda: EmissionPass(
                 ctx, self.programs, direct.radiance))
             with timer("emission"):
                 emission.run(self.buffers, scene, gbuffer, camera.position)
+        volumes = None
+        if s.gi == "lpv":
+            volumes = self._volumes(s.grid, len(grids))
+            self._indirect(grids, rsms, rsm_views, lights, gbuffer, volumes,
+                           max_coefficient_sum(lamps.intensities), bounce)
         if s.gi == "rsm-gather":
             side = min(s.gather_vpls, s.rsm)
             final = self._resource("gather", (s.size, side),
@@ -225,10 +230,11 @@ class Renderer:
         return Frame(picture, out, timings, grids, s, info)
 
     def _indirect(self, grids, rsms, rsm_views, lights: int, gbuffer, volumes: "_Volumes",
-                  lamp_bound: float = 0.0):
-        """Inject (the RSMs' VPLs and the lamp buffer's point lights, whose largest per-cell
-        sum is `lamp_bound` [W/sr]), build the geometry volume and propagate, cascade by
-        cascade; leave every cascade's accumulated light in its layer of volumes.textures."""
+                  lamp_bound: float = 0.0, bounce: "_Surfels | None" = None):
+        """Inject (the RSMs' VPLs, and the lamp buffer's lamps, whose largest per-cell sum
+        is `lamp_bound` [W/sr], or with `bounce` the G-buffer patches' VPLs of their light
+        instead), build the geometry volume and propagate, cascade by cascade; leave every
+        cascade's accumulated light in its layer of volumes.textures."""
         s, ctx, timer = self.settings, self.ctx, self.timer
         inject = self._resource("inject", s.grid, lambda: InjectPass(ctx, self.programs, s.grid))
         geometry = None
@@ -242,10 +248,13 @@ class Renderer:
             maps, cviews = rsms[c * lights:(c + 1) * lights], rsm_views[c * lights:(c + 1) * lights]
             # Patches larger than a cell go to coarser cascades; the coarsest takes all.
             max_area = grid.cell_size ** 2 if c < len(grids) - 1 else math.inf
-            scale = fixed_point_scale(sum(v.max_flux for v in cviews), lamp_bound)
+            if bounce is None:
+                scale = fixed_point_scale(sum(v.max_flux for v in cviews), lamp_bound)
+            else:
+                scale = fixed_point_scale(sum(v.max_flux for v in cviews) + bounce.max_flux(lamp_bound))
             with timer("inject"):
-                inject.add(maps, grid, scale, max_area)
-            if self.lamp_buffer.count:
+                inject.add(maps + ([bounce] if bounce else []), grid, scale, max_area)
+            if self.lamp_buffer.count and bounce is None:
                 # Every cascade that contains a lamp gets it, as every cascade gets the VPLs.
                 with timer("inject_lamps"):
                     self.point_light_pass.run(self.lamp_buffer, grid, scale, inject.sums)
@@ -329,6 +338,25 @@ class _Volumes:
     def release(self):
         for v in (self.a, self.b, self.acc, self.textures):
             v.release()
+
+
+class _Surfels:
+    """The camera G-buffer's patches as VPLs of the lamps' light: its position and normal
+    (w: the patch's area) textures, and `flux`, which the tiled direct pass fills."""
+
+    def __init__(self, ctx, gbuffer):
+        self.position, self.normal = gbuffer.position, gbuffer.normal
+        self.flux = ctx.texture(gbuffer.size, 4, dtype="f4")
+
+    @staticmethod
+    def max_flux(lamp_bound: float) -> float:
+        """A bound on the patches' total flux [W] for the fixed-point scale: each lamp's flux
+        4 pi I (lamp_bound is 2 sqrt(pi) I summed) reflected at most once per surface a ray
+        from it crosses in view; unshadowed, those add up, and 4 of them are allowed."""
+        return 4.0 * 4.0 * math.pi * lamp_bound / (2.0 * math.sqrt(math.pi))
+
+    def release(self):
+        self.flux.release()
 
 
 class _PassList(list):

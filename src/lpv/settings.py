@@ -71,6 +71,12 @@ class Settings:
     # 0: no cut-off, the unbounded 1/d^2 of a path tracer (every lamp in every tile).
     # 1e-3 is a third of an 8-bit sRGB step at the dark end (1 / 255 / 12.92 = 3.0e-3).
     light_cutoff: float = 1e-3
+    # What of their light goes into the volume. False: the lamps themselves, as SH of their
+    # intensity (the slides' massive lighting; the volume then carries their emitted light,
+    # which the shading reads as indirect although it is their direct light at cell
+    # resolution). True: their first bounce instead, the flux each G-buffer patch reflects
+    # of their light, injected as VPLs (only surfaces the camera sees reflect it).
+    lamp_bounce: bool = False
 
     def __post_init__(self):
         def check(ok, message):
@@ -103,8 +109,9 @@ class Settings:
         check(self.cascade_extent is None or (isinstance(self.cascade_extent, (int, float))
                                               and 0 < self.cascade_extent < float("inf")),
               f"cascade extent must be a positive length, got {self.cascade_extent!r}")
-        check(isinstance(self.snap, bool) and isinstance(self.camera_surfels, bool),
-              "snap and camera_surfels must be True or False")
+        check(isinstance(self.snap, bool) and isinstance(self.camera_surfels, bool)
+              and isinstance(self.lamp_bounce, bool),
+              "snap, camera_surfels and lamp_bounce must be True or False")
         check(0 <= self.max_lights <= MAX_LIGHTS,
               f"max lights must be between 0 and {MAX_LIGHTS}, got {self.max_lights}")
         check(isinstance(self.light_cutoff, (int, float)) and not isinstance(self.light_cutoff, bool)

@@ -110,15 +110,16 @@ def test_lamps_and_vpls_share_one_injection(ctx, programs, lamp_buffer):
 
 
 class _FakeGBuffer:
-    """G-buffer textures of given surface points (H, W, 3); `valid` False: no surface."""
+    """G-buffer textures of given surface points (H, W, 3), their patches' areas (H, W) in
+    the normal's w; `valid` False: no surface."""
 
-    def __init__(self, ctx, points, normals, albedo, valid):
+    def __init__(self, ctx, points, normals, albedo, valid, area):
         def tex(values, w):
             data = np.concatenate([values, w[..., None]], axis=-1).astype(np.float32)
             return ctx.texture(points.shape[1::-1], 4, data.tobytes(), dtype="f4")
         ones = valid.astype(np.float32)
         self.position = tex(points * valid[..., None], ones)
-        self.normal, self.albedo = tex(normals, ones), tex(albedo, ones)
+        self.normal, self.albedo = tex(normals, area * ones), tex(albedo, ones)
 
     def release(self):
         for t in (self.position, self.normal, self.albedo):
@@ -143,16 +144,22 @@ def test_tiled_direct_light_equals_the_brute_force_sum(ctx, programs, lamp_buffe
     ranges = rng.uniform(0.2, 2.5, count)  # most lamps reach a few tiles only
     axes, soft = _axes(rng, count), rng.uniform(0.0, 0.01, count) * (np.arange(count) % 2)
     lamp_buffer.upload(LampSet(positions, intensities, ranges, axes, soft))
-    gbuffer = _FakeGBuffer(ctx, points, normals, albedo, valid)
+    area = rng.uniform(1e-4, 1e-2, (h, w))
+    gbuffer = _FakeGBuffer(ctx, points, normals, albedo, valid, area)
     base = rng.uniform(0.0, 0.2, (h, w, 4)).astype(np.float32)  # what the direct pass wrote
     radiance = ctx.texture((w, h), 4, base.tobytes(), dtype="f4")
-    TiledDirectPass(ctx, programs).run(gbuffer, radiance, lamp_buffer)
+    bounce = ctx.texture((w, h), 4, np.full((h, w, 4), 7.0, np.float32).tobytes(), dtype="f4")
+    TiledDirectPass(ctx, programs).run(gbuffer, radiance, lamp_buffer, bounce)
     got = np.frombuffer(radiance.read(), np.float32).reshape(h, w, 4)
-    radiance.release(), gbuffer.release()
+    flux = np.frombuffer(bounce.read(), np.float32).reshape(h, w, 4)[..., :3]
+    radiance.release(), bounce.release(), gbuffer.release()
     expected = base.astype(np.float64)
     expected[..., :3][valid] += direct_radiance(points[valid], normals[valid], albedo[valid],
                                                 positions, intensities, ranges, axes, soft)
     np.testing.assert_allclose(got, expected, rtol=1e-4, atol=1e-6)
+    # The patches' reflected flux, albedo E A = pi L A; 0 (not the old 7) where no surface.
+    lit = expected[..., :3] - base[..., :3]
+    np.testing.assert_allclose(flux, np.pi * lit * (area * valid)[..., None], rtol=1e-4, atol=1e-9)
     # The ranges matter here: the sum over every lamp is a different picture.
     unbounded = direct_radiance(points[valid], normals[valid], albedo[valid], positions,
                                 intensities, np.full(count, np.inf), axes, soft)

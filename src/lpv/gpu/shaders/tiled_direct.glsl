@@ -12,6 +12,11 @@ layout(local_size_x = 16, local_size_y = 16) in;
 #include "gbuffer_read.glsl"
 #include "lamp.glsl"
 layout(rgba32f, binding = 0) uniform image2D radiance;  // the direct light, added to
+#if BOUNCE
+// The flux [W] each pixel's surface patch reflects of the lamps' light, albedo * E * A (A:
+// the patch's area, the G-buffer normal's w): the lamps' first bounce, as VPLs.
+layout(rgba32f, binding = 1) writeonly uniform image2D bounce_flux;
+#endif
 const int BATCH = 256;  // = the work group's size
 
 shared uint box_lo[3];
@@ -93,4 +98,9 @@ void main() {
     }
     if (s.valid && any(greaterThan(sum, vec3(0.0))))
         imageStore(radiance, px, imageLoad(radiance, px) + vec4(s.albedo / PI * sum, 0.0));
+#if BOUNCE
+    if (inside)
+        imageStore(bounce_flux, px, vec4(s.valid ? s.albedo * sum * texelFetch(g_normal, px, 0).w
+                                                 : vec3(0.0), 1.0));
+#endif
 }
