@@ -4,6 +4,7 @@ from __future__ import annotations
 import platform
 import statistics
 
+from .lamps import split
 from .renderer import Renderer
 from .scene.model import Scene
 from .settings import Settings
@@ -37,4 +38,5 @@ def run_bench(scene: Scene, settings: Settings, frames: int, renderer: Renderer 
         "memory_bytes": renderer.memory_bytes(),
         "triangles": sum(m.triangle_count for m in scene.meshes),
         "vpls": settings.rsm ** 2 * last.info["lights"],  # per cascade; a point light has 6 RSMs
+        "point_lights": last.info["point_lights"],
     }

@@ -7,21 +7,25 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import cascades, transforms
+from . import cascades, lamps as lamp_lights, transforms
 from .errors import InputError
 from .gpu import context as glctx
 from .gpu.brdf_table import make_brdf_table
+from .gpu.lamp_buffer import LampBuffer
 from .gpu.lights import follows_focus, light_views
 from .gpu.meshes import SceneBuffers
 from .gpu.passes.direct import DirectPass
+from .gpu.passes.emission import EmissionPass
 from .gpu.passes.gather import GatherPass
 from .gpu.passes.geometry import GeometryPass
 from .gpu.passes.gbuffer import GBufferPass
 from .gpu.passes.inject import InjectPass, fixed_point_scale
+from .gpu.passes.point_lights import PointLightPass, max_coefficient_sum
 from .gpu.passes.propagate import PropagatePass
 from .gpu.passes.rsm import RSMPass
 from .gpu.passes.shade import GLOSSY_CELLS, ShadePass
 from .gpu.passes.shadow import ShadowPass
+from .gpu.passes.tiled_direct import TiledDirectPass
 from .gpu.passes.tonemap import TonemapPass
 from .gpu.passes.transfer import TransferPass
 from .gpu.programs import Programs
@@ -64,6 +68,9 @@ class Renderer:
         self._parking = self.ctx.framebuffer([self.ctx.renderbuffer((1, 1))])
         self.propagate_pass = PropagatePass(self.ctx, self.programs)
         self.transfer_pass = TransferPass(self.ctx, self.programs)
+        self.lamp_buffer = LampBuffer(self.ctx)  # unshadowed point lights, one upload a frame
+        self.point_light_pass = PointLightPass(self.ctx, self.programs)
+        self.tiled_direct_pass = TiledDirectPass(self.ctx, self.programs)
         self._vpl_maps: list = []  # the RSMs that see the whole scene (for vpl_flux)
         self._grids: list = []     # the last frame's cascades (for cascades())
 
@@ -145,6 +152,12 @@ class Renderer:
         if s.gi == "lpv":
             self._check_grid(s.grid, s.occlusion)
         camera = camera or scene.camera
+        # Unshadowed point lights skip the shadow maps and RSMs: injected and lit directly.
+        # Emissive surfaces light the scene the same way (lamps.emissive).
+        scene, lamps = lamp_lights.split(scene)
+        lamps = lamp_lights.select(lamps, s.max_lights,
+                                   s.exposure if s.exposure is not None else scene.exposure,
+                                   s.light_cutoff, extra=lamp_lights.emissive(scene))
         lo, hi = scene.bounds()
         # Direct light: a view per shadow map (a shadowed point light has six; one without
         # shadows has none here).
@@ -178,6 +191,7 @@ class Renderer:
         timer.start_frame()
         ctx.finish()
         t0 = time.perf_counter()
+        self.lamp_buffer.upload(lamps)
         with timer("gbuffer"):
             gbuffer.run(self.buffers, scene, camera, near, far)
         with timer("shadow"):
@@ -186,12 +200,26 @@ class Renderer:
             rsms = rsm.run(self.buffers, scene, rsm_views, rsm_min_sizes)
         lights = len(views)  # RSMs per cascade
         self._vpl_maps = rsms[-lights:] if lights else []  # the coarsest sees the whole scene
+        with timer("direct"):
+            direct.run(gbuffer, shadow_maps, views, s.shadow_map, camera.position, table)
+        # With lamp_bounce the lamps' light reflected by the G-buffer's patches is what goes
+        # into the volume, as VPLs; else the lamps themselves do (in _indirect).
+        bounce = (self._resource("lamp_bounce", s.size, lambda: _Surfels(ctx, gbuffer))
+                  if s.lamp_bounce and len(lamps) and s.gi == "lpv" else None)
+        if len(lamps):
+            with timer("direct_lamps"):
+                self.tiled_direct_pass.run(gbuffer, direct.radiance, self.lamp_buffer,
+                                           bounce.flux if bounce else None)
+        if any(any(m.emission) for m in scene.materials):
+            emission = self._resource("emission", direct, lambda: EmissionPass(
+                ctx, self.programs, direct.radiance))
+            with timer("emission"):
+                emission.run(self.buffers, scene, gbuffer, camera.position)
         volumes = None
         if s.gi == "lpv":
             volumes = self._volumes(s.grid, len(grids))
-            self._indirect(grids, rsms, rsm_views, lights, gbuffer, volumes, early)
-        with timer("direct"):
-            direct.run(gbuffer, shadow_maps, views, s.shadow_map, camera.position, table)
+            self._indirect(grids, rsms, rsm_views, lights, gbuffer, volumes,
+                           max_coefficient_sum(lamps.intensities), bounce, early)
         if s.gi == "rsm-gather":
             side = min(s.gather_vpls, s.rsm)
             final = self._resource("gather", (s.size, side),
@@ -220,12 +248,16 @@ class Renderer:
         glctx.check_error(ctx, "render")
         info = {"renderer": glctx.renderer_name(ctx), "timing": timer.method,
                 "programs_compiled": self.programs.compiled, "uploads": self.buffers.uploads,
-                "lights": len(views), "rsm_maps": len({id(m) for m in rsms})}
+                "lights": len(views), "rsm_maps": len({id(m) for m in rsms}),
+                "point_lights": len(lamps)}
         return Frame(picture, out, timings, grids, s, info)
 
     def _indirect(self, grids, rsms, rsm_views, lights: int, gbuffer, volumes: "_Volumes",
+                  lamp_bound: float = 0.0, bounce: "_Surfels | None" = None,
                   early: VolumeTextures | None = None):
-        """Inject, build the geometry volume and propagate, cascade by cascade; leave every
+        """Inject (the RSMs' VPLs, and the lamp buffer's lamps, whose largest per-cell sum
+        is `lamp_bound` [W/sr], or with `bounce` the G-buffer patches' VPLs of their light
+        instead), build the geometry volume and propagate, cascade by cascade; leave every
         cascade's accumulated light in its layer of volumes.textures, and with `early` the
         accumulation GLOSSY_CELLS steps before the last in its layer of that (the glossy
         march's; the transfer to the parent cascade is not applied to it)."""
@@ -242,9 +274,18 @@ class Renderer:
             maps, cviews = rsms[c * lights:(c + 1) * lights], rsm_views[c * lights:(c + 1) * lights]
             # Patches larger than a cell go to coarser cascades; the coarsest takes all.
             max_area = grid.cell_size ** 2 if c < len(grids) - 1 else math.inf
+            if bounce is None:
+                scale = fixed_point_scale(sum(v.max_flux for v in cviews), lamp_bound)
+            else:
+                scale = fixed_point_scale(sum(v.max_flux for v in cviews) + bounce.max_flux(lamp_bound))
             with timer("inject"):
-                scale = fixed_point_scale(sum(v.max_flux for v in cviews))
-                inject.run(maps, grid, scale, volumes.a, volumes.acc, max_area)
+                inject.add(maps + ([bounce] if bounce else []), grid, scale, max_area)
+            if self.lamp_buffer.count and bounce is None:
+                # Every cascade that contains a lamp gets it, as every cascade gets the VPLs.
+                with timer("inject_lamps"):
+                    self.point_light_pass.run(self.lamp_buffer, grid, scale, inject.sums)
+            with timer("inject"):
+                inject.resolve(grid, scale, volumes.a, volumes.acc)
             occluders = albedo = None
             if geometry is not None:
                 with timer("geometry"):
@@ -317,6 +358,7 @@ class Renderer:
         for _, res in self._sized.values():
             res.release()
         self._sized.clear()
+        self.lamp_buffer.release()
         self.programs.release()
 
 
@@ -332,6 +374,25 @@ class _Volumes:
     def release(self):
         for v in (self.a, self.b, self.acc, self.textures):
             v.release()
+
+
+class _Surfels:
+    """The camera G-buffer's patches as VPLs of the lamps' light: its position and normal
+    (w: the patch's area) textures, and `flux`, which the tiled direct pass fills."""
+
+    def __init__(self, ctx, gbuffer):
+        self.position, self.normal = gbuffer.position, gbuffer.normal
+        self.flux = ctx.texture(gbuffer.size, 4, dtype="f4")
+
+    @staticmethod
+    def max_flux(lamp_bound: float) -> float:
+        """A bound on the patches' total flux [W] for the fixed-point scale: each lamp's flux
+        4 pi I (lamp_bound is 2 sqrt(pi) I summed) reflected at most once per surface a ray
+        from it crosses in view; unshadowed, those add up, and 4 of them are allowed."""
+        return 4.0 * 4.0 * math.pi * lamp_bound / (2.0 * math.sqrt(math.pi))
+
+    def release(self):
+        self.flux.release()
 
 
 class _PassList(list):

@@ -11,6 +11,7 @@ from .errors import InputError
 MAX_GRID = 256
 MAX_IMAGE_SIDE = 16384
 MAX_MAP = 8192
+MAX_LIGHTS = 1 << 20  # unshadowed point lights per frame: 32 MiB of lamp buffer
 MAX_CASCADES = 8  # also the length of the shaders' cascade arrays (gpu/passes/transfer.py)
 GI_MODES = ("lpv", "rsm-gather", "none")
 
@@ -67,6 +68,20 @@ class Settings:
     # False: only their diffuse part gets indirect light (their direct light keeps its
     # specular highlight: that is the material, not the feature).
     glossy: bool = True
+    # The most unshadowed point lights (PointLight(shadows=False)) a frame uses, the
+    # brightest first (lpv/lamps.py); the rest are left out of injection and direct light.
+    max_lights: int = 4096
+    # Their direct light stops where it would add less than this to the displayed (linear,
+    # exposed) value of a white surface: the range the tiled pass culls by (lpv/lamps.py).
+    # 0: no cut-off, the unbounded 1/d^2 of a path tracer (every lamp in every tile).
+    # 1e-3 is a third of an 8-bit sRGB step at the dark end (1 / 255 / 12.92 = 3.0e-3).
+    light_cutoff: float = 1e-3
+    # What of their light goes into the volume. False: the lamps themselves, as SH of their
+    # intensity (the slides' massive lighting; the volume then carries their emitted light,
+    # which the shading reads as indirect although it is their direct light at cell
+    # resolution). True: their first bounce instead, the flux each G-buffer patch reflects
+    # of their light, injected as VPLs (only surfaces the camera sees reflect it).
+    lamp_bounce: bool = False
 
     def __post_init__(self):
         def check(ok, message):
@@ -74,7 +89,7 @@ class Settings:
                 raise InputError(message)
 
         for name in ("width", "height", "grid", "iterations", "rsm", "shadow_map", "bounces",
-                     "cascades"):
+                     "cascades", "max_lights"):
             value = getattr(self, name)
             check(value is None and name in ("iterations", "cascades")
                   or isinstance(value, int) and not isinstance(value, bool),
@@ -99,9 +114,15 @@ class Settings:
         check(self.cascade_extent is None or (isinstance(self.cascade_extent, (int, float))
                                               and 0 < self.cascade_extent < float("inf")),
               f"cascade extent must be a positive length, got {self.cascade_extent!r}")
-        check(isinstance(self.snap, bool) and isinstance(self.camera_surfels, bool),
-              "snap and camera_surfels must be True or False")
+        check(isinstance(self.snap, bool) and isinstance(self.camera_surfels, bool)
+              and isinstance(self.lamp_bounce, bool),
+              "snap, camera_surfels and lamp_bounce must be True or False")
         check(isinstance(self.glossy, bool), "glossy must be True or False")
+        check(0 <= self.max_lights <= MAX_LIGHTS,
+              f"max lights must be between 0 and {MAX_LIGHTS}, got {self.max_lights}")
+        check(isinstance(self.light_cutoff, (int, float)) and not isinstance(self.light_cutoff, bool)
+              and 0 <= self.light_cutoff < float("inf"),
+              f"light cutoff must be a non-negative number, got {self.light_cutoff!r}")
         check(self.gi in GI_MODES, f"gi {self.gi!r} is not one of {', '.join(GI_MODES)}")
         check(isinstance(self.gather_vpls, int) and self.gather_vpls >= 1,
               f"gather_vpls must be a positive integer, got {self.gather_vpls!r}")

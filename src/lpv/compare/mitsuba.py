@@ -7,10 +7,10 @@
 The export is exact for what the scene model holds: the same world-space triangles (each
 mesh's vertices through its transform) with their vertex normals and UVs, two-sided
 materials (diffuse; glossy ones as `roughplastic`, `roughconductor` or a `blendbsdf` of
-both, see _glossy_bsdf; alpha-masked ones inside a `mask`), Mitsuba's own `directional`,
-`spot` and `point` emitters (whose units and falloff the model copies) and a pinhole camera
-with our vertical field of view and our view frame. References are cached on disk, keyed by
-a hash of everything that determines them.
+both, see _glossy_bsdf; alpha-masked ones inside a `mask`; emissive ones with an `area`
+emitter), Mitsuba's own `directional`, `spot` and `point` emitters (whose units and falloff
+the model copies) and a pinhole camera with our vertical field of view and our view frame.
+References are cached on disk, keyed by a hash of everything that determines them.
 """
 from __future__ import annotations
 
@@ -205,6 +205,9 @@ def _mesh(mi, mesh: Mesh, start: int, stop: int, material: Material, name: str):
     uvs[:, 1] = 1.0 - uvs[:, 1]
     props = mi.Properties()
     props["bsdf"] = _bsdf(mi, material)
+    if any(material.emission):
+        # Radiance [W/(m^2 sr)] from the front side (the normals' side), as ours.
+        props["emitter"] = mi.load_dict({"type": "area", "radiance": _rgb(material.emission)})
     shape = mi.Mesh(name, vertex_count=len(used), face_count=stop - start, props=props,
                     has_vertex_normals=True, has_vertex_texcoords=True)
     params = mi.traverse(shape)
@@ -341,12 +344,14 @@ def _feed(h, value):
 
 def _cache_key(scene: Scene, camera: Camera, settings: tuple) -> str:
     h = hashlib.sha256()
-    # A transform counts where it moves a mesh, so that still scenes keep the keys they had.
+    # A transform counts where it moves a mesh, so that still scenes keep the keys they had;
+    # roughness/metallic and emission only where a material has them.
     _feed(h, [(m.positions, m.normals, m.uvs, m.indices, m.ranges)
               + ((m.transform,) if not np.array_equal(m.transform, np.eye(4)) else ())
               for m in scene.meshes])
-    _feed(h, [(m.albedo, m.texture, m.opacity, m.alpha_cutoff) + (() if m.diffuse else
-              (m.roughness, m.metallic)) for m in scene.materials])
+    _feed(h, [(m.albedo, m.texture, m.opacity, m.alpha_cutoff)
+              + (() if m.diffuse else (m.roughness, m.metallic))
+              + ((m.emission,) if any(m.emission) else ()) for m in scene.materials])
     _feed(h, [(type(light).__name__, sorted(vars(light).items())) for light in scene.lights])
     _feed(h, (camera.position, camera.target, camera.up, camera.fov))
     _feed(h, settings)

@@ -265,5 +265,12 @@ def glossy() -> Scene:
     return build()
 
 
-BUILTIN = {"atrium": atrium, "cornell": cornell, "glossy": glossy, "lamp": lamp, "leak": leak,
-           "sunroom": sunroom}
+def lamps() -> Scene:
+    """A market hall at night lit by 544 small coloured unshadowed point lights."""
+    from .lamps import lamps as build
+
+    return build()
+
+
+BUILTIN = {"atrium": atrium, "cornell": cornell, "glossy": glossy, "lamp": lamp, "lamps": lamps,
+           "leak": leak, "sunroom": sunroom}

@@ -7,6 +7,7 @@ import numpy as np
 
 from .images import alpha, has_alpha, linear_rgb
 from .model import Material
+from .references import _gltf_json
 from .mtl import obj_opacity
 
 GLTF_DEFAULT_CUTOFF = 0.5  # glTF 2.0's alphaCutoff when a MASK material gives none
@@ -52,8 +53,10 @@ def _metallic_roughness(mat) -> tuple[float, float]:
     return clip(rough), clip(metal)
 
 
-def convert(visual, name: str, folder: Path) -> Material:
-    """Base colour factor (linear, as glTF defines it), texture (sRGB, decoded) and mask."""
+def convert(visual, name: str, folder: Path, emissive_strengths: dict | None = None) -> Material:
+    """Base colour factor (linear, as glTF defines it), texture (sRGB, decoded), mask,
+    roughness/metallic factors and emission (times the strength that `emissive_strengths`
+    gives for the material's name)."""
     mat = getattr(visual, "material", None)
     factor, image, opacity, cutoff = np.ones(4), None, None, GLTF_DEFAULT_CUTOFF
     roughness, metallic = 1.0, 0.0
@@ -75,4 +78,36 @@ def convert(visual, name: str, folder: Path) -> Material:
     if opacity is not None and opacity.min() >= cutoff:
         opacity = None
     return Material(name=name, albedo=tuple(np.clip(factor[:3], 0.0, 1.0)), texture=texture,
-                    opacity=opacity, alpha_cutoff=cutoff, roughness=roughness, metallic=metallic)
+                    opacity=opacity, alpha_cutoff=cutoff, roughness=roughness, metallic=metallic,
+                    emission=_gltf_emission(mat, emissive_strengths or {}))
+
+
+def _gltf_emission(mat, strengths: dict) -> tuple:
+    """glTF's emissiveFactor (linear RGB, in [0, 1]) times KHR_materials_emissive_strength's
+    emissiveStrength, as radiance: glTF gives emission no physical unit, we read 1 as
+    1 W/(m^2 sr). Not read: emissiveTexture (the factor alone is used)."""
+    factor = getattr(mat, "emissiveFactor", None)
+    if factor is None:
+        return (0.0, 0.0, 0.0)
+    strength = strengths.get(getattr(mat, "name", None), 1.0)
+    return tuple(float(x) * strength for x in np.clip(_unit_colour(factor)[:3], 0.0, None))
+
+
+def gltf_emissive_strengths(path: Path) -> dict:
+    """{material name: emissiveStrength} of a .gltf/.glb's KHR_materials_emissive_strength,
+    read from its JSON (trimesh drops the extension; its materials keep their names). A name
+    used by more than one material is left out: it would not say which one is meant."""
+    tree = _gltf_json(path) if path.suffix.lower() in (".gltf", ".glb") else None
+    materials = tree.get("materials") if isinstance(tree, dict) else None
+    if not isinstance(materials, list):
+        return {}
+    names = [m.get("name") if isinstance(m, dict) else None for m in materials]
+    out = {}
+    for name, m in zip(names, materials):
+        ext = ((m.get("extensions") or {}).get("KHR_materials_emissive_strength") or {}
+               if isinstance(m, dict) else {})
+        value = ext.get("emissiveStrength") if isinstance(ext, dict) else None
+        if (isinstance(name, str) and names.count(name) == 1 and isinstance(value, (int, float))
+                and 0 <= value < float("inf")):
+            out[name] = float(value)
+    return out

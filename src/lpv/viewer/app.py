@@ -52,6 +52,7 @@ class Viewer:
         lo, hi = scene.bounds()
         self.centre = (lo + hi) / 2
         self.fly = FlyCamera(scene.camera, speed=0.5 * float(np.max(hi - lo)))
+        # The first light is steered if it has a direction (a sun or a spot; not a lamp).
         self.rig = (LightRig(scene.lights[0])
                     if scene.lights and LightRig.can_steer(scene.lights[0]) else None)
         if self.rig is not None and self.script.light_elevation is not None:
