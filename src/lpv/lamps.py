@@ -26,6 +26,8 @@ from operator import attrgetter
 
 import numpy as np
 
+from . import transforms
+
 from .scene.model import PointLight, Scene
 from .settings import Settings
 
@@ -102,9 +104,12 @@ def emissive(scene: Scene) -> tuple:
             emission = np.asarray(scene.materials[m].emission)
             if stop <= start or not np.any(emission > 0):
                 continue
-            p = mesh.positions.astype(np.float64)[mesh.indices[start:stop]]  # (T, 3, 3)
+            # In the world, where the mesh's transform puts it.
+            m4 = mesh.transform
+            p = mesh.positions.astype(np.float64)[mesh.indices[start:stop]] @ m4[:3, :3].T + m4[:3, 3]
             area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
-            n = mesh.normals.astype(np.float64)[mesh.indices[start:stop]].sum(axis=1)
+            n = (mesh.normals.astype(np.float64)[mesh.indices[start:stop]].sum(axis=1)
+                 @ transforms.normal_matrix(m4[:3, :3]).T)
             n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)
             positions.append(p.mean(axis=1))
             intensities.append(area[:, None] * emission)

@@ -5,7 +5,7 @@ import moderngl
 import numpy as np
 
 from ... import transforms
-from ..programs import Programs
+from ..programs import Programs, set_uniforms
 
 
 class EmissionPass:
@@ -29,13 +29,13 @@ class EmissionPass:
         self.program.set({"view_proj": transforms.gl_bytes(gbuffer.view_proj), "eye": eye,
                           "g_position": 0})
         for mesh, (start, stop, m) in emissive:
+            self.program.set(buffers.mesh(mesh).placement(mesh))  # where its transform puts it
             mat = scene.materials[m]
             prog = self.program.opaque if mat.opacity is None else self.program.masked
-            prog["emission"].value = mat.emission
+            set_uniforms(prog, {"emission": mat.emission})
             if mat.opacity is not None:
                 buffers.opacity(mat).use(location=1)
-                prog["opacity_map"].value = 1
-                prog["alpha_cutoff"].value = mat.alpha_cutoff
+                set_uniforms(prog, {"opacity_map": 1, "alpha_cutoff": mat.alpha_cutoff})
             buffers.mesh(mesh).vao(prog).render(moderngl.TRIANGLES, vertices=3 * (stop - start),
                                                 first=3 * start)
         ctx.disable(moderngl.BLEND)
