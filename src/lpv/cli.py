@@ -33,7 +33,7 @@ def _settings(args):
                     cascade_extent=args.cascade_extent, snap=not args.no_snap,
                     camera_surfels=not args.no_camera_surfels, glossy=not args.no_glossy,
                     max_lights=args.max_lights, light_cutoff=args.light_cutoff,
-                    lamp_bounce=args.lamp_bounce)
+                    lamp_bounce=not args.inject_lamps)
 
 
 def _vector(text: str, flag: str):
@@ -262,9 +262,10 @@ def _common(p, size_default="640x360"):
     p.add_argument("--light-cutoff", type=float, default=1e-3,
                    help="displayed value below which an unshadowed point light's direct light "
                         "is cut off (1e-3); 0: unbounded 1/d^2, as a path tracer")
-    p.add_argument("--lamp-bounce", action="store_true",
-                   help="inject the lamps' first bounce off the visible surfaces into the volume, "
-                        "not the lamps themselves")
+    p.add_argument("--inject-lamps", action="store_true",
+                   help="inject the unshadowed lamps themselves into the volume (the slides' "
+                        "massive lighting; their light then also counts as indirect), not their "
+                        "first bounce off the visible surfaces")
     p.add_argument("--camera", default=None, help="a camera preset of the scene (see `lpv scenes`)")
     p.add_argument("--eye", default=None, help="camera position x,y,z (overrides the preset's)")
     p.add_argument("--target", default=None, help="point the camera looks at, x,y,z")

@@ -76,12 +76,15 @@ class Settings:
     # 0: no cut-off, the unbounded 1/d^2 of a path tracer (every lamp in every tile).
     # 1e-3 is a third of an 8-bit sRGB step at the dark end (1 / 255 / 12.92 = 3.0e-3).
     light_cutoff: float = 1e-3
-    # What of their light goes into the volume. False: the lamps themselves, as SH of their
-    # intensity (the slides' massive lighting; the volume then carries their emitted light,
-    # which the shading reads as indirect although it is their direct light at cell
-    # resolution). True: their first bounce instead, the flux each G-buffer patch reflects
-    # of their light, injected as VPLs (only surfaces the camera sees reflect it).
-    lamp_bounce: bool = False
+    # What of their light goes into the volume. True: their first bounce, the flux each
+    # G-buffer patch reflects of their light, injected as VPLs (only surfaces the camera
+    # sees reflect it, so the bounce is too dark: lamps 0.15-0.26 of the path tracer's
+    # indirect per region). False: the lamps themselves, as SH of their intensity (the
+    # slides' massive lighting). The volume then carries their emitted light, which the
+    # shading reads as indirect although the tiled pass has already added it as direct:
+    # their light counts twice, at cell resolution the second time (per region 0.20-0.99
+    # of the path tracer's indirect, in the wrong places: where the direct light is).
+    lamp_bounce: bool = True
 
     def __post_init__(self):
         def check(ok, message):
