@@ -30,10 +30,28 @@ def light_views(light, lo: np.ndarray, hi: np.ndarray, focus=None, texels: int |
                 ) -> list[LightView]:
     """The views a light's shadow maps and RSMs are rendered from: one for a directional or
     spot light (light_view), the six cube faces of a point light that casts shadows
-    (point_faces), none for a point light without shadows (lit and injected without maps)."""
-    if isinstance(light, PointLight):
-        return point_faces(light, lo, hi) if light.shadows else []
-    return [light_view(light, lo, hi, focus, texels)]
+    (point_faces), none for a point light without shadows (lit and injected without maps).
+
+    Remembered by value (the light's fields, the box, the focus): a still light is seen the
+    same way every frame, and building its views costs about 50 us of numpy a view, a
+    sizeable part of a frame's Python time with cascades. Treat the views as read-only."""
+    key = (type(light), tuple((k, np.asarray(v).tobytes()) for k, v in sorted(vars(light).items())),
+           np.asarray(lo, np.float64).tobytes(), np.asarray(hi, np.float64).tobytes(),
+           None if focus is None else (np.asarray(focus[0], np.float64).tobytes(), float(focus[1])),
+           texels)
+    views = _REMEMBERED.get(key)
+    if views is None:
+        if len(_REMEMBERED) >= 256:  # lights that move: forget the old frames' views
+            _REMEMBERED.clear()
+        if isinstance(light, PointLight):
+            views = point_faces(light, lo, hi) if light.shadows else []
+        else:
+            views = [light_view(light, lo, hi, focus, texels)]
+        _REMEMBERED[key] = views
+    return views
+
+
+_REMEMBERED: dict = {}
 
 
 def follows_focus(light) -> bool:
