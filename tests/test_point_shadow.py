@@ -1,5 +1,5 @@
 """Point lights that cast shadows and bounce light: the cube faces' RSMs and direct light
-against the numpy reference (lpv/reference/point_light.py) on random boxes, a wall's
+against the numpy reference (lpv/reference/cube_faces.py) on random boxes, a wall's
 shadow, and the lamp scene's indirect light where no direct light arrives."""
 import math
 
@@ -8,7 +8,7 @@ import pytest
 
 import lpv
 from lpv.gpu.lights import CUBE_AXES, light_views
-from lpv.reference import point_light as ref
+from lpv.reference import cube_faces as ref
 from lpv.scene.builtin import _Builder
 
 SIZE = 64

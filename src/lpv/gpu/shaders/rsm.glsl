@@ -29,7 +29,7 @@ float texel_area(vec3 p) {
     // texel's solid angle (image plane at distance 1, texel side 2 tan/N, seen at angle
     // theta: dw = side^2 cos^3 theta) times the squared distance. The patch then receives
     // E_perp * area = I / d^2 * dw d^2 = I dw [W], whatever its distance; a point light's
-    // six faces together take in 4 pi I (lpv/reference/point_light.py sums the dw).
+    // six faces together take in 4 pi I (lpv/reference/cube_faces.py sums the dw).
     vec2 t = (gl_FragCoord.xy / float(rsm_size) * 2.0 - 1.0) * light_tan_half;
     float side = 2.0 * light_tan_half / float(rsm_size);
     float solid_angle = side * side * pow(1.0 + dot(t, t), -1.5);

@@ -1,9 +1,12 @@
 """A shadowed point light seen through the six faces of a cube (gpu/lights.py point_faces):
-which face a direction belongs to, the solid angle of a face's texels, and the unshadowed
-direct light, in plain numpy. The GPU's RSM faces and direct pass are tested against it."""
+which face a direction belongs to and the solid angle of a face's texels, in plain numpy.
+The GPU's RSM faces are tested against it; its unshadowed direct light is
+point_lights.direct_radiance's."""
 from __future__ import annotations
 
 import numpy as np
+
+from .point_lights import direct_radiance as direct_radiance_of_lamps
 
 # Face i looks along AXES[i] (as gpu/lights.py CUBE_AXES, lights.glsl cube_face).
 AXES = np.array([(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)], float)
@@ -40,10 +43,10 @@ def exact_texel_solid_angles(n: int) -> np.ndarray:
 
 
 def direct_radiance(position, normal, albedo, light_pos, intensity) -> np.ndarray:
-    """Unshadowed radiance [W/(m^2 sr)] a point light of `intensity` [W/sr] gives diffuse
-    surfaces (..., 3): albedo / pi * I * max(0, n.l) / d^2; two-sided surfaces facing the
-    viewer take the normal as given."""
-    v = np.asarray(light_pos, np.float64) - np.asarray(position, np.float64)
-    d2 = np.sum(v * v, axis=-1, keepdims=True)
-    cos = np.maximum(np.sum(np.asarray(normal, np.float64) * v, axis=-1, keepdims=True), 0)
-    return np.asarray(albedo) / np.pi * np.asarray(intensity) * cos / (d2 * np.sqrt(d2))
+    """Unshadowed radiance [W/(m^2 sr)] one point light of `intensity` [W/sr] gives diffuse
+    surfaces: point_lights.direct_radiance for arrays (..., 3) of any shape, no range."""
+    shape = np.shape(position)
+    flat = [np.reshape(np.asarray(a, np.float64), (-1, 3)) for a in (position, normal, albedo)]
+    out = direct_radiance_of_lamps(*flat, np.reshape(light_pos, (1, 3)),
+                                   np.reshape(intensity, (1, 3)), np.array([np.inf]))
+    return out.reshape(shape)
