@@ -202,19 +202,7 @@ class Renderer:
         self._vpl_maps = rsms[-lights:] if lights else []  # the coarsest sees the whole scene
         with timer("direct"):
             direct.run(gbuffer, shadow_maps, views, s.shadow_map, camera.position, table)
-        # With lamp_bounce the lamps' light reflected by the G-buffer's patches is what goes
-        # into the volume, as VPLs; else the lamps themselves do (in _indirect).
-        bounce = (self._resource("lamp_bounce", s.size, lambda: _Surfels(ctx, gbuffer))
-                  if s.lamp_bounce and len(lamps) and s.gi == "lpv" else None)
-        if len(lamps):
-            with timer("direct_lamps"):
-                self.tiled_direct_pass.run(gbuffer, direct.radiance, self.lamp_buffer,
-                                           bounce.flux if bounce else None)
-        if any(any(m.emission) for m in scene.materials):
-            emission = self._resource("emission", direct, lambda: EmissionPass(
-                ctx, self.programs, direct.radiance))
-            with timer("emission"):
-                emission.run(self.buffers, scene, gbuffer, camera.position)
+        bounce = self._lamps_and_emission(scene, lamps, gbuffer, direct, camera)
         volumes = None
         if s.gi == "lpv":
             volumes = self._volumes(s.grid, len(grids))
@@ -251,6 +239,25 @@ class Renderer:
                 "lights": len(views), "rsm_maps": len({id(m) for m in rsms}),
                 "point_lights": len(lamps)}
         return Frame(picture, out, timings, grids, s, info)
+
+    def _lamps_and_emission(self, scene: Scene, lamps, gbuffer, direct, camera: Camera):
+        """The unshadowed lamps' direct light (tiled) and the emissive surfaces' radiance,
+        added to the direct light. Returns the G-buffer patches whose reflected lamp light
+        goes into the volume as VPLs (lamp_bounce), or None (the lamps themselves go in,
+        or there are none)."""
+        s, ctx, timer = self.settings, self.ctx, self.timer
+        bounce = (self._resource("lamp_bounce", s.size, lambda: _Surfels(ctx, gbuffer))
+                  if s.lamp_bounce and len(lamps) and s.gi == "lpv" else None)
+        if len(lamps):
+            with timer("direct_lamps"):
+                self.tiled_direct_pass.run(gbuffer, direct.radiance, self.lamp_buffer,
+                                           bounce.flux if bounce else None)
+        if any(any(m.emission) for m in scene.materials):
+            emission = self._resource("emission", direct, lambda: EmissionPass(
+                ctx, self.programs, direct.radiance))
+            with timer("emission"):
+                emission.run(self.buffers, scene, gbuffer, camera.position)
+        return bounce
 
     def _indirect(self, grids, rsms, rsm_views, lights: int, gbuffer, volumes: "_Volumes",
                   lamp_bound: float = 0.0, bounce: "_Surfels | None" = None,
