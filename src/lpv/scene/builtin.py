@@ -113,6 +113,13 @@ def cornell() -> Scene:
                  exposure=4.0, regions=regions, animation=slide)
 
 
+def _room_materials(b: "_Builder") -> list[int]:
+    """The furnished room's materials (sunroom, lamp): wall, floor, ceiling, sofa, cabinet."""
+    return [b.material(name, albedo) for name, albedo in (
+        ("wall", (0.8, 0.78, 0.74)), ("floor", (0.6, 0.45, 0.3)), ("ceiling", (0.85, 0.85, 0.85)),
+        ("sofa", (0.7, 0.15, 0.1)), ("cabinet", (0.2, 0.3, 0.6)))]
+
+
 def sunroom() -> Scene:
     """A closed room lit by the sun through one window.
 
@@ -122,11 +129,7 @@ def sunroom() -> Scene:
     of the floor; everything else is lit indirectly.
     """
     b = _Builder()
-    wall = b.material("wall", (0.8, 0.78, 0.74))
-    floor = b.material("floor", (0.6, 0.45, 0.3))
-    ceiling = b.material("ceiling", (0.85, 0.85, 0.85))
-    sofa = b.material("sofa", (0.7, 0.15, 0.1))
-    cabinet = b.material("cabinet", (0.2, 0.3, 0.6))
+    wall, floor, ceiling, sofa, cabinet = _room_materials(b)
     x0, x1, y0, y1, z0, z1 = -2.0, 2.0, 0.0, 2.8, -2.0, 2.0
     wy0, wy1, wz0, wz1 = 1.0, 2.2, -0.8, 0.8  # the window in the +x wall
     b.quad(floor, [(x0, y0, z0), (x1, y0, z0), (x1, y0, z1), (x0, y0, z1)], (0, 1, 0))
@@ -218,11 +221,7 @@ def lamp() -> Scene:
     rooms, so no shell is needed: the lamp lights only their insides.
     """
     b = _Builder()
-    wall = b.material("wall", (0.8, 0.78, 0.74))
-    floor = b.material("floor", (0.6, 0.45, 0.3))
-    ceiling = b.material("ceiling", (0.85, 0.85, 0.85))
-    sofa = b.material("sofa", (0.7, 0.15, 0.1))
-    cabinet = b.material("cabinet", (0.2, 0.3, 0.6))
+    wall, floor, ceiling, sofa, cabinet = _room_materials(b)
     x0, x1, y0, y1, z0, z1 = -3.0, 3.0, 0.0, 2.6, -2.0, 2.0
     t, dz, dy = 0.05, 0.45, 2.0  # half the partition's thickness; the door's half width, height
     b.quad(floor, [(x0, y0, z0), (x1, y0, z0), (x1, y0, z1), (x0, y0, z1)], (0, 1, 0))
