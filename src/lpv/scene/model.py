@@ -141,6 +141,7 @@ class Mesh:
         self.ranges = [(int(a), int(b), int(m)) for a, b, m in self.ranges]
         self.transform = np.eye(4) if self.transform is None else self.transform
         # Object-space bounds, once: bounds() then costs 8 corners, not a pass over vertices.
+        self._world_bounds = None
         self._local_bounds = ((self.positions.min(axis=0).astype(np.float64),
                                self.positions.max(axis=0).astype(np.float64)) if nv else None)
 
@@ -158,7 +159,12 @@ class Mesh:
         a mesh without vertices."""
         if self._local_bounds is None:
             return None
-        return transforms.transform_box(self.transform, *self._local_bounds)
+        # Remembered for the transform it was computed for: the renderer asks several times
+        # a frame (scene bounds, cascades' mesh sizes), and a still mesh's stays put.
+        key = self.transform.tobytes()
+        if self._world_bounds is None or self._world_bounds[0] != key:
+            self._world_bounds = (key, transforms.transform_box(self.transform, *self._local_bounds))
+        return self._world_bounds[1]
 
 
 def _affine(m, name: str) -> np.ndarray:
