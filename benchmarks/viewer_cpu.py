@@ -15,6 +15,7 @@ propagation steps, so the same calls): there the driver does almost nothing, and
 itself bounds the Python side from above.
 
     .venv/bin/python benchmarks/viewer_cpu.py [SCENE] [--frames N] [--size WxH] [--view MODE]
+                                              [--orbit-light DEG]
 """
 import argparse
 import cProfile
@@ -63,10 +64,11 @@ def profiler_cost_per_call() -> float:
     return max((time.thread_time() - c0 - bare) / n, 0.0)
 
 
-def measure(scene, settings: Settings, frames: int, view: str, animate: bool) -> dict:
+def measure(scene, settings: Settings, frames: int, view: str, animate: bool,
+            orbit_light: float) -> dict:
     window = open_window("headless", settings.size)
     viewer = Viewer(window, scene, settings, view=view, animate=animate,
-                    script=Script(frames=10 ** 9, orbit_light=1.0))
+                    script=Script(frames=10 ** 9, orbit_light=orbit_light))
     for _ in range(3):  # compile programs, allocate, build the font atlas
         viewer.step()
     cpu, wall = [], []
@@ -104,6 +106,9 @@ def main():
     p.add_argument("--size", default="640x360")
     p.add_argument("--view", default="final")
     p.add_argument("--animate", action="store_true")
+    p.add_argument("--orbit-light", type=float, default=1.0,
+                   help="degrees the light turns per frame (0: a still light, whose views the "
+                        "renderer keeps)")
     args = p.parse_args()
     w, h = parse_size(args.size)
     scene = load_scene(args.scene)
@@ -111,8 +116,9 @@ def main():
             "tiny GPU work": Settings(width=64, height=36, grid=8, iterations=32, rsm=8,
                                       shadow_map=8)}
     for label, settings in runs.items():
-        r = measure(scene, settings, args.frames, args.view, args.animate)
-        print(f"{args.scene} {label}, view {args.view}, median of {args.frames} frames: "
+        r = measure(scene, settings, args.frames, args.view, args.animate, args.orbit_light)
+        print(f"{args.scene} {label}, view {args.view}, light turning {args.orbit_light} deg a "
+              f"frame, median of {args.frames} frames: "
               f"wall {r['wall']:.1f} ms ({1e3 / r['wall']:.1f} fps); main-thread CPU "
               f"{r['cpu']:.2f} ms, of it in GL calls {r['gl']:.2f} ms "
               f"({r['gl_calls']:.0f} calls): Python side {r['python']:.2f} ms")
