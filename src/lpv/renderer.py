@@ -293,14 +293,14 @@ class Renderer:
                     self.point_light_pass.run(self.lamp_buffer, grid, scale, inject.sums)
             with timer("inject"):
                 inject.resolve(grid, scale, volumes.a, volumes.acc)
-            occluders = albedo = None
+            occluders = albedo = faces = None
             if geometry is not None:
                 with timer("geometry"):
                     geometry[c].run(grid, [(m.position, m.normal, m.albedo) for m in maps],
                                     [(gbuffer.position, gbuffer.normal, gbuffer.albedo)]
                                     if s.camera_surfels else [],
                                     albedo=s.bounces > 1, max_area=max_area)
-                occluders = geometry[c].occluders
+                occluders, faces = geometry[c].occluders, geometry[c].faces.buffer
                 albedo = geometry[c].albedo if s.bounces > 1 else None
             inflow = (volumes.textures, grids, c + 1) if c < len(grids) - 1 else None
             snapshot = None
@@ -309,7 +309,7 @@ class Renderer:
                             lambda acc, c=c: early.upload(acc, c))
             with timer("propagate"):
                 self.propagate_pass.run(grid, s.steps, volumes.a, volumes.b, volumes.acc,
-                                        occluders, albedo, inflow, snapshot)
+                                        occluders, albedo, inflow, snapshot, faces)
                 volumes.textures.upload(volumes.acc, c)
             if inflow is not None:
                 with timer("transfer"):

@@ -6,7 +6,7 @@ import pytest
 from lpv import reference
 from lpv.grid import Grid
 from lpv.gpu.passes.inject import InjectPass, fixed_point_scale
-from lpv.gpu.passes.geometry import GV_RANGE
+from lpv.gpu.passes.geometry import GV_RANGE, FaceBlocking
 from lpv.gpu.passes.propagate import PropagatePass
 from lpv.gpu.programs import Programs
 from lpv.gpu.volume import LightVolume
@@ -195,16 +195,23 @@ def test_occluded_propagation_matches_oracle(ctx, programs, iterations, reflect)
     first, spare, acc = (LightVolume(ctx, n) for _ in range(3))
     first.write(vol)
     acc.write(vol)
+    faces = FaceBlocking(ctx, programs, n)
+    faces.run(geometry_tex)
     PropagatePass(ctx, programs).run(grid, iterations, first, spare, acc, geometry_tex,
-                                     albedo_tex if reflect else None)
+                                     albedo_tex if reflect else None, faces=faces.buffer)
     expected_acc, _ = reference.propagate(vol, iterations, axes, albedo if reflect else None)
     free_acc, _ = reference.propagate(vol, iterations)
     assert np.abs(expected_acc - free_acc).max() > 0.05 * np.abs(free_acc).max()  # it blocks
-    # The 8-bit occluder texture is also filtered in 8 bits (llvmpipe): a blocking
-    # potential may be off by about 1/255 of GV_RANGE x (3 x 3/16 + 15/16) = 0.012, each
-    # face's light by that fraction; a direction evaluated wrongly would be off by ~B.
+    # The faces' blocking is averaged in float from the texture's 8-bit values, as the
+    # oracle does (exact but for float32). The reflection samples the 8-bit texture with
+    # filtering in 8 bits (llvmpipe): its blocking may be off by about 1/255 of GV_RANGE x
+    # (3 x 3/16 + 15/16) = 0.012, each reflected face's light by that fraction. A direction
+    # evaluated wrongly would be off by ~B.
     got, scale = acc.read(), np.abs(expected_acc).max()
-    np.testing.assert_allclose(got, expected_acc, rtol=0, atol=0.012 * scale)
-    assert np.abs(got - expected_acc).mean() < 1e-3 * scale
-    for v in (first, spare, acc, geometry_tex, albedo_tex):
+    if reflect:
+        np.testing.assert_allclose(got, expected_acc, rtol=0, atol=0.012 * scale)
+        assert np.abs(got - expected_acc).mean() < 1e-3 * scale
+    else:
+        np.testing.assert_allclose(got, expected_acc, rtol=1e-4, atol=1e-5 * scale)
+    for v in (first, spare, acc, geometry_tex, albedo_tex, faces):
         v.release()

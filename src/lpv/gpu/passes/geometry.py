@@ -31,6 +31,29 @@ def surfel_stride(width: int, height: int) -> int:
     return max(1, math.ceil(math.sqrt(width * height / MAX_SURFELS)))
 
 
+class FaceBlocking:
+    """The blocking potential of every face between two cells of an n^3 light volume in its
+    3 crossing directions (geometry_faces.glsl), from a geometry volume's occluder texture:
+    what occluded propagation reads in each of its steps (PropagatePass `faces`)."""
+
+    def __init__(self, ctx: moderngl.Context, programs: Programs, n: int):
+        self.n = n
+        self.buffer = ctx.buffer(reserve=3 * (n + 1) ** 3 * 16)  # vec4 per face and axis
+        self.program = programs.compute("geometry_faces.glsl", DEFINES)
+
+    def run(self, occluders: moderngl.Texture) -> None:
+        set_uniforms(self.program, {**grid_uniforms(Grid((0.0, 0.0, 0.0), 1.0, self.n)),
+                                    "occluders": 0})
+        occluders.use(0)
+        self.buffer.bind_to_storage_buffer(0)
+        m = self.n + 1
+        self.program.run(math.ceil(m / 8), math.ceil(m / 8), m)
+        self.program.ctx.memory_barrier()
+
+    def release(self):
+        self.buffer.release()
+
+
 class GeometryPass:
     def __init__(self, ctx: moderngl.Context, programs: Programs, n: int):
         self.ctx = ctx
@@ -47,11 +70,13 @@ class GeometryPass:
             tex.repeat_x = tex.repeat_y = tex.repeat_z = False
         self.programs = programs
         self.resolve = programs.compute("geometry_resolve.glsl", DEFINES)
+        self.faces = FaceBlocking(ctx, programs, n)
 
     @property
     def nbytes(self) -> dict:
         m3 = (self.n + 1) ** 3
-        return {"occluders": 4 * m3, "albedo": 16 * m3, "sums": self.sums.size}
+        return {"occluders": 4 * m3, "albedo": 16 * m3, "sums": self.sums.size,
+                "faces": self.faces.buffer.size}
 
     def read(self) -> tuple[np.ndarray, np.ndarray]:
         """The axis shares of the coverage (n+1, n+1, n+1, 3), as the 8-bit texture holds
@@ -87,7 +112,8 @@ class GeometryPass:
         m = self.n + 1
         self.resolve.run(math.ceil(m / 8), math.ceil(m / 8), m)
         self.ctx.memory_barrier()
+        self.faces.run(self.occluders)
 
     def release(self):
-        for obj in (self.sums, self.occluders, self.albedo):
+        for obj in (self.sums, self.occluders, self.albedo, self.faces):
             obj.release()

@@ -20,11 +20,13 @@ class PropagatePass:
 
     def run(self, grid: Grid, iterations: int, first: LightVolume, spare: LightVolume,
             acc: LightVolume, geometry: moderngl.Texture | None = None,
-            albedo: moderngl.Texture | None = None, inflow=None, snapshot=None) -> LightVolume:
+            albedo: moderngl.Texture | None = None, inflow=None, snapshot=None,
+            faces: moderngl.Buffer | None = None) -> LightVolume:
         """Propagate from `first` (the injected light) `iterations` times, each from the
-        previous result, adding each result to `acc`; with a geometry-volume texture
-        (GeometryPass.occluders), through
-        its occluders, and with its albedo volume too, reflecting what they block. With
+        previous result, adding each result to `acc`; with a geometry volume (its occluder
+        texture `geometry`, GeometryPass.occluders, and the blocking of every face, `faces`,
+        FaceBlocking.buffer), through its occluders, and with its albedo volume too,
+        reflecting what they block. With
         `inflow` = (textures, grids, parent): in the first iteration, light enters from
         the parent cascade grids[parent] (its layer of `textures`). With `snapshot` =
         (k, call): call(acc) once `acc` holds the sum of the first k iterations (0: the
@@ -32,8 +34,9 @@ class PropagatePass:
         volume holding the last iteration (first or spare)."""
         # A variant per feature set, so that what is off costs nothing; of each, one that
         # reads binding 0 and writes 1 (even steps) and one the other way (odd steps).
-        features = {"OCCLUSION": int(geometry is not None),
-                    "REFLECTION": int(geometry is not None and albedo is not None),
+        features = {"OCCLUSION": int(faces is not None),
+                    "REFLECTION": int(faces is not None and geometry is not None
+                                      and albedo is not None),
                     **GEOMETRY_DEFINES}
         even, odd = (self.programs.compute("propagate.glsl", {**features, "INFLOW": 0,
                                                                "SOURCE": k}) for k in (0, 1))
@@ -47,6 +50,8 @@ class PropagatePass:
             textures.use(2)
         for program in {even, odd, first_step}:
             set_uniforms(program, {**grid_uniforms(grid), "geometry": 0, "geometry_albedo": 1})
+        if faces is not None:
+            faces.bind_to_storage_buffer(3)  # bindings as in the GLSL
         if geometry is not None:
             geometry.use(0)
         if albedo is not None:

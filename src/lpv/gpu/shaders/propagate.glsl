@@ -5,9 +5,9 @@
 // lpv/reference/propagate.py derive it). The result goes to dst and is added to acc.
 // With occlusion, each face's flux is first multiplied by 1 - B(w_f), the blocking
 // potential in that face's direction, interpolated at the centre of the face that the
-// source and destination share (where the light crosses into the destination): the
-// geometry there is read once and evaluated in each face's own direction
-// (geometry_volume.glsl).
+// source and destination share (where the light crosses into the destination), evaluated
+// in each face's own direction (geometry_volume.glsl): read from the faces' buffer that
+// geometry_faces.glsl fills once a frame.
 // With reflection (more than one bounce), the light each cell sends towards a neighbour
 // and that the geometry there blocks is reflected diffusely: times the occluders' mean
 // albedo it is re-emitted in the cell it came from, a half cell before the occluder, as a
@@ -67,17 +67,15 @@ void load_inflow(ivec3 cell) {
     src_cb = scale * texture(lpv_b, uvw);
 }
 #endif
-vec3 face_axes;  // the geometry's axis shares at the shared face
+#if OCCLUSION
+// Every face's blocking potential in its 3 directions (geometry_faces.glsl), once a frame.
+layout(std430, binding = 3) readonly buffer Faces { vec4 faces[]; };
+#endif
 
 vec3 axes_at(vec3 face) { return geometry_axes(texture(geometry, geometry_uvw(face))); }
 
-void through_face(vec3 w, vec3 normal, float solid_angle) {
+void through_face(vec3 w, vec3 normal, float solid_angle, float transmitted) {
     vec4 y = sh_basis(w);
-#if OCCLUSION
-    float transmitted = 1.0 - blocking(face_axes, w);
-#else
-    float transmitted = 1.0;
-#endif
     vec3 intensity = transmitted * max(vec3(0.0), vec3(dot(src_cr, y), dot(src_cg, y), dot(src_cb, y)));
     vec4 lobe = sh_cosine_lobe(normal) * (solid_angle / PI);
     out_r += intensity.r * lobe;
@@ -100,13 +98,18 @@ void from_neighbour(ivec3 c, ivec3 m) {
 #endif
     vec3 f = vec3(m);
 #if OCCLUSION
-    face_axes = axes_at(vec3(c) + 0.5 - 0.5 * f);  // the shared face's centre
+    // The shared face, at c + 1/2 - m/2: face (c, k) for m = +e_k, (c + e_k, k) for -e_k.
+    ivec3 face = c + max(-m, ivec3(0));
+    int k = m.x != 0 ? 0 : (m.y != 0 ? 1 : 2), g = grid_n + 1;
+    vec3 transmitted = 1.0 - faces[k * g * g * g + (face.z * g + face.y) * g + face.x].xyz;
+#else
+    vec3 transmitted = vec3(1.0);
 #endif
-    through_face(f, f, FRONT_SOLID_ANGLE);
-    through_face(SIDE_MAIN * f + SIDE_SIDE * f.yzx, f.yzx, SIDE_SOLID_ANGLE);
-    through_face(SIDE_MAIN * f - SIDE_SIDE * f.yzx, -f.yzx, SIDE_SOLID_ANGLE);
-    through_face(SIDE_MAIN * f + SIDE_SIDE * f.zxy, f.zxy, SIDE_SOLID_ANGLE);
-    through_face(SIDE_MAIN * f - SIDE_SIDE * f.zxy, -f.zxy, SIDE_SOLID_ANGLE);
+    through_face(f, f, FRONT_SOLID_ANGLE, transmitted.x);
+    through_face(SIDE_MAIN * f + SIDE_SIDE * f.yzx, f.yzx, SIDE_SOLID_ANGLE, transmitted.y);
+    through_face(SIDE_MAIN * f - SIDE_SIDE * f.yzx, -f.yzx, SIDE_SOLID_ANGLE, transmitted.y);
+    through_face(SIDE_MAIN * f + SIDE_SIDE * f.zxy, f.zxy, SIDE_SOLID_ANGLE, transmitted.z);
+    through_face(SIDE_MAIN * f - SIDE_SIDE * f.zxy, -f.zxy, SIDE_SOLID_ANGLE, transmitted.z);
 }
 
 // Flux [W] this cell sends through the 5 far faces of its neighbour c + m that the
