@@ -17,7 +17,7 @@ from .gpu.meshes import SceneBuffers
 from .gpu.passes.direct import DirectPass
 from .gpu.passes.emission import EmissionPass
 from .gpu.passes.gather import GatherPass
-from .gpu.passes.geometry import GeometryPass
+from .gpu.passes.geometry import FaceBlocking, GeometryPass
 from .gpu.passes.gbuffer import GBufferPass
 from .gpu.passes.inject import InjectPass, fixed_point_scale
 from .gpu.passes.point_lights import PointLightPass, max_coefficient_sum
@@ -116,6 +116,7 @@ class Renderer:
         if self.settings.occlusion and "geometry" in self._sized:
             out.update({f"geometry_{k}_per_cascade": b
                         for k, b in self._sized["geometry"][1][0].nbytes.items()})
+            out["face_blocking"] = self._sized["faces"][1].buffer.size
         return out
 
     def _cascade_rsm_views(self, scene: Scene, lo, hi, grids: list[Grid], own: list):
@@ -274,6 +275,8 @@ class Renderer:
         if s.occlusion:
             geometry = self._resource("geometry", (s.grid, len(grids)), lambda: _PassList(
                 GeometryPass(ctx, self.programs, s.grid) for _ in grids))
+            face_blocking = self._resource("faces", s.grid,
+                                           lambda: FaceBlocking(ctx, self.programs, s.grid))
         # Coarsest first: a nested cascade's light enters from its parent, and goes back
         # to it once propagated.
         for c in reversed(range(len(grids))):
@@ -300,7 +303,8 @@ class Renderer:
                                     [(gbuffer.position, gbuffer.normal, gbuffer.albedo)]
                                     if s.camera_surfels else [],
                                     albedo=s.bounces > 1, max_area=max_area)
-                occluders, faces = geometry[c].occluders, geometry[c].faces.buffer
+                    face_blocking.run(geometry[c].occluders)
+                occluders, faces = geometry[c].occluders, face_blocking.buffer
                 albedo = geometry[c].albedo if s.bounces > 1 else None
             inflow = (volumes.textures, grids, c + 1) if c < len(grids) - 1 else None
             snapshot = None

@@ -34,7 +34,8 @@ def surfel_stride(width: int, height: int) -> int:
 class FaceBlocking:
     """The blocking potential of every face between two cells of an n^3 light volume in its
     3 crossing directions (geometry_faces.glsl), from a geometry volume's occluder texture:
-    what occluded propagation reads in each of its steps (PropagatePass `faces`)."""
+    what occluded propagation reads in each of its steps (PropagatePass `faces`). The
+    cascades share one: each propagates right after its faces are filled."""
 
     def __init__(self, ctx: moderngl.Context, programs: Programs, n: int):
         self.n = n
@@ -70,13 +71,11 @@ class GeometryPass:
             tex.repeat_x = tex.repeat_y = tex.repeat_z = False
         self.programs = programs
         self.resolve = programs.compute("geometry_resolve.glsl", DEFINES)
-        self.faces = FaceBlocking(ctx, programs, n)
 
     @property
     def nbytes(self) -> dict:
         m3 = (self.n + 1) ** 3
-        return {"occluders": 4 * m3, "albedo": 16 * m3, "sums": self.sums.size,
-                "faces": self.faces.buffer.size}
+        return {"occluders": 4 * m3, "albedo": 16 * m3, "sums": self.sums.size}
 
     def read(self) -> tuple[np.ndarray, np.ndarray]:
         """The axis shares of the coverage (n+1, n+1, n+1, 3), as the 8-bit texture holds
@@ -112,8 +111,7 @@ class GeometryPass:
         m = self.n + 1
         self.resolve.run(math.ceil(m / 8), math.ceil(m / 8), m)
         self.ctx.memory_barrier()
-        self.faces.run(self.occluders)
 
     def release(self):
-        for obj in (self.sums, self.occluders, self.albedo, self.faces):
+        for obj in (self.sums, self.occluders, self.albedo):
             obj.release()
