@@ -264,7 +264,9 @@ class Camera:
         self.position = _vec3(self.position, "camera position")
         self.target = _vec3(self.target, "camera target")
         self.up = _unit(self.up, "camera up")
-        if np.allclose(self.position, self.target):
+        # np.allclose's test, without its cost (the viewer makes a camera every frame).
+        gap = float(np.max(np.abs(self.position - self.target)))
+        if gap <= 1e-8 + 1e-5 * float(np.max(np.abs(self.target))):
             raise ValueError("camera position and target coincide")
         if not (0.0 < float(self.fov) < 180.0):
             raise ValueError("camera fov must be in (0, 180) degrees")
