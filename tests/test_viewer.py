@@ -208,3 +208,23 @@ def test_toggling_settings_and_resizing_does_not_grow_gpu_memory(viewer):
     assert first[0] > 20 and first[1] > 1e6  # the count sees the renderer's resources
     assert again == first, f"GL objects, bytes grew from {first} to {again}"
     assert not leaked, f"{len(leaked)} GL objects were dropped without release()"
+
+
+def test_animate_plays_the_scenes_own_animation_without_uploads(viewer):
+    """cornell has an animation (its tall box slides): with animate on the viewer poses the
+    scene by it, as `lpv render --animate` does, instead of adding its own box; the moved
+    mesh is drawn from the same buffers."""
+    assert viewer.box is None and viewer.scene.animation is not None
+    tall = next(m for m in viewer.scene.meshes if m.name == "tall box")
+    viewer.animate = False
+    viewer.step()
+    still, uploads = tall.transform.copy(), viewer.last_frame.info["uploads"]
+    viewer.animate = True
+    try:
+        for _ in range(10):
+            viewer.step()
+    finally:
+        viewer.animate = False
+    assert np.abs(tall.transform - still).max() > 0.01  # it moved
+    assert viewer.last_frame.info["uploads"] == uploads
+    assert len(viewer.scene.meshes) == len(load_scene("cornell").meshes)  # nothing added

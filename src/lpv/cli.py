@@ -321,7 +321,9 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--no-vsync", action="store_true", help="do not wait for the display")
     v.add_argument("--view", default="final", help="view mode to start in (final, direct, "
                                                    "indirect, albedo, normal, rsm-*, *-slice, vpls)")
-    v.add_argument("--animate", action="store_true", help="start with the moving box")
+    v.add_argument("--animate", action="store_true",
+                   help="start animated: the scene's own animation where it has one (cornell's "
+                        "sliding box), else a box circling through it")
     v.add_argument("--frames", type=int, default=None, help="exit after N frames")
     v.add_argument("--screenshot", default=None, help="PNG of the last frame's view")
     v.add_argument("--aovs", default=None, help="with --screenshot: the last frame's AOVs (.npy)")

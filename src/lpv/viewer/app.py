@@ -45,10 +45,14 @@ class Viewer:
         self.renderer = Renderer(settings, ctx=self.ctx)
         # Our own copy of the scene's lists: the viewer swaps the light and adds the box.
         self.scene = Scene(list(scene.meshes), list(scene.materials), list(scene.lights),
-                           scene.camera, scene.name, scene.exposure, dict(scene.regions))
+                           scene.camera, scene.name, scene.exposure, dict(scene.regions),
+                           animation=scene.animation)
         self._static_meshes = list(scene.meshes)
-        self.box = MovingBox(scene, len(scene.materials))
-        self.scene.materials.append(self.box.material)
+        # Animation: the scene's own where it has one (Scene.animation, as `lpv render
+        # --animate` plays it), else a box the viewer adds that circles through the scene.
+        self.box = None if scene.animation is not None else MovingBox(scene, len(scene.materials))
+        if self.box is not None:
+            self.scene.materials.append(self.box.material)
         lo, hi = scene.bounds()
         self.centre = (lo + hi) / 2
         self.fly = FlyCamera(scene.camera, speed=0.5 * float(np.max(hi - lo)))
@@ -176,12 +180,16 @@ class Viewer:
             if self.script.orbit_light:
                 self.rig.turn(self.script.orbit_light)
             self.scene.lights[0] = self.rig.light()
-        meshes = self._static_meshes + ([self.box.mesh] if self.animate else [])
-        if len(meshes) != len(self.scene.meshes):
-            self.scene.meshes = meshes
+        if self.box is not None:
+            meshes = self._static_meshes + ([self.box.mesh] if self.animate else [])
+            if len(meshes) != len(self.scene.meshes):
+                self.scene.meshes = meshes
         if self.animate:
             self.time += dt
-            self.box.update(self.time)
+            if self.box is not None:
+                self.box.update(self.time)
+            else:
+                self.scene.pose(self.time)
 
     def step(self) -> None:
         now = time.perf_counter()

@@ -144,7 +144,7 @@ class Panel:
                 changed, off = imgui.drag_float3("spot offset", list(rig.offset), 0.01)
                 if changed:
                     rig.offset[:] = off
-        _, viewer.animate = imgui.checkbox("moving box", viewer.animate)
+        _, viewer.animate = imgui.checkbox("animate", viewer.animate)
         imgui.same_line()
         if imgui.button("reset camera"):
             viewer.fly.reset()
