@@ -101,3 +101,23 @@ def test_second_bounce_brings_cornell_closer_to_two_bounce_light(ctx, cache):
         scores[bounces] = nrmse(color, ref)
         renderer.release()
     assert scores[2] < scores[1], scores
+
+
+def test_damping_does_not_raise_cornells_error(ctx, cache):
+    """NRMSE against the 1-bounce path tracer, 64x64, 64 spp, damping on and off: measured
+    0.735 on, 0.749 off (128^2: 0.704, 0.717; on atrium 1.160 against 2.730: light from behind the
+    galleries' walls). The bound: damping may not raise cornell's error by more than 2%.
+    On `leak` it changes nothing measurable (0.794 either way): what is left in the dark
+    room lights its floor from the front, where damping does not act."""
+    from lpv.compare.metrics import nrmse
+    from lpv.compare.mitsuba import reference_aovs
+
+    scene = lpv.load_scene("cornell")
+    ref = reference_aovs(scene, scene.camera, 64, 64, 64, progress=False)["color"]
+    scores = {}
+    for damping in (True, False):
+        renderer = lpv.Renderer(lpv.Settings(width=64, height=64, damping=damping), ctx=ctx)
+        scores[damping] = nrmse(renderer.render(scene, aovs=("color",), image=False).aovs["color"], ref)
+        renderer.release()
+    assert scores[True] <= 1.02 * scores[False], scores
+    assert scores[True] != scores[False]  # it does act
