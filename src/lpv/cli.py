@@ -153,14 +153,13 @@ def _reference(args) -> None:
     from . import output
     from .compare.mitsuba import reference_aovs
     from .reference import tonemap
-    from .scene import load_scene
     from .settings import parse_size
 
     width, height = parse_size(args.size)
     if args.spp < 1 or args.bounces < 0:
         raise InputError("--spp must be at least 1 and --bounces at least 0")
     _require_suffix(args.output, ".png")
-    scene = load_scene(args.scene)
+    scene = _load_view(args)
     aovs = reference_aovs(scene, scene.camera, width, height, args.spp, bounces=args.bounces,
                           seed=args.seed)
     output.save_aovs(args.aovs, aovs)
@@ -266,12 +265,17 @@ def _common(p, size_default="640x360"):
                    help="inject the unshadowed lamps themselves into the volume (the slides' "
                         "massive lighting; their light then also counts as indirect), not their "
                         "first bounce off the visible surfaces")
-    p.add_argument("--camera", default=None, help="a camera preset of the scene (see `lpv scenes`)")
-    p.add_argument("--eye", default=None, help="camera position x,y,z (overrides the preset's)")
-    p.add_argument("--target", default=None, help="point the camera looks at, x,y,z")
+    _view_arguments(p)
     p.add_argument("--no-snap", action="store_true",
                    help="let the cascades move by fractions of a cell (shows the flicker "
                         "snapping prevents)")
+
+
+def _view_arguments(p) -> None:
+    """--camera, --eye, --target (read by _load_view)."""
+    p.add_argument("--camera", default=None, help="a camera preset of the scene (see `lpv scenes`)")
+    p.add_argument("--eye", default=None, help="camera position x,y,z (overrides the preset's)")
+    p.add_argument("--target", default=None, help="point the camera looks at, x,y,z")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -307,6 +311,7 @@ def build_parser() -> argparse.ArgumentParser:
     ref.add_argument("--seed", type=int, default=0)
     ref.add_argument("--aovs", required=True, help="directory for the .npy AOVs")
     ref.add_argument("-o", "--output", default=None, help="also a tone-mapped PNG")
+    _view_arguments(ref)
     ref.set_defaults(run=_reference)
     c = sub.add_parser("compare", help="LPV against the Mitsuba reference, with metrics")
     _common(c, size_default="256x256")

@@ -70,6 +70,30 @@ def test_reference_cli_writes_five_aovs(tmp_path, cache):
         assert a.shape == (32, 32, 3) and a.dtype == np.float32 and np.all(np.isfinite(a))
 
 
+def test_reference_cli_takes_the_lpv_renders_view(tmp_path, cache):
+    """--eye/--target as `lpv render` reads them: the reference's G-buffer is the LPV's."""
+    def lpv_cli(*args):
+        return subprocess.run([sys.executable, "-m", "lpv", *args], capture_output=True,
+                              text=True, timeout=300)
+
+    view = ["--eye=0.5,0.2,3.5", "--target=-0.2,-0.3,0"]
+    common = ["cornell", "--size", "32x32", *view]
+    for args in (["reference", *common, "--spp", "4", "--aovs", str(tmp_path / "ref")],
+                 ["render", *common, "--aovs", str(tmp_path / "mine"), "-o", str(tmp_path / "m.png")],
+                 ["reference", "cornell", "--size", "32x32", "--spp", "4", "--aovs",
+                  str(tmp_path / "default")]):
+        r = lpv_cli(*args)
+        assert r.returncode == 0, r.stderr
+    ref, mine, default = (np.load(tmp_path / d / "normal.npy") for d in ("ref", "mine", "default"))
+    agree = np.abs(ref - mine).max(axis=-1) < 0.1
+    # Measured 0.86 (edge pixels blend surfaces in Mitsuba's antialiased AOVs); the
+    # reference from the scene's own camera agrees on 0.37: the view did move.
+    assert agree.mean() > 0.8
+    assert (np.abs(default - mine).max(axis=-1) < 0.1).mean() < 0.6
+    bad = lpv_cli("reference", "cornell", "--camera", "nope", "--aovs", str(tmp_path / "x"))
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1
+
+
 def test_compare_cli_writes_report_and_figure(tmp_path, cache):
     report, figure = tmp_path / "r.json", tmp_path / "f.png"
     r = subprocess.run([sys.executable, "-m", "lpv", "compare", "cornell", "--size", "32x32",
