@@ -26,8 +26,7 @@ from operator import attrgetter
 
 import numpy as np
 
-from . import transforms
-
+from .reference.placement import world_vertices
 from .scene.model import PointLight, Scene
 from .settings import Settings
 
@@ -100,16 +99,16 @@ def emissive(scene: Scene) -> tuple:
     positions, intensities, axes = [np.zeros((0, 3))], [np.zeros((0, 3))], [np.zeros((0, 3))]
     soft = [np.zeros(0)]
     for mesh in scene.meshes:
-        for start, stop, m in mesh.ranges:
-            emission = np.asarray(scene.materials[m].emission)
-            if stop <= start or not np.any(emission > 0):
-                continue
-            # In the world, where the mesh's transform puts it.
-            m4 = mesh.transform
-            p = mesh.positions.astype(np.float64)[mesh.indices[start:stop]] @ m4[:3, :3].T + m4[:3, 3]
+        ranges = [(start, stop, np.asarray(scene.materials[m].emission))
+                  for start, stop, m in mesh.ranges
+                  if stop > start and any(scene.materials[m].emission)]  # emission >= 0
+        if not ranges:
+            continue
+        world_p, world_n = world_vertices(mesh)  # where the mesh's transform puts it
+        for start, stop, emission in ranges:
+            p = world_p[mesh.indices[start:stop]]  # (T, 3, 3)
             area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
-            n = (mesh.normals.astype(np.float64)[mesh.indices[start:stop]].sum(axis=1)
-                 @ transforms.normal_matrix(m4[:3, :3]).T)
+            n = world_n[mesh.indices[start:stop]].sum(axis=1)
             n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)
             positions.append(p.mean(axis=1))
             intensities.append(area[:, None] * emission)

@@ -194,10 +194,11 @@ def _mask_opacity(mi, material: Material) -> dict:
             "filter_type": "nearest", "wrap_mode": "repeat"}
 
 
-def _mesh(mi, mesh: Mesh, start: int, stop: int, material: Material, name: str):
+def _mesh(mi, mesh: Mesh, world: tuple, start: int, stop: int, material: Material, name: str):
     """Triangles [start, stop) of `mesh` as a Mitsuba mesh with only the vertices they use,
-    in world space: the vertices go through the mesh's transform here (what a `to_world`
-    would do on loading a file), as our vertex stage moves them."""
+    in world space: `world` is the mesh's (positions, normals) through its transform
+    (world_vertices, what a `to_world` would do on loading a file), as our vertex stage
+    moves them."""
     used, faces = np.unique(mesh.indices[start:stop].ravel(), return_inverse=True)
     uvs = mesh.uvs[used].copy()
     # Our v (OpenGL, trimesh) is 0 at the bottom of the image; Mitsuba's is 0 at the top,
@@ -211,7 +212,7 @@ def _mesh(mi, mesh: Mesh, start: int, stop: int, material: Material, name: str):
     shape = mi.Mesh(name, vertex_count=len(used), face_count=stop - start, props=props,
                     has_vertex_normals=True, has_vertex_texcoords=True)
     params = mi.traverse(shape)
-    positions, normals = world_vertices(mesh)
+    positions, normals = world
     params["vertex_positions"] = positions[used].astype(np.float32).ravel()
     params["vertex_normals"] = normals[used].astype(np.float32).ravel()
     params["vertex_texcoords"] = uvs.ravel()
@@ -275,9 +276,10 @@ def to_mitsuba(scene: Scene, camera: Camera, width: int, height: int, spp: int,
     out = {"type": "scene", "integrator": _integrator(integrator, max_depth, _has_masks(scene)),
            "sensor": sensor}
     for i, mesh in enumerate(scene.meshes):
+        world = world_vertices(mesh)  # once per mesh, not per material range
         for j, (start, stop, mat) in enumerate(mesh.ranges):
             if stop > start:
-                out[f"mesh{i}_{j}"] = _mesh(mi, mesh, start, stop, scene.materials[mat],
+                out[f"mesh{i}_{j}"] = _mesh(mi, mesh, world, start, stop, scene.materials[mat],
                                             f"{mesh.name}:{scene.materials[mat].name}")
     for k, light in enumerate(scene.lights):
         out[f"light{k}"] = _emitter(mi, light)
