@@ -284,10 +284,11 @@ class Renderer:
             maps, cviews = rsms[c * lights:(c + 1) * lights], rsm_views[c * lights:(c + 1) * lights]
             # Patches larger than a cell go to coarser cascades; the coarsest takes all.
             max_area = grid.cell_size ** 2 if c < len(grids) - 1 else math.inf
-            if bounce is None:
-                scale = fixed_point_scale(sum(v.max_flux for v in cviews), lamp_bound)
-            else:
-                scale = fixed_point_scale(sum(v.max_flux for v in cviews) + bounce.max_flux(lamp_bound))
+            # The sums' fixed-point scale: bounded by the VPLs, and by the lamps (injected as
+            # they are, or their bounce as VPLs of the G-buffer's patches).
+            vpl_flux = sum(v.max_flux for v in cviews)
+            scale = (fixed_point_scale(vpl_flux, lamp_bound) if bounce is None
+                     else fixed_point_scale(vpl_flux + bounce.max_flux(lamp_bound)))
             with timer("inject"):
                 inject.add(maps + ([bounce] if bounce else []), grid, scale, max_area)
             if self.lamp_buffer.count and bounce is None:

@@ -40,7 +40,6 @@ def camera_path(scene: Scene, settings: Settings, frames: int, step_cells: float
     h = cascades.place(lo, hi, cam, settings.grid, count, settings.cascade_extent)[0].cell_size
     side = transforms.cross3(cam.forward, cam.up)
     side /= np.linalg.norm(side)
-    path = []
     for name, direction in (("sideways", side), ("forward", cam.forward)):
         path = [Camera(position=cam.position + direction * (k * step_cells * h),
                        target=cam.target + direction * (k * step_cells * h), up=cam.up,
