@@ -6,23 +6,19 @@ machine's drift hits both alike. Target: within 10% (only transforms change: no 
 """
 from __future__ import annotations
 
-import argparse
-import json
 import platform
 import statistics
-from pathlib import Path
 
 import lpv
 
+from common import frame_arguments, image_size, write_report
+
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--frames", type=int, default=24, help="timed frames of each kind")
-    parser.add_argument("--size", default="640x360")
+    parser = frame_arguments(24, frames_help="timed frames of each kind")
     parser.add_argument("--fps", type=float, default=24.0)
-    parser.add_argument("--out", default=None, help="JSON file (default: print only)")
     args = parser.parse_args()
-    width, height = lpv.settings.parse_size(args.size)
+    width, height = image_size(args)
     settings = lpv.Settings(width=width, height=height)
     renderer = lpv.Renderer(settings)
     still, moving = lpv.load_scene("cornell"), lpv.load_scene("cornell")
@@ -54,9 +50,7 @@ def main():
           f"still {median['still']:.1f} ms, animated {median['animated']:.1f} ms, ratio "
           f"{report['animated_over_still']:.3f}, uploads during the timed frames "
           f"{report['uploads_during_timed_frames']}")
-    if args.out:
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(json.dumps(report, indent=2) + "\n")
+    write_report(args.out, report)
 
 
 if __name__ == "__main__":

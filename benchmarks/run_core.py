@@ -7,21 +7,16 @@ Writes a JSON list of `lpv bench` reports and prints a Markdown table of the med
 """
 from __future__ import annotations
 
-import argparse
-import json
-from pathlib import Path
-
 import lpv
 from lpv.bench import run_bench
 
+from common import frame_arguments, image_size, write_report
+
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--frames", type=int, default=10)
-    parser.add_argument("--size", default="640x360")
-    parser.add_argument("--out", default=None, help="JSON file (default: print only)")
+    parser = frame_arguments(10)
     args = parser.parse_args()
-    width, height = lpv.settings.parse_size(args.size)
+    width, height = image_size(args)
     renderer = lpv.Renderer(lpv.Settings(width=width, height=height))
     reports = []
     for scene_name in ("cornell", "sunroom"):
@@ -38,9 +33,7 @@ def main():
         print(f"| {r['scene']} | {r['settings']['iterations']} | {cells} |")
     mem = reports[0]["memory_bytes"]
     print("\nmemory at 32^3: " + ", ".join(f"{k} {v / 1024:.0f} KiB" for k, v in mem.items()))
-    if args.out:
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(json.dumps(reports, indent=2) + "\n")
+    write_report(args.out, reports)
 
 
 if __name__ == "__main__":

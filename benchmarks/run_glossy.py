@@ -9,14 +9,13 @@ Prints a Markdown table of per-pass medians [ms] and writes the JSON.
 """
 from __future__ import annotations
 
-import argparse
-import json
 import platform
 import statistics
 from dataclasses import replace
-from pathlib import Path
 
 import lpv
+
+from common import frame_arguments, image_size, write_report
 
 
 def _diffuse_copy(scene: lpv.Scene) -> lpv.Scene:
@@ -25,12 +24,9 @@ def _diffuse_copy(scene: lpv.Scene) -> lpv.Scene:
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--frames", type=int, default=15)
-    parser.add_argument("--size", default="640x360")
-    parser.add_argument("--out", default=None, help="JSON file (default: print only)")
+    parser = frame_arguments(15)
     args = parser.parse_args()
-    width, height = lpv.settings.parse_size(args.size)
+    width, height = image_size(args)
     base = lpv.Settings(width=width, height=height)
     scene = lpv.load_scene("glossy")
     runs = {"glossy": (scene, base), "no_glossy": (scene, replace(base, glossy=False)),
@@ -59,13 +55,11 @@ def main():
     print(f"\nglossy / diffuse-only frame: {ratio:.3f}; no_glossy / diffuse-only: "
           f"{medians['no_glossy']['frame'] / medians['diffuse_only']['frame']:.3f}")
     print(f"glossy early accumulation: {memory['glossy'].get('glossy_early_total', 0) / 2**20:.2f} MiB")
-    if args.out:
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(json.dumps({
-            "scene": "glossy", "size": [width, height], "frames": args.frames,
-            "renderer": info["renderer"], "timing_method": info["timing"],
-            "host": platform.node(), "median_ms": medians,
-            "glossy_over_diffuse_only": ratio, "memory_bytes": memory["glossy"]}, indent=2) + "\n")
+    write_report(args.out, {
+        "scene": "glossy", "size": [width, height], "frames": args.frames,
+        "renderer": info["renderer"], "timing_method": info["timing"],
+        "host": platform.node(), "median_ms": medians,
+        "glossy_over_diffuse_only": ratio, "memory_bytes": memory["glossy"]})
 
 
 if __name__ == "__main__":

@@ -9,12 +9,9 @@ G-buffer); and the injection alone for 1000 to 64k lamps in one 32^3 grid.
 """
 from __future__ import annotations
 
-import argparse
-import json
 import math
 import statistics
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -27,6 +24,8 @@ from lpv import lamps as lamp_lights
 from lpv.lamps import LampSet
 from lpv.reference.point_lights import direct_radiance
 from lpv.scene.lamps import lamps
+
+from common import frame_arguments, image_size, write_report
 
 
 def injection_only(renderer, counts, frames):
@@ -90,12 +89,9 @@ def cutoff_loss(scene, cutoffs):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--frames", type=int, default=7)
-    parser.add_argument("--size", default="640x360")
-    parser.add_argument("--out", default=None, help="JSON file (default: print only)")
+    parser = frame_arguments(7)
     args = parser.parse_args()
-    width, height = lpv.settings.parse_size(args.size)
+    width, height = image_size(args)
     scene = lamps(lanterns=616)
     assert len(scene.lights) == 1000
     renderer = lpv.Renderer(lpv.Settings(width=width, height=height))
@@ -129,12 +125,8 @@ def main():
     print("direct_lamps with --gi none: " + ", ".join(f"cutoff {c:g}: {ms:.0f} ms" for c, ms in alone_direct.items()))
     print("mean direct light lost to the cut-off: " + ", ".join(f"{c:g}: {100 * v:+.1f}%" for c, v in loss.items()))
     print("injection alone, one 32^3 grid: " + ", ".join(f"{n} lamps {ms:.2f} ms" for n, ms in alone.items()))
-    if args.out:
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(json.dumps({"renderer": renderer_name, "frames": runs, "injection_only_ms": alone,
-                                              "cutoff_mean_loss": loss,
-                                              "direct_lamps_gi_none_ms": alone_direct},
-                                             indent=2) + "\n")
+    write_report(args.out, {"renderer": renderer_name, "frames": runs, "injection_only_ms": alone,
+                              "cutoff_mean_loss": loss, "direct_lamps_gi_none_ms": alone_direct})
 
 
 if __name__ == "__main__":

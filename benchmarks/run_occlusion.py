@@ -9,9 +9,10 @@ import argparse
 import json
 import statistics
 from dataclasses import replace
-from pathlib import Path
 
 import lpv
+
+from common import write_report
 
 
 def main():
@@ -41,8 +42,7 @@ def main():
               "ratio": occluded / med["off"]["propagate"],
               "geometry_volume_bytes": renderer._sized["geometry"][1][0].nbytes}
     print(json.dumps({k: v for k, v in report.items() if k != "median_ms"}, indent=2))
-    if args.out:
-        Path(args.out).write_text(json.dumps(report, indent=2) + "\n")
+    write_report(args.out, report)
 
 
 if __name__ == "__main__":

@@ -11,13 +11,12 @@ fitted to the scene (cascades 0: one set of RSMs).
 """
 from __future__ import annotations
 
-import argparse
-import json
 import platform
 import statistics
-from pathlib import Path
 
 import lpv
+
+from common import frame_arguments, image_size, write_report
 
 PASSES = ("shadow", "rsm", "inject", "geometry", "direct", "frame")
 _BYTES = {"f1": 1, "f2": 2, "f4": 4}
@@ -49,12 +48,9 @@ def _map_bytes(renderer, frame, frame_lights) -> dict:
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--frames", type=int, default=10)
-    parser.add_argument("--size", default="640x360")
-    parser.add_argument("--out", default=None, help="JSON file (default: print only)")
+    parser = frame_arguments(10)
     args = parser.parse_args()
-    width, height = lpv.settings.parse_size(args.size)
+    width, height = image_size(args)
     scene = lpv.load_scene("lamp")
     lights = _lights(scene)
     results = []
@@ -87,10 +83,7 @@ def main():
         mib = (mem["shadow_bytes"] + mem["rsm_bytes"]) / 2 ** 20
         print(f"| {r['light']} | {r['cascades']} | " + " | ".join(f"{m[p]:.1f}" for p in PASSES)
               + f" | {m['shadow'] + m['rsm']:.1f} | {mib:.1f} |")
-    if args.out:
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(json.dumps({"host": platform.node(), "results": results},
-                                             indent=2) + "\n")
+    write_report(args.out, {"host": platform.node(), "results": results})
 
 
 if __name__ == "__main__":

@@ -27,6 +27,8 @@ from lpv.bench import run_bench
 from lpv.gpu.context import renderer_name
 from lpv.scene.model import Scene
 
+from common import write_report
+
 
 def sheet(triangles: int) -> tuple[trimesh.Trimesh, np.ndarray]:
     """A wavy square sheet of about `triangles` triangles and its UVs."""
@@ -114,9 +116,7 @@ def main():
         report[f"{label}_ms"] = {p: statistics.median(m[p] for m in medians) for p in medians[0]}
     report["renderer"] = renderer_name(renderer.ctx)
     print(json.dumps(report, indent=2))
-    if args.out:
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(json.dumps(report, indent=2) + "\n")
+    write_report(args.out, report)
 
 
 if __name__ == "__main__":
