@@ -50,16 +50,16 @@ class Settings:
     # more also reflects the light that the geometry volume blocks (needs occlusion), and
     # the reflected light reflects again as it propagates, so every order above 1 is in.
     bounces: int = 1
+    # The geometry volume also from the camera's G-buffer surfels (the paper's way: geometry
+    # the light does not see is known too). Off: from the RSMs alone (lpv/stability.py
+    # measures the flicker of both; splatted, the camera's add little).
+    camera_surfels: bool = True
     # Cascades: nested camera-centred volumes, finest first, each half the extent of the
     # next, snapped to whole cells (lpv/cascades.py). 0: one volume fitted to the scene's
     # bounds that does not follow the camera. None: 3 when the camera is inside the scene's
     # bounds, else 0 (cascades.default_count). cascade_extent [m]: the coarsest cascade's
     # side (None: the whole scene). snap False lets the grids move with the camera by
     # fractions of a cell (only to measure what snapping prevents: flicker).
-    # The geometry volume also from the camera's G-buffer surfels (the paper's way: geometry
-    # the light does not see is known too). Off: from the RSMs alone, which is steadier
-    # while the camera moves (lpv/stability.py measures both).
-    camera_surfels: bool = True
     cascades: int | None = None
     cascade_extent: float | None = None
     snap: bool = True
