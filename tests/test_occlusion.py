@@ -21,17 +21,19 @@ def _region_indirect(renderer, scene, **changes):
 
 def test_occlusion_keeps_light_out_of_the_dark_room(renderer):
     """Mean indirect in the dark room over that in the lit room, occlusion off over on.
-    Measured at 128^2: 0.0949 without occlusion, 0.0070 with it, 13.6x (the issue asks for
-    5x); the dark room alone gets 77x less. With the 2-band (direction-free) blocking
-    potential alone a wall across a cell stopped at most half of the light: 3.8x. The path
-    tracer's dark room gets no 1-bounce light."""
+    Measured at 128^2: 10.2x (the issue asks for 5x); the dark room alone gets 39x less.
+    Before the light was re-emitted along its travel direction (propagate.glsl) 13.6x and
+    77x: light that keeps its direction meets the walls more often, and a wall's blocking
+    A |n.w| / h^2 lets a tenth of the side faces' light through. With the 2-band
+    (direction-free) blocking potential alone a wall across a cell stopped at most half of
+    the light: 3.8x. The path tracer's dark room gets no 1-bounce light."""
     scene = lpv.load_scene("leak")
     free = _region_indirect(renderer, scene, occlusion=False)
     occluded = _region_indirect(renderer, scene, occlusion=True)
     ratio_free = free["dark_room"] / free["lit_room"]
     ratio_occluded = occluded["dark_room"] / occluded["lit_room"]
     assert ratio_occluded < ratio_free / 5.0, (ratio_free, ratio_occluded)
-    assert occluded["dark_room"] < free["dark_room"] / 40.0
+    assert occluded["dark_room"] < free["dark_room"] / 30.0
 
 
 def _lit_plane():
@@ -49,12 +51,13 @@ def _lit_plane():
 def test_a_lit_plane_lights_itself_less_with_occlusion(renderer):
     """A single lit plane in free space gets no light from itself in reality. The LPV's
     sideways-travelling light above it still reaches it through band 0; measured at the
-    plane's centre, indirect over direct: 0.494 without occlusion, 0.091 with it (32 steps).
-    Before the first step read the VPLs' lobes (propagate.glsl FIRST): 0.645 and 0.110
-    (0.129 with the 2-band blocking potential alone, 0.162 with bands 0 and 2 alone, see
-    geometry_volume.glsl). Not zero: after a few steps the light above the plane is nearly
-    isotropic, and what comes back down looks like light from the front (README, known
-    limits)."""
+    plane's centre, indirect over direct: 0.337 without occlusion, 0.095 with it (32 steps).
+    With the paper's re-emission about the face normals (propagate.glsl) 0.494 and 0.091;
+    before the first step read the VPLs' lobes (FIRST) 0.645 and 0.110 (0.129 with the
+    2-band blocking potential alone, 0.162 with bands 0 and 2 alone, see
+    geometry_volume.glsl). Not zero: every re-emitted lobe spreads over a hemisphere, so
+    light that left the plane at a grazing angle turns back down to it within a few steps,
+    and what comes back looks like light from the front (README, known limits)."""
     scene = _lit_plane()
     base, ratios = renderer.settings, {}
     for occlusion in (False, True):
@@ -63,7 +66,7 @@ def test_a_lit_plane_lights_itself_less_with_occlusion(renderer):
         c = slice(48, 80)
         ratios[occlusion] = f.aovs["indirect"][c, c].mean() / f.aovs["direct"][c, c].mean()
     renderer.settings = base
-    assert ratios[True] < 0.12 and ratios[True] < ratios[False] / 4, ratios
+    assert ratios[True] < 0.12 and ratios[True] < ratios[False] / 3, ratios
 
 
 def test_damping_attenuates_light_from_behind(ctx):

@@ -33,26 +33,47 @@ def test_one_step_reaches_exactly_the_six_neighbours_and_keeps_band0_energy():
     np.testing.assert_allclose(after[..., 0].sum(axis=(0, 1, 2)), [1.0, 2.0, 3.0], rtol=1e-12)
 
 
-def test_first_step_of_a_cosine_lobe_adds_the_clamped_2band_lobes_flux():
+def test_a_cosine_lobe_read_through_2band_sh_sends_1138_of_its_flux_and_the_share_undoes_it():
     """A VPL's 2-band lobe Phi/pi (1/4 + 1/2 n.w) is a third of its peak sideways and
-    negative behind; a step sends dOmega_f max(0, I(w_f)) through each face. With n = +y,
+    negative behind; a step reads dOmega_f max(0, I(w_f)) at each face. With n = +y,
     a = 2/sqrt(5) and b = 1/sqrt(5) (the side faces' directions, REFERENCE.md), in units
     of Phi/pi:
       towards +y:         front 0.4007 x 3/4, 4 sides 0.4234 x (1/4 + a/2)
       towards -y:         nothing (every value is negative)
       each of 4 sideways: front 0.4007 x 1/4, sides 0.4234 x (1/4 + b/2, 1/4 - b/2, 1/4, 1/4)
-    3.5755 in all, 1.138 Phi: the first step adds 13.8% flux, what the clamp removes of the
-    lobe's negative part. Isotropic light keeps its flux exactly (test above)."""
+    3.5755 in all, 1.138 Phi: read as it is, the step would add 13.8% flux, what the clamp
+    removes of the lobe's negative part. carried_share is the inverse, and a step from the
+    same cell (not read as injected) carries its flux exactly."""
     grid = Grid((0.0, 0.0, 0.0), 1.0, 5)
     vol = reference.inject(grid, [[2.5, 2.0, 2.5]], [[0.0, 1.0, 0.0]], [[1.0, 1.0, 1.0]])
-    after = reference.propagate_step(vol)
-    flux = after[..., 0, 0].sum() * math.sqrt(4 * math.pi)
     front, side = sh.FRONT_SOLID_ANGLE, sh.SIDE_SOLID_ANGLE
     a, b = 2 / math.sqrt(5), 1 / math.sqrt(5)
     up = front * 0.75 + 4 * side * (0.25 + a / 2)
     sideways = 4 * (front * 0.25 + side * ((0.25 + b / 2) + (0.25 - b / 2) + 0.5))
-    assert flux == pytest.approx((up + sideways) / math.pi, rel=1e-9)
-    assert flux == pytest.approx(1.138, abs=1e-3)
+    assert (up + sideways) / math.pi == pytest.approx(1.138, abs=1e-3)
+    np.testing.assert_allclose(reference.carried_share(vol)[2, 2, 2], math.pi / (up + sideways),
+                               rtol=1e-9)
+    after = reference.propagate_step(vol)
+    assert after[..., 0, 0].sum() * math.sqrt(4 * math.pi) == pytest.approx(1.0, rel=1e-9)
+    # Isotropic light, or light too weakly directional for any face value to be negative,
+    # is read exactly: its share is 1.
+    mild = np.zeros((1, 1, 1, 3, 4))
+    mild[..., 0], mild[..., 3] = 1.0, -0.3
+    np.testing.assert_allclose(reference.carried_share(mild), 1.0, rtol=1e-12)
+
+
+def test_every_step_carries_a_vpls_flux_exactly():
+    """Steps after the first read their source as_sent; in free space, before any light
+    leaves the grid, the flux after each of 6 steps is the VPL's. (Read as it is, the
+    2-band clamp added 3.9% in the second step of the paper's kernel, and with the light
+    re-emitted along its travel direction it stays directional: +46% after 16 steps.)"""
+    grid = Grid((0.0, 0.0, 0.0), 1.0, 15)
+    n = np.array([[0.48, -0.6, 0.64]])
+    current = reference.inject(grid, [[7.5, 7.5, 7.5] - 0.5 * n[0]], n, [[1.0, 2.0, 3.0]])
+    for k in range(6):
+        current = reference.propagate_step(current, injected=k == 0)
+        np.testing.assert_allclose(current[..., 0].sum(axis=(0, 1, 2)) * math.sqrt(4 * math.pi),
+                                   [1.0, 2.0, 3.0], rtol=1e-9)
 
 
 @pytest.mark.parametrize("normal", [(0.0, 1.0, 0.0), (0.6, 0.0, -0.8), (0.48, -0.6, 0.64)])
@@ -77,14 +98,21 @@ def test_first_step_of_injected_vpls_carries_their_flux_along_their_lobes(normal
     assert after[..., 0, 0].sum() * math.sqrt(4 * math.pi) == pytest.approx(1.5, rel=1e-9)
 
 
-def test_directional_part_of_a_uniform_field_decays_as_stated():
+def test_directional_part_of_a_uniform_field_keeps_two_thirds_a_step():
+    """A uniform field a + b.w, too weak in b for the clamp to act. Each face re-emits
+    dOmega_f/pi (a + b.w_f) as a lobe along w_f, whose function is 1/4 + 1/2 w_f.u, so its
+    band-1 part is 1/(2 pi) sum_f dOmega_f (b.w_f) w_f.u. The 30 directions' solid angles
+    give sum_f dOmega_f w_f w_f^T = (4 pi / 3) I (an isotropic tensor of trace 4 pi), hence
+    2/3 b.u: two thirds of the direction survive a step, band 0 all of it. (The paper's
+    lobe about the face normal keeps 0.3686, REFERENCE.md: light there forgets its
+    direction nearly twice as fast.)"""
     vol = np.zeros((9, 9, 9, 3, 4))
     vol[..., 0] = 1.0
     vol[..., 3] = -0.5  # a +x tilt
     after = reference.propagate_step(vol)
     centre = after[4, 4, 4, 0]
     assert centre[0] == pytest.approx(1.0, rel=1e-9)
-    assert centre[3] / -0.5 == pytest.approx(0.3686, abs=2e-4)
+    assert centre[3] / -0.5 == pytest.approx(2.0 / 3.0, rel=1e-9)
 
 
 def test_propagation_accumulates_every_iteration_from_the_previous_one():
@@ -99,24 +127,33 @@ def test_propagation_accumulates_every_iteration_from_the_previous_one():
 
 
 def test_point_source_irradiance_without_gain():
-    """An isotropic point source of flux Phi in free space: near the source the LPV's
-    irradiance on a surface facing it matches Phi/(4 pi r^2) within a factor of 2 with no
-    gain constant; farther out it is cut off by the iteration count (light moves one cell
-    per iteration and, with 2-band SH, spreads sideways), so more iterations reach farther.
-    Measured: ratios 0.98, 1.22, 0.75 at r = 1, 2, 3 cells after 8 iterations."""
+    """An isotropic point source of flux Phi in free space: on a surface facing it at
+    r = 2, 4 and 8 cells, along an axis, a face diagonal, a body diagonal and (2, 1, 0),
+    the LPV's irradiance over Phi/(4 pi r^2), with no gain constant. Measured after 32
+    steps: 2.19/2.17/1.24, 1.06/1.28/0.98, 0.69/1.04/0.90, 1.20/1.38/1.02; after 8, at
+    8 cells, 0.12 at most: light reaches about as far as the steps go. Along the axes the
+    light runs ahead (a front face re-emits along the axis itself), a factor of 3 over
+    the body diagonal near the source; the paper's kernel was more even there (1.85
+    against 1.33) but reached 8 cells with 0.34-0.43."""
     n = 33
     grid = Grid((-n / 2, -n / 2, -n / 2), 1.0, n)
     vol = np.zeros((n, n, n, 3, 4))
     flux = 100.0
     vol[16, 16, 16, :, 0] = flux / math.sqrt(4 * math.pi)  # intensity Phi/(4 pi) everywhere
-    r = np.arange(1.0, 7.0)
-    pts = np.stack([r, np.zeros_like(r), np.zeros_like(r)], axis=1)
-    normals = np.tile([-1.0, 0.0, 0.0], (len(r), 1))
+    r = np.array([2.0, 4.0, 8.0])
     exact = flux / (4 * math.pi * r ** 2)
-    ratio = {k: reference.irradiance(reference.propagate(vol, k)[0], grid, pts, normals)[:, 0] / exact
-             for k in (8, 24)}
-    assert np.all(ratio[8][:3] > 0.5) and np.all(ratio[8][:3] < 2.0), ratio[8]
-    assert ratio[24][5] > 5 * ratio[8][5]
+    ratios = {}
+    for steps in (8, 32):
+        acc, _ = reference.propagate(vol, steps)
+        for d in ((1, 0, 0), (1, 1, 0), (1, 1, 1), (2, 1, 0)):
+            d = np.array(d, float) / np.linalg.norm(d)
+            pts, normals = r[:, None] * d, np.tile(-d, (len(r), 1))
+            ratios[steps, tuple(d)] = reference.irradiance(acc, grid, pts, normals)[:, 0] / exact
+    for (steps, _), ratio in ratios.items():
+        if steps == 32:
+            assert np.all(ratio > 0.6) and np.all(ratio < 2.5), ratios
+        else:
+            assert ratio[2] < 0.2, ratios
 
 
 def test_sample_is_exact_at_cell_centres_and_linear_between():
@@ -156,8 +193,12 @@ def test_light_split_by_distance_between_cascades_reaches_farther():
     """lpv/cascades.py: a point's finest cascade gives the light of its first near_steps
     steps, the coarser one (cells twice as large) its light beyond near_steps / 2 of its own
     steps. Above a lit 6 x 6-cell patch (16^3 grids), irradiance over the exact value
-    sum M/pi cos^2/d^2 dA: measured at 6, 8 and 10 cells up, the fine grid alone with all
-    16 steps 0.199, 0.041, 0.005; split 0.565, 0.567, 0.497."""
+    sum M/pi cos^2/d^2 dA, measured at 6, 8 and 10 cells up: the fine grid alone with all
+    16 steps 0.527, 0.333, 0.153; split 0.509, 0.318, 0.306. Near, the split costs little;
+    farther, the coarser grid carries the light on (12 up is in the fine grid's blend
+    zone: 0.039 against 0.601). (With the
+    paper's kernel, whose light hardly drifts, alone gave 0.199, 0.041, 0.005 at 6-10 and
+    split 0.565, 0.567, 0.497.)"""
     from lpv.cascades import near_steps
 
     fine, coarse = Grid((0.0, 0.0, 0.0), 1.0, 16), Grid((-8.0, -8.0, -8.0), 2.0, 16)
@@ -176,7 +217,7 @@ def test_light_split_by_distance_between_cascades_reaches_farther():
     full, _ = accumulate(fine, 16)
     fine_acc, fine_far = accumulate(fine, near_steps(16))
     coarse_acc, coarse_far = accumulate(coarse, 16)
-    for height, alone_below, split_above in ((6, 0.3, 0.45), (8, 0.1, 0.45), (10, 0.02, 0.4)):
+    for height, alone_below, split_above in ((6, 0.6, 0.45), (8, 0.4, 0.27), (10, 0.2, 0.25)):
         p, n = np.array([[8.0, 1.0 + height, 8.0]]), np.array([[0.0, -1.0, 0.0]])
         d2 = (points[:, 0] - 8) ** 2 + height ** 2 + (points[:, 2] - 8) ** 2
         exact = (height ** 2 / d2 ** 2).sum() / math.pi

@@ -12,13 +12,15 @@ cells only, so the light in the volume does not swim or flicker from frame to fr
 Because each origin is a whole multiple of its cell size and a parent's cell is twice its
 child's, every cell of a nested grid lies inside exactly one cell of its parent.
 
-Light is split between the cascades by how far it has travelled: a step moves light one
-cell, so after k steps of a cascade of cell h it has travelled k h. A point's finest
-cascade gives the light of its first NEAR_STEPS steps (NEAR_STEPS h), each coarser one the
-light of its steps NEAR_STEPS / 2 + 1 .. NEAR_STEPS (the next stretch, as its cells are
+Light is split between the cascades by how far it has travelled: a step moves light at
+most one cell, so after k steps of a cascade of cell h it has travelled up to k h (the
+front of it; the bulk drifts slower, benchmarks/README.md "Propagation kernel"). A point's
+finest cascade gives the light of its first NEAR_STEPS steps (NEAR_STEPS h), each coarser
+one the light of its steps NEAR_STEPS / 2 + 1 .. NEAR_STEPS (the next stretch, as its cells are
 twice as large), and the coarsest all its steps beyond NEAR_STEPS / 2. Each stretch of
 path is counted once, and the light reaches as far as the coarsest cascade carries it:
-the 2-band volume carries light some 6-8 of its cells, so a nested grid alone left most of
+the 2-band volume carries light some 8-12 of its cells (above a lit floor, after 32 steps,
+0.40 of the exact irradiance 8 cells up, 0.15 at 12), so a nested grid alone left most of
 the scene beyond that dark (benchmarks/README.md, "Reach"). Nested cascades so need only
 NEAR_STEPS steps, and a nested cascade takes in, through its faces, the light of its
 parent's first NEAR_STEPS / 2 steps (the light from outside it of the same stretch).

@@ -29,8 +29,8 @@ class Settings:
     width: int = 640
     height: int = 360
     grid: int = 32            # cells per side of the light volume
-    # Propagation steps; light moves one cell per step. None: as many as the grid has cells
-    # per side, so that light can cross the whole volume. (CryEngine's 8 steps carry light
+    # Propagation steps; light moves at most one cell per step. None: as many as the grid
+    # has cells per side, so that light can cross the whole volume. (CryEngine's 8 steps carry light
     # only 8 cells: in a 32^3 grid fitted to the Cornell box the ceiling then gets none.)
     iterations: int | None = None
     rsm: int = 256            # reflective shadow map side: rsm^2 VPLs per light

@@ -99,6 +99,8 @@ def test_propagation_matches_oracle(ctx, programs, iterations):
     acc.write(vol)
     last = PropagatePass(ctx, programs).run(grid, iterations, first, spare, acc)
     expected_acc, expected_last = reference.propagate(vol, iterations)
+    # The ping-pong volumes hold each iteration as it is sent on (propagate.glsl).
+    expected_last = reference.as_sent(expected_last)
     for got, want in ((last.read(), expected_last), (acc.read(), expected_acc)):
         np.testing.assert_allclose(got, want, rtol=1e-4, atol=1e-5 * np.abs(want).max())
     for v in (first, spare, acc):

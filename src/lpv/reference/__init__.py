@@ -9,7 +9,7 @@ from .geometry import blocking, geometry_grid, inject_geometry
 from .inject import inject
 from .lookup import irradiance, sample
 from .placement import world_vertices
-from .propagate import propagate, propagate_step
+from .propagate import as_sent, carried_share, propagate, propagate_step
 from .tonemap import tonemap
 
 __all__ = ["blocking", "cascaded_irradiance", "inflow_shell", "geometry_grid", "glossy_radiance", "inject", "inject_geometry", "irradiance", "propagate", "propagate_step", "sample",

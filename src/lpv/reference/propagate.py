@@ -61,6 +61,31 @@ def as_lobes(volume: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return a - 0.5 * length, peak, n
 
 
+def carried_share(volume: np.ndarray) -> np.ndarray:
+    """(..., 3): per cell and colour, the share of what the 30 faces would read that a step
+    sends on, flux / read, so that each step carries exactly the cell's flux.
+
+    2-band SH with band-0 value a and band-1 value b.w at w has flux F = 4 pi a (the
+    integral of a + b.w over the sphere). A step reads Q = sum_f dOmega_f max(0, I(w_f)).
+    The 30 directions come in opposite pairs with equal solid angles, so without the clamp
+    Q = sum_f dOmega_f (a + b.w_f) = 4 pi a = F exactly (isotropic light, and any light
+    with a >= |b.w_f| everywhere); the clamp only adds, where light is directional enough
+    for some face value to be negative: Q = 1.138 F for one VPL's lobe, and every step adds
+    again. So F / Q <= 1, and 1 wherever the clamp does not act."""
+    read = np.zeros(volume.shape[:-1])
+    for _, faces in sh.propagation_faces():
+        for solid_angle, w, _ in faces:
+            read += solid_angle * np.maximum(0.0, volume @ sh.basis(w))
+    flux = 4.0 * math.pi * sh.Y00 * volume[..., 0]
+    return np.where((flux > 0) & (read > 0), flux / np.maximum(read, 1e-300), 0.0)
+
+
+def as_sent(volume: np.ndarray) -> np.ndarray:
+    """The light a step sends on from each cell: its SH scaled by carried_share. The GPU's
+    ping-pong volumes hold each iteration's light in this form (propagate.glsl)."""
+    return volume * carried_share(volume)[..., None]
+
+
 def _intensity(src: np.ndarray, lobes, w: np.ndarray) -> np.ndarray:
     """max(0, I(w)) of SH volumes (..., 3, 4), or, where `lobes` (as_lobes of the same
     cells) is given, their isotropic light plus lobe."""
@@ -96,8 +121,16 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
     Light leaving source s towards its neighbour d = s + m crosses the 5 faces of d other
     than the shared one. Through a face of solid angle dOmega (seen from s's centre) in
     direction w_f flows the flux Phi_f = dOmega * max(0, I_s(w_f)); d re-emits it as a
-    clamped cosine lobe about the face's outward normal n_f, whose intensity integrates to
-    Phi_f when scaled by 1/pi: coeffs += dOmega/pi * max(0, I_s(w_f)) * lobe(n_f).
+    clamped cosine lobe along w_f, the direction it travels, whose intensity integrates to
+    Phi_f when scaled by 1/pi: coeffs += dOmega/pi * max(0, I_s(w_f)) * lobe(w_f). Each
+    source is read as as_sent has it, so that the 30 faces carry its flux exactly.
+
+    The paper re-emits a side face's light along the face's normal n_f instead: light
+    that went 27 degrees off the axis leaves sideways, at 90 degrees, and a lit floor's
+    light turns parallel to it within a step or two. The field then diffuses with almost
+    no drift: a plane wave's centre of light moves 0.08 cells a step, and above a lit
+    floor 12 cells up the accumulated light is 0.7% of the exact irradiance after 32
+    steps (benchmarks/README.md, "Propagation kernel").
 
     With the occluders' axis shares (n+1)^3 x 3 (geometry.inject_geometry), each face's
     flux is multiplied by 1 - B(w_f), the blocking potential at the shared face in the
@@ -105,24 +138,26 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
     reflected. With
     `outside` (see _from_neighbour), light also enters from beyond the grid's faces.
     `injected`: the volume is the injected light, each cell read as its VPLs' lobes
-    (as_lobes); light from `outside` is read through the SH as usual.
+    (as_lobes), which carry their flux already; light from `outside` is read as_sent.
     """
     out = np.zeros_like(volume)
     lobes = as_lobes(volume) if injected else None
+    sent = volume if injected else as_sent(volume)
+    outside = None if outside is None else as_sent(outside)
     inside = np.ones(volume.shape[:3] + (1,))
     for m, faces in sh.propagation_faces():
-        src = _from_neighbour(volume, m, outside)
+        src = _from_neighbour(sent, m, outside)
         src_lobes = None if lobes is None else tuple(_from_neighbour(x, m) for x in lobes)
         from_inside = _from_neighbour(inside, m)  # 0 where the neighbour is beyond the grid
         at_face = None if axes is None else _at_shared_faces(axes, m)
-        for solid_angle, w, normal in faces:
+        for solid_angle, w, _ in faces:
             transmitted = 1.0 if axes is None else (1.0 - blocking_of(at_face, w))[..., None]
             intensity = _intensity(src, None, w)  # (n, n, n, 3)
             if src_lobes is not None:
                 intensity = np.where(from_inside > 0, _intensity(src, src_lobes, w), intensity)
-            out += (solid_angle / math.pi) * (transmitted * intensity)[..., None] * sh.cosine_lobe(normal)
+            out += (solid_angle / math.pi) * (transmitted * intensity)[..., None] * sh.cosine_lobe(w)
     if axes is not None and albedo is not None:
-        out += _reflected(volume, axes, albedo, lobes)
+        out += _reflected(sent, axes, albedo, lobes)
     return out
 
 

@@ -35,7 +35,8 @@ class PropagatePass:
         cascade's light beyond its first k steps). With `snapshot` = (k, call): call(acc)
         once `acc` holds the sum of the first k iterations (0: the injected light alone),
         for the glossy lookup's earlier accumulation. Returns the volume holding the last
-        iteration (first or spare)."""
+        iteration (first or spare) as the next step would send it on (reference.as_sent;
+        `acc` gets each iteration as it is)."""
         # A variant per feature set, so that what is off costs nothing; of each, one that
         # reads binding 0 and writes 1 (even steps) and one the other way (odd steps).
         features = {"OCCLUSION": int(faces is not None),

@@ -1,8 +1,12 @@
 // One propagation iteration, gathered per destination cell: from each of its 6 neighbours
 // s = c - m, the light crossing the 5 faces of c other than the shared one is
-//   dOmega_f / pi * max(0, I_s(w_f)) * lobe(n_f)
-// (flux through the face, re-emitted as a cosine lobe about the face normal; lpv/sh.py and
-// lpv/reference/propagate.py derive it). The result goes to dst and is added to acc.
+//   dOmega_f / pi * max(0, I_s(w_f)) * lobe(w_f)
+// (flux through the face, re-emitted as a cosine lobe along the direction it travels; the
+// paper's lobe about the face normal turns side-face light by 63 degrees and the field
+// stops moving: lpv/sh.py and lpv/reference/propagate.py derive both). The result goes to
+// acc as it is, and to dst as it will be sent on: per colour scaled by carried_share, so
+// that the 30 faces of the next step carry exactly the cell's flux (the clamp of
+// max(0, I) adds up to 13.8% a step where light is directional; reference as_sent).
 // With occlusion, each face's flux is first multiplied by 1 - B(w_f), the blocking
 // potential in that face's direction, interpolated at the centre of the face that the
 // source and destination share (where the light crosses into the destination), evaluated
@@ -22,8 +26,8 @@
 // With inflow (the first iteration of a cascade nested in a coarser one), a neighbour
 // outside the grid is not empty: it holds the parent cascade's light of its first
 // near_steps / 2 steps there (accumulated - far: the stretch of path the nested grid
-// covers, lpv/cascades.py), which enters once through the grid's faces and then propagates
-// inside. That is the sum over those iterations of the light passing the cell, so entering
+// covers, lpv/cascades.py), read as sent on (carried_share), which enters once through the
+// grid's faces and then propagates inside. That is the sum over those iterations of the light passing the cell, so entering
 // once, it brings in what they carried across that face (the light of everything outside
 // the nested grid). Radiances match when I_nested = (h / H)^2 I_parent (the shading reads
 // a cell of side h as I / h^2).
@@ -66,6 +70,14 @@ vec3 geometry_uvw(vec3 p) { return (p + 0.5) / float(grid_n + 1); }
 
 vec4 out_r, out_g, out_b;
 vec4 src_cr, src_cg, src_cb;  // the R, G, B SH of the cell light is taken from
+
+// Band 0 value a and band 1 value b.w at w of one colour's SH.
+float band0(vec4 c) { return c.x * sh_basis(vec3(0.0, 0.0, 1.0)).x; }
+vec3 band1(vec4 c) {
+    return vec3(dot(c.yzw, sh_basis(vec3(1.0, 0.0, 0.0)).yzw),
+                dot(c.yzw, sh_basis(vec3(0.0, 1.0, 0.0)).yzw),
+                dot(c.yzw, sh_basis(vec3(0.0, 0.0, 1.0)).yzw));
+}
 #if FIRST
 bool src_lobes;               // the source is in the grid: read as lobes
 vec3 src_iso, src_peak;       // per colour
@@ -84,10 +96,8 @@ float face_quadrature(vec3 n) {
 
 // One colour's SH as isotropic light plus a lobe: band 0 is a, band 1 is b.w at w.
 void as_lobe(vec4 c, out float iso, out float peak, out vec3 n) {
-    float a = max(c.x * sh_basis(vec3(0.0, 0.0, 1.0)).x, 0.0);
-    vec3 b = vec3(dot(c.yzw, sh_basis(vec3(1.0, 0.0, 0.0)).yzw),
-                  dot(c.yzw, sh_basis(vec3(0.0, 1.0, 0.0)).yzw),
-                  dot(c.yzw, sh_basis(vec3(0.0, 0.0, 1.0)).yzw));
+    float a = max(band0(c), 0.0);
+    vec3 b = band1(c);
     float len = length(b);
     n = len > 0.0 ? b / len : vec3(0.0);
     len = min(len, 2.0 * a);
@@ -95,6 +105,29 @@ void as_lobe(vec4 c, out float iso, out float peak, out vec3 n) {
     peak = len > 0.0 ? 2.0 * len / face_quadrature(n) : 0.0;
 }
 #endif
+
+// How much the clamp adds to one opposite pair of faces, whose values are a +- x:
+// max(0, a + x) + max(0, a - x) = 2a + max(0, |x| - a).
+float clamp_excess(float x, float a) { return max(0.0, abs(x) - a); }
+
+// F / Q for one colour: its flux F = 4 pi a over Q = sum of dOmega_f max(0, a + b.w_f) over
+// the 30 faces (reference/propagate.py carried_share). The faces pair up as +-w_f, so
+// Q = F + the clamp's excess of each pair: the 3 front pairs +-e_k, and the 12 side pairs
+// +-(SIDE_MAIN e_k +- SIDE_SIDE e_j), k != j.
+float carried_share(vec4 c) {
+    float a = band0(c);
+    if (a <= 0.0) return 0.0;
+    vec3 b = band1(c), x = SIDE_MAIN * b, y = SIDE_SIDE * b;
+    float front = clamp_excess(b.x, a) + clamp_excess(b.y, a) + clamp_excess(b.z, a);
+    float side = clamp_excess(x.x + y.y, a) + clamp_excess(x.x - y.y, a)
+               + clamp_excess(x.x + y.z, a) + clamp_excess(x.x - y.z, a)
+               + clamp_excess(x.y + y.x, a) + clamp_excess(x.y - y.x, a)
+               + clamp_excess(x.y + y.z, a) + clamp_excess(x.y - y.z, a)
+               + clamp_excess(x.z + y.x, a) + clamp_excess(x.z - y.x, a)
+               + clamp_excess(x.z + y.y, a) + clamp_excess(x.z - y.y, a);
+    float flux = 4.0 * PI * a;
+    return flux / (flux + FRONT_SOLID_ANGLE * front + SIDE_SOLID_ANGLE * side);
+}
 
 void load_source(ivec3 cell) {
     int i = cell_index(cell), n3 = cell_count();
@@ -125,6 +158,9 @@ void load_inflow(ivec3 cell) {
     src_cr = scale * (texture(lpv_r, uvw) - texture(far_r, uvw));
     src_cg = scale * (texture(lpv_g, uvw) - texture(far_g, uvw));
     src_cb = scale * (texture(lpv_b, uvw) - texture(far_b, uvw));
+    src_cr *= carried_share(src_cr);
+    src_cg *= carried_share(src_cg);
+    src_cb *= carried_share(src_cb);
 #if FIRST
     src_lobes = false;  // the parent's accumulated light, not injected lobes
 #endif
@@ -137,9 +173,9 @@ layout(std430, binding = 3) readonly buffer Faces { vec4 faces[]; };
 
 vec3 axes_at(vec3 face) { return geometry_axes(texture(geometry, geometry_uvw(face))); }
 
-void through_face(vec3 w, vec3 normal, float solid_angle, float transmitted) {
+void through_face(vec3 w, float solid_angle, float transmitted) {
     vec3 intensity = transmitted * source_intensity(w);
-    vec4 lobe = sh_cosine_lobe(normal) * (solid_angle / PI);
+    vec4 lobe = sh_cosine_lobe(w) * (solid_angle / PI);
     out_r += intensity.r * lobe;
     out_g += intensity.g * lobe;
     out_b += intensity.b * lobe;
@@ -167,11 +203,11 @@ void from_neighbour(ivec3 c, ivec3 m) {
 #else
     vec3 transmitted = vec3(1.0);
 #endif
-    through_face(f, f, FRONT_SOLID_ANGLE, transmitted.x);
-    through_face(SIDE_MAIN * f + SIDE_SIDE * f.yzx, f.yzx, SIDE_SOLID_ANGLE, transmitted.y);
-    through_face(SIDE_MAIN * f - SIDE_SIDE * f.yzx, -f.yzx, SIDE_SOLID_ANGLE, transmitted.y);
-    through_face(SIDE_MAIN * f + SIDE_SIDE * f.zxy, f.zxy, SIDE_SOLID_ANGLE, transmitted.z);
-    through_face(SIDE_MAIN * f - SIDE_SIDE * f.zxy, -f.zxy, SIDE_SOLID_ANGLE, transmitted.z);
+    through_face(f, FRONT_SOLID_ANGLE, transmitted.x);
+    through_face(SIDE_MAIN * f + SIDE_SIDE * f.yzx, SIDE_SOLID_ANGLE, transmitted.y);
+    through_face(SIDE_MAIN * f - SIDE_SIDE * f.yzx, SIDE_SOLID_ANGLE, transmitted.y);
+    through_face(SIDE_MAIN * f + SIDE_SIDE * f.zxy, SIDE_SOLID_ANGLE, transmitted.z);
+    through_face(SIDE_MAIN * f - SIDE_SIDE * f.zxy, SIDE_SOLID_ANGLE, transmitted.z);
 }
 
 // Flux [W] this cell sends through the 5 far faces of its neighbour c + m that the
@@ -211,9 +247,9 @@ void main() {
     EACH_NEIGHBOUR(reflect_towards, c);
 #endif
     int i = cell_index(c), n3 = cell_count();
-    dst[i] = out_r;
-    dst[n3 + i] = out_g;
-    dst[2 * n3 + i] = out_b;
+    dst[i] = out_r * carried_share(out_r);  // as the next step sends it on
+    dst[n3 + i] = out_g * carried_share(out_g);
+    dst[2 * n3 + i] = out_b * carried_share(out_b);
     acc[i] += out_r;
     acc[n3 + i] += out_g;
     acc[2 * n3 + i] += out_b;
