@@ -186,7 +186,7 @@ def _write_random(textures, rng, n, layers):
 @pytest.mark.parametrize("cascades", [0, 3])
 def test_gpu_glossy_term_matches_reference_on_random_volumes(ctx, cascades):
     """The glossy scene's G-buffer, random final and earlier accumulations (and with
-    cascades, random light beyond their first near_steps / 2 steps): the shading
+    cascades, random light beyond their first far_from(near_steps) steps): the shading
     pass's glossy AOV equals the numpy march (reference.glossy_radiance) times the lobe's
     directional albedo from the table, at every glossy pixel."""
     settings = lpv.Settings(width=64, height=64, grid=16, cascades=cascades)

@@ -191,15 +191,15 @@ def test_reflection_returns_at_most_albedo_times_the_light_sent():
 
 def test_light_split_by_distance_between_cascades_reaches_farther():
     """lpv/cascades.py: a point's finest cascade gives the light of its first near_steps
-    steps, the coarser one (cells twice as large) its light beyond near_steps / 2 of its own
-    steps. Above a lit 6 x 6-cell patch (16^3 grids), irradiance over the exact value
+    steps, the coarser one (cells twice as large) its light after far_from(near_steps) of
+    its own steps. Above a lit 6 x 6-cell patch (16^3 grids), irradiance over the exact value
     sum M/pi cos^2/d^2 dA, measured at 6, 8 and 10 cells up: the fine grid alone with all
-    16 steps 0.527, 0.333, 0.153; split 0.509, 0.318, 0.306. Near, the split costs little;
-    farther, the coarser grid carries the light on (12 up is in the fine grid's blend
-    zone: 0.039 against 0.601). (With the
-    paper's kernel, whose light hardly drifts, alone gave 0.199, 0.041, 0.005 at 6-10 and
+    16 steps 0.527, 0.333, 0.153; split 0.714, 0.950, 1.038. With the coarser light taken
+    after near_steps / 2 of its steps instead, as for light that moves a cell a step, the
+    split left a gap where neither grid's stretch has the light: 0.509, 0.318, 0.306. (With
+    the paper's kernel, whose light hardly drifts, alone gave 0.199, 0.041, 0.005 and that
     split 0.565, 0.567, 0.497.)"""
-    from lpv.cascades import near_steps
+    from lpv.cascades import far_from, near_steps
 
     fine, coarse = Grid((0.0, 0.0, 0.0), 1.0, 16), Grid((-8.0, -8.0, -8.0), 2.0, 16)
     xs = np.arange(5, 11) + 0.5
@@ -208,16 +208,16 @@ def test_light_split_by_distance_between_cascades_reaches_farther():
     normals = np.tile([0.0, 1.0, 0.0], (len(points), 1))
 
     def accumulate(grid, steps):
-        """(all steps' light, light beyond the first near_steps(16) // 2 steps)."""
-        acc, _ = reference.propagate(reference.inject(grid, points, normals, np.ones((len(points), 3))), steps)
-        near, _ = reference.propagate(reference.inject(grid, points, normals, np.ones((len(points), 3))),
-                                      near_steps(16) // 2)
+        """(all steps' light, light after the first far_from(near_steps(16)) steps)."""
+        injected = reference.inject(grid, points, normals, np.ones((len(points), 3)))
+        acc, _ = reference.propagate(injected, steps)
+        near, _ = reference.propagate(injected, far_from(near_steps(16)))
         return acc, acc - near
 
     full, _ = accumulate(fine, 16)
     fine_acc, fine_far = accumulate(fine, near_steps(16))
     coarse_acc, coarse_far = accumulate(coarse, 16)
-    for height, alone_below, split_above in ((6, 0.6, 0.45), (8, 0.4, 0.27), (10, 0.2, 0.25)):
+    for height, alone_below, split_above in ((6, 0.6, 0.65), (8, 0.4, 0.85), (10, 0.2, 0.9)):
         p, n = np.array([[8.0, 1.0 + height, 8.0]]), np.array([[0.0, -1.0, 0.0]])
         d2 = (points[:, 0] - 8) ** 2 + height ** 2 + (points[:, 2] - 8) ** 2
         exact = (height ** 2 / d2 ** 2).sum() / math.pi
@@ -225,4 +225,4 @@ def test_light_split_by_distance_between_cascades_reaches_farther():
         alone = reference.cascaded_irradiance([full], [fine], p, n)[0, 0] / exact
         split = reference.cascaded_irradiance([fine_acc, coarse_acc], [fine, coarse], p, n,
                                               fars=[fine_far, coarse_far])[0, 0] / exact
-        assert alone < alone_below and split > split_above, (height, alone, split)
+        assert alone < alone_below and split_above < split < 1.25, (height, alone, split)

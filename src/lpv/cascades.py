@@ -12,18 +12,23 @@ cells only, so the light in the volume does not swim or flicker from frame to fr
 Because each origin is a whole multiple of its cell size and a parent's cell is twice its
 child's, every cell of a nested grid lies inside exactly one cell of its parent.
 
-Light is split between the cascades by how far it has travelled: a step moves light at
-most one cell, so after k steps of a cascade of cell h it has travelled up to k h (the
-front of it; the bulk drifts slower, benchmarks/README.md "Propagation kernel"). A point's
-finest cascade gives the light of its first NEAR_STEPS steps (NEAR_STEPS h), each coarser
-one the light of its steps NEAR_STEPS / 2 + 1 .. NEAR_STEPS (the next stretch, as its cells are
-twice as large), and the coarsest all its steps beyond NEAR_STEPS / 2. Each stretch of
-path is counted once, and the light reaches as far as the coarsest cascade carries it:
-the 2-band volume carries light some 8-12 of its cells (above a lit floor, after 32 steps,
-0.40 of the exact irradiance 8 cells up, 0.15 at 12), so a nested grid alone left most of
-the scene beyond that dark (benchmarks/README.md, "Reach"). Nested cascades so need only
-NEAR_STEPS steps, and a nested cascade takes in, through its faces, the light of its
-parent's first NEAR_STEPS / 2 steps (the light from outside it of the same stretch).
+Light is split between the cascades by how long it has travelled: a step moves light at
+most one cell, so after k steps of a cascade of cell h it has gone at most k h, and in a
+grid of cells twice as large a step takes it twice as far. A point's finest cascade gives
+the light of its first NEAR_STEPS steps, each coarser one the light of its steps after
+far_from(NEAR_STEPS) up to NEAR_STEPS, and the coarsest all its steps after
+far_from(NEAR_STEPS): each stretch of the light's path from one cascade, the next stretch
+from the next, whose cells are twice as large. The stretches meet where a coarser grid's
+light has spread as far as the finer one's at its last step. The light's front moves a
+cell a step, but most of it diffuses (benchmarks/README.md, "Propagation kernel"): its
+spread grows about as the square root of the steps, so a grid of twice the cells matches
+NEAR_STEPS fine steps after NEAR_STEPS / 4 of its own, not far_from(NEAR_STEPS). Light reaches
+as far as the coarsest cascade carries it; one grid carries it some 8-12 of its cells
+(above a lit floor, after 32 steps, 0.40 of the exact irradiance 8 cells up, 0.15 at 12),
+so a nested grid alone left most of the scene dark (benchmarks/README.md, "Reach").
+Nested cascades so need only NEAR_STEPS steps, and a nested cascade takes in, through its
+faces, its parent's light of its first far_from(NEAR_STEPS) steps (the light from outside
+it of the same stretch).
 """
 from __future__ import annotations
 
@@ -40,16 +45,27 @@ SPARE_CELLS = 2
 
 DEFAULT_COUNT = 3  # CryEngine's
 # Steps of a nested cascade's own stretch of path (see above). In the numpy oracle, above a
-# lit patch, the split at 8, 12 and 16 fine steps gave 1.14, 1.00 and 0.88 of the exact
-# irradiance 8 cells up (one fine grid alone: 0.18); 12 keeps the fine stretch within the
-# reach where one grid follows the exact value.
+# lit 12 x 12-cell patch, a fine grid's first N steps and a grid of twice its cells after
+# N / 4 gave at 4, 6 and 8 fine cells up 0.78, 0.85, 0.96 (N = 8), 0.80, 0.81, 0.89
+# (N = 12), 0.80, 0.76, 0.84 (N = 16) of the exact irradiance (after N / 2, as for light
+# that moves a cell a step: 0.67, 0.46, 0.41 for N = 12). 12 keeps the fine stretch within
+# the reach where one grid follows the exact value (benchmarks/README.md, "Reach").
 NEAR_STEPS = 12
 
 
 def near_steps(steps: int) -> int:
     """A nested cascade's steps when the coarsest takes `steps`: NEAR_STEPS, or fewer when
-    fewer are asked for; even, so that the coarser one's stretch starts on a whole step."""
-    return max(2 * (min(NEAR_STEPS, steps) // 2), 0)
+    fewer are asked for; a multiple of 4, so that the coarser one's stretch starts on a
+    whole step."""
+    return max(4 * (min(NEAR_STEPS, steps) // 4), 0)
+
+
+def far_from(near: int) -> int:
+    """The steps of a cascade's light that finer cascades (of `near` steps) take: its light
+    after them is its far light. The spread of the propagated light grows about as the
+    square root of the steps (it diffuses), so a grid of cells twice as large spreads its
+    light as far as a finer one's `near` steps after near / 4 of its own (see above)."""
+    return near // 4
 
 
 def default_count(lo, hi, camera: Camera) -> int:

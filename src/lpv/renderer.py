@@ -107,7 +107,7 @@ class Renderer:
             out["light_volume"] = v.a.nbytes
             out["accumulated_per_cascade"] = v.textures.layer_nbytes
             out["volumes_total"] = v.a.nbytes + v.b.nbytes + v.acc.nbytes + v.textures.nbytes
-            if v.fars is not None:  # each cascade's light beyond its first near_steps / 2 steps
+            if v.fars is not None:  # each cascade's light after its first far_from(near) steps
                 out["far_per_cascade"] = v.fars.layer_nbytes
                 out["volumes_total"] += v.far.nbytes + v.fars.nbytes
         if "inject" in self._sized:
@@ -269,8 +269,8 @@ class Renderer:
         is `lamp_bound` [W/sr], or with `bounce` the G-buffer patches' VPLs of their light
         instead), build the geometry volume and propagate, cascade by cascade; leave every
         cascade's accumulated light in its layer of volumes.textures, that beyond its first
-        near_steps / 2 steps in its layer of volumes.fars (lpv/cascades.py: the split of
-        the light between cascades), and with `early` the accumulation GLOSSY_CELLS steps
+        far_from(near_steps) steps in its layer of volumes.fars (lpv/cascades.py: the split
+        of the light between cascades), and with `early` the accumulation GLOSSY_CELLS steps
         before the last in its layer of that (the glossy march's)."""
         s, ctx, timer = self.settings, self.ctx, self.timer
         inject = self._resource("inject", s.grid, lambda: InjectPass(ctx, self.programs, s.grid))
@@ -317,7 +317,7 @@ class Renderer:
             snapshot = None
             if early is not None:
                 snapshot = (max(steps - GLOSSY_CELLS, 0), lambda acc, c=c: early.upload(acc, c))
-            far = (volumes.far, near // 2) if volumes.far is not None else None
+            far = (volumes.far, cascades.far_from(near)) if volumes.far is not None else None
             with timer("propagate"):
                 self.propagate_pass.run(grid, steps, volumes.a, volumes.b, volumes.acc,
                                         occluders, albedo, inflow, snapshot, faces, far)
@@ -387,8 +387,8 @@ class _Volumes:
         self.n = n
         self.a, self.b, self.acc = (LightVolume(ctx, n) for _ in range(3))
         self.textures = VolumeTextures(ctx, n, layers)
-        # Each cascade's light beyond its first near_steps / 2 steps (lpv/cascades.py), summed
-        # in `far` as it propagates; one volume needs none.
+        # Each cascade's light beyond its first far_from(near_steps) steps (lpv/cascades.py),
+        # summed in `far` as it propagates; one volume needs none.
         self.far = LightVolume(ctx, n) if layers > 1 else None
         self.fars = VolumeTextures(ctx, n, layers) if layers > 1 else None
 

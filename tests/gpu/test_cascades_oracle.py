@@ -27,7 +27,7 @@ def _random_light(rng, n):
 
 
 def test_inflow_from_the_parent_and_far_light_match_oracle(ctx, programs):
-    """The nested grid takes in its parent's light of its first near_steps / 2 steps (its
+    """The nested grid takes in its parent's light of its first far_from(near_steps) steps (its
     accumulated light less its far light) and, asked to, sums its own light beyond its
     first step apart (`far`)."""
     rng = np.random.default_rng(7)
@@ -60,7 +60,7 @@ def test_cascaded_shading_matches_oracle_lookup(ctx):
     """A camera inside sunroom, close to the sofa: 3 cascades by default, the finer two on
     the sofa and the floor near it. The indirect AOV equals albedo/pi times the oracle's
     irradiance from the GPU's own cascade layers: each point's finest cascade, blended at
-    its border, and the coarser ones' light beyond their first near_steps / 2 steps."""
+    its border, and the coarser ones' light beyond their first far_from(near_steps) steps."""
     renderer = lpv.Renderer(lpv.Settings(width=96, height=96, grid=16), ctx=ctx)
     camera = Camera(position=(-0.6, 1.2, 0.6), target=(-1.6, 0.2, -0.9), fov=60.0)
     frame = renderer.render(lpv.load_scene("sunroom"), camera,

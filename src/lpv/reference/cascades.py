@@ -13,7 +13,7 @@ BLEND = 3.0  # cells over which a cascade fades into its parent, after its outer
 
 def inflow_shell(parent: np.ndarray, parent_grid: Grid, grid: Grid) -> np.ndarray:
     """(n+2)^3: `grid` with a shell of one cell, holding there the parent's light `parent`
-    (that of its first NEAR_STEPS / 2 steps, the stretch of path the nested grid covers:
+    (that of its first far_from(NEAR_STEPS) steps, the stretch of path the nested grid covers:
     accumulated less far) at the shell cells' centres, as intensity of a cell of the
     nested grid: radiance I / h^2 is kept, so I = (h / H)^2 I_parent. The interior is
     zero."""
@@ -37,7 +37,7 @@ def shares(grids, points) -> list[tuple[np.ndarray, np.ndarray]]:
     """Per cascade (grids finest first), the shares (P,) of its light that points take:
     (near, far). near of its whole light: the finest cascade containing a point, fading
     into the next coarser one near its border; far of its light beyond its first
-    NEAR_STEPS / 2 steps: what finer cascades took (lpv/cascades.py has the split)."""
+    far_from(NEAR_STEPS) steps: what finer cascades took (lpv/cascades.py has the split)."""
     points = np.asarray(points, np.float64)
     out, rest = [], np.ones(len(points))
     for c, grid in enumerate(grids):
@@ -51,7 +51,7 @@ def cascaded_irradiance(volumes, grids, points, normals, damping: bool = False,
                         fars=None) -> np.ndarray:
     """Irradiance [W/m^2] at points from the cascades (volumes, their accumulated light, and
     grids finest first), in the shares() of each; with `fars` (each cascade's light beyond
-    its first NEAR_STEPS / 2 steps) the coarser cascades' far light too, not damped
+    its first far_from(NEAR_STEPS) steps) the coarser cascades' far light too, not damped
     (shade.glsl says why)."""
     points = np.asarray(points, np.float64)
     e = np.zeros((len(points), 3))

@@ -23,7 +23,7 @@ def volume_radiance(final, early, grid, points, w_in, back) -> np.ndarray:
 def cascaded_radiance(finals, earlies, grids, points, w_in, back, fars=None) -> np.ndarray:
     """volume_radiance from the cascades in the shares (cascades.shares) that
     reference.cascaded_irradiance takes them in; with `fars`, the coarser cascades' light
-    beyond their first NEAR_STEPS / 2 steps, read as it is."""
+    beyond their first far_from(NEAR_STEPS) steps, read as it is."""
     out = np.zeros((len(points), 3))
     for c, (near, far) in enumerate(shares(grids, points)):
         if fars is not None and np.any(far > 0):

@@ -30,7 +30,7 @@ class PropagatePass:
         FaceBlocking.buffer), through its occluders, and with its albedo volume too,
         reflecting what they block. With `inflow` = (textures, fars, grids, parent): in the
         first iteration, light enters from the parent cascade grids[parent], its light of
-        its first near_steps / 2 steps (its layer of `textures` less that of `fars`). With
+        its first far_from(near_steps) steps (its layer of `textures` less that of `fars`). With
         `far` = (volume, k): volume is cleared and sums iterations k + 1 onwards (the
         cascade's light beyond its first k steps). With `snapshot` = (k, call): call(acc)
         once `acc` holds the sum of the first k iterations (0: the injected light alone),
@@ -50,21 +50,21 @@ class PropagatePass:
         # Iteration k (from 0) is step k + 1; with `far`, iterations far[1] on also sum it
         # (the FAR variants are compiled only where some iteration needs them). The first
         # reads the injected volume as its VPLs' lobes (FIRST).
-        far_from = far[1] if far is not None else iterations
+        first_far = far[1] if far is not None else iterations
         regular = [variant(SOURCE=0), variant(SOURCE=1)]  # iteration k takes [k % 2]
         regular_far = ([variant(SOURCE=0, FAR=1), variant(SOURCE=1, FAR=1)]
-                       if far_from < iterations else None)
-        first_step = variant(FIRST=1, SOURCE=0, FAR=int(far_from == 0))
+                       if first_far < iterations else None)
+        first_step = variant(FIRST=1, SOURCE=0, FAR=int(first_far == 0))
         if inflow is not None:
             textures, fars, grids, parent = inflow
             first_step = variant(INFLOW=1, FIRST=1, SOURCE=0, MAX_CASCADES=MAX_CASCADES,
-                                 FAR=int(far_from == 0))
+                                 FAR=int(first_far == 0))
             set_uniforms(first_step, {**cascade_uniforms(grids), "parent": parent,
                                       "lpv_r": 2, "lpv_g": 3, "lpv_b": 4,
                                       "far_r": 5, "far_g": 6, "far_b": 7})
             textures.use(2)
             fars.use(5)
-        steps = [first_step] + [(regular_far if k >= far_from else regular)[k % 2]
+        steps = [first_step] + [(regular_far if k >= first_far else regular)[k % 2]
                                 for k in range(1, iterations)]
         for program in set(steps):
             set_uniforms(program, {**grid_uniforms(grid), "geometry": 0, "geometry_albedo": 1})

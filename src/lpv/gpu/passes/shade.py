@@ -30,7 +30,7 @@ class ShadePass:
             grids: list[Grid], damping: bool = True, materials=None):
         """`volume` None: no indirect light (direct only); else (accumulated, fars): the
         light of the cascades `grids` (finest first), one layer each, and with more than
-        one cascade their light beyond their first near_steps / 2 steps (None with one;
+        one cascade their light beyond their first far_from(near_steps) steps (None with one;
         lpv/cascades.py has the split). `materials`: None where every
         surface is Lambertian, else (brdf_table, eye, early): the BRDF table texture, the
         camera's position and, for the glossy march, the accumulation GLOSSY_CELLS steps

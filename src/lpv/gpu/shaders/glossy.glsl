@@ -22,7 +22,7 @@
 // light the volume brings near the floor at all, not smearing. It costs a copy of the
 // accumulation per cascade and frame and three more fetches per lookup.
 // Cascades: each lookup blends the cascades as the diffuse lookup does (cascade_weight),
-// and with FARS adds the coarser cascades' light beyond their first near_steps / 2 steps
+// and with FARS adds the coarser cascades' light beyond their first far_from(near_steps) steps
 // (read as it is); the step is a cell of the finest cascade that takes the surface point.
 // Needs shade.glsl's samplers lpv_r/g/b (and far_r/g/b with FARS) and cascade_weight().
 uniform sampler3D early_r;  // the accumulation GLOSSY_CELLS steps before the last, per cascade
@@ -44,7 +44,8 @@ vec3 volume_radiance(vec3 q, vec3 w_in, float back, int c) {
 }
 
 #if FARS
-// Radiance arriving at q from w_in in cascade c's light beyond its first near_steps / 2 steps.
+// Radiance arriving at q from w_in in cascade c's light beyond its first
+// far_from(near_steps) steps.
 vec3 far_radiance(vec3 q, vec3 w_in, int c) {
     vec3 uvw = cascade_uvw(q, c);
     vec4 y = sh_basis(-w_in);

@@ -25,14 +25,14 @@
 // carries 1.138 of its flux.
 // With inflow (the first iteration of a cascade nested in a coarser one), a neighbour
 // outside the grid is not empty: it holds the parent cascade's light of its first
-// near_steps / 2 steps there (accumulated - far: the stretch of path the nested grid
+// far_from(near_steps) steps there (accumulated - far: the stretch of path the nested grid
 // covers, lpv/cascades.py), read as sent on (carried_share), which enters once through the
-// grid's faces and then propagates inside. That is the sum over those iterations of the light passing the cell, so entering
-// once, it brings in what they carried across that face (the light of everything outside
-// the nested grid). Radiances match when I_nested = (h / H)^2 I_parent (the shading reads
-// a cell of side h as I / h^2).
+// grid's faces and then propagates inside. That is the sum over those iterations of the
+// light passing the cell, so entering once, it brings in what they carried across that face
+// (the light of everything outside the nested grid). Radiances match when
+// I_nested = (h / H)^2 I_parent (the shading reads a cell of side h as I / h^2).
 // With FAR, the step also adds its light to far_acc: the cascade's light beyond its first
-// near_steps / 2 steps, which the coarser stretches of a finer cascade's points take.
+// far_from(near_steps) steps, which the coarser stretches of a finer cascade's points take.
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "sh.glsl"
 #include "volume.glsl"
@@ -59,7 +59,7 @@ uniform sampler3D geometry_albedo;  // (sum of coverage * albedo, sum of coverag
 uniform sampler3D lpv_r;  // every cascade's accumulated light, stacked along z
 uniform sampler3D lpv_g;
 uniform sampler3D lpv_b;
-uniform sampler3D far_r;  // and its light beyond its first near_steps / 2 steps
+uniform sampler3D far_r;  // and its light beyond its first far_from(near_steps) steps
 uniform sampler3D far_g;
 uniform sampler3D far_b;
 uniform int parent;       // the cascade the inflow comes from

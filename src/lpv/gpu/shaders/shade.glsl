@@ -14,7 +14,8 @@
 // where one grid ends; the coarsest cascade is used wherever the finer ones are not. That
 // cascade gives the light of its steps (the first near_steps of a nested one); with FARS,
 // each coarser cascade adds, in the share the finer ones took, its light beyond its first
-// near_steps / 2 steps (far_*): the farther stretches of the light's path (lpv/cascades.py).
+// far_from(near_steps) steps (far_*): the farther stretches of the light's path
+// (lpv/cascades.py).
 // That far light is not damped: damping it took light that arrives from the front too
 // (atrium NRMSE 0.964 with it, 0.951 without; lamps 0.676, 0.675; sunroom and lamp
 // unchanged at 128^2) and cost 12 texture fetches per pixel and coarser cascade.
@@ -36,7 +37,7 @@ uniform sampler3D lpv_r;  // every cascade, stacked along z
 uniform sampler3D lpv_g;
 uniform sampler3D lpv_b;
 #if FARS
-uniform sampler3D far_r;  // every cascade's light beyond its first near_steps / 2 steps
+uniform sampler3D far_r;  // every cascade's light beyond its first far_from(near_steps) steps
 uniform sampler3D far_g;
 uniform sampler3D far_b;
 #endif
@@ -47,7 +48,7 @@ layout(location = 2) out vec4 out_glossy;
 const float DAMPING_STEP = 0.2;  // cells
 const float BLEND = 3.0;         // cells
 
-// far: the light beyond the cascade's first near_steps / 2 steps only.
+// far: the light beyond the cascade's first far_from(near_steps) steps only.
 vec3 irradiance(vec3 p, vec3 n, int c, bool far) {
     vec3 uvw = cascade_uvw(p, c);  // trilinear lookup
     vec4 r, g, b;
