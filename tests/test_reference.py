@@ -90,7 +90,7 @@ def test_first_step_of_injected_vpls_carries_their_flux_along_their_lobes(normal
                                [1.0, 2.0, 3.0], rtol=1e-9)
     for m, faces in sh.propagation_faces():
         neighbour = after[tuple(np.array([2, 2, 2]) + m.astype(int))]
-        if all(n[0] @ w <= 0 for _, w, _ in faces):  # every face of that neighbour behind n
+        if all(n[0] @ w <= 0 for _, w in faces):  # every face of that neighbour behind n
             assert np.abs(neighbour).max() < 1e-12  # rounding of iso = a - |b| / 2
     both = reference.inject(grid, [[2.5, 2.0, 2.5], [2.5, 2.5, 2.0]], [[0, 1.0, 0], [0, 0, 1.0]],
                             [[1.0, 1.0, 1.0], [0.5, 0.5, 0.5]])
@@ -181,7 +181,7 @@ def test_reflection_returns_at_most_albedo_times_the_light_sent():
     a_max = 0.8
     albedo = np.concatenate([np.full((n + 1,) * 3 + (3,), a_max), np.ones((n + 1,) * 3 + (1,))], -1)
     sent = sum(sa * np.maximum(0, vol @ sh.basis(w)).sum() for _, faces in sh.propagation_faces()
-               for sa, w, _ in faces)
+               for sa, w in faces)
     reflected = _reflected(vol, axes, albedo)
     flux_reflected = reflected[..., 0].sum() * math.sqrt(4 * math.pi)  # integral of the SH
     assert 0 < flux_reflected <= a_max * sent * (1 + 1e-12)

@@ -41,7 +41,7 @@ def test_cosine_lobe_is_the_projection_of_the_clamped_cosine(n):
 def test_face_solid_angles():
     assert sh.FRONT_SOLID_ANGLE == pytest.approx(0.4006696846, abs=1e-10)
     assert sh.SIDE_SOLID_ANGLE == pytest.approx(0.4234313544, abs=1e-10)
-    total = sum(sa for _, faces in sh.propagation_faces() for sa, _, _ in faces)
+    total = sum(sa for _, faces in sh.propagation_faces() for sa, _ in faces)
     assert total == pytest.approx(4 * math.pi, abs=1e-12)
 
 

@@ -51,22 +51,24 @@ def evaluate(coeffs: np.ndarray, w: np.ndarray) -> np.ndarray:
     return np.sum(np.asarray(coeffs) * basis(w), axis=-1)
 
 
-def propagation_faces() -> list[tuple[np.ndarray, list[tuple[float, np.ndarray, np.ndarray]]]]:
+def propagation_faces() -> list[tuple[np.ndarray, list[tuple[float, np.ndarray]]]]:
     """For each of the 6 axial directions m: the 5 faces of the destination cell as
-    (solid angle, direction from the source centre to the face centre, face normal)."""
+    (solid angle, direction w from the source centre to the face centre). The light
+    through a face is re-emitted along w (reference/propagate.py; the paper re-emits it
+    about the face's normal, m for the front face and the side axis s for a side face)."""
     out = []
     for axis in range(3):
         for sign in (1.0, -1.0):
             m = np.zeros(3)
             m[axis] = sign
-            faces = [(FRONT_SOLID_ANGLE, m.copy(), m.copy())]
+            faces = [(FRONT_SOLID_ANGLE, m.copy())]
             for side_axis in range(3):
                 if side_axis == axis:
                     continue
                 for side_sign in (1.0, -1.0):
                     s = np.zeros(3)
                     s[side_axis] = side_sign
-                    faces.append((SIDE_SOLID_ANGLE, SIDE_MAIN * m + SIDE_SIDE * s, s))
+                    faces.append((SIDE_SOLID_ANGLE, SIDE_MAIN * m + SIDE_SIDE * s))
             out.append((m, faces))
     return out
 

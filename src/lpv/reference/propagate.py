@@ -38,7 +38,7 @@ def face_quadrature(n: np.ndarray) -> np.ndarray:
     along an axis; the sphere's integral would be 1)."""
     q = np.zeros(np.shape(n)[:-1])
     for _, faces in sh.propagation_faces():
-        for solid_angle, w, _ in faces:
+        for solid_angle, w in faces:
             q += solid_angle * np.maximum(0.0, n @ w)
     return q / math.pi
 
@@ -74,7 +74,7 @@ def carried_share(volume: np.ndarray) -> np.ndarray:
     again. So F / Q <= 1, and 1 wherever the clamp does not act."""
     read = np.zeros(volume.shape[:-1])
     for _, faces in sh.propagation_faces():
-        for solid_angle, w, _ in faces:
+        for solid_angle, w in faces:
             read += solid_angle * np.maximum(0.0, volume @ sh.basis(w))
     flux = 4.0 * math.pi * sh.Y00 * volume[..., 0]
     return np.where((flux > 0) & (read > 0), flux / np.maximum(read, 1e-300), 0.0)
@@ -105,7 +105,7 @@ def _reflected(volume: np.ndarray, axes: np.ndarray, albedo: np.ndarray, lobes=N
     for m, faces in sh.propagation_faces():
         at_face, a = _at_shared_faces(axes, -m), _at_shared_faces(albedo, -m)
         blocked = np.zeros(volume.shape[:3] + (3,))
-        for solid_angle, w, _ in faces:
+        for solid_angle, w in faces:
             b = crossing(at_face, w)[..., None]
             blocked += solid_angle * b * _intensity(volume, lobes, w)
         mean_albedo = np.where(a[..., 3:] > 0, a[..., :3] / np.maximum(a[..., 3:], 1e-30), 0.0)
@@ -150,7 +150,7 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
         src_lobes = None if lobes is None else tuple(_from_neighbour(x, m) for x in lobes)
         from_inside = _from_neighbour(inside, m)  # 0 where the neighbour is beyond the grid
         at_face = None if axes is None else _at_shared_faces(axes, m)
-        for solid_angle, w, _ in faces:
+        for solid_angle, w in faces:
             transmitted = 1.0 if axes is None else (1.0 - blocking_of(at_face, w))[..., None]
             intensity = _intensity(src, None, w)  # (n, n, n, 3)
             if src_lobes is not None:
