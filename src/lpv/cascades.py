@@ -22,10 +22,11 @@ from the next, whose cells are twice as large. The stretches meet where a coarse
 light has spread as far as the finer one's at its last step. The light's front moves a
 cell a step, but most of it diffuses (benchmarks/README.md, "Propagation kernel"): its
 spread grows about as the square root of the steps, so a grid of twice the cells matches
-NEAR_STEPS fine steps after NEAR_STEPS / 4 of its own, not far_from(NEAR_STEPS). Light reaches
-as far as the coarsest cascade carries it; one grid carries it some 8-12 of its cells
-(above a lit floor, after 32 steps, 0.40 of the exact irradiance 8 cells up, 0.15 at 12),
-so a nested grid alone left most of the scene dark (benchmarks/README.md, "Reach").
+NEAR_STEPS fine steps after NEAR_STEPS / 4 of its own, not after NEAR_STEPS / 2 as light
+that moved a cell every step would. Light reaches as far as the coarsest cascade carries
+it; one grid carries it some 8-12 of its cells (above a lit floor, after 32 steps, 0.40 of
+the exact irradiance 8 cells up, 0.15 at 12), so a nested grid alone left most of the
+scene dark (benchmarks/README.md, "Reach").
 Nested cascades so need only NEAR_STEPS steps, and a nested cascade takes in, through its
 faces, its parent's light of its first far_from(NEAR_STEPS) steps (the light from outside
 it of the same stretch).

@@ -125,12 +125,12 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
     Phi_f when scaled by 1/pi: coeffs += dOmega/pi * max(0, I_s(w_f)) * lobe(w_f). Each
     source is read as as_sent has it, so that the 30 faces carry its flux exactly.
 
-    The paper re-emits a side face's light along the face's normal n_f instead: light
-    that went 27 degrees off the axis leaves sideways, at 90 degrees, and a lit floor's
-    light turns parallel to it within a step or two. The field then diffuses with almost
-    no drift: a plane wave's centre of light moves 0.08 cells a step, and above a lit
-    floor 12 cells up the accumulated light is 0.7% of the exact irradiance after 32
-    steps (benchmarks/README.md, "Propagation kernel").
+    The paper re-emits a side face's light about the face's normal n_f instead: light
+    that crossed 27 degrees off the main axis leaves along the side axis, at 90 degrees,
+    and a uniform field keeps 0.3686 of its direction a step (2/3 here). Its light then
+    diffuses with almost no drift: a plane wave's centre moves 0.08 cells a step (0.17
+    here), and 12 cells above a lit floor the accumulated light is 0.7% of the exact
+    irradiance after 32 steps (15% here; benchmarks/README.md, "Propagation kernel").
 
     With the occluders' axis shares (n+1)^3 x 3 (geometry.inject_geometry), each face's
     flux is multiplied by 1 - B(w_f), the blocking potential at the shared face in the
@@ -155,7 +155,8 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
             intensity = _intensity(src, None, w)  # (n, n, n, 3)
             if src_lobes is not None:
                 intensity = np.where(from_inside > 0, _intensity(src, src_lobes, w), intensity)
-            out += (solid_angle / math.pi) * (transmitted * intensity)[..., None] * sh.cosine_lobe(w)
+            per_lobe = (solid_angle / math.pi) * (transmitted * intensity)  # face flux / pi
+            out += per_lobe[..., None] * sh.cosine_lobe(w)
     if axes is not None and albedo is not None:
         out += _reflected(sent, axes, albedo, lobes)
     return out

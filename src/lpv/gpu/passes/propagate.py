@@ -30,8 +30,8 @@ class PropagatePass:
         FaceBlocking.buffer), through its occluders, and with its albedo volume too,
         reflecting what they block. With `inflow` = (textures, fars, grids, parent): in the
         first iteration, light enters from the parent cascade grids[parent], its light of
-        its first far_from(near_steps) steps (its layer of `textures` less that of `fars`). With
-        `far` = (volume, k): volume is cleared and sums iterations k + 1 onwards (the
+        its first far_from(near_steps) steps (its layer of `textures` less that of `fars`).
+        With `far` = (volume, k): volume is cleared and sums iterations k + 1 onwards (the
         cascade's light beyond its first k steps). With `snapshot` = (k, call): call(acc)
         once `acc` holds the sum of the first k iterations (0: the injected light alone),
         for the glossy lookup's earlier accumulation. Returns the volume holding the last
