@@ -96,3 +96,12 @@ def test_small_rsm_renders_with_every_gi_mode(tmp_path):
         r = run("render", "--size", "16x16", "--rsm", "16", "--grid", "8", "--gi", gi,
                 "-o", str(tmp_path / f"{gi}.png"))
         assert r.returncode == 0, (gi, r.stderr)
+
+
+def test_settings_record_gives_nested_steps_only_where_cascades_nest():
+    from lpv import Settings
+    from lpv.bench import settings_record
+
+    settings = Settings()
+    assert settings_record(settings, 3)["nested_iterations"] == 12
+    assert settings_record(settings, 1)["nested_iterations"] is None

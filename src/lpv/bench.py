@@ -13,9 +13,10 @@ from .settings import Settings
 
 def settings_record(settings: Settings, cascades: int) -> dict:
     """The settings a frame ran with, as bench and comparison reports record them;
-    `cascades` is how many the frame used."""
-    return {"grid": settings.grid, "iterations": settings.steps,
-            "nested_iterations": near_steps(settings.steps),  # lpv/cascades.py
+    `cascades` is how many light volumes the frame used (1: one volume, nested in none, so
+    its nested_iterations are None)."""
+    nested = near_steps(settings.steps) if cascades > 1 else None  # lpv/cascades.py
+    return {"grid": settings.grid, "iterations": settings.steps, "nested_iterations": nested,
             "rsm": settings.rsm, "shadow_map": settings.shadow_map, "gi": settings.gi,
             "occlusion": settings.occlusion, "damping": settings.damping,
             "bounces": settings.bounces, "glossy": settings.glossy,
