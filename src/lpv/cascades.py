@@ -56,9 +56,8 @@ NEAR_STEPS = 12
 
 def near_steps(steps: int) -> int:
     """A nested cascade's steps when the coarsest takes `steps`: NEAR_STEPS, or fewer when
-    fewer are asked for; a multiple of 4, so that the coarser one's stretch starts on a
-    whole step."""
-    return max(4 * (min(NEAR_STEPS, steps) // 4), 0)
+    fewer are asked for (far_from rounds the coarser one's stretch to a whole step)."""
+    return max(min(NEAR_STEPS, steps), 0)
 
 
 def far_from(near: int) -> int:
