@@ -21,12 +21,13 @@ def _region_indirect(renderer, scene, **changes):
 
 def test_occlusion_keeps_light_out_of_the_dark_room(renderer):
     """Mean indirect in the dark room over that in the lit room, occlusion off over on.
-    Measured at 128^2: 10.2x (the issue asks for 5x); the dark room alone gets 39x less.
-    Before the light was re-emitted along its travel direction (propagate.glsl) 13.6x and
-    77x: light that keeps its direction meets the walls more often, and a wall's blocking
-    A |n.w| / h^2 lets a tenth of the side faces' light through. With the 2-band
-    (direction-free) blocking potential alone a wall across a cell stopped at most half of
-    the light: 3.8x. The path tracer's dark room gets no 1-bounce light."""
+    Measured at 128^2: 10.2x (the issue asks for 5x); the dark room alone gets 34x less
+    (39x with each face's light re-emitted as a cosine lobe, propagate.glsl). With the
+    paper's lobes about the face normals 13.6x and 77x: light that keeps its direction
+    meets the walls more often, and a wall's blocking A |n.w| / h^2 lets a tenth of the
+    side faces' light through. With the 2-band (direction-free) blocking potential alone
+    a wall across a cell stopped at most half of the light: 3.8x. The path tracer's dark
+    room gets no 1-bounce light."""
     scene = lpv.load_scene("leak")
     free = _region_indirect(renderer, scene, occlusion=False)
     occluded = _region_indirect(renderer, scene, occlusion=True)
@@ -51,13 +52,15 @@ def _lit_plane():
 def test_a_lit_plane_lights_itself_less_with_occlusion(renderer):
     """A single lit plane in free space gets no light from itself in reality. The LPV's
     sideways-travelling light above it still reaches it through band 0; measured at the
-    plane's centre, indirect over direct: 0.337 without occlusion, 0.095 with it (32 steps).
-    With the paper's re-emission about the face normals (propagate.glsl) 0.494 and 0.091;
-    before the first step read the VPLs' lobes (FIRST) 0.645 and 0.110 (0.129 with the
-    2-band blocking potential alone, 0.162 with bands 0 and 2 alone, see
-    geometry_volume.glsl). Not zero: every re-emitted lobe spreads over a hemisphere, so
-    light that left the plane at a grazing angle turns back down to it within a few steps,
-    and what comes back looks like light from the front (README, known limits)."""
+    plane's centre, indirect over direct: 0.184 without occlusion, 0.063 with it (32 steps).
+    With each face's light re-emitted as a cosine lobe (propagate.glsl) 0.337 and 0.095;
+    with the paper's lobes about the face normals 0.494 and 0.091; before the first step
+    read the VPLs' lobes (FIRST) 0.645 and 0.110 (0.129 with the 2-band blocking potential
+    alone, 0.162 with bands 0 and 2 alone, see geometry_volume.glsl). Not zero: through the
+    2-band basis the light above the plane, which travels up and sideways, reads as some
+    light travelling down-and-sideways too (for the exact field there a + b.w is positive
+    to 132 degrees from b), which a few steps later reaches the plane from the front
+    (README, known limits)."""
     scene = _lit_plane()
     base, ratios = renderer.settings, {}
     for occlusion in (False, True):
@@ -66,12 +69,13 @@ def test_a_lit_plane_lights_itself_less_with_occlusion(renderer):
         c = slice(48, 80)
         ratios[occlusion] = f.aovs["indirect"][c, c].mean() / f.aovs["direct"][c, c].mean()
     renderer.settings = base
-    assert ratios[True] < 0.12 and ratios[True] < ratios[False] / 3, ratios
+    assert ratios[True] < 0.08 and ratios[True] < ratios[False] / 2.5, ratios
 
 
 def test_damping_attenuates_light_from_behind(ctx):
     """A lit plane seen from below: its underside gets light only from behind (through it).
-    Damping must cut it where the plain lookup does not (measured 0.131 -> 0.052)."""
+    Damping must cut it where the plain lookup does not (measured 0.037 -> 0.0036; with
+    cosine-lobe re-emission, propagate.glsl, 0.131 -> 0.052)."""
     scene = _lit_plane()
     scene.camera = lpv.Camera(position=(0, -3, 0.01), target=(0, 0, 0), fov=50)
     out = {}
@@ -99,17 +103,23 @@ def test_switches_reach_the_renderer(renderer):
 
 
 def test_second_bounce_adds_light(renderer):
+    """The reflected light only adds to the volume; the lookup's damping (a ratio of two
+    lookups) is the one step that is not monotonic in it, so the pixel-wise check is without
+    damping. Measured at 128^2: the mean indirect radiance grows 1.9x with damping and
+    without (2.8x with cosine-lobe re-emission, which piled more light by the lit floor),
+    and without damping it nowhere shrinks; with it one pixel of 16384 is 9% darker."""
     scene = lpv.load_scene("cornell")
     base = renderer.settings
-    one = renderer.render(scene, aovs=("indirect",), image=False).aovs["indirect"]
-    renderer.settings = replace(base, bounces=2)
-    two = renderer.render(scene, aovs=("indirect",), image=False).aovs["indirect"]
+    images = {}
+    for damping in (True, False):
+        for bounces in (1, 2):
+            renderer.settings = replace(base, bounces=bounces, damping=damping)
+            images[damping, bounces] = renderer.render(scene, aovs=("indirect",), image=False).aovs["indirect"]
     renderer.settings = base
-    assert np.all(np.isfinite(two))
-    # Measured at 128^2: the mean indirect radiance grows 2.8x (at 64^2 the 2-bounce path tracer's
-    # is 4.9x the LPV's 1-bounce mean), and nowhere does it shrink.
-    assert two.mean() > 1.5 * one.mean()
-    assert np.all(two >= one - 1e-6)
+    assert all(np.all(np.isfinite(i)) for i in images.values())
+    # (At 64^2 the 2-bounce path tracer's mean is 4.9x the 1-bounce LPV's.)
+    assert images[True, 2].mean() > 1.5 * images[True, 1].mean()
+    assert np.all(images[False, 2] >= images[False, 1] - 1e-6)
 
 
 def test_bounces_need_occlusion():

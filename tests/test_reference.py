@@ -98,21 +98,21 @@ def test_first_step_of_injected_vpls_carries_their_flux_along_their_lobes(normal
     assert after[..., 0, 0].sum() * math.sqrt(4 * math.pi) == pytest.approx(1.5, rel=1e-9)
 
 
-def test_directional_part_of_a_uniform_field_keeps_two_thirds_a_step():
-    """A uniform field a + b.w, too weak in b for the clamp to act. Each face re-emits
-    dOmega_f/pi (a + b.w_f) as a lobe along w_f, whose function is 1/4 + 1/2 w_f.u, so its
-    band-1 part is 1/(2 pi) sum_f dOmega_f (b.w_f) w_f.u. The 30 directions' solid angles
-    give sum_f dOmega_f w_f w_f^T = (4 pi / 3) I (an isotropic tensor of trace 4 pi), hence
-    2/3 b.u: two thirds of the direction survive a step, band 0 all of it. (The paper's
-    lobe about the face normal keeps 0.3686, REFERENCE.md: light there forgets its
-    direction nearly twice as fast.)"""
-    vol = np.zeros((9, 9, 9, 3, 4))
-    vol[..., 0] = 1.0
-    vol[..., 3] = -0.5  # a +x tilt
-    after = reference.propagate_step(vol)
-    centre = after[4, 4, 4, 0]
-    assert centre[0] == pytest.approx(1.0, rel=1e-9)
-    assert centre[3] / -0.5 == pytest.approx(2.0 / 3.0, rel=1e-9)
+def test_a_uniform_field_is_left_as_it_is_by_a_step():
+    """A uniform field a + b.w, too weak in b for the clamp to act: in free space it stays
+    as it is. Each face passes on dOmega_f (a + b.w_f) as a beam along w_f, coefficients
+    times Y(w_f), so the band-1 part of the result is (3 / 4 pi) sum_f dOmega_f (b.w_f)
+    w_f.u. The 30 directions' solid angles give sum_f dOmega_f w_f w_f^T = (4 pi / 3) I
+    (an isotropic tensor of trace 4 pi), hence b.u: all of the direction survives a step,
+    as does band 0. (Re-emitted as cosine lobes along w_f, two thirds survived; about the
+    face normals, as the paper has it, 0.3686, REFERENCE.md.) Tested on every colour and
+    on a tilt along each axis."""
+    for axis in range(3):
+        vol = np.zeros((9, 9, 9, 3, 4))
+        vol[..., 0] = (1.0, 2.0, 0.5)
+        vol[..., 1 + axis] = (-0.5, 0.7, 0.2)
+        after = reference.propagate_step(vol)
+        np.testing.assert_allclose(after[4, 4, 4], vol[4, 4, 4], rtol=1e-9, atol=1e-12)
 
 
 def test_propagation_accumulates_every_iteration_from_the_previous_one():
@@ -130,11 +130,13 @@ def test_point_source_irradiance_without_gain():
     """An isotropic point source of flux Phi in free space: on a surface facing it at
     r = 2, 4 and 8 cells, along an axis, a face diagonal, a body diagonal and (2, 1, 0),
     the LPV's irradiance over Phi/(4 pi r^2), with no gain constant. Measured after 32
-    steps: 2.19/2.17/1.24, 1.06/1.28/0.98, 0.69/1.04/0.90, 1.20/1.38/1.02; after 8, at
-    8 cells, 0.12 at most: light reaches about as far as the steps go. Along the axes the
-    light runs ahead (a front face re-emits along the axis itself), a factor of 3 over
-    the body diagonal near the source; the paper's kernel was more even there (1.85
-    against 1.33) but reached 8 cells with 0.34-0.43."""
+    steps: 2.81/2.80/1.53, 1.05/1.23/1.16, 0.53/0.83/1.05, 1.25/1.35/1.19. After 8 steps
+    light has gone no farther than 8 cells along the grid's axes: at 8 cells it is 0.39
+    along the axis (the light that crossed 8 front faces in a row) and 0 elsewhere. Along
+    the axes light runs ahead, a beam through a front face going on through the next one,
+    5x the body diagonal at 2 cells; re-emitted as cosine lobes along w_f it was 3x
+    (2.19 against 0.69), and about the face normals, as the paper has it, 1.4x (1.85
+    against 1.33), but that light reached 8 cells with 0.34-0.43 after 32 steps."""
     n = 33
     grid = Grid((-n / 2, -n / 2, -n / 2), 1.0, n)
     vol = np.zeros((n, n, n, 3, 4))
@@ -149,11 +151,13 @@ def test_point_source_irradiance_without_gain():
             d = np.array(d, float) / np.linalg.norm(d)
             pts, normals = r[:, None] * d, np.tile(-d, (len(r), 1))
             ratios[steps, tuple(d)] = reference.irradiance(acc, grid, pts, normals)[:, 0] / exact
-    for (steps, _), ratio in ratios.items():
+    for (steps, d), ratio in ratios.items():
         if steps == 32:
-            assert np.all(ratio > 0.6) and np.all(ratio < 2.5), ratios
+            assert np.all(ratio > 0.5) and np.all(ratio < 3.0), ratios
+        elif d == (1.0, 0.0, 0.0):
+            assert 0.0 < ratio[2] < 0.5, ratios
         else:
-            assert ratio[2] < 0.2, ratios
+            assert ratio[2] == 0.0, ratios
 
 
 def test_sample_is_exact_at_cell_centres_and_linear_between():
@@ -194,11 +198,12 @@ def test_light_split_by_distance_between_cascades_reaches_farther():
     steps, the coarser one (cells twice as large) its light after far_from(near_steps) of
     its own steps. Above a lit 6 x 6-cell patch (16^3 grids), irradiance over the exact value
     sum M/pi cos^2/d^2 dA, measured at 6, 8 and 10 cells up: the fine grid alone with all
-    16 steps 0.527, 0.333, 0.153; split 0.714, 0.950, 1.038. With the coarser light taken
+    16 steps 0.807, 0.654, 0.442; split 0.829, 0.849, 1.108. With the coarser light taken
     after near_steps / 2 of its steps instead, as for light that moves a cell a step, the
-    split left a gap where neither grid's stretch has the light: 0.509, 0.318, 0.306. (With
-    the paper's kernel, whose light hardly drifts, alone gave 0.199, 0.041, 0.005 and that
-    split 0.565, 0.567, 0.497.)"""
+    split left a gap where neither grid's stretch has the light: 0.812, 0.541, 0.268; after
+    near_steps / 4, as for light that diffuses, it counted some twice: 0.997, 1.435, 1.578.
+    (With the paper's kernel, whose light hardly drifts, alone gave 0.199, 0.041, 0.005 and
+    a split after / 2 0.565, 0.567, 0.497.)"""
     from lpv.cascades import far_from, near_steps
 
     fine, coarse = Grid((0.0, 0.0, 0.0), 1.0, 16), Grid((-8.0, -8.0, -8.0), 2.0, 16)
@@ -217,7 +222,7 @@ def test_light_split_by_distance_between_cascades_reaches_farther():
     full, _ = accumulate(fine, 16)
     fine_acc, fine_far = accumulate(fine, near_steps(16))
     coarse_acc, coarse_far = accumulate(coarse, 16)
-    for height, alone_below, split_above in ((6, 0.6, 0.65), (8, 0.4, 0.85), (10, 0.2, 0.9)):
+    for height, alone_below, split_above in ((6, 0.85, 0.75), (8, 0.7, 0.75), (10, 0.5, 0.75)):
         p, n = np.array([[8.0, 1.0 + height, 8.0]]), np.array([[0.0, -1.0, 0.0]])
         d2 = (points[:, 0] - 8) ** 2 + height ** 2 + (points[:, 2] - 8) ** 2
         exact = (height ** 2 / d2 ** 2).sum() / math.pi

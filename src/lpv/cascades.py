@@ -19,14 +19,16 @@ the light of its first NEAR_STEPS steps, each coarser one the light of its steps
 far_from(NEAR_STEPS) up to NEAR_STEPS, and the coarsest all its steps after
 far_from(NEAR_STEPS): each stretch of the light's path from one cascade, the next stretch
 from the next, whose cells are twice as large. The stretches meet where a coarser grid's
-light has spread as far as the finer one's at its last step. The light's front moves a
-cell a step, but most of it diffuses (benchmarks/README.md, "Propagation kernel"): its
-spread grows about as the square root of the steps, so a grid of twice the cells matches
-NEAR_STEPS fine steps after NEAR_STEPS / 4 of its own, not after NEAR_STEPS / 2 as light
-that moved a cell every step would. Light reaches as far as the coarsest cascade carries
-it; one grid carries it some 8-12 of its cells (above a lit floor, after 32 steps, 0.40 of
-the exact irradiance 8 cells up, 0.15 at 12), so a nested grid alone left most of the
-scene dark (benchmarks/README.md, "Reach").
+light has got as far as the finer one's at its last step. The light's front moves a cell a
+step, most of it less (benchmarks/README.md, "Propagation kernel"): the light of one step
+above a lit floor lies 1.84, 3.16, 4.48, 5.91 cells up on average after 4, 8, 12, 16 steps,
+0.36 cells a step with a start of 0.4. In the numpy oracle a grid of twice the cells then
+matches NEAR_STEPS fine steps after NEAR_STEPS / 3 of its own: after / 2 the split leaves a
+gap, after / 4 (right for light that diffuses, as the paper's kernel's does) it counts some
+light twice (tests/test_reference.py). Light reaches as far as the coarsest cascade carries
+it; one grid carries it some 12-16 of its cells (above a lit floor, after 32 steps, 0.60 of
+the exact irradiance 8 cells up, 0.47 at 12, 0.26 at 16), so a nested grid alone left most
+of the scene dark (benchmarks/README.md, "Reach").
 Nested cascades so need only NEAR_STEPS steps, and a nested cascade takes in, through its
 faces, its parent's light of its first far_from(NEAR_STEPS) steps (the light from outside
 it of the same stretch).
@@ -47,10 +49,10 @@ SPARE_CELLS = 2
 DEFAULT_COUNT = 3  # CryEngine's
 # Steps of a nested cascade's own stretch of path (see above). In the numpy oracle, above a
 # lit 12 x 12-cell patch, a fine grid's first N steps and a grid of twice its cells after
-# N / 4 gave at 4, 6 and 8 fine cells up 0.78, 0.85, 0.96 (N = 8), 0.80, 0.81, 0.89
-# (N = 12), 0.80, 0.76, 0.84 (N = 16) of the exact irradiance (after N / 2, as for light
-# that moves a cell a step: 0.67, 0.46, 0.41 for N = 12). 12 keeps the fine stretch within
-# the reach where one grid follows the exact value (benchmarks/README.md, "Reach").
+# N / 3 gave at 4, 6, 8 and 10 fine cells up 0.90, 0.96, 1.13, 1.04 (N = 8), 0.82, 0.79,
+# 0.82, 0.94 (N = 12), 0.80, 0.75, 0.85, 0.93 (N = 16) of the exact irradiance (after N / 2:
+# 0.81, 0.62, 0.37, 0.44 for N = 12). 12 keeps the fine stretch within the reach where one
+# grid follows the exact value (benchmarks/README.md, "Reach").
 NEAR_STEPS = 12
 
 
@@ -62,10 +64,10 @@ def near_steps(steps: int) -> int:
 
 def far_from(near: int) -> int:
     """The steps of a cascade's light that finer cascades (of `near` steps) take: its light
-    after them is its far light. The spread of the propagated light grows about as the
-    square root of the steps (it diffuses), so a grid of cells twice as large spreads its
-    light as far as a finer one's `near` steps after near / 4 of its own (see above)."""
-    return near // 4
+    after them is its far light. The propagated light moves on about a third of a cell a
+    step after a start, so a grid of cells twice as large takes its light as far as a finer
+    one's `near` steps after about near / 3 of its own (measured, see above)."""
+    return near // 3
 
 
 def default_count(lo, hi, camera: Camera) -> int:

@@ -46,6 +46,13 @@ def cosine_lobe(n: np.ndarray) -> np.ndarray:
     return basis(n) * np.asarray(COSINE_BAND)
 
 
+def beam(w: np.ndarray) -> np.ndarray:
+    """SH coefficients of a unit-flux beam along unit w (..., 3) -> (..., 4): the
+    projection of a delta at w, <delta_w, Y_k> = Y_k(w). Its band 1 is 3/2 that of the
+    cosine lobe of the same flux (lobe / pi), which spreads its light over a hemisphere."""
+    return basis(w)
+
+
 def evaluate(coeffs: np.ndarray, w: np.ndarray) -> np.ndarray:
     """Value of the SH function `coeffs` (..., 4) in direction(s) w (..., 3)."""
     return np.sum(np.asarray(coeffs) * basis(w), axis=-1)
@@ -54,8 +61,9 @@ def evaluate(coeffs: np.ndarray, w: np.ndarray) -> np.ndarray:
 def propagation_faces() -> list[tuple[np.ndarray, list[tuple[float, np.ndarray]]]]:
     """For each of the 6 axial directions m: the 5 faces of the destination cell as
     (solid angle, direction w from the source centre to the face centre). The light
-    through a face is re-emitted along w (reference/propagate.py; the paper re-emits it
-    about the face's normal, m for the front face and the side axis s for a side face)."""
+    through a face goes on as a beam along w (reference/propagate.py; the paper re-emits
+    it as a cosine lobe about the face's normal, m for the front face and the side axis s
+    for a side face)."""
     out = []
     for axis in range(3):
         for sign in (1.0, -1.0):

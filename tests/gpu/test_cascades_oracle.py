@@ -76,7 +76,7 @@ def test_cascaded_shading_matches_oracle_lookup(ctx):
     finest_only = reference.cascaded_irradiance(volumes, frame.grids, pos[valid],
                                                 frame.aovs["normal"][valid],
                                                 damping=renderer.settings.damping)
-    # The coarser cascades' farther stretches add light (measured: 0.35 of the total).
+    # The coarser cascades' farther stretches add light (measured: 0.33 of the total).
     assert (e - finest_only).mean() > 0.1 * e.mean()
     expected = frame.aovs["albedo"][valid] / np.pi * e
     got = frame.aovs["indirect"][valid]

@@ -120,17 +120,20 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
 
     Light leaving source s towards its neighbour d = s + m crosses the 5 faces of d other
     than the shared one. Through a face of solid angle dOmega (seen from s's centre) in
-    direction w_f flows the flux Phi_f = dOmega * max(0, I_s(w_f)); d re-emits it as a
-    clamped cosine lobe along w_f, the direction it travels, whose intensity integrates to
-    Phi_f when scaled by 1/pi: coeffs += dOmega/pi * max(0, I_s(w_f)) * lobe(w_f). Each
-    source is read as as_sent has it, so that the 30 faces carry its flux exactly.
+    direction w_f flows the flux Phi_f = dOmega * max(0, I_s(w_f)), and it goes on in the
+    direction it travels: d adds a beam of flux Phi_f along w_f, whose SH coefficients are
+    Phi_f Y(w_f) (the projection of Phi_f times a delta at w_f):
+    coeffs += dOmega * max(0, I_s(w_f)) * Y(w_f). Each source is read as as_sent has it,
+    so that the 30 faces carry its flux exactly.
 
-    The paper re-emits a side face's light about the face's normal n_f instead: light
-    that crossed 27 degrees off the main axis leaves along the side axis, at 90 degrees,
-    and a uniform field keeps 0.3686 of its direction a step (2/3 here). Its light then
-    diffuses with almost no drift: a plane wave's centre moves 0.08 cells a step (0.17
-    here), and 12 cells above a lit floor the accumulated light is 0.7% of the exact
-    irradiance after 32 steps (15% here; benchmarks/README.md, "Propagation kernel").
+    Why a beam: in free space a uniform radiance field stays as it is, and so does this
+    step's. For a field a + b.w (no clamp) the step gives band 0 sum_f dOmega (a + b.w_f)
+    = 4 pi a and band 1 (3 / 4 pi) sum_f dOmega (b.w_f) w_f = b, since the 30 faces share
+    the cube's symmetry: sum_f dOmega w_f w_f^T = (4 pi / 3) I. Re-emitted as a cosine lobe
+    along w_f (the band-1 factor 2/3 of the lobe's), a uniform field kept 2/3 of its
+    direction a step; about the face normal, as the paper has it, 0.3686: light that
+    crossed a side face 27 degrees off the main axis leaves it at 90 degrees and the light
+    diffuses with little drift (benchmarks/README.md, "Propagation kernel").
 
     With the occluders' axis shares (n+1)^3 x 3 (geometry.inject_geometry), each face's
     flux is multiplied by 1 - B(w_f), the blocking potential at the shared face in the
@@ -155,8 +158,8 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
             intensity = _intensity(src, None, w)  # (n, n, n, 3)
             if src_lobes is not None:
                 intensity = np.where(from_inside > 0, _intensity(src, src_lobes, w), intensity)
-            per_lobe = (solid_angle / math.pi) * (transmitted * intensity)  # face flux / pi
-            out += per_lobe[..., None] * sh.cosine_lobe(w)
+            flux = solid_angle * transmitted * intensity  # through the face [W]
+            out += flux[..., None] * sh.beam(w)
     if axes is not None and albedo is not None:
         out += _reflected(sent, axes, albedo, lobes)
     return out

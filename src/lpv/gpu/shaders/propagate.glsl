@@ -1,9 +1,11 @@
 // One propagation iteration, gathered per destination cell: from each of its 6 neighbours
 // s = c - m, the light crossing the 5 faces of c other than the shared one is
-//   dOmega_f / pi * max(0, I_s(w_f)) * lobe(w_f)
-// (flux through the face, re-emitted as a cosine lobe along the direction it travels; the
-// paper's lobe about the face normal turns side-face light by 63 degrees and the field
-// stops moving: lpv/sh.py and lpv/reference/propagate.py derive both). The result goes to
+//   dOmega_f * max(0, I_s(w_f)) * Y(w_f)
+// (the flux through the face, going on as a beam along the direction it travels, so that
+// a uniform field stays as it is; re-emitted as a cosine lobe along w_f it kept 2/3 of its
+// direction a step, and about the face normal, as the paper has it, it turns side-face
+// light by 63 degrees and the field stops moving: lpv/reference/propagate.py derives
+// them). The result goes to
 // acc as it is, and to dst as it will be sent on: per colour scaled by carried_share, so
 // that the 30 faces of the next step carry exactly the cell's flux (the clamp of
 // max(0, I) adds up to 13.8% a step where light is directional; reference as_sent).
@@ -174,11 +176,11 @@ layout(std430, binding = 3) readonly buffer Faces { vec4 faces[]; };
 vec3 axes_at(vec3 face) { return geometry_axes(texture(geometry, geometry_uvw(face))); }
 
 void through_face(vec3 w, float solid_angle, float transmitted) {
-    vec3 intensity = transmitted * source_intensity(w);
-    vec4 lobe = sh_cosine_lobe(w) * (solid_angle / PI);
-    out_r += intensity.r * lobe;
-    out_g += intensity.g * lobe;
-    out_b += intensity.b * lobe;
+    vec3 flux = (transmitted * solid_angle) * source_intensity(w);  // [W]
+    vec4 beam = sh_basis(w);  // a unit-flux beam along w (lpv.sh.beam)
+    out_r += flux.r * beam;
+    out_g += flux.g * beam;
+    out_b += flux.b * beam;
 }
 
 // Light arriving from the neighbour c - m. Called with constant m, so that after inlining
