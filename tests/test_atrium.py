@@ -42,7 +42,7 @@ def test_distant_parts_outside_the_finest_grid_receive_indirect_light(frame, atr
     assert ind[outside].mean() > 0.0
     # The gallery the camera stands in is in the shade: what lights it there is indirect.
     lit = seen & (frame.aovs["direct"].mean(axis=-1) == 0)
-    assert ind[outside & lit].mean() > 0.002  # measured 0.0134 at 320x180 (47% of pixels outside)
+    assert ind[outside & lit].mean() > 0.002  # measured 0.0132 at 320x180 (47% of pixels outside)
 
 
 def test_no_seam_where_the_finest_cascade_ends_on_a_straight_wall(frame):
@@ -76,4 +76,4 @@ def test_snapped_cascades_are_steadier_than_unsnapped_ones(ctx, atrium):
     unsnapped = flicker(r, atrium, path)
     r.release()
     assert snapped < 0.045  # measured 0.032
-    assert snapped < 0.9 * unsnapped  # measured 0.032 vs 0.040
+    assert snapped < 0.9 * unsnapped  # measured 0.032 vs 0.041

@@ -21,20 +21,21 @@ def _region_indirect(renderer, scene, **changes):
 
 def test_occlusion_keeps_light_out_of_the_dark_room(renderer):
     """Mean indirect in the dark room over that in the lit room, occlusion off over on.
-    Measured at 128^2: 10.2x (the issue asks for 5x); the dark room alone gets 34x less
-    (39x with each face's light re-emitted as a cosine lobe, propagate.glsl). With the
-    paper's lobes about the face normals 13.6x and 77x: light that keeps its direction
-    meets the walls more often, and a wall's blocking A |n.w| / h^2 lets a tenth of the
-    side faces' light through. With the 2-band (direction-free) blocking potential alone
-    a wall across a cell stopped at most half of the light: 3.8x. The path tracer's dark
-    room gets no 1-bounce light."""
+    Measured at 128^2: 13.6x (the issue asks for 5x); the dark room alone gets 47x less.
+    A wall across a face stops all light that crosses it (reference/geometry.py
+    face_blocking); weighing the wall by |n.w| alone, as the paper's A |n.w| / h^2 does,
+    let a sixteenth of a side face's light through: 10.2x and 34x (10.2x and 39x with each
+    face's light re-emitted as a cosine lobe, 13.6x and 77x about the face normals,
+    propagate.glsl: light that keeps its direction meets the walls more often). With the
+    2-band (direction-free) blocking potential alone a wall across a cell stopped at most
+    half of the light: 3.8x. The path tracer's dark room gets no 1-bounce light."""
     scene = lpv.load_scene("leak")
     free = _region_indirect(renderer, scene, occlusion=False)
     occluded = _region_indirect(renderer, scene, occlusion=True)
     ratio_free = free["dark_room"] / free["lit_room"]
     ratio_occluded = occluded["dark_room"] / occluded["lit_room"]
     assert ratio_occluded < ratio_free / 5.0, (ratio_free, ratio_occluded)
-    assert occluded["dark_room"] < free["dark_room"] / 30.0
+    assert occluded["dark_room"] < free["dark_room"] / 40.0
 
 
 def _lit_plane():
@@ -52,7 +53,7 @@ def _lit_plane():
 def test_a_lit_plane_lights_itself_less_with_occlusion(renderer):
     """A single lit plane in free space gets no light from itself in reality. The LPV's
     sideways-travelling light above it still reaches it through band 0; measured at the
-    plane's centre, indirect over direct: 0.184 without occlusion, 0.063 with it (32 steps).
+    plane's centre, indirect over direct: 0.184 without occlusion, 0.061 with it (32 steps).
     With each face's light re-emitted as a cosine lobe (propagate.glsl) 0.337 and 0.095;
     with the paper's lobes about the face normals 0.494 and 0.091; before the first step
     read the VPLs' lobes (FIRST) 0.645 and 0.110 (0.129 with the 2-band blocking potential

@@ -155,11 +155,11 @@ def test_lamp_lights_the_dark_room_indirectly(ctx):
     assert shadowed.sum() > 100 and lit.sum() > 20
     assert a["direct"][shadowed].max() == 0.0
     bounce = a["indirect"][shadowed].mean()
-    # Measured at these settings: bounce 0.114 of the lit patch's direct radiance (0.066
+    # Measured at these settings: bounce 0.106 of the lit patch's direct radiance (0.060
     # at grid 32, rsm 256). Mitsuba's is 0.051 there (64x64, 16 spp). Before each face's
     # light went on as a beam (propagate.glsl) the LPV carried too little light through
     # the door: 0.031 (0.0075 at grid 32); default settings and camera, whole image,
-    # indirect 0.42x Mitsuba's with the point light (0.27x then, 0.38x then with a spot
+    # indirect 0.41x Mitsuba's with the point light (0.27x then, 0.38x then with a spot
     # pointing down; the RSM gather, 1.02x with either, shows that the VPLs' flux is right).
     assert bounce > 0.01 * a["direct"][lit].mean()
 

@@ -70,6 +70,17 @@ def blocking(axes, w) -> np.ndarray:
     return np.clip(np.maximum(0.5 * c, 3 / 16 * c + 15 / 16 * (axes @ w2)), 0.0, 1.0)
 
 
+def face_blocking(axes, w, axis: int) -> np.ndarray:
+    """blocking() of light that crosses a face across `axis` (normal e_axis) along w: at
+    least the coverage's share along that axis. Occluders facing the face lie across it and
+    cover it, so they stop all light that crosses it, whatever its direction; blocking()
+    alone, which weighs a surfel by |n.w|, lets a wall across the face pass 1/16 of the
+    light of a side face (w 27 degrees off the axis: 3/16 + 15/16 0.8 = 0.9375). For the
+    front face (w = e_axis) blocking() is already at least that share."""
+    axes = np.asarray(axes, np.float64)
+    return np.maximum(blocking(axes, w), np.minimum(axes[..., axis], 1.0))
+
+
 def crossing(axes, w) -> np.ndarray:
     """The part of blocking() that meets the surfels face on, bands 0 and 2 alone: what
     is reflected (bounces > 1); never more than blocking()."""

@@ -7,7 +7,7 @@ import numpy as np
 
 from .. import sh
 from ..grid import Grid
-from .geometry import blocking as blocking_of
+from .geometry import face_blocking
 from .geometry import crossing
 from .lookup import sample
 
@@ -137,7 +137,8 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
 
     With the occluders' axis shares (n+1)^3 x 3 (geometry.inject_geometry), each face's
     flux is multiplied by 1 - B(w_f), the blocking potential at the shared face in the
-    face's direction (geometry.blocking); with the albedo volume too, what is blocked is
+    face's direction, at least the occluders' coverage across that face
+    (geometry.face_blocking); with the albedo volume too, what is blocked is
     reflected. With
     `outside` (see _from_neighbour), light also enters from beyond the grid's faces.
     `injected`: the volume is the injected light, each cell read as its VPLs' lobes
@@ -154,7 +155,8 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
         from_inside = _from_neighbour(inside, m)  # 0 where the neighbour is beyond the grid
         at_face = None if axes is None else _at_shared_faces(axes, m)
         for solid_angle, w in faces:
-            transmitted = 1.0 if axes is None else (1.0 - blocking_of(at_face, w))[..., None]
+            transmitted = (1.0 if axes is None
+                           else (1.0 - face_blocking(at_face, w, int(np.argmax(np.abs(m)))))[..., None])
             intensity = _intensity(src, None, w)  # (n, n, n, 3)
             if src_lobes is not None:
                 intensity = np.where(from_inside > 0, _intensity(src, src_lobes, w), intensity)

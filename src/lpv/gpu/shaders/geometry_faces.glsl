@@ -7,7 +7,12 @@
 // the geometry there is the mean of 4 geometry cells (what trilinear filtering gives).
 // Light crosses it in 5 directions (propagate.glsl): the front one, e_k, and the side ones
 // SIDE_MAIN e_k +- SIDE_SIDE e_j, whose blocking is the same for +- (it holds w^2): 3 values,
-// for the side axes in the order propagate.glsl takes them, f.yzx then f.zxy.
+// for the side axes in the order propagate.glsl takes them, f.yzx then f.zxy. Each is at
+// least the coverage's share along e_k (reference/geometry.py face_blocking): occluders
+// facing the face lie across it and stop all light that crosses it, where blocking()'s
+// weight |n.w| let a wall across the face pass 1/16 of a side face's light (leak, 128^2:
+// the dark room 182x the path tracer's light -> 131x; the front face's blocking is already
+// at least that share).
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "sh.glsl"
 #include "volume.glsl"
@@ -30,8 +35,9 @@ void main() {
         if (dot(c, a) >= grid_n || dot(c, b) >= grid_n) continue;
         vec3 t = 0.25 * (axes_of(c) + axes_of(c + a) + axes_of(c + b) + axes_of(c + a + b));
         vec3 f = vec3(ek);
+        float across = min(t[k], 1.0);
         faces[k * m * m * m + index] = vec4(blocking(t, f),
-                                            blocking(t, SIDE_MAIN * f + SIDE_SIDE * vec3(a)),
-                                            blocking(t, SIDE_MAIN * f + SIDE_SIDE * vec3(b)), 0.0);
+                                            max(blocking(t, SIDE_MAIN * f + SIDE_SIDE * vec3(a)), across),
+                                            max(blocking(t, SIDE_MAIN * f + SIDE_SIDE * vec3(b)), across), 0.0);
     }
 }
