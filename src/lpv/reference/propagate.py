@@ -127,20 +127,20 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
     so that the 30 faces carry its flux exactly.
 
     Why a beam: in free space a uniform radiance field stays as it is, and so does this
-    step's. For a field a + b.w (no clamp) the step gives band 0 sum_f dOmega (a + b.w_f)
-    = 4 pi a and band 1 (3 / 4 pi) sum_f dOmega (b.w_f) w_f = b, since the 30 faces share
-    the cube's symmetry: sum_f dOmega w_f w_f^T = (4 pi / 3) I. Re-emitted as a cosine lobe
-    along w_f (the band-1 factor 2/3 of the lobe's), a uniform field kept 2/3 of its
-    direction a step; about the face normal, as the paper has it, 0.3686: light that
-    crossed a side face 27 degrees off the main axis leaves it at 90 degrees and the light
-    diffuses with little drift (benchmarks/README.md, "Propagation kernel").
+    step's. For a field a + b.w (no clamp) the step gives band 0 (1 / 4 pi) sum_f dOmega
+    (a + b.w_f) = a and band 1 (3 / 4 pi) sum_f dOmega (b.w_f) w_f = b, since the 30 faces
+    share the cube's symmetry: sum_f dOmega w_f w_f^T = (4 pi / 3) I. Re-emitted as a
+    cosine lobe along w_f, whose band 1 is 2/3 of the beam's (sh.beam), a uniform field
+    kept 2/3 of its direction a step; about the face normal, as the paper has it, 0.3686:
+    light that crossed a side face 27 degrees off the main axis leaves it at 90 degrees,
+    and the light diffuses with little drift (benchmarks/README.md, "Propagation kernel").
+    The price of beams: near a small source light runs ahead along the grid's axes.
 
     With the occluders' axis shares (n+1)^3 x 3 (geometry.inject_geometry), each face's
     flux is multiplied by 1 - B(w_f), the blocking potential at the shared face in the
     face's direction, at least the occluders' coverage across that face
-    (geometry.face_blocking); with the albedo volume too, what is blocked is
-    reflected. With
-    `outside` (see _from_neighbour), light also enters from beyond the grid's faces.
+    (geometry.face_blocking); with the albedo volume too, what is blocked is reflected.
+    With `outside` (see _from_neighbour), light also enters from beyond the grid's faces.
     `injected`: the volume is the injected light, each cell read as its VPLs' lobes
     (as_lobes), which carry their flux already; light from `outside` is read as_sent.
     """
