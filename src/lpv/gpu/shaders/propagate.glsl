@@ -5,15 +5,15 @@
 // a uniform field stays as it is; re-emitted as a cosine lobe along w_f it kept 2/3 of its
 // direction a step, and about the face normal, as the paper has it, it turns side-face
 // light by 63 degrees and the field stops moving: lpv/reference/propagate.py derives
-// them). The result goes to
-// acc as it is, and to dst as it will be sent on: per colour scaled by carried_share, so
-// that the 30 faces of the next step carry exactly the cell's flux (the clamp of
-// max(0, I) adds up to 13.8% a step where light is directional; reference as_sent).
+// them). The result goes to acc as it is, and to dst as it will be sent on: per colour
+// scaled by carried_share, so that the 30 faces of the next step carry exactly the cell's
+// flux (the clamp of max(0, I) adds up to 13.8% a step where light is directional;
+// reference as_sent).
 // With occlusion, each face's flux is first multiplied by 1 - B(w_f), the blocking
 // potential in that face's direction, interpolated at the centre of the face that the
 // source and destination share (where the light crosses into the destination), evaluated
-// in each face's own direction (geometry_volume.glsl): read from the faces' buffer that
-// geometry_faces.glsl fills once a frame.
+// in each face's own direction (geometry_volume.glsl) and at least the coverage across
+// that face: read from the faces' buffer that geometry_faces.glsl fills once a frame.
 // With reflection (more than one bounce), the light each cell sends towards a neighbour
 // and that the geometry there blocks is reflected diffusely: times the occluders' mean
 // albedo it is re-emitted in the cell it came from, a half cell before the occluder, as a
