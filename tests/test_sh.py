@@ -38,6 +38,20 @@ def test_cosine_lobe_is_the_projection_of_the_clamped_cosine(n):
     assert sh.cosine_lobe(np.array([0, 0, 1.0]))[2] == pytest.approx(1.023326708, abs=1e-8)
 
 
+@pytest.mark.parametrize("w", [(0, 0, 1), (0.3, -0.8, 0.52)])
+def test_a_beam_carries_unit_flux_along_its_direction(w):
+    """sh.beam is the projection of a delta: the function it stands for integrates to 1
+    (the flux) and its first moment is w, exactly (the cosine lobe of unit flux, lobe / pi,
+    has the same flux and 2/3 of that moment)."""
+    w = np.asarray(w) / np.linalg.norm(w)
+    d, dw = _sphere(400_000, seed=2)
+    f = sh.basis(d) @ sh.beam(w)  # the beam's 2-band function
+    assert (f * dw).sum() == pytest.approx(1.0, abs=0.01)
+    np.testing.assert_allclose((f[:, None] * d).sum(0) * dw, w, atol=0.01)
+    lobe = sh.basis(d) @ (sh.cosine_lobe(w) / math.pi)
+    np.testing.assert_allclose((lobe[:, None] * d).sum(0) * dw, 2 / 3 * w, atol=0.01)
+
+
 def test_face_solid_angles():
     assert sh.FRONT_SOLID_ANGLE == pytest.approx(0.4006696846, abs=1e-10)
     assert sh.SIDE_SOLID_ANGLE == pytest.approx(0.4234313544, abs=1e-10)
