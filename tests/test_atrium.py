@@ -48,8 +48,9 @@ def test_distant_parts_outside_the_finest_grid_receive_indirect_light(frame, atr
 def test_no_seam_where_the_finest_cascade_ends_on_a_straight_wall(frame):
     """Indirect light on the gallery's back wall (z = -12.5, 0.5 to 3 m high) in 0.5 m
     bins along x: the two bins on either side of the finest cascade's border differ by
-    12% (measured), as neighbouring bins elsewhere on the wall do (up to 6%); a seam
-    would show as a step."""
+    12% (measured), as neighbouring bins elsewhere on the wall do (up to 11% within 6 m
+    of it; 6% was measured before each face's light went on as a beam); a seam would show
+    as a step."""
     pos, ind = frame.aovs["position"].reshape(-1, 3), frame.aovs["indirect"].mean(-1).reshape(-1)
     wall = (np.abs(pos[:, 2] + 12.5) < 0.01) & (pos[:, 1] > 0.5) & (pos[:, 1] < 3.0)
     fine = frame.grids[0]
