@@ -13,8 +13,8 @@
 // Going back in propagation time (against smearing): light k cells out along r still
 // needs k propagation steps to reach the surface, so what the volume holds there after
 // all K steps includes light that, in the propagation's own time, would not arrive
-// within the frame; it is also the most blurred (each step keeps 0.37 of a field's
-// directional part, REFERENCE.md). The lookup k cells out reads the accumulation of K - k
+// within the frame; it is also the most blurred (the clamp of each step spreads
+// directional light, propagate.glsl). The lookup k cells out reads the accumulation of K - k
 // steps, linearly between the final one (lpv_*) and the one GLOSSY_CELLS steps earlier
 // (early_*, kept by the renderer for this): mix(final, early, k / GLOSSY_CELLS).
 // Measured on the glossy scene (benchmarks/README.md) it changes the NRMSE against the
