@@ -4,7 +4,7 @@ from __future__ import annotations
 import platform
 import statistics
 
-from .cascades import near_steps
+from .cascades import nested_steps
 from .lamps import split
 from .renderer import Renderer
 from .scene.model import Scene
@@ -15,8 +15,8 @@ def settings_record(settings: Settings, cascades: int) -> dict:
     """The settings a frame ran with, as bench and comparison reports record them;
     `cascades` is how many light volumes the frame used (1: one volume, nested in none, so
     its nested_iterations are None)."""
-    nested = near_steps(settings.steps) if cascades > 1 else None  # lpv/cascades.py
-    return {"grid": settings.grid, "iterations": settings.steps, "nested_iterations": nested,
+    return {"grid": settings.grid, "iterations": settings.steps,
+            "nested_iterations": nested_steps(settings.steps, cascades),
             "rsm": settings.rsm, "shadow_map": settings.shadow_map, "gi": settings.gi,
             "occlusion": settings.occlusion, "damping": settings.damping,
             "bounces": settings.bounces, "glossy": settings.glossy,

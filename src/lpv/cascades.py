@@ -62,6 +62,12 @@ def near_steps(steps: int) -> int:
     return max(min(NEAR_STEPS, steps), 0)
 
 
+def nested_steps(steps: int, volumes: int) -> int | None:
+    """The steps the nested cascades of a frame with `volumes` light volumes run, for
+    reports: near_steps(steps), or None for one volume, which nests in nothing."""
+    return near_steps(steps) if volumes > 1 else None
+
+
 def far_from(near: int) -> int:
     """The steps of a cascade's light that finer cascades (of `near` steps) take: its light
     after them is its far light. The propagated light moves on about a third of a cell a

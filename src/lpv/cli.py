@@ -95,10 +95,11 @@ def _render(args) -> None:
 
 def _steps_text(settings, cascades: int) -> str:
     """'32 iterations', and with nested cascades how many they run (lpv/cascades.py)."""
-    from .cascades import near_steps
+    from .cascades import nested_steps
 
+    nested = nested_steps(settings.steps, cascades)
     text = f"{settings.steps} iterations"
-    return text + (f" ({near_steps(settings.steps)} in nested cascades)" if cascades > 1 else "")
+    return text if nested is None else f"{text} ({nested} in nested cascades)"
 
 
 def _render_animation(args) -> None:
