@@ -54,6 +54,19 @@ def light_views(light, lo: np.ndarray, hi: np.ndarray, focus=None, texels: int |
 _REMEMBERED: dict = {}
 
 
+def view_groups(views: list[LightView]) -> list[list[LightView]]:
+    """The views light by light, in order: a shadowed point light's six cube faces together
+    (face order, as point_faces makes them), every other view alone."""
+    groups, i = [], 0
+    while i < len(views):
+        size = FACES if views[i].kind == POINT else 1
+        group = views[i:i + size]
+        assert size == 1 or [v.uniforms["light_face"] for v in group] == list(range(FACES))
+        groups.append(group)
+        i += size
+    return groups
+
+
 def follows_focus(light) -> bool:
     """Whether the light's RSM view changes with a cascade's focus: only the sun's (an
     orthographic view that can cover a part of the scene); cones and cubes see it whole."""

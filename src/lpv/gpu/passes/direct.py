@@ -5,7 +5,7 @@ from __future__ import annotations
 import moderngl
 
 from ... import transforms
-from ..lights import FACES, POINT
+from ..lights import POINT, view_groups
 from ..programs import Programs, set_uniforms
 
 
@@ -42,24 +42,20 @@ class DirectPass:
         if glossy:
             gbuffer.material.use(4), brdf_table.use(5)
             common.update({"g_material": 4, "brdf_table": 5, "eye": eye})
-        i = 0
-        while i < len(views):
-            view = views[i]
-            if view.kind == POINT:
-                faces = views[i:i + FACES]
-                assert [v.uniforms["light_face"] for v in faces] == list(range(FACES))
-                program, vao = self._variant(glossy, True)
-                shadow_maps[i].use(3)  # the faces' atlas (gpu/passes/shadow.py)
-                matrices = b"".join(transforms.gl_bytes(v.view_proj) for v in faces)
+        i = 0  # the group's first view: shadow_maps has an entry per view
+        for group in view_groups(views):
+            view = group[0]
+            point = view.kind == POINT
+            program, vao = self._variant(glossy, point)
+            shadow_maps[i].use(3)  # a point light's: the faces' atlas (gpu/passes/shadow.py)
+            if point:
+                matrices = b"".join(transforms.gl_bytes(v.view_proj) for v in group)
                 set_uniforms(program, {**common, **view.uniforms, "face_view_proj": matrices})
-                i += FACES
             else:
-                program, vao = self._variant(glossy, False)
-                shadow_maps[i].use(3)
                 set_uniforms(program, {**common, **view.uniforms,
                                        "light_view_proj": transforms.gl_bytes(view.view_proj)})
-                i += 1
             vao.render(moderngl.TRIANGLES, vertices=3)
+            i += len(group)
         self.ctx.disable(moderngl.BLEND)
 
     def release(self):

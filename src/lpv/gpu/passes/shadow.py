@@ -12,7 +12,7 @@ from __future__ import annotations
 import moderngl
 
 from ... import transforms
-from ..lights import FACES, POINT
+from ..lights import FACES, POINT, view_groups
 from ..programs import Programs
 
 ATLAS_TILES = (3, 2)  # faces across and up the atlas
@@ -51,29 +51,30 @@ class ShadowPass:
 
     def run(self, buffers, scene, views) -> list[moderngl.Texture]:
         """The shadow map of each view: a point light's six views each get its atlas."""
-        points = sum(v.kind == POINT for v in views) // FACES
-        self._ensure(len(views) - FACES * points, points)
+        groups = view_groups(views)
+        points = sum(group[0].kind == POINT for group in groups)
+        self._ensure(len(groups) - points, points)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        out, single, atlas, i = [], 0, 0, 0
-        while i < len(views):
-            if views[i].kind == POINT:
+        out, single, atlas = [], 0, 0
+        for group in groups:
+            if group[0].kind == POINT:
                 fbo = self._atlas_fbos[atlas]
                 fbo.use()
                 fbo.clear(depth=1.0)
-                for face, view in enumerate(views[i:i + FACES]):
+                for face, view in enumerate(group):
                     x, y = face % ATLAS_TILES[0], face // ATLAS_TILES[0]
                     fbo.viewport = (x * self.size, y * self.size, self.size, self.size)
                     self._draw(buffers, scene, view)
                 out += [self.atlases[atlas]] * FACES
-                atlas, i = atlas + 1, i + FACES
+                atlas += 1
             else:
                 fbo = self._fbos[single]
                 fbo.use()
                 fbo.clear(depth=1.0)
-                self._draw(buffers, scene, views[i])
+                self._draw(buffers, scene, group[0])
                 out.append(self.maps[single])
-                single, i = single + 1, i + 1
+                single += 1
         return out
 
     def release(self):
