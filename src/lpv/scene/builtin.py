@@ -120,6 +120,19 @@ def _room_materials(b: "_Builder") -> list[int]:
         ("sofa", (0.7, 0.15, 0.1)), ("cabinet", (0.2, 0.3, 0.6)))]
 
 
+def _room(b: "_Builder", floor: int, ceiling: int, wall: int, lo, hi, open_x1: bool = False):
+    """The floor, ceiling and walls of the box room [lo, hi], facing in; with `open_x1` the
+    +x wall is left for the caller (sunroom's, with its window)."""
+    (x0, y0, z0), (x1, y1, z1) = lo, hi
+    b.quad(floor, [(x0, y0, z0), (x1, y0, z0), (x1, y0, z1), (x0, y0, z1)], (0, 1, 0))
+    b.quad(ceiling, [(x0, y1, z0), (x1, y1, z0), (x1, y1, z1), (x0, y1, z1)], (0, -1, 0))
+    b.quad(wall, [(x0, y0, z0), (x1, y0, z0), (x1, y1, z0), (x0, y1, z0)], (0, 0, 1))
+    b.quad(wall, [(x0, y0, z1), (x1, y0, z1), (x1, y1, z1), (x0, y1, z1)], (0, 0, -1))
+    b.quad(wall, [(x0, y0, z0), (x0, y1, z0), (x0, y1, z1), (x0, y0, z1)], (1, 0, 0))
+    if not open_x1:
+        b.quad(wall, [(x1, y0, z0), (x1, y1, z0), (x1, y1, z1), (x1, y0, z1)], (-1, 0, 0))
+
+
 def sunroom() -> Scene:
     """A closed room lit by the sun through one window.
 
@@ -132,11 +145,7 @@ def sunroom() -> Scene:
     wall, floor, ceiling, sofa, cabinet = _room_materials(b)
     x0, x1, y0, y1, z0, z1 = -2.0, 2.0, 0.0, 2.8, -2.0, 2.0
     wy0, wy1, wz0, wz1 = 1.0, 2.2, -0.8, 0.8  # the window in the +x wall
-    b.quad(floor, [(x0, y0, z0), (x1, y0, z0), (x1, y0, z1), (x0, y0, z1)], (0, 1, 0))
-    b.quad(ceiling, [(x0, y1, z0), (x1, y1, z0), (x1, y1, z1), (x0, y1, z1)], (0, -1, 0))
-    b.quad(wall, [(x0, y0, z0), (x1, y0, z0), (x1, y1, z0), (x0, y1, z0)], (0, 0, 1))
-    b.quad(wall, [(x0, y0, z1), (x1, y0, z1), (x1, y1, z1), (x0, y1, z1)], (0, 0, -1))
-    b.quad(wall, [(x0, y0, z0), (x0, y1, z0), (x0, y1, z1), (x0, y0, z1)], (1, 0, 0))
+    _room(b, floor, ceiling, wall, (x0, y0, z0), (x1, y1, z1), open_x1=True)
     for ya, yb, za, zb in ((y0, wy0, z0, z1), (wy1, y1, z0, z1),
                            (wy0, wy1, z0, wz0), (wy0, wy1, wz1, z1)):
         b.quad(wall, [(x1, ya, za), (x1, yb, za), (x1, yb, zb), (x1, ya, zb)], (-1, 0, 0))
@@ -229,12 +238,7 @@ def lamp() -> Scene:
     wall, floor, ceiling, sofa, cabinet = _room_materials(b)
     x0, x1, y0, y1, z0, z1 = -3.0, 3.0, 0.0, 2.6, -2.0, 2.0
     t, dz, dy = 0.05, 0.45, 2.0  # half the partition's thickness; the door's half width, height
-    b.quad(floor, [(x0, y0, z0), (x1, y0, z0), (x1, y0, z1), (x0, y0, z1)], (0, 1, 0))
-    b.quad(ceiling, [(x0, y1, z0), (x1, y1, z0), (x1, y1, z1), (x0, y1, z1)], (0, -1, 0))
-    b.quad(wall, [(x0, y0, z0), (x1, y0, z0), (x1, y1, z0), (x0, y1, z0)], (0, 0, 1))
-    b.quad(wall, [(x0, y0, z1), (x1, y0, z1), (x1, y1, z1), (x0, y1, z1)], (0, 0, -1))
-    b.quad(wall, [(x0, y0, z0), (x0, y1, z0), (x0, y1, z1), (x0, y0, z1)], (1, 0, 0))
-    b.quad(wall, [(x1, y0, z0), (x1, y1, z0), (x1, y1, z1), (x1, y0, z1)], (-1, 0, 0))
+    _room(b, floor, ceiling, wall, (x0, y0, z0), (x1, y1, z1))
     b.box(wall, (-t, y0, z0), (t, y1, -dz))   # the partition either side of the door
     b.box(wall, (-t, y0, dz), (t, y1, z1))
     b.box(wall, (-t, dy, -dz), (t, y1, dz))   # and above it
