@@ -254,8 +254,8 @@ def _common(p, size_default="640x360"):
     p.add_argument("--no-damping", action="store_true",
                    help="no damping of light from behind in the lookup")
     p.add_argument("--bounces", type=int, default=1,
-                   help="indirect bounces: 1 (default) or more (reflects occluded light; "
-                        "compare: also the reference's)")
+                   help="indirect bounces: 1 (default) or more (reflects occluded light, "
+                        "every order of reflection from 2 on; compare: also the reference's)")
     p.add_argument("--cascades", type=int, default=None,
                    help="nested camera-centred volumes (default: 3 with the camera inside the "
                         "scene's bounds, else 0); 0: one volume fitted to the scene")

@@ -7,8 +7,7 @@ import numpy as np
 
 from .. import sh
 from ..grid import Grid
-from .geometry import face_blocking
-from .geometry import crossing
+from .geometry import crossing, face_blocking
 from .lookup import sample
 
 
