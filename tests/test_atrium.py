@@ -33,7 +33,7 @@ def test_atrium_is_a_large_textured_scene(atrium):
 
 
 def test_distant_parts_outside_the_finest_grid_receive_indirect_light(frame, atrium):
-    assert len(frame.grids) == 3  # the camera is inside the courtyard's bounds
+    assert len(frame.grids) == 4  # the camera is inside the courtyard's bounds: 3 + 1 beyond
     pos, ind = frame.aovs["position"], frame.aovs["indirect"].mean(axis=-1)
     seen = np.linalg.norm(frame.aovs["normal"], axis=-1) > 0.5
     weight = reference.cascades.weight(frame.grids[0], pos.reshape(-1, 3)).reshape(seen.shape)

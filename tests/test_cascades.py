@@ -79,6 +79,19 @@ def test_cascades_stay_within_a_cell_of_the_scene():
 
 
 def test_default_count_follows_the_camera():
-    assert cascades.default_count(LO, HI, _camera()) == 3
-    assert cascades.default_count(LO, HI, Camera(position=(0, 8, 40), target=(0, 8, 0))) == 0
+    """Inside the scene three cascades nest around the camera, outside one covers the scene;
+    then one more, twice the scene's size, for reach (cascades.BEYOND)."""
+    outside = Camera(position=(0, 8, 40), target=(0, 8, 0))
+    assert cascades.default_count(LO, HI, _camera()) == 4
+    assert cascades.default_count(LO, HI, outside) == 2
     assert len(cascades.place(LO, HI, _camera(), N, 0)) == 1
+    scene = float(np.max(np.asarray(HI) - np.asarray(LO)))
+    for camera in (_camera(), outside):
+        grids = cascades.place(LO, HI, camera, N, cascades.default_count(LO, HI, camera))
+        sides = [g.cell_size * g.n for g in grids]
+        # The coarsest spans twice the scene and its spare cells, centred on the scene;
+        # the next one the scene itself.
+        assert sides[-1] == pytest.approx(2 * scene * N / (N - 2 * cascades.SPARE_CELLS))
+        assert sides[-2] == pytest.approx(sides[-1] / 2)
+        centre = np.asarray(grids[-1].origin) + sides[-1] / 2
+        assert np.all(np.abs(centre - (np.asarray(LO) + np.asarray(HI)) / 2) <= grids[-1].cell_size)

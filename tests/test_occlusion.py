@@ -21,21 +21,24 @@ def _region_indirect(renderer, scene, **changes):
 
 def test_occlusion_keeps_light_out_of_the_dark_room(renderer):
     """Mean indirect in the dark room over that in the lit room, occlusion off over on.
-    Measured at 128^2: 13.6x (the issue asks for 5x); the dark room alone gets 47x less.
+    Measured at 128^2: 9.5x (the issue asks for 5x); the dark room alone gets 31x less.
     A wall across a face stops all light that crosses it (reference/geometry.py
     face_blocking); weighing the wall by |n.w| alone, as the paper's A |n.w| / h^2 does,
-    let a sixteenth of a side face's light through: 10.2x and 34x (10.2x and 39x with each
-    face's light re-emitted as a cosine lobe, 13.6x and 77x about the face normals,
-    propagate.glsl: light that keeps its direction meets the walls more often). With the
-    2-band (direction-free) blocking potential alone a wall across a cell stopped at most
-    half of the light: 3.8x. The path tracer's dark room gets no 1-bounce light."""
+    let a sixteenth of a side face's light through. With the 2-band (direction-free)
+    blocking potential alone a wall across a cell stopped at most half of the light: 3.8x.
+    What the dark room still gets comes mostly round the front end of the shared wall
+    (both rooms are open at the front): its light falls off away from the front as well as
+    away from the wall, and a coarser cascade, whose light turns corners within larger
+    cells, brings more (47x less than without occlusion with one volume fitted to the
+    scene and the propagation of wavefronts, benchmarks/README.md, "Leak"). The path
+    tracer's dark room gets no 1-bounce light."""
     scene = lpv.load_scene("leak")
     free = _region_indirect(renderer, scene, occlusion=False)
     occluded = _region_indirect(renderer, scene, occlusion=True)
     ratio_free = free["dark_room"] / free["lit_room"]
     ratio_occluded = occluded["dark_room"] / occluded["lit_room"]
     assert ratio_occluded < ratio_free / 5.0, (ratio_free, ratio_occluded)
-    assert occluded["dark_room"] < free["dark_room"] / 40.0
+    assert occluded["dark_room"] < free["dark_room"] / 25.0
 
 
 def _lit_plane():
@@ -50,18 +53,15 @@ def _lit_plane():
     return lpv.Scene([b.mesh("plane")], b.materials, [sun], cam, "plane")
 
 
-def test_a_lit_plane_lights_itself_less_with_occlusion(renderer):
-    """A single lit plane in free space gets no light from itself in reality. The LPV's
-    sideways-travelling light above it still reaches it through band 0; measured at the
-    plane's centre, indirect over direct: 0.184 without occlusion, 0.061 with it (32 steps).
-    With each face's light re-emitted as a cosine lobe (propagate.glsl) 0.337 and 0.095;
-    with the paper's lobes about the face normals 0.494 and 0.091; before the first step
-    read the VPLs' lobes (FIRST) 0.645 and 0.110 (0.129 with the 2-band blocking potential
-    alone, 0.162 with bands 0 and 2 alone, see geometry_volume.glsl). Not zero: through the
-    2-band basis the light above the plane, which travels up and sideways, reads as some
-    light travelling down-and-sideways too (for the exact field there a + b.w is positive
-    to 132 degrees from b), which a few steps later reaches the plane from the front
-    (README, known limits)."""
+def test_a_lit_plane_gets_no_light_from_itself(renderer):
+    """A single lit plane in free space gets no light from itself. Measured at the plane's
+    centre, indirect over direct: 0.0002 with occlusion, 0.016 without (32 steps), under
+    an 8-bit step of its direct light with occlusion (1/255). The propagation steps the sum
+    of the light so far, whose clamp cancels what the light that went up from the plane
+    would send back down (reference.propagate); stepping each wavefront from the last, the
+    plane got 0.061 of its direct light from itself (0.184 without occlusion): some steps
+    on, a wavefront's light beside the plane travels nearly level, which the 2-band basis
+    reads as nearly isotropic, so that the clamp sent a part of it down onto the plane."""
     scene = _lit_plane()
     base, ratios = renderer.settings, {}
     for occlusion in (False, True):
@@ -70,7 +70,7 @@ def test_a_lit_plane_lights_itself_less_with_occlusion(renderer):
         c = slice(48, 80)
         ratios[occlusion] = f.aovs["indirect"][c, c].mean() / f.aovs["direct"][c, c].mean()
     renderer.settings = base
-    assert ratios[True] < 0.08 and ratios[True] < ratios[False] / 2.5, ratios
+    assert ratios[True] < 1 / 255 and ratios[False] < 0.03, ratios
 
 
 def test_damping_attenuates_light_from_behind(ctx):
@@ -103,24 +103,28 @@ def test_switches_reach_the_renderer(renderer):
     assert np.abs(a - b).max() > 0 and np.abs(a - c).max() > 0
 
 
-def test_second_bounce_adds_light(renderer):
+def test_each_bounce_adds_light(renderer):
     """The reflected light only adds to the volume; the lookup's damping (a ratio of two
     lookups) is the one step that is not monotonic in it, so the pixel-wise check is without
-    damping. Measured at 128^2: the mean indirect radiance grows 1.9x with damping and
-    without (2.8x with cosine-lobe re-emission, which piled more light by the lit floor),
-    and without damping it nowhere shrinks; with it one pixel of 16384 is 9% darker."""
+    damping. Measured at 128^2: the mean indirect radiance grows 1.39x from 1 to 2 bounces
+    (1.40x without damping) and 1.14x from 2 to 3, and without damping it nowhere shrinks
+    (with it 2 pixels of 16384 are up to 0.7% darker at 2 bounces). When the reflected light
+    went into the same volume, every order of reflection was in at 2 bounces: 1.9x, and 3
+    rendered as 2."""
     scene = lpv.load_scene("cornell")
     base = renderer.settings
     images = {}
     for damping in (True, False):
-        for bounces in (1, 2):
+        for bounces in (1, 2, 3):
             renderer.settings = replace(base, bounces=bounces, damping=damping)
             images[damping, bounces] = renderer.render(scene, aovs=("indirect",), image=False).aovs["indirect"]
     renderer.settings = base
     assert all(np.all(np.isfinite(i)) for i in images.values())
     # (At 64^2 the 2-bounce path tracer's mean is 4.9x the 1-bounce LPV's.)
-    assert images[True, 2].mean() > 1.5 * images[True, 1].mean()
+    assert images[True, 2].mean() > 1.25 * images[True, 1].mean()
+    assert images[True, 3].mean() > 1.05 * images[True, 2].mean()
     assert np.all(images[False, 2] >= images[False, 1] - 1e-6)
+    assert np.all(images[False, 3] >= images[False, 2] - 1e-6)
 
 
 def test_bounces_need_occlusion():

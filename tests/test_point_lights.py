@@ -120,7 +120,7 @@ def test_render_lamps_shows_their_indirect_light(tmp_path):
 
 def test_every_cascade_injects_the_lamps_into_its_own_grid(ctx):
     scene = lpv.load_scene("lamps")
-    renderer = lpv.Renderer(lpv.Settings(width=32, height=32, grid=8, iterations=1,
+    renderer = lpv.Renderer(lpv.Settings(width=32, height=32, grid=8, iterations=1, cascades=3,
                                          lamp_bounce=False), ctx=ctx)
     seen = []
     run = renderer.point_light_pass.run

@@ -169,8 +169,8 @@ def test_cascades_share_the_lamps_rsms_unless_they_draw_different_meshes(ctx):
     A mesh larger than the middle cascade's cell but smaller than the coarsest's is left
     out of the coarsest cascade's RSMs only: that cascade gets six of its own."""
     scene = lpv.load_scene("lamp")
-    r = lpv.Renderer(lpv.Settings(width=32, height=32, rsm=32, shadow_map=128, grid=16),
-                     ctx=ctx)
+    r = lpv.Renderer(lpv.Settings(width=32, height=32, rsm=32, shadow_map=128, grid=16,
+                                  cascades=3), ctx=ctx)
     try:
         frame = r.render(scene, aovs=(), image=False)
         assert len(frame.grids) == 3 and frame.info["lights"] == 6

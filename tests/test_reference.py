@@ -115,15 +115,22 @@ def test_a_uniform_field_is_left_as_it_is_by_a_step():
         np.testing.assert_allclose(after[4, 4, 4], vol[4, 4, 4], rtol=1e-9, atol=1e-12)
 
 
-def test_propagation_accumulates_every_iteration_from_the_previous_one():
+def test_propagation_steps_the_sum_of_the_light_so_far():
+    """z_1 = s (the first step, which reads the VPLs' lobes), z_(k+1) = s + P(z_k): where
+    the clamp does not act this is the sum of the wavefront s, P s, P^2 s, ...; a uniform
+    field, which each step leaves as it is, so gathers k times its light in k steps."""
     rng = np.random.default_rng(0)
     vol = rng.normal(size=(6, 6, 6, 3, 4))
-    acc, last = reference.propagate(vol, 3)
-    s1 = reference.propagate_step(vol, injected=True)  # the first reads the VPLs' lobes
-    s2 = reference.propagate_step(s1)
-    s3 = reference.propagate_step(s2)
-    np.testing.assert_allclose(acc, vol + s1 + s2 + s3)
-    np.testing.assert_allclose(last, s3)
+    acc, propagated = reference.propagate(vol, 3)
+    s = reference.propagate_step(vol, injected=True)
+    z2 = s + reference.propagate_step(s)
+    z3 = s + reference.propagate_step(z2)
+    np.testing.assert_allclose(acc, vol + z3)
+    np.testing.assert_allclose(propagated, z3)
+    uniform = np.zeros((9, 9, 9, 3, 4))
+    uniform[..., 0] = (1.0, 2.0, 0.5)  # isotropic: its lobes are isotropic light alone
+    acc, _ = reference.propagate(uniform, 3)
+    np.testing.assert_allclose(acc[3:6, 3:6, 3:6], 4 * uniform[3:6, 3:6, 3:6], rtol=1e-9, atol=1e-12)
 
 
 def test_point_source_irradiance_without_gain():
@@ -193,17 +200,48 @@ def test_reflection_returns_at_most_albedo_times_the_light_sent():
     assert not np.any(_reflected(vol, axes, albedo))
 
 
+def test_a_bounce_carries_at_most_albedo_times_the_previous_ones_flux():
+    """Summed over a bounce's steps, the reflected light (the next bounce's) has at most the
+    occluders' albedo times the flux the bounce started with: light the occluders block is
+    stopped, so none is blocked (and reflected) twice. The next bounce then propagates it
+    as injected light. Here, among random occluders, 32 steps reflect 0.8 x 0.94 of
+    the flux (measured), and a bounce adds light everywhere (no damping in the sum)."""
+    from lpv.reference.propagate import propagate_step, reflected_step
+
+    rng = np.random.default_rng(11)
+    n, steps, a_max = 8, 32, 0.8
+    vol = np.zeros((n, n, n, 3, 4))
+    vol[2:6, 1, 2:6, :, :] = sh.cosine_lobe(np.array([0.0, 1.0, 0.0]))  # a lit floor patch
+    axes = rng.uniform(0, 0.6, (n + 1,) * 3 + (3,))
+    albedo = np.concatenate([np.full((n + 1,) * 3 + (3,), a_max), np.ones((n + 1,) * 3 + (1,))], -1)
+    reflected, current = np.zeros_like(vol), vol
+    for k in range(steps):
+        reflected += reflected_step(current, axes, albedo, injected=k == 0)
+        current = propagate_step(current, axes, injected=k == 0)
+    flux = lambda v: v[..., 0, 0].sum() * math.sqrt(4 * math.pi)  # integral of the SH
+    assert 0.5 * a_max * flux(vol) < flux(reflected) <= a_max * flux(vol)
+    one, _ = reference.propagate(vol, steps, axes)
+    two, _ = reference.propagate(vol, steps, axes, albedo, bounces=2)
+    three, _ = reference.propagate(vol, steps, axes, albedo, bounces=3)
+    assert np.all(two[..., 0] >= one[..., 0] - 1e-12) and np.all(three[..., 0] >= two[..., 0] - 1e-12)
+    assert flux(two) > flux(one)
+    with pytest.raises(ValueError):
+        reference.propagate(vol, steps, axes, bounces=2)
+
+
 def test_light_split_by_distance_between_cascades_reaches_farther():
     """lpv/cascades.py: a point's finest cascade gives the light of its first near_steps
     steps, the coarser one (cells twice as large) its light after far_from(near_steps) of
     its own steps. Above a lit 6 x 6-cell patch (16^3 grids), irradiance over the exact value
-    sum M/pi cos^2/d^2 dA, measured at 6, 8 and 10 cells up: the fine grid alone with all
-    16 steps 0.807, 0.654, 0.442; split 0.829, 0.849, 1.108. With the coarser light taken
-    after near_steps / 2 of its steps instead, as for light that moves a cell a step, the
-    split left a gap where neither grid's stretch has the light: 0.812, 0.541, 0.268; after
-    near_steps / 4, as for light that diffuses, it counted some twice: 0.997, 1.435, 1.578.
-    (With the paper's kernel, whose light hardly drifts, alone gave 0.199, 0.041, 0.005 and
-    a split after / 2 0.565, 0.567, 0.497.)"""
+    sum M/pi cos^2/d^2 dA, measured at 6, 8, 10 and 12 cells up (the test takes 8 and 10,
+    where the fine grid is not yet blended with the coarse one): the fine grid alone with
+    all 16 steps 0.962, 0.827, 0.539, 0.195; split 0.963, 0.960, 1.244, 1.402 (the coarse
+    grid's light, which spreads further in its larger cells, counts some twice beyond 10
+    cells). With the coarser light taken after near_steps / 2 of its steps instead, the split
+    left a gap where neither grid's stretch has the light: 0.963, 0.612, 0.296, 0.894;
+    after near_steps / 4 it counted more twice: 1.142, 1.599, 1.714, 1.402. (Stepping each
+    wavefront from the last, before the propagated light was summed first, reference.propagate:
+    alone 0.807, 0.654, 0.442 at 6, 8, 10, split 0.829, 0.849, 1.108.)"""
     from lpv.cascades import far_from, near_steps
 
     fine, coarse = Grid((0.0, 0.0, 0.0), 1.0, 16), Grid((-8.0, -8.0, -8.0), 2.0, 16)
@@ -222,7 +260,7 @@ def test_light_split_by_distance_between_cascades_reaches_farther():
     full, _ = accumulate(fine, 16)
     fine_acc, fine_far = accumulate(fine, near_steps(16))
     coarse_acc, coarse_far = accumulate(coarse, 16)
-    for height, alone_below, split_above in ((6, 0.85, 0.75), (8, 0.7, 0.75), (10, 0.5, 0.75)):
+    for height, alone_below, split_above in ((8, 0.9, 0.9), (10, 0.6, 0.9)):
         p, n = np.array([[8.0, 1.0 + height, 8.0]]), np.array([[0.0, -1.0, 0.0]])
         d2 = (points[:, 0] - 8) ** 2 + height ** 2 + (points[:, 2] - 8) ** 2
         exact = (height ** 2 / d2 ** 2).sum() / math.pi
@@ -230,4 +268,4 @@ def test_light_split_by_distance_between_cascades_reaches_farther():
         alone = reference.cascaded_irradiance([full], [fine], p, n)[0, 0] / exact
         split = reference.cascaded_irradiance([fine_acc, coarse_acc], [fine, coarse], p, n,
                                               fars=[fine_far, coarse_far])[0, 0] / exact
-        assert alone < alone_below and split_above < split < 1.25, (height, alone, split)
+        assert alone < alone_below and split_above < split < 1.3, (height, alone, split)

@@ -46,7 +46,16 @@ PUSH = 0.25  # the cascade centre lies this fraction of its extent ahead of the 
 SPARE_CELLS = 2
 
 
-DEFAULT_COUNT = 3  # CryEngine's
+DEFAULT_COUNT = 3  # CryEngine's: nested around a camera inside the scene
+# Cascades beyond the scene: the coarsest spans 2^BEYOND times the scene (and its spare
+# cells), each coarser one twice the next. Light moves on about a third of a cell a step
+# (benchmarks/README.md, "Propagation kernel"), so in 32 steps a grid fitted to the scene
+# carries it some 12 of its 32 cells: on sunroom its walls got a tenth of the path
+# tracer's indirect light and its ceiling 3e-4, cornell's ceiling 7% (1 bounce, 128^2). A
+# grid twice the scene's size carries the light twice as far (sunroom's walls 0.45 and
+# 0.34, its ceiling 0.10, cornell's 0.18), and the default count adds it to the grids that
+# cover the scene, whose cells stay as they were (benchmarks/README.md, "Cascades").
+BEYOND = 1
 # Steps of a nested cascade's own stretch of path (see above). In the numpy oracle, above a
 # lit 12 x 12-cell patch, a fine grid's first N steps and a grid of twice its cells after
 # N / 3 gave at 4, 6, 8 and 10 fine cells up 0.90, 0.96, 1.13, 1.04 (N = 8), 0.82, 0.79,
@@ -77,14 +86,15 @@ def far_from(near: int) -> int:
 
 
 def default_count(lo, hi, camera: Camera) -> int:
-    """Cascades when the settings leave it open: 3 for a camera among the scene's geometry
-    (inside its bounds), 0 (one grid fitted to the scene) for a camera outside, which sees
-    the whole scene from afar: camera-centred grids would then put their finest cells in
-    front of it, outside the scene, and on `cornell` the nested grids raised the error
-    against the path tracer (NRMSE 0.69 -> 0.79 at 256^2) without covering more."""
+    """Cascades when the settings leave it open: for a camera among the scene's geometry
+    (inside its bounds) DEFAULT_COUNT within the scene, for a camera outside, which sees
+    the whole scene from afar, one grid that covers the scene (camera-centred grids would
+    put their finest cells in front of it, outside the scene: on `cornell` three raised
+    the error against the path tracer, NRMSE 0.69 -> 0.79 at 256^2, without covering
+    more); and BEYOND cascades coarser than the scene, for reach."""
     p = np.asarray(camera.position, np.float64)
     inside = bool(np.all(p >= np.asarray(lo)) and np.all(p <= np.asarray(hi)))
-    return DEFAULT_COUNT if inside else 0
+    return (DEFAULT_COUNT if inside else 1) + BEYOND
 
 
 def count_for(requested: int | None, lo, hi, camera: Camera) -> int:
@@ -93,10 +103,11 @@ def count_for(requested: int | None, lo, hi, camera: Camera) -> int:
 
 
 def coarsest_extent(lo, hi, n: int) -> float:
-    """The default extent of the coarsest cascade: the whole scene and its spare cells."""
+    """The default extent of the coarsest cascade: 2^BEYOND times the whole scene and its
+    spare cells."""
     extent = float(np.max(np.asarray(hi, np.float64) - np.asarray(lo, np.float64)))
     extent = extent if extent > 0.0 else 1.0
-    return extent * n / max(n - 2 * SPARE_CELLS, 1)
+    return 2 ** BEYOND * extent * n / max(n - 2 * SPARE_CELLS, 1)
 
 
 def place(lo, hi, camera: Camera, n: int, count: int, extent: float | None = None,

@@ -34,3 +34,15 @@ class Grid:
     def to_texture(self, p: np.ndarray) -> np.ndarray:
         """Normalised 3D-texture coordinates of world points (cell centres at (i+0.5)/n)."""
         return (np.asarray(p) - np.asarray(self.origin)) / (self.cell_size * self.n)
+
+    def cells_around(self, lo, hi) -> tuple[tuple, tuple]:
+        """The first and last cell index (each (3,), inclusive, clipped to the grid) of the
+        cells within one cell of the box [lo, hi]: where propagation keeps light
+        (reference.propagate `keep`). Light that leaves a scene's bounding box never comes
+        back, since the box is convex and nothing outside it reflects; the LPV's light,
+        which spreads as it goes, would drift back in, above all in a coarse cascade that
+        spans more than the scene. One cell of margin holds the VPLs offset half a cell
+        along their normals and the cells a lookup inside the box interpolates."""
+        first = np.clip(self.cell_of(np.asarray(lo, np.float64) - self.cell_size), 0, self.n - 1)
+        last = np.clip(self.cell_of(np.asarray(hi, np.float64) + self.cell_size), 0, self.n - 1)
+        return tuple(int(x) for x in first), tuple(int(x) for x in last)

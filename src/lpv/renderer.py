@@ -106,7 +106,10 @@ class Renderer:
             out["cascades"] = v.textures.layers
             out["light_volume"] = v.a.nbytes
             out["accumulated_per_cascade"] = v.textures.layer_nbytes
-            out["volumes_total"] = v.a.nbytes + v.b.nbytes + v.acc.nbytes + v.textures.nbytes
+            out["volumes_total"] = (v.a.nbytes + v.b.nbytes + v.acc.nbytes + v.textures.nbytes
+                                    + self.propagate_pass.nbytes)  # its first step's light, snapshot
+            if v._reflected is not None:  # the next bounce's light (bounces > 1)
+                out["volumes_total"] += v._reflected.nbytes
             if v.fars is not None:  # each cascade's light after its first far_from(near) steps
                 out["far_per_cascade"] = v.fars.layer_nbytes
                 out["volumes_total"] += v.far.nbytes + v.fars.nbytes
@@ -208,7 +211,7 @@ class Renderer:
         volumes = None
         if s.gi == "lpv":
             volumes = self._volumes(s.grid, len(grids))
-            self._indirect(grids, rsms, rsm_views, lights, gbuffer, volumes,
+            self._indirect(grids, rsms, rsm_views, lights, gbuffer, volumes, (lo, hi),
                            max_coefficient_sum(lamps.intensities), bounce, early)
         if s.gi == "rsm-gather":
             side = min(s.gather_vpls, s.rsm)
@@ -263,7 +266,7 @@ class Renderer:
         return bounce
 
     def _indirect(self, grids, rsms, rsm_views, lights: int, gbuffer, volumes: "_Volumes",
-                  lamp_bound: float = 0.0, bounce: "_Surfels | None" = None,
+                  bounds, lamp_bound: float = 0.0, bounce: "_Surfels | None" = None,
                   early: VolumeTextures | None = None):
         """Inject (the RSMs' VPLs, and the lamp buffer's lamps, whose largest per-cell sum
         is `lamp_bound` [W/sr], or with `bounce` the G-buffer patches' VPLs of their light
@@ -271,7 +274,8 @@ class Renderer:
         cascade's accumulated light in its layer of volumes.textures, that beyond its first
         far_from(near_steps) steps in its layer of volumes.fars (lpv/cascades.py: the split
         of the light between cascades), and with `early` the accumulation GLOSSY_CELLS steps
-        before the last in its layer of that (the glossy march's)."""
+        before the last in its layer of that (the glossy march's). Light is kept within a
+        cell of the scene's `bounds` (lo, hi): Grid.cells_around."""
         s, ctx, timer = self.settings, self.ctx, self.timer
         inject = self._resource("inject", s.grid, lambda: InjectPass(ctx, self.programs, s.grid))
         geometry = None
@@ -320,7 +324,10 @@ class Renderer:
             far = (volumes.far, cascades.far_from(near)) if volumes.far is not None else None
             with timer("propagate"):
                 self.propagate_pass.run(grid, steps, volumes.a, volumes.b, volumes.acc,
-                                        occluders, albedo, inflow, snapshot, faces, far)
+                                        occluders, albedo, inflow, snapshot, faces, far,
+                                        bounces=s.bounces if albedo is not None else 1,
+                                        reflected=volumes.reflected(ctx) if albedo is not None else None,
+                                        keep=grid.cells_around(*bounds))
                 volumes.textures.upload(volumes.acc, c)
                 if far is not None:
                     volumes.fars.upload(volumes.far, c)
@@ -375,6 +382,7 @@ class Renderer:
         for _, res in self._sized.values():
             res.release()
         self._sized.clear()
+        self.propagate_pass.release()
         self.lamp_buffer.release()
         self.programs.release()
 
@@ -391,9 +399,17 @@ class _Volumes:
         # summed in `far` as it propagates; one volume needs none.
         self.far = LightVolume(ctx, n) if layers > 1 else None
         self.fars = VolumeTextures(ctx, n, layers) if layers > 1 else None
+        self._reflected = None
+
+    def reflected(self, ctx) -> LightVolume:
+        """The next bounce's light, summed as a bounce propagates (bounces > 1; made on
+        first use)."""
+        if self._reflected is None:
+            self._reflected = LightVolume(ctx, self.n)
+        return self._reflected
 
     def release(self):
-        for v in (self.a, self.b, self.acc, self.textures, self.far, self.fars):
+        for v in (self.a, self.b, self.acc, self.textures, self.far, self.fars, self._reflected):
             if v is not None:
                 v.release()
 

@@ -57,15 +57,16 @@ def test_inflow_from_the_parent_and_far_light_match_oracle(ctx, programs):
 
 
 def test_cascaded_shading_matches_oracle_lookup(ctx):
-    """A camera inside sunroom, close to the sofa: 3 cascades by default, the finer two on
-    the sofa and the floor near it. The indirect AOV equals albedo/pi times the oracle's
+    """A camera inside sunroom, close to the sofa: 4 cascades by default (3 within the scene
+    and one twice its size, lpv/cascades.py BEYOND), the finer two on the sofa and the floor
+    near it. The indirect AOV equals albedo/pi times the oracle's
     irradiance from the GPU's own cascade layers: each point's finest cascade, blended at
     its border, and the coarser ones' light beyond their first far_from(near_steps) steps."""
     renderer = lpv.Renderer(lpv.Settings(width=96, height=96, grid=16), ctx=ctx)
     camera = Camera(position=(-0.6, 1.2, 0.6), target=(-1.6, 0.2, -0.9), fov=60.0)
     frame = renderer.render(lpv.load_scene("sunroom"), camera,
                             aovs=("indirect", "albedo", "normal", "position"))
-    assert len(frame.grids) == 3
+    assert len(frame.grids) == 4
     n = frame.grids[0].n
     volumes = renderer._sized["volumes"][1].textures.read()
     fars = renderer._sized["volumes"][1].fars.read()
@@ -76,12 +77,13 @@ def test_cascaded_shading_matches_oracle_lookup(ctx):
     finest_only = reference.cascaded_irradiance(volumes, frame.grids, pos[valid],
                                                 frame.aovs["normal"][valid],
                                                 damping=renderer.settings.damping)
-    # The coarser cascades' farther stretches add light (measured: 0.33 of the total).
+    # The coarser cascades' farther stretches add light (measured: 0.43 of the total; 0.33
+    # with 3 cascades, the coarsest the scene's size).
     assert (e - finest_only).mean() > 0.1 * e.mean()
     expected = frame.aovs["albedo"][valid] / np.pi * e
     got = frame.aovs["indirect"][valid]
-    # The finer cascades take part in the picture (measured: 0.7% and 20% of the pixels
-    # with weight > 1/2 in the finest and the middle one).
+    # The finer cascades take part in the picture (measured: 4.1% of the pixels with weight
+    # > 0 in the finest, 20% with weight > 1/2 in the next).
     weights = [reference.cascades.weight(g, pos[valid]) for g in frame.grids[:2]]
     assert np.mean(weights[0] > 0) > 0.005 and np.mean(weights[1] > 0.5) > 0.1
     np.testing.assert_allclose(got, expected, rtol=0.03, atol=0.01 * expected.max())

@@ -88,8 +88,9 @@ def _random_light(rng, n):
     return vol
 
 
-@pytest.mark.parametrize("iterations", [1, 4])
-def test_propagation_matches_oracle(ctx, programs, iterations):
+@pytest.mark.parametrize("iterations, keep", [(1, None), (4, None), (4, ((1, 0, 2), (7, 9, 5)))])
+def test_propagation_matches_oracle(ctx, programs, iterations, keep):
+    """Free propagation, and with `keep` light only in a box of cells (Grid.cells_around)."""
     rng = np.random.default_rng(3)
     n = 10
     grid = Grid((0.0, 0.0, 0.0), 1.0, n)
@@ -97,8 +98,12 @@ def test_propagation_matches_oracle(ctx, programs, iterations):
     first, spare, acc = (LightVolume(ctx, n) for _ in range(3))
     first.write(vol)
     acc.write(vol)
-    last = PropagatePass(ctx, programs).run(grid, iterations, first, spare, acc)
-    expected_acc, expected_last = reference.propagate(vol, iterations)
+    last = PropagatePass(ctx, programs).run(grid, iterations, first, spare, acc, keep=keep)
+    expected_acc, expected_last = reference.propagate(vol, iterations, keep=keep)
+    if keep is not None:  # the cells beyond get no light: acc keeps what was injected there
+        (x0, y0, z0), (x1, y1, z1) = keep
+        assert np.array_equal(expected_acc[x1 + 1:], vol[x1 + 1:]) and np.array_equal(expected_acc[:, :, :z0], vol[:, :, :z0])
+        assert not np.array_equal(expected_acc[x0:x1 + 1, y0:y1 + 1, z0:z1 + 1], vol[x0:x1 + 1, y0:y1 + 1, z0:z1 + 1])
     # The ping-pong volumes hold each iteration as it is sent on (propagate.glsl).
     expected_last = reference.as_sent(expected_last)
     for got, want in ((last.read(), expected_last), (acc.read(), expected_acc)):
@@ -110,9 +115,16 @@ def test_propagation_matches_oracle(ctx, programs, iterations):
 def test_shading_matches_oracle_lookup(renderer):
     """The indirect AOV equals albedo/pi times the oracle's irradiance from the GPU's own
     accumulated volume at the G-buffer's positions and normals."""
+    from dataclasses import replace
+
     import lpv
 
-    frame = renderer.render(lpv.load_scene("cornell"), aovs=("indirect", "albedo", "normal"))
+    base = renderer.settings
+    renderer.settings = replace(base, cascades=0)  # one volume
+    try:
+        frame = renderer.render(lpv.load_scene("cornell"), aovs=("indirect", "albedo", "normal"))
+    finally:
+        renderer.settings = base
     gbuffer = renderer._sized["gbuffer"][1]
     acc = renderer._sized["volumes"][1].acc.read()
     w, h = gbuffer.size
@@ -172,8 +184,11 @@ def test_geometry_volume_matches_oracle(ctx, programs):
     gv.release()
 
 
-@pytest.mark.parametrize("iterations, reflect", [(1, False), (3, False), (1, True), (3, True)])
-def test_occluded_propagation_matches_oracle(ctx, programs, iterations, reflect):
+@pytest.mark.parametrize("iterations, bounces", [(1, 1), (3, 1), (1, 2), (3, 2), (2, 3)])
+def test_occluded_propagation_matches_oracle(ctx, programs, iterations, bounces):
+    """Occluded propagation, and with bounces > 1 the reflected light's own propagation
+    after each bounce (PropagatePass.run `bounces`), on random light and occluders."""
+    reflect = bounces > 1
     rng = np.random.default_rng(5)
     n = 8
     grid = Grid((0.0, 0.0, 0.0), 1.0, n)
@@ -194,16 +209,21 @@ def test_occluded_propagation_matches_oracle(ctx, programs, iterations, reflect)
         return t
 
     geometry_tex, albedo_tex = texture3d(occluders, np.uint8), texture3d(albedo, np.float32)
-    first, spare, acc = (LightVolume(ctx, n) for _ in range(3))
+    first, spare, acc, reflected = (LightVolume(ctx, n) for _ in range(4))
     first.write(vol)
     acc.write(vol)
     faces = FaceBlocking(ctx, programs, n)
     faces.run(geometry_tex)
     PropagatePass(ctx, programs).run(grid, iterations, first, spare, acc, geometry_tex,
-                                     albedo_tex if reflect else None, faces=faces.buffer)
-    expected_acc, _ = reference.propagate(vol, iterations, axes, albedo if reflect else None)
+                                     albedo_tex if reflect else None, faces=faces.buffer,
+                                     bounces=bounces, reflected=reflected if reflect else None)
+    expected_acc, _ = reference.propagate(vol, iterations, axes, albedo if reflect else None,
+                                          bounces=bounces)
     free_acc, _ = reference.propagate(vol, iterations)
     assert np.abs(expected_acc - free_acc).max() > 0.05 * np.abs(free_acc).max()  # it blocks
+    if reflect:  # and the bounces add light
+        one_acc, _ = reference.propagate(vol, iterations, axes)
+        assert (expected_acc - one_acc)[..., 0].sum() > 0.01 * one_acc[..., 0].sum()
     # The faces' blocking is averaged in float from the texture's 8-bit values, as the
     # oracle does (exact but for float32). The reflection samples the 8-bit texture with
     # filtering in 8 bits (llvmpipe): its blocking may be off by about 1/255 of GV_RANGE x
@@ -211,9 +231,12 @@ def test_occluded_propagation_matches_oracle(ctx, programs, iterations, reflect)
     # evaluated wrongly would be off by ~B.
     got, scale = acc.read(), np.abs(expected_acc).max()
     if reflect:
+        # Measured: the bounces change the sum by 0.37-0.57 x scale at most, the GPU is
+        # within 0.005 x scale of the oracle.
+        assert np.abs(got - one_acc).max() > 0.1 * scale
         np.testing.assert_allclose(got, expected_acc, rtol=0, atol=0.012 * scale)
         assert np.abs(got - expected_acc).mean() < 1e-3 * scale
     else:
         np.testing.assert_allclose(got, expected_acc, rtol=1e-4, atol=1e-5 * scale)
-    for v in (first, spare, acc, geometry_tex, albedo_tex, faces):
+    for v in (first, spare, acc, reflected, geometry_tex, albedo_tex, faces):
         v.release()

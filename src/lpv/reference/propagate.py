@@ -113,8 +113,8 @@ def _reflected(volume: np.ndarray, axes: np.ndarray, albedo: np.ndarray, lobes=N
 
 
 def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
-                   albedo: np.ndarray | None = None, outside: np.ndarray | None = None,
-                   injected: bool = False) -> np.ndarray:
+                   outside: np.ndarray | None = None, injected: bool = False,
+                   keep: tuple | None = None) -> np.ndarray:
     """One iteration: every cell gathers from its 6 neighbours.
 
     Light leaving source s towards its neighbour d = s + m crosses the 5 faces of d other
@@ -138,10 +138,12 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
     With the occluders' axis shares (n+1)^3 x 3 (geometry.inject_geometry), each face's
     flux is multiplied by 1 - B(w_f), the blocking potential at the shared face in the
     face's direction, at least the occluders' coverage across that face
-    (geometry.face_blocking); with the albedo volume too, what is blocked is reflected.
+    (geometry.face_blocking); what the occluders reflect of it is reflected_step's.
     With `outside` (see _from_neighbour), light also enters from beyond the grid's faces.
     `injected`: the volume is the injected light, each cell read as its VPLs' lobes
     (as_lobes), which carry their flux already; light from `outside` is read as_sent.
+    `keep` (first, last), inclusive cell indices (Grid.cells_around): only the cells
+    within get light; those beyond stay dark (light that has left the scene's bounds).
     """
     out = np.zeros_like(volume)
     lobes = as_lobes(volume) if injected else None
@@ -161,24 +163,71 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
                 intensity = np.where(from_inside > 0, _intensity(src, src_lobes, w), intensity)
             flux = solid_angle * transmitted * intensity  # through the face [W]
             out += flux[..., None] * sh.beam(w)
-    if axes is not None and albedo is not None:
-        out += _reflected(sent, axes, albedo, lobes)
+    if keep is not None:
+        kept = np.zeros(volume.shape[:3], bool)
+        kept[tuple(slice(a, b + 1) for a, b in zip(*keep))] = True
+        out[~kept] = 0.0
     return out
 
 
-def propagate(volume: np.ndarray, iterations: int, axes: np.ndarray | None = None,
-              albedo: np.ndarray | None = None, inflow: np.ndarray | None = None
-              ) -> tuple[np.ndarray, np.ndarray]:
-    """(sum of the injected volume and all iterations, last iteration alone).
+def reflected_step(volume: np.ndarray, axes: np.ndarray, albedo: np.ndarray,
+                   injected: bool = False) -> np.ndarray:
+    """What the occluders reflect of the light propagate_step(volume, axes, injected=...)
+    sends (the next bounce's light, as cosine lobes: _reflected), each cell read as that
+    step reads it."""
+    sent = volume if injected else as_sent(volume)
+    return _reflected(sent, axes, albedo, as_lobes(volume) if injected else None)
 
-    Each iteration starts from the previous one, not from the injected volume; the
-    shading uses the sum, in which each cell has seen the light wavefront pass once. The
-    first reads the injected volume as its VPLs' lobes (propagate_step `injected`).
-    `inflow` (n+2)^3 (lpv.reference.cascades.inflow_shell): light that enters through the
-    grid's faces in the first iteration, from a parent cascade."""
+
+def propagate(volume: np.ndarray, iterations: int, axes: np.ndarray | None = None,
+              albedo: np.ndarray | None = None, inflow: np.ndarray | None = None,
+              bounces: int = 1, keep: tuple | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(the injected volume plus the propagated light, the propagated light alone).
+
+    The propagated light after k iterations, z_k, holds the light of every path of 1 to k
+    steps: z_1 = s, the first step's light (propagate_step of the injected volume, read as
+    its VPLs' lobes, with `inflow` (n+2)^3, lpv.reference.cascades.inflow_shell, the light
+    that enters through the grid's faces from a parent cascade), and
+        z_(k+1) = s + propagate_step(z_k).
+    Without the clamp of max(0, I) in each face's flux this is the sum of the first k
+    steps of a wavefront that starts as s, each from the previous one (s, P s, P^2 s, ...),
+    and each cell has seen the wavefront pass once. Summed first, the clamp acts on all of
+    a cell's light at once, which is where the 2-band basis reads its directions best:
+    a wavefront's light beside a lit floor, some steps on, travels nearly level, which 2
+    bands read as nearly isotropic, so that the clamp sent a part of it down onto the floor,
+    which lit itself (a lit plane in free space got 0.080 of its direct light from itself,
+    0.000 now: benchmarks/README.md, "Propagation kernel"); the light that went up from
+    the floor before cancels it in the sum. The light also reaches farther: above a lit
+    12 x 12-cell patch, 8 cells up, 0.56 of the exact irradiance as wavefronts, 0.76 so.
+    `keep`: the cells that hold light (propagate_step).
+
+    `bounces` B > 1 (with `axes` and the albedo volume `albedo`): what the occluders
+    reflect of the light a bounce propagates, reflected_step of its injected light and of
+    its propagated light before the last iteration, is the next bounce's injected light: it
+    goes into the sum, as the VPLs' light does, and propagates `iterations` times of its
+    own (without inflow: the parent's light entered with the first bounce). Bounce B
+    reflects nothing, so exactly B bounces are in, and each bounce carries at most the
+    occluders' largest albedo times the previous one's flux (what the occluders block is
+    stopped, so no light is blocked twice). The propagated light returned is bounce B's."""
+    if bounces > 1 and (axes is None or albedo is None):
+        raise ValueError("bounces > 1 need the occluders' axes and albedo")
     accumulated = volume.copy()
-    current = volume
-    for k in range(iterations):
-        current = propagate_step(current, axes, albedo, inflow if k == 0 else None, injected=k == 0)
-        accumulated += current
-    return accumulated, current
+    seed = volume
+    z = np.zeros_like(volume)
+    for bounce in range(bounces):
+        reflect = bounce < bounces - 1
+        z = np.zeros_like(volume)
+        reflected = np.zeros_like(volume)
+        if iterations > 0:
+            if reflect:
+                reflected += reflected_step(seed, axes, albedo, injected=True)
+            first = propagate_step(seed, axes, inflow if bounce == 0 else None, injected=True,
+                                   keep=keep)
+            z = first
+            for k in range(1, iterations):
+                if reflect and k == iterations - 1:
+                    reflected += reflected_step(z, axes, albedo)
+                z = first + propagate_step(z, axes, keep=keep)
+        accumulated += z + reflected
+        seed = reflected
+    return accumulated, z

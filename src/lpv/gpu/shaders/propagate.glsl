@@ -5,20 +5,32 @@
 // a uniform field stays as it is; re-emitted as a cosine lobe along w_f it kept 2/3 of its
 // direction a step, and about the face normal, as the paper has it, it turns side-face
 // light by 63 degrees and the field stops moving: lpv/reference/propagate.py derives
-// them). The result goes to acc as it is, and to dst as it will be sent on: per colour
-// scaled by carried_share, so that the 30 faces of the next step carry exactly the cell's
-// flux (the clamp of max(0, I) adds up to 13.8% a step where light is directional;
-// reference as_sent).
+// them). The volumes hold the propagated light so far, z_k, the light of every path of 1
+// to k steps: the first iteration (FIRST) gathers z_1 = s from the injected light and keeps
+// it in first_step; each later one gathers from z_k and adds s: z_(k+1) = s + P(z_k)
+// (reference.propagate: where the clamp of max(0, I) does not act, that is the sum of a
+// wavefront s, P s, P^2 s, ...; summed first, the clamp reads all of a cell's light at
+// once, and a lit floor no longer lights itself). z goes to dst as it will be sent on:
+// per colour scaled by carried_share, so that the 30 faces of the next step carry exactly
+// the cell's flux (the clamp adds up to 13.8% where light is directional; reference
+// as_sent). The bounce's last iteration (last_step) adds z to acc, which holds the
+// injected light (and the bounces before).
 // With occlusion, each face's flux is first multiplied by 1 - B(w_f), the blocking
 // potential in that face's direction, interpolated at the centre of the face that the
 // source and destination share (where the light crosses into the destination), evaluated
 // in each face's own direction (geometry_volume.glsl) and at least the coverage across
 // that face: read from the faces' buffer that geometry_faces.glsl fills once a frame.
-// With reflection (more than one bounce), the light each cell sends towards a neighbour
-// and that the geometry there blocks is reflected diffusely: times the occluders' mean
-// albedo it is re-emitted in the cell it came from, a half cell before the occluder, as a
-// cosine lobe pointing back (the occluder faces the light it blocks); of each of the five
-// faces' light, what meets the occluders face on in that face's direction (crossing()).
+// With REFLECTION (the first and the last iteration of every bounce but the last of more
+// than one), the light each cell sends towards a neighbour and that the geometry there
+// blocks is reflected diffusely: times the occluders' mean albedo it is re-emitted in the
+// cell it came from, a half cell before the occluder, as a cosine lobe pointing back (the
+// occluder faces the light it blocks); of each of the five faces' light, what meets the
+// occluders face on in that face's direction (crossing()). The first iteration reflects
+// the injected light, the last z_(K-1), all the light that went on from it. It is the
+// next bounce's light: it goes to refl, from which that bounce propagates afterwards
+// (gpu/passes/propagate.py), and to acc, as the VPLs' light goes to acc at injection.
+// Reflected into the same volume, it would reflect again, so that every order of
+// reflection adds up; kept apart, --bounces B means B.
 // With FIRST (the first iteration, from the injected volume), each source cell in the grid
 // is read as what injection put there, per colour isotropic light plus one clamped cosine
 // lobe, I(w) = iso + peak max(0, n.w), scaled so that the 30 faces carry the lobe's flux
@@ -33,8 +45,11 @@
 // light passing the cell, so entering once, it brings in what they carried across that face
 // (the light of everything outside the nested grid). Radiances match when
 // I_nested = (h / H)^2 I_parent (the shading reads a cell of side h as I / h^2).
-// With FAR, the step also adds its light to far_acc: the cascade's light beyond its first
-// far_from(near_steps) steps, which the coarser stretches of a finer cascade's points take.
+// With FAR, far_acc gathers the cascade's light beyond its first far_from(near_steps)
+// steps, which the coarser stretches of a finer cascade's points take: z_K - z_f, summed
+// over the bounces; far_mode 1 (iteration f) subtracts z_f, far_mode 2 (the last) adds
+// z_K. With EARLY, early gets acc + z_k: the light GLOSSY_CELLS steps before the last, for
+// the glossy march.
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "sh.glsl"
 #include "volume.glsl"
@@ -49,9 +64,22 @@ layout(std430, binding = 0) readonly buffer Source { vec4 src[]; };
 layout(std430, binding = 1) writeonly buffer Destination { vec4 dst[]; };
 #endif
 layout(std430, binding = 2) buffer Accumulated { vec4 acc[]; };
+#if REFLECTION
+layout(std430, binding = 5) buffer Reflected { vec4 refl[]; };  // the next bounce's light
+#endif
 #if FAR
 layout(std430, binding = 4) buffer Far { vec4 far_acc[]; };
 #endif
+#if FIRST
+layout(std430, binding = 6) writeonly buffer FirstStep { vec4 first_step[]; };  // s = z_1
+#else
+layout(std430, binding = 6) readonly buffer FirstStep { vec4 first_step[]; };
+#endif
+#if EARLY
+layout(std430, binding = 7) writeonly buffer Early { vec4 early[]; };
+#endif
+uniform int last_step;  // 1: acc += z (the bounce's last iteration)
+uniform int far_mode;   // FAR: 1 far_acc -= z (iteration far_from), 2 far_acc += z (the last)
 // Compiled in variants: OCCLUSION 1 attenuates by the geometry volume (else free space);
 // REFLECTION 1 reflects what it blocks (bounces > 1).
 uniform sampler3D geometry;         // (n+1)^3 cells on this grid's corners (geometry_volume.glsl)
@@ -71,6 +99,7 @@ uniform int parent;       // the cascade the inflow comes from
 vec3 geometry_uvw(vec3 p) { return (p + 0.5) / float(grid_n + 1); }
 
 vec4 out_r, out_g, out_b;
+vec4 refl_r, refl_g, refl_b;  // what this step reflects (REFLECTION)
 vec4 src_cr, src_cg, src_cb;  // the R, G, B SH of the cell light is taken from
 
 // Band 0 value a and band 1 value b.w at w of one colour's SH.
@@ -229,9 +258,9 @@ void reflect_towards(ivec3 c, ivec3 m) {
     }
     vec3 reflected = a.rgb / a.w * sent;
     vec4 lobe = sh_cosine_lobe(-f) / PI;
-    out_r += reflected.r * lobe;
-    out_g += reflected.g * lobe;
-    out_b += reflected.b * lobe;
+    refl_r += reflected.r * lobe;
+    refl_g += reflected.g * lobe;
+    refl_b += reflected.b * lobe;
 }
 
 // F(c, m) for the six neighbour offsets m, each a constant (see from_neighbour).
@@ -239,25 +268,72 @@ void reflect_towards(ivec3 c, ivec3 m) {
     F(c, ivec3(1, 0, 0)); F(c, ivec3(-1, 0, 0)); F(c, ivec3(0, 1, 0)); \
     F(c, ivec3(0, -1, 0)); F(c, ivec3(0, 0, 1)); F(c, ivec3(0, 0, -1))
 
+// Only cells from keep_first to keep_last (inclusive, as floats) get light: those within a
+// cell of the scene's bounds (Grid.cells_around). Light that has left them stays out, and
+// the cells beyond cost one comparison a step.
+uniform vec3 keep_first, keep_last;
+
 void main() {
     ivec3 c = ivec3(gl_GlobalInvocationID);
     if (!in_grid(c)) return;
+    int i = cell_index(c), n3 = cell_count();
+    if (any(lessThan(vec3(c), keep_first)) || any(greaterThan(vec3(c), keep_last))) {
+        dst[i] = vec4(0.0);
+        dst[n3 + i] = vec4(0.0);
+        dst[2 * n3 + i] = vec4(0.0);
+#if FIRST
+        first_step[i] = vec4(0.0);
+        first_step[n3 + i] = vec4(0.0);
+        first_step[2 * n3 + i] = vec4(0.0);
+#endif
+#if EARLY
+        early[i] = acc[i];
+        early[n3 + i] = acc[n3 + i];
+        early[2 * n3 + i] = acc[2 * n3 + i];
+#endif
+        return;
+    }
     out_r = vec4(0.0); out_g = vec4(0.0); out_b = vec4(0.0);
     EACH_NEIGHBOUR(from_neighbour, c);
+#if FIRST
+    first_step[i] = out_r;  // s
+    first_step[n3 + i] = out_g;
+    first_step[2 * n3 + i] = out_b;
+#else
+    out_r += first_step[i];  // z_(k+1) = s + P(z_k)
+    out_g += first_step[n3 + i];
+    out_b += first_step[2 * n3 + i];
+#endif
 #if REFLECTION
+    refl_r = vec4(0.0); refl_g = vec4(0.0); refl_b = vec4(0.0);
     load_source(c);  // what this cell itself sends out
     EACH_NEIGHBOUR(reflect_towards, c);
+    refl[i] += refl_r;
+    refl[n3 + i] += refl_g;
+    refl[2 * n3 + i] += refl_b;
+    acc[i] += refl_r;
+    acc[n3 + i] += refl_g;
+    acc[2 * n3 + i] += refl_b;
 #endif
-    int i = cell_index(c), n3 = cell_count();
     dst[i] = out_r * carried_share(out_r);  // as the next step sends it on
     dst[n3 + i] = out_g * carried_share(out_g);
     dst[2 * n3 + i] = out_b * carried_share(out_b);
-    acc[i] += out_r;
-    acc[n3 + i] += out_g;
-    acc[2 * n3 + i] += out_b;
+#if EARLY
+    early[i] = acc[i] + out_r;
+    early[n3 + i] = acc[n3 + i] + out_g;
+    early[2 * n3 + i] = acc[2 * n3 + i] + out_b;
+#endif
+    if (last_step == 1) {
+        acc[i] += out_r;
+        acc[n3 + i] += out_g;
+        acc[2 * n3 + i] += out_b;
+    }
 #if FAR
-    far_acc[i] += out_r;
-    far_acc[n3 + i] += out_g;
-    far_acc[2 * n3 + i] += out_b;
+    if (far_mode != 0) {
+        float sign = far_mode == 1 ? -1.0 : 1.0;
+        far_acc[i] += sign * out_r;
+        far_acc[n3 + i] += sign * out_g;
+        far_acc[2 * n3 + i] += sign * out_b;
+    }
 #endif
 }
