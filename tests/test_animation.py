@@ -101,8 +101,8 @@ def _shadowed_by(points, light, rows, transform) -> np.ndarray:
     return (leave > np.maximum(enter, 1e-3)) & (enter < 1.0) & ~on_box
 
 
-# Measured at 64x64, grid 16: blue share of the ceiling's indirect light, left half 0.275 at
-# rest and 0.136 moved, right half 0.195 and 0.235. Shadow regions the ray casts find: 162
+# Measured at 64x64, grid 16: blue share of the ceiling's indirect light, left half 0.284 at
+# rest and 0.124 moved, right half 0.153 and 0.203. Shadow regions the ray casts find: 162
 # pixels at rest (beside the red wall), 24 moved (the box hides most of its new shadow from
 # this camera); direct light there below 0.2 x the other frame's in 99.4% and 95.8% of them.
 def test_moved_box_moves_its_colour_bleeding_and_its_shadow(small):

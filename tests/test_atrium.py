@@ -42,15 +42,15 @@ def test_distant_parts_outside_the_finest_grid_receive_indirect_light(frame, atr
     assert ind[outside].mean() > 0.0
     # The gallery the camera stands in is in the shade: what lights it there is indirect.
     lit = seen & (frame.aovs["direct"].mean(axis=-1) == 0)
-    assert ind[outside & lit].mean() > 0.002  # measured 0.0132 at 320x180 (47% of pixels outside)
+    assert ind[outside & lit].mean() > 0.002  # measured 0.0181 at 320x180 (47% of pixels outside)
 
 
 def test_no_seam_where_the_finest_cascade_ends_on_a_straight_wall(frame):
     """Indirect light on the gallery's back wall (z = -12.5, 0.5 to 3 m high) in 0.5 m
     bins along x: the two bins on either side of the finest cascade's border differ by
-    12% (measured), as neighbouring bins elsewhere on the wall do (up to 11% within 6 m
-    of it; 6% was measured before each face's light went on as a beam); a seam would show
-    as a step."""
+    6% (measured), as neighbouring bins elsewhere on the wall do (up to 7% within 6 m of
+    it; 12% and 11% propagating wavefronts, each step from the last, 6% before each face's
+    light went on as a beam); a seam would show as a step."""
     pos, ind = frame.aovs["position"].reshape(-1, 3), frame.aovs["indirect"].mean(-1).reshape(-1)
     wall = (np.abs(pos[:, 2] + 12.5) < 0.01) & (pos[:, 1] > 0.5) & (pos[:, 1] < 3.0)
     fine = frame.grids[0]
@@ -77,4 +77,4 @@ def test_snapped_cascades_are_steadier_than_unsnapped_ones(ctx, atrium):
     unsnapped = flicker(r, atrium, path)
     r.release()
     assert snapped < 0.045  # measured 0.032
-    assert snapped < 0.9 * unsnapped  # measured 0.032 vs 0.041
+    assert snapped < 0.9 * unsnapped  # measured 0.032 vs 0.039

@@ -58,7 +58,8 @@ def test_colour_bleeding_from_the_red_and_green_walls(frame, surface):
         return sel[:, 0].sum() / sel[:, 1].sum()
 
     near_red, near_green = red_over_green(cols < 32), red_over_green(cols >= 96)
-    # Measured at 128^2, 32^3, 32 steps: floor 3.21 vs 1.09, ceiling 2.90 vs 1.00 (with
+    # Measured at 128^2, 32^3, 32 steps: floor 3.55 vs 1.06, ceiling 2.64 vs 1.84
+    # (propagating wavefronts, each step from the last: 3.21 vs 1.09, 2.90 vs 1.00; with
     # cosine-lobe re-emission, propagate.glsl: 2.37 vs 1.67, 3.21 vs 0.48).
     assert near_red > 1.25 * near_green, (near_red, near_green)
 

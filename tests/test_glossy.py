@@ -264,8 +264,8 @@ def glossy_frames(ctx):
 def test_mirror_beside_a_red_wall_reflects_red(glossy_frames):
     """The plane's glossy term is red (the wall's light, marched for along the mirror
     direction) and a large share of its indirect light; there is none with glossy off,
-    where the plane's indirect light is its diffuse part alone. Measured: glossy red 11x
-    its green and blue, 0.67 of the plane's indirect red (3.1x its indirect without)."""
+    where the plane's indirect light is its diffuse part alone. Measured: glossy red 13x
+    its green and blue, 0.51 of the plane's indirect red (2.1x its indirect without)."""
     scene, on, off = glossy_frames
     floor = region_masks(on["position"], scene.regions)["plane"]
     assert floor.mean() > 0.3
@@ -316,13 +316,16 @@ def test_no_glossy_flag():
 
 
 # NRMSE of the whole image against Mitsuba's 1-bounce path tracer (roughplastic floor),
-# 96x96, 64 spp, default settings (32^3, 32 steps, no cascades: the camera is outside the
-# room's bounds): measured 0.313 with the glossy term, 0.340 without (direct only 0.440,
-# RSM gather 0.220; with each face's light re-emitted as a cosine lobe, propagate.glsl,
-# 0.359 and 0.378; 0.370 and 0.386 with the 2-band blocking potential alone). Most of the
-# rest: the volume brings the floor 0.30 of the reference's indirect light (the LPV's own
-# error, as in cornell). Lower the gate as the LPV improves; never raise it.
-GLOSSY_GATE = 0.33
+# 96x96, 64 spp, default settings (32^3, 32 steps; the camera is outside the room's bounds:
+# one cascade covers the room, one twice its size): measured 0.307 with the glossy term,
+# 0.338 without (direct only 0.440, RSM gather 0.220; with one volume fitted to the room,
+# propagating wavefronts, each step from the last, 0.313 and 0.340; with each face's light
+# re-emitted as a cosine lobe, propagate.glsl, 0.359 and 0.378; 0.370 and 0.386 with the
+# 2-band blocking potential alone). Most of the rest: the volume brings the floor 0.49 of
+# the reference's indirect light (0.14 without the glossy term) and the red wall, which the
+# spot lights, 0.09 (0.62 propagating wavefronts: most of that was the wall's own light).
+# Lower the gate as the LPV improves; never raise it.
+GLOSSY_GATE = 0.32
 @needs_mitsuba
 def test_glossy_improves_on_diffuse_only_against_mitsuba(ctx):
     from lpv.compare.report import run_compare

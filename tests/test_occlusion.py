@@ -75,8 +75,9 @@ def test_a_lit_plane_gets_no_light_from_itself(renderer):
 
 def test_damping_attenuates_light_from_behind(ctx):
     """A lit plane seen from below: its underside gets light only from behind (through it).
-    Damping must cut it where the plain lookup does not (measured 0.037 -> 0.0036; with
-    cosine-lobe re-emission, propagate.glsl, 0.131 -> 0.052)."""
+    Damping must cut it where the plain lookup does not (measured 0.035 -> 0.0028;
+    propagating wavefronts, each step from the last, 0.037 -> 0.0036; with cosine-lobe
+    re-emission, propagate.glsl, 0.131 -> 0.052)."""
     scene = _lit_plane()
     scene.camera = lpv.Camera(position=(0, -3, 0.01), target=(0, 0, 0), fov=50)
     out = {}

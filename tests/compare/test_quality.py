@@ -37,15 +37,18 @@ def test_report_has_finite_scores_for_every_method(cornell_report):
 
 def test_quality_gate_on_cornell(cornell_report):
     """NRMSE of the whole image against the 1-bounce path tracer, 64x64, 64 spp, default
-    settings (32^3, 32 steps, occlusion and damping on). Measured 0.636 (LPV; 0.689 with
-    each face's light re-emitted as a cosine lobe along its travel direction, 0.730 about
-    the face normals, 0.735 before the first step read the VPLs' lobes, 0.768 with the
-    2-band blocking potential alone, 1.411 before the geometry volume), 0.313 (RSM
-    gather), 0.774 (direct only), 0.541 (ambient). Most of the LPV's error: the light stays
-    near where it starts; of the reference's indirect light the floor gets 0.69, the walls
-    0.31-0.45, the ceiling 0.085. Lower these bounds as the LPV improves; never raise them."""
+    settings (32^3, 32 steps, occlusion and damping on). Measured 0.574 (LPV; 0.636 with
+    one volume fitted to the scene, propagating wavefronts (each step from the last) and
+    every order of reflection at 2 bounces; 0.689 with each face's light re-emitted as a
+    cosine lobe along its travel direction, 0.730 about the face normals, 0.735 before the
+    first step read the VPLs' lobes, 0.768 with the 2-band blocking potential alone, 1.411
+    before the geometry volume), 0.313 (RSM gather), 0.774 (direct only), 0.541 (ambient).
+    Most of the LPV's error: the light stays near where it starts; of the reference's
+    indirect light the floor gets 0.34, the walls 0.38-0.43, the ceiling 0.23 (the floor
+    got 0.69 before, most of it its own light). Lower these bounds as the LPV improves;
+    never raise them."""
     s = cornell_report[0]["scores"]
-    assert s["lpv"]["nrmse_total"] < 0.65
+    assert s["lpv"]["nrmse_total"] < 0.59
     assert s["rsm_gather"]["nrmse_total"] < 0.33
     # The baselines are what they are; they only check that the harness is sane.
     assert s["rsm_gather"]["nrmse_total"] < s["ambient"]["nrmse_total"] < s["direct_only"]["nrmse_total"]
@@ -107,18 +110,19 @@ def test_compare_cli_writes_report_and_figure(tmp_path, cache):
     assert figure.stat().st_size > 10_000
 
 
-@pytest.mark.parametrize("name", ["cornell", "atrium"])
+@pytest.mark.parametrize("name", ["cornell", "sunroom", "atrium"])
 def test_second_bounce_brings_the_image_closer_to_two_bounce_light(ctx, cache, name):
     """NRMSE of the whole image against the 2-bounce path tracer, 64x64, 64 spp: measured
-    cornell 1 bounce 0.708, 2 bounces 0.630; atrium 0.856, 0.800 (with each face's light
-    re-emitted as a cosine lobe 0.750, 0.699 and 0.924, 0.813; about the face normals 0.790,
-    0.758 and 1.008, 0.890; 3 cascades: since they split the light by distance, the second
-    bounce reaches the galleries; before, 2 bounces were worse there, 1.021 against 0.886 at
-    128^2). Before the reflection took only the light that meets the occluders face on
-    (geometry_volume.glsl, crossing()), 2 bounces were worse on cornell too: 0.842 against
-    0.769 at 128^2. On sunroom they still are, by a hair (0.263 vs 0.262 at 64^2; 0.302 vs
-    0.279 with cosine lobes): its floor already lights itself, and the walls and ceiling,
-    which should carry the second bounce, get a tenth of the first or less."""
+    cornell 1 bounce 0.670, 2 bounces 0.619; sunroom 0.2491, 0.2463; atrium 0.720, 0.705.
+    Propagating wavefronts (each step from the last), with every order of reflection at 2
+    bounces: cornell 0.708, 0.630; sunroom 0.262, 0.263, worse with 2 (its sunlit floor lit
+    itself, 0.0048 of indirect radiance against the path tracer's 1.3e-5 at 1 bounce, about
+    the 2-bounce light that floor should get, 0.0035, so that the second bounce put it
+    over); atrium 0.856, 0.800. On sunroom half of the squared error is the direct light at
+    the sun patch's edges, which a path tracer's pixels antialias (benchmarks/README.md,
+    "Ablation"), so the second bounce's gain there is small. Before the reflection took only
+    the light that meets the occluders face on (geometry_volume.glsl, crossing()), 2 bounces
+    were worse on cornell too: 0.842 against 0.769 at 128^2."""
     from lpv.compare.metrics import nrmse
     from lpv.compare.mitsuba import reference_aovs
 
@@ -135,10 +139,10 @@ def test_second_bounce_brings_the_image_closer_to_two_bounce_light(ctx, cache, n
 
 def test_damping_does_not_raise_cornells_error(ctx, cache):
     """NRMSE against the 1-bounce path tracer, 64x64, 64 spp, damping on and off: measured
-    0.636 on, 0.639 off (with cosine-lobe re-emission 0.689, 0.694; about the face normals
-    0.730, 0.740; on atrium, at 128^2 then, 0.951 against 1.613: light from behind the
-    galleries' walls). The bound: damping may not raise cornell's error by more
-    than 2%. On `leak` see the next test."""
+    0.574 on, 0.573 off (propagating wavefronts 0.636, 0.639; with cosine-lobe re-emission
+    0.689, 0.694; about the face normals 0.730, 0.740; on atrium, at 128^2 then, 0.951
+    against 1.613: light from behind the galleries' walls). The bound: damping may not
+    raise cornell's error by more than 2%. On `leak` see the next test."""
     from lpv.compare.metrics import nrmse
     from lpv.compare.mitsuba import reference_aovs
 
@@ -157,12 +161,12 @@ def test_damping_reduces_the_error_in_leak(ctx, cache):
     """`leak` from its dark_room camera, which sees the shared wall's dark face: the lookup
     there reads the lit room's cells across a wall thinner than a cell (occlusion stops the
     propagation through it, not the trilinear lookup). NRMSE against the 1-bounce path
-    tracer, 64x64, 64 spp: measured 3.91 off, 2.98 on; the wall's dark face gets 0.0032 of
-    indirect light off, 0.00027 on, the reference 5e-5 or less (with cosine-lobe
-    re-emission 4.11, 3.06, 0.0037, 0.00034; about the face normals 4.88, 3.14, 0.0051,
-    0.00046). From the scene's own camera, which sees no surface lit from behind, damping
-    changes nothing measurable (0.960 either way at 64^2): the dark room's leftover light reaches its floor and walls
-    from the front."""
+    tracer, 64x64, 64 spp: measured 3.89 off, 2.90 on; the wall's dark face gets 0.0033 of
+    indirect light off, 0.00032 on, the reference 5.4e-5 (propagating wavefronts 3.91,
+    2.98, 0.0032, 0.00027; with cosine-lobe re-emission 4.11, 3.06, 0.0037, 0.00034; about
+    the face normals 4.88, 3.14, 0.0051, 0.00046). From the scene's own camera, which sees
+    no surface lit from behind, damping changes nothing measurable (0.964 either way at
+    64^2): the dark room's leftover light reaches its floor and walls from the front."""
     from lpv.compare.metrics import nrmse, region_masks, region_means
     from lpv.compare.mitsuba import reference_aovs
 
