@@ -23,7 +23,8 @@ def main():
     parser.add_argument("--out", default=None)
     args = parser.parse_args()
     scene = lpv.load_scene(args.scene)
-    on = lpv.Settings(iterations=args.iterations)
+    # One 32^3 volume, as the budget is stated (the default cascades would add a coarser one).
+    on = lpv.Settings(iterations=args.iterations, cascades=0)
     off = replace(on, occlusion=False)
     renderer = lpv.Renderer(on)
     samples = {"on": [], "off": []}
@@ -35,7 +36,7 @@ def main():
                 samples[name].append(frame.timings)
     med = {k: {p: statistics.median(t[p] for t in v) for p in v[0]} for k, v in samples.items()}
     occluded = med["on"]["geometry"] + med["on"]["propagate"]
-    report = {"scene": args.scene, "iterations": args.iterations, "frames": args.frames,
+    report = {"scene": args.scene, "iterations": args.iterations, "cascades": 0, "frames": args.frames,
               "renderer": frame.info["renderer"], "median_ms": med,
               "geometry_plus_occluded_propagation_ms": occluded,
               "free_propagation_ms": med["off"]["propagate"],

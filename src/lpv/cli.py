@@ -255,12 +255,12 @@ def _common(p, size_default="640x360"):
                    help="no damping of light from behind in the lookup")
     p.add_argument("--bounces", type=int, default=1,
                    help="indirect bounces: 1 (default) or more (reflects occluded light, "
-                        "every order of reflection from 2 on; compare: also the reference's)")
+                        "bounce by bounce; compare: also the reference's)")
     p.add_argument("--cascades", type=int, default=None,
-                   help="nested camera-centred volumes (default: 3 with the camera inside the "
-                        "scene's bounds, else 0); 0: one volume fitted to the scene")
+                   help="nested camera-centred volumes (default: 4 with the camera inside the "
+                        "scene's bounds, else 2); 0: one volume fitted to the scene")
     p.add_argument("--cascade-extent", type=float, default=None,
-                   help="side of the coarsest cascade [scene units] (default: the whole scene)")
+                   help="side of the coarsest cascade [scene units] (default: twice the scene)")
     p.add_argument("--no-glossy", action="store_true",
                    help="no glossy reflections from the volume (glossy materials keep their "
                         "diffuse indirect light and their direct highlights)")

@@ -46,9 +46,10 @@ class Settings:
     # of the surface (light from behind it, or the surface's own light).
     occlusion: bool = True
     damping: bool = True
-    # Bounces of indirect light: 1 is the paper's single bounce (light from the VPLs); 2 or
-    # more also reflects the light that the geometry volume blocks (needs occlusion), and
-    # the reflected light reflects again as it propagates, so every order above 1 is in.
+    # Bounces of indirect light: 1 is the paper's single bounce (light from the VPLs); B > 1
+    # also reflects the light that the geometry volume blocks (needs occlusion), bounce by
+    # bounce: each bounce's reflected light propagates as the VPLs' does, so that exactly B
+    # are in, at B times the propagation's cost.
     bounces: int = 1
     # The geometry volume also from the camera's G-buffer surfels (the paper's way: geometry
     # the light does not see is known too). Off: from the RSMs alone (lpv/stability.py
@@ -56,9 +57,10 @@ class Settings:
     camera_surfels: bool = True
     # Cascades: nested camera-centred volumes, finest first, each half the extent of the
     # next, snapped to whole cells (lpv/cascades.py). 0: one volume fitted to the scene's
-    # bounds that does not follow the camera. None: 3 when the camera is inside the scene's
-    # bounds, else 0 (cascades.default_count). cascade_extent [m]: the coarsest cascade's
-    # side (None: the whole scene). snap False lets the grids move with the camera by
+    # bounds that does not follow the camera. None: 4 when the camera is inside the scene's
+    # bounds, else 2, the coarsest twice the scene's size (cascades.default_count).
+    # cascade_extent [m]: the coarsest cascade's side (None: twice the whole scene's, with
+    # its spare cells). snap False lets the grids move with the camera by
     # fractions of a cell (only to measure what snapping prevents: flicker).
     cascades: int | None = None
     cascade_extent: float | None = None
