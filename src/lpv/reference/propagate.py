@@ -196,7 +196,7 @@ def propagate(volume: np.ndarray, iterations: int, axes: np.ndarray | None = Non
     a wavefront's light beside a lit floor, some steps on, travels nearly level, which 2
     bands read as nearly isotropic, so that the clamp sent a part of it down onto the floor,
     which lit itself (a lit plane in free space got 0.080 of its direct light from itself,
-    0.000 now: benchmarks/README.md, "Propagation kernel"); the light that went up from
+    0.000 now: benchmarks/README.md, "The sum of the light so far"); the light that went up from
     the floor before cancels it in the sum. The light also reaches farther: above a lit
     12 x 12-cell patch, 8 cells up, 0.56 of the exact irradiance as wavefronts, 0.76 so.
     `keep`: the cells that hold light (propagate_step).
