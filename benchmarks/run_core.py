@@ -32,7 +32,9 @@ def main():
         cells = " | ".join(f"{r['median_ms'][p]:.1f}" for p in passes)
         print(f"| {r['scene']} | {r['settings']['iterations']} | {cells} |")
     mem = reports[0]["memory_bytes"]
-    print("\nmemory at 32^3: " + ", ".join(f"{k} {v / 1024:.0f} KiB" for k, v in mem.items()))
+    # memory_bytes holds byte counts and one count of cascades.
+    print("\nmemory at 32^3: " + ", ".join(f"{k} {v}" if k == "cascades" else f"{k} {v / 1024:.0f} KiB"
+                                           for k, v in mem.items()))
     write_report(args.out, reports)
 
 
