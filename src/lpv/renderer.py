@@ -108,8 +108,8 @@ class Renderer:
             out["accumulated_per_cascade"] = v.textures.layer_nbytes
             out["volumes_total"] = (v.a.nbytes + v.b.nbytes + v.acc.nbytes + v.textures.nbytes
                                     + self.propagate_pass.nbytes)  # its first step's light, snapshot
-            if v._reflected is not None:  # the next bounce's light (bounces > 1)
-                out["volumes_total"] += v._reflected.nbytes
+            if v.reflected_volume is not None:  # the next bounce's light (bounces > 1)
+                out["volumes_total"] += v.reflected_volume.nbytes
             if v.fars is not None:  # each cascade's light after its first far_from(near) steps
                 out["far_per_cascade"] = v.fars.layer_nbytes
                 out["volumes_total"] += v.far.nbytes + v.fars.nbytes
@@ -399,17 +399,17 @@ class _Volumes:
         # summed in `far` as it propagates; one volume needs none.
         self.far = LightVolume(ctx, n) if layers > 1 else None
         self.fars = VolumeTextures(ctx, n, layers) if layers > 1 else None
-        self._reflected = None
+        self.reflected_volume = None  # made on first use (bounces > 1)
 
     def reflected(self, ctx) -> LightVolume:
-        """The next bounce's light, summed as a bounce propagates (bounces > 1; made on
-        first use)."""
-        if self._reflected is None:
-            self._reflected = LightVolume(ctx, self.n)
-        return self._reflected
+        """The next bounce's light, summed as a bounce propagates (bounces > 1)."""
+        if self.reflected_volume is None:
+            self.reflected_volume = LightVolume(ctx, self.n)
+        return self.reflected_volume
 
     def release(self):
-        for v in (self.a, self.b, self.acc, self.textures, self.far, self.fars, self._reflected):
+        for v in (self.a, self.b, self.acc, self.textures, self.far, self.fars,
+                  self.reflected_volume):
             if v is not None:
                 v.release()
 
