@@ -133,7 +133,7 @@ class PropagatePass:
         early.bind(7)
         groups = (math.ceil(grid.n / 8), math.ceil(grid.n / 8), grid.n)  # 8 x 8 x 1 cells each
         barrier = self.ctx.memory_barrier
-        if snapshot is not None and snapshot[0] <= 0:
+        if snapshot is not None and snapshot[0] <= 0 < iterations:  # (else once, below)
             snapshot[1](acc)
         for k, program in enumerate(steps):  # none for 0 iterations
             last = k == iterations - 1
