@@ -1,13 +1,19 @@
-"""End to end on the built-in Cornell box: AOVs, direct vs indirect, colour bleeding."""
+"""End to end on the built-in Cornell box: AOVs, direct vs indirect, colour bleeding, with
+the propagated and the gathered volume."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 import lpv
 
 
-@pytest.fixture(scope="module")
-def frame(renderer):
-    return renderer.render(lpv.load_scene("cornell"))
+@pytest.fixture(scope="module", params=["lpv", "gathered"])
+def frame(renderer, request):
+    settings = renderer.settings
+    renderer.settings = replace(settings, gi=request.param)
+    yield renderer.render(lpv.load_scene("cornell"))
+    renderer.settings = settings
 
 
 def _mask(frame, normal):
@@ -47,9 +53,11 @@ def test_floor_is_lit_directly_and_indirectly(frame):
     assert frame.aovs["indirect"][floor].mean() > 0
 
 
-@pytest.mark.parametrize("surface", [(0, 1, 0), (0, -1, 0)], ids=["floor", "ceiling"])
-def test_colour_bleeding_from_the_red_and_green_walls(frame, surface):
-    mask = _mask(frame, surface)
+def test_colour_bleeding_from_the_red_and_green_walls(frame):
+    """On the floor, near the red wall the indirect light is redder than near the green.
+    (Not on the ceiling: Mitsuba's red/green there is 2.16 near the red wall and 2.11 near
+    the green one, 128^2 at 256 spp; the walls' lit parts are low and face it edge-on.)"""
+    mask = _mask(frame, (0, 1, 0))
     cols = np.arange(128)[None, :].repeat(128, axis=0)
     ind = frame.aovs["indirect"]
 
@@ -58,9 +66,8 @@ def test_colour_bleeding_from_the_red_and_green_walls(frame, surface):
         return sel[:, 0].sum() / sel[:, 1].sum()
 
     near_red, near_green = red_over_green(cols < 32), red_over_green(cols >= 96)
-    # Measured at 128^2, 32^3, 32 steps: floor 3.55 vs 1.06, ceiling 2.64 vs 1.84
-    # (propagating wavefronts, each step from the last: 3.21 vs 1.09, 2.90 vs 1.00; with
-    # cosine-lobe re-emission, propagate.glsl: 2.37 vs 1.67, 3.21 vs 0.48).
+    # Measured at 128^2: Mitsuba 7.6 vs 0.91; propagated (32^3, 32 steps) 3.55 vs 1.06,
+    # gathered 4.29 vs 1.30, the per-pixel RSM gather 3.32 vs 1.44.
     assert near_red > 1.25 * near_green, (near_red, near_green)
 
 

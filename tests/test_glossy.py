@@ -15,6 +15,7 @@ import lpv
 from lpv import brdf, reference
 from lpv.cli import _settings, build_parser
 from lpv.compare.metrics import nrmse, region_masks
+from lpv.gi import VolumeLight
 from lpv.renderer import _read_rgb
 from lpv.scene.builtin import _Builder, cornell
 from lpv.scene.model import Camera, DirectionalLight, Material, Scene, SpotLight
@@ -206,8 +207,8 @@ def test_gpu_glossy_term_matches_reference_on_random_volumes(ctx, cascades):
         _write_random(fars, rng, n, layers)
     far_volumes = None if fars is None else fars.read()
     shade = sized["shade"][1]
-    shade.run(sized["gbuffer"][1], sized["direct"][1].radiance, (final, fars), frame.grids,
-              settings.damping, (sized["brdf_table"][1], camera.position, early))
+    shade.run(sized["gbuffer"][1], sized["direct"][1].radiance, VolumeLight(final, fars, early),
+              frame.grids, settings.damping, (sized["brdf_table"][1], camera.position))
     got = _read_rgb(shade.glossy, settings.size)
     material = np.frombuffer(sized["gbuffer"][1].material.read(), np.uint8).reshape(64, 64, 2)[::-1] / 255.0
     pos, nrm, albedo = (frame.aovs[k] for k in ("position", "normal", "albedo"))

@@ -28,6 +28,7 @@ def _settings(args):
     width, height = parse_size(args.size)
     return Settings(width=width, height=height, grid=args.grid, iterations=args.iterations,
                     rsm=args.rsm, shadow_map=args.shadow_map, exposure=args.exposure, gi=args.gi,
+                    kernel=args.kernel,
                     occlusion=not args.no_occlusion, damping=not args.no_damping,
                     bounces=args.bounces, cascades=args.cascades,
                     cascade_extent=args.cascade_extent, snap=not args.no_snap,
@@ -88,7 +89,8 @@ def _render(args) -> None:
     if args.aovs:
         output.save_aovs(args.aovs, frame.aovs)
     gi = (f"grid {settings.grid}^3, {_steps_text(settings, len(frame.grids))}"
-          if settings.gi == "lpv" else f"gi {settings.gi}")
+          if settings.gi == "lpv" else f"gi {settings.gi}"
+          + (f", {len(frame.grids)} x {settings.grid}^3" if frame.grids else ""))
     print(f"{scene.name}: {settings.width}x{settings.height}, {gi}, "
           f"{frame.timings['frame']:.0f} ms -> {out}" + (f" and AOVs in {args.aovs}" if args.aovs else ""))
 
@@ -247,8 +249,12 @@ def _common(p, size_default="640x360"):
     p.add_argument("--rsm", type=int, default=256, help="RSM side in texels (256)")
     p.add_argument("--shadow-map", type=int, default=1024, help="shadow map side (1024)")
     p.add_argument("--exposure", type=float, default=None, help="tone-mapping exposure")
-    p.add_argument("--gi", default="lpv", help="indirect light: lpv (default), rsm-gather "
-                                               "(brute force, slow), none")
+    p.add_argument("--gi", default="lpv", help="indirect light: lpv (default, propagated), "
+                                               "gathered (cells gather from the VPLs), "
+                                               "rsm-gather (per pixel, slow), none")
+    p.add_argument("--kernel", default="beam",
+                   help="propagation kernel: beam (default) or paper (cosine lobe about each "
+                        "face's normal, as the I3D paper)")
     p.add_argument("--no-occlusion", action="store_true",
                    help="propagate through free space (no geometry volume)")
     p.add_argument("--no-damping", action="store_true",

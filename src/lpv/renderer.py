@@ -7,8 +7,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import cascades, lamps as lamp_lights, transforms
+from . import lamps as lamp_lights
+from . import transforms
 from .errors import InputError
+from .gi import METHODS, FrameInputs
 from .gpu import context as glctx
 from .gpu.brdf_table import make_brdf_table
 from .gpu.lamp_buffer import LampBuffer
@@ -16,20 +18,16 @@ from .gpu.lights import follows_focus, light_views
 from .gpu.meshes import SceneBuffers
 from .gpu.passes.direct import DirectPass
 from .gpu.passes.emission import EmissionPass
-from .gpu.passes.gather import GatherPass
-from .gpu.passes.geometry import FaceBlocking, GeometryPass
 from .gpu.passes.gbuffer import GBufferPass
-from .gpu.passes.inject import InjectPass, fixed_point_scale
 from .gpu.passes.point_lights import PointLightPass, max_coefficient_sum
 from .gpu.passes.propagate import PropagatePass
 from .gpu.passes.rsm import RSMPass
-from .gpu.passes.shade import GLOSSY_CELLS, ShadePass
+from .gpu.passes.shade import ShadePass
 from .gpu.passes.shadow import ShadowPass
 from .gpu.passes.tiled_direct import TiledDirectPass
 from .gpu.passes.tonemap import TonemapPass
 from .gpu.programs import Programs
 from .gpu.timing import PassTimer
-from .gpu.volume import LightVolume, VolumeTextures
 from .grid import Grid
 from .scene.model import Camera, Scene
 from .settings import Settings
@@ -69,11 +67,15 @@ class Renderer:
         self.lamp_buffer = LampBuffer(self.ctx)  # unshadowed point lights, one upload a frame
         self.point_light_pass = PointLightPass(self.ctx, self.programs)
         self.tiled_direct_pass = TiledDirectPass(self.ctx, self.programs)
+        self._methods: dict = {}   # Settings.gi -> its GI method, made on first use
+        self._final = None         # the last frame's final pass (for textures())
+        self._light = None         # and its gi.VolumeLight (for cascades())
         self._vpl_maps: list = []  # the RSMs that see the whole scene (for vpl_flux)
         self._grids: list = []     # the last frame's cascades (for cascades())
 
-    # Resources that depend on a setting are made on first use and remade when it changes.
-    def _resource(self, kind: str, key, make):
+    def resource(self, kind: str, key, make):
+        """The resource `kind` (a pass or volumes), made by make() on first use and made
+        again when its `key` (the settings it depends on) changes."""
         old = self._sized.get(kind)
         if old is None or old[0] != key:
             if old is not None:
@@ -82,7 +84,7 @@ class Renderer:
             self._sized[kind] = (key, make())
         return self._sized[kind][1]
 
-    def _check_grid(self, n: int, occlusion: bool):
+    def check_grid(self, n: int, occlusion: bool):
         """The driver caps one storage buffer: a light volume is 48 n^3 bytes, the geometry
         volume's sums 32 (n + 1)^3."""
         limit = int(self.ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 2 ** 24)
@@ -92,8 +94,8 @@ class Renderer:
             raise InputError(f"grid {n} needs {need / 2**20:.0f} MiB storage buffers, this OpenGL "
                              f"allows {limit / 2**20:.0f} MiB: use --grid {largest} or less")
 
-    def _volumes(self, n: int, layers: int) -> "_Volumes":
-        return self._resource("volumes", (n, layers), lambda: _Volumes(self.ctx, n, layers))
+    def make_shade(self) -> ShadePass:
+        return ShadePass(self.ctx, self.programs, self.settings.size)
 
     def memory_bytes(self) -> dict:
         """GPU memory of the volumes allocated so far (render a frame first). The working
@@ -113,6 +115,12 @@ class Renderer:
             if v.fars is not None:  # each cascade's light after its first far_from(near) steps
                 out["far_per_cascade"] = v.fars.layer_nbytes
                 out["volumes_total"] += v.far.nbytes + v.fars.nbytes
+        if "gathered" in self._sized:  # the VPL tree, and one cascade's light before upload
+            out["gather_tree"] = self._sized["gathered"][1].nbytes
+            v = self._sized["gathered_volumes"][1]
+            out["cascades"] = v.textures.layers
+            out["accumulated_per_cascade"] = v.textures.layer_nbytes
+            out["volumes_total"] = v.nbytes
         if "inject" in self._sized:
             out["injection_sums"] = self._sized["inject"][1].nbytes
         if "glossy_early" in self._sized:  # the glossy march's earlier accumulation
@@ -154,8 +162,8 @@ class Renderer:
         unknown = set(aovs) - set(AOVS + EXTRA_AOVS)
         if unknown:
             raise ValueError(f"unknown AOVs {sorted(unknown)}; choose from {AOVS + EXTRA_AOVS}")
-        if s.gi == "lpv":
-            self._check_grid(s.grid, s.occlusion)
+        method = self._method()
+        method.check(s)
         camera = camera or scene.camera
         # Unshadowed point lights skip the shadow maps and RSMs: injected and lit directly.
         # Emissive surfaces light the scene the same way (lamps.emissive).
@@ -168,29 +176,24 @@ class Renderer:
         # shadows has none here).
         own = [light_views(light, lo, hi) for light in scene.lights]
         views = [v for light_own in own for v in light_own]
-        count = cascades.count_for(s.cascades, lo, hi, camera)
-        grids = (cascades.place(lo, hi, camera, s.grid, count, s.cascade_extent, s.snap)
-                 if s.gi == "lpv" else [])
+        grids = method.place(lo, hi, camera, s) if method.volume else []
         self._grids = grids
         # Without camera-centred cascades the RSMs see the whole scene, as the shadow maps do.
         rsm_views, rsm_min_sizes = (self._cascade_rsm_views(scene, lo, hi, grids, own)
-                                    if grids and count > 0 else (views, None))
+                                    if grids and s.cascades != 0 else (views, None))
         far = float(np.max(np.linalg.norm(transforms.box_corners(lo, hi) - camera.position,
                                           axis=1))) * 1.01
         near = far * 1e-3
 
-        gbuffer = self._resource("gbuffer", s.size, lambda: GBufferPass(ctx, self.programs, s.size))
-        shadow = self._resource("shadow", s.shadow_map,
-                                lambda: ShadowPass(ctx, self.programs, s.shadow_map))
-        rsm = self._resource("rsm", s.rsm, lambda: RSMPass(ctx, self.programs, s.rsm))
-        direct = self._resource("direct", s.size, lambda: DirectPass(ctx, self.programs, s.size))
-        tonemap = self._resource("tonemap", s.size, lambda: TonemapPass(ctx, self.programs, s.size))
-        # Glossy materials: the BRDF table, and for the glossy march an earlier accumulation.
-        table = (self._resource("brdf_table", 0, lambda: make_brdf_table(ctx))
+        gbuffer = self.resource("gbuffer", s.size, lambda: GBufferPass(ctx, self.programs, s.size))
+        shadow = self.resource("shadow", s.shadow_map,
+                               lambda: ShadowPass(ctx, self.programs, s.shadow_map))
+        rsm = self.resource("rsm", s.rsm, lambda: RSMPass(ctx, self.programs, s.rsm))
+        direct = self.resource("direct", s.size, lambda: DirectPass(ctx, self.programs, s.size))
+        tonemap = self.resource("tonemap", s.size, lambda: TonemapPass(ctx, self.programs, s.size))
+        # Glossy materials: the BRDF table (and with a volume the glossy march).
+        table = (self.resource("brdf_table", 0, lambda: make_brdf_table(ctx))
                  if any(not m.diffuse for m in scene.materials) else None)
-        early = (self._resource("glossy_early", (s.grid, len(grids)),
-                                lambda: VolumeTextures(ctx, s.grid, len(grids)))
-                 if table is not None and s.glossy and s.gi == "lpv" else None)
 
         timer = self.timer
         timer.start_frame()
@@ -207,25 +210,12 @@ class Renderer:
         self._vpl_maps = rsms[-lights:] if lights else []  # the coarsest sees the whole scene
         with timer("direct"):
             direct.run(gbuffer, shadow_maps, views, s.shadow_map, camera.position, table)
-        bounce = self._lamps_and_emission(scene, lamps, gbuffer, direct, camera)
-        volumes = None
-        if s.gi == "lpv":
-            volumes = self._volumes(s.grid, len(grids))
-            self._indirect(grids, rsms, rsm_views, lights, gbuffer, volumes, (lo, hi),
-                           max_coefficient_sum(lamps.intensities), bounce, early)
-        if s.gi == "rsm-gather":
-            side = min(s.gather_vpls, s.rsm)
-            final = self._resource("gather", (s.size, side),
-                                   lambda: GatherPass(ctx, self.programs, s.size, side))
-            with timer("gather"):
-                final.run(gbuffer, direct.radiance, rsms)
-        else:
-            final = self._resource("shade", s.size, lambda: ShadePass(ctx, self.programs, s.size))
-            with timer("shade"):
-                final.run(gbuffer, direct.radiance,
-                          (volumes.textures, volumes.fars) if volumes else None,
-                          grids or [Grid.fit(lo, hi, s.grid)], s.damping,
-                          (table, camera.position, early) if table is not None else None)
+        bounce = self._lamps_and_emission(scene, lamps, gbuffer, direct, camera,
+                                          method.lamp_bounce)
+        inputs = FrameInputs(scene, grids, rsms, rsm_views, lights, gbuffer, direct, (lo, hi),
+                             max_coefficient_sum(lamps.intensities), bounce)
+        light = self._light = method.indirect(inputs, glossy=table is not None and s.glossy)
+        final = self._final = method.shade(inputs, light, table, camera.position)
         with timer("tonemap"):
             tonemap.run(final.color, s.exposure if s.exposure is not None else scene.exposure)
         with timer("readback"):
@@ -246,91 +236,32 @@ class Renderer:
                 "point_lights": len(lamps)}
         return Frame(picture, out, timings, grids, s, info)
 
-    def _lamps_and_emission(self, scene: Scene, lamps, gbuffer, direct, camera: Camera):
+    def _method(self):
+        """The GI method of the current settings (one object per method, kept)."""
+        name = self.settings.gi
+        if name not in self._methods:
+            self._methods[name] = METHODS[name](self)
+        return self._methods[name]
+
+    def _lamps_and_emission(self, scene: Scene, lamps, gbuffer, direct, camera: Camera,
+                            lamp_bounce: bool):
         """The unshadowed lamps' direct light (tiled) and the emissive surfaces' radiance,
         added to the direct light. Returns the G-buffer patches whose reflected lamp light
         goes into the volume as VPLs (lamp_bounce), or None (the lamps themselves go in,
         or there are none)."""
         s, ctx, timer = self.settings, self.ctx, self.timer
-        bounce = (self._resource("lamp_bounce", s.size, lambda: _Surfels(ctx, gbuffer))
-                  if s.lamp_bounce and len(lamps) and s.gi == "lpv" else None)
+        bounce = (self.resource("lamp_bounce", s.size, lambda: _Surfels(ctx, gbuffer))
+                  if s.lamp_bounce and lamp_bounce and len(lamps) else None)
         if len(lamps):
             with timer("direct_lamps"):
                 self.tiled_direct_pass.run(gbuffer, direct.radiance, self.lamp_buffer,
                                            bounce.flux if bounce else None)
         if any(any(m.emission) for m in scene.materials):
-            emission = self._resource("emission", direct, lambda: EmissionPass(
+            emission = self.resource("emission", direct, lambda: EmissionPass(
                 ctx, self.programs, direct.radiance))
             with timer("emission"):
                 emission.run(self.buffers, scene, gbuffer, camera.position)
         return bounce
-
-    def _indirect(self, grids, rsms, rsm_views, lights: int, gbuffer, volumes: "_Volumes",
-                  bounds, lamp_bound: float = 0.0, bounce: "_Surfels | None" = None,
-                  early: VolumeTextures | None = None):
-        """Inject (the RSMs' VPLs, and the lamp buffer's lamps, whose largest per-cell sum
-        is `lamp_bound` [W/sr], or with `bounce` the G-buffer patches' VPLs of their light
-        instead), build the geometry volume and propagate, cascade by cascade; leave every
-        cascade's accumulated light in its layer of volumes.textures, that beyond its first
-        far_from(near_steps) steps in its layer of volumes.fars (lpv/cascades.py: the split
-        of the light between cascades), and with `early` the accumulation GLOSSY_CELLS steps
-        before the last in its layer of that (the glossy march's). Light is kept within a
-        cell of the scene's `bounds` (lo, hi): Grid.cells_around."""
-        s, ctx, timer = self.settings, self.ctx, self.timer
-        inject = self._resource("inject", s.grid, lambda: InjectPass(ctx, self.programs, s.grid))
-        geometry = None
-        if s.occlusion:
-            geometry = self._resource("geometry", (s.grid, len(grids)), lambda: _PassList(
-                GeometryPass(ctx, self.programs, s.grid) for _ in grids))
-            face_blocking = self._resource("faces", s.grid,
-                                           lambda: FaceBlocking(ctx, self.programs, s.grid))
-        # Coarsest first: a nested cascade's light enters from its parent. Nested cascades
-        # carry their light near_steps steps, the coarsest all the way.
-        near = cascades.near_steps(s.steps)
-        for c in reversed(range(len(grids))):
-            grid = grids[c]
-            maps, cviews = rsms[c * lights:(c + 1) * lights], rsm_views[c * lights:(c + 1) * lights]
-            # Patches larger than a cell go to coarser cascades; the coarsest takes all.
-            max_area = grid.cell_size ** 2 if c < len(grids) - 1 else math.inf
-            # The sums' fixed-point scale: bounded by the VPLs, and by the lamps (injected as
-            # they are, or their bounce as VPLs of the G-buffer's patches).
-            vpl_flux = sum(v.max_flux for v in cviews)
-            scale = (fixed_point_scale(vpl_flux, lamp_bound) if bounce is None
-                     else fixed_point_scale(vpl_flux + bounce.max_flux(lamp_bound)))
-            with timer("inject"):
-                inject.add(maps + ([bounce] if bounce else []), grid, scale, max_area)
-            if self.lamp_buffer.count and bounce is None:
-                # Every cascade that contains a lamp gets it, as every cascade gets the VPLs.
-                with timer("inject_lamps"):
-                    self.point_light_pass.run(self.lamp_buffer, grid, scale, inject.sums)
-            with timer("inject"):
-                inject.resolve(grid, scale, volumes.a, volumes.acc)
-            occluders = albedo = faces = None
-            if geometry is not None:
-                with timer("geometry"):
-                    geometry[c].run(grid, [(m.position, m.normal, m.albedo) for m in maps],
-                                    [(gbuffer.position, gbuffer.normal, gbuffer.albedo)]
-                                    if s.camera_surfels else [],
-                                    albedo=s.bounces > 1, max_area=max_area)
-                    face_blocking.run(geometry[c].occluders)
-                occluders, faces = geometry[c].occluders, face_blocking.buffer
-                albedo = geometry[c].albedo if s.bounces > 1 else None
-            inflow = ((volumes.textures, volumes.fars, grids, c + 1)
-                      if c < len(grids) - 1 else None)
-            steps = s.steps if c == len(grids) - 1 else near
-            snapshot = None
-            if early is not None:
-                snapshot = (max(steps - GLOSSY_CELLS, 0), lambda acc, c=c: early.upload(acc, c))
-            far = (volumes.far, cascades.far_from(near)) if volumes.far is not None else None
-            with timer("propagate"):
-                self.propagate_pass.run(grid, steps, volumes.a, volumes.b, volumes.acc,
-                                        occluders, albedo, inflow, snapshot, faces, far,
-                                        bounces=s.bounces if albedo is not None else 1,
-                                        reflected=volumes.reflected(ctx) if albedo is not None else None,
-                                        keep=grid.cells_around(*bounds))
-                volumes.textures.upload(volumes.acc, c)
-                if far is not None:
-                    volumes.fars.upload(volumes.far, c)
 
     def vpl_flux(self, frame: Frame) -> np.ndarray:
         """Total flux [W, RGB] of the VPLs of the RSMs that see the whole scene, in the
@@ -351,9 +282,8 @@ class Renderer:
         position textures; see gpu/passes/rsm.py), the first frame.info["lights"] of them
         this frame's (a shadowed point light has six views, its cube's faces +x, -x, +y, -y,
         +z, -z)."""
-        s, sized = self.settings, self._sized
+        sized, final = self._sized, self._final
         gbuffer, direct = sized["gbuffer"][1], sized["direct"][1]
-        final = sized["gather" if s.gi == "rsm-gather" else "shade"][1]
         return {"color": final.color, "direct": direct.radiance, "indirect": final.indirect,
                 "glossy": getattr(final, "glossy", None),
                 "image": sized["tonemap"][1].output, "albedo": gbuffer.albedo,
@@ -368,12 +298,13 @@ class Renderer:
         cascade's stacked along z) and "layer", this cascade's layer of them; "geometry",
         its geometry volume's (n+1)^3 rgba8 texture (None without occlusion): rgb the
         coverage's axis shares, a the coverage, over GV_RANGE (gpu/passes/geometry.py).
-        Empty unless gi is lpv. Read-only, valid as long as textures()."""
+        Empty for a method without volumes. Read-only, valid as long as textures()."""
         s, sized = self.settings, self._sized
-        if s.gi != "lpv" or "volumes" not in sized:
+        if self._light is None:
             return []
-        geometry = sized["geometry"][1] if s.occlusion and "geometry" in sized else None
-        return [{"grid": grid, "light": sized["volumes"][1].textures, "layer": c,
+        occlusion = s.occlusion and self._method().uses_occlusion
+        geometry = sized["geometry"][1] if occlusion and "geometry" in sized else None
+        return [{"grid": grid, "light": self._light.textures, "layer": c,
                  "geometry": geometry[c].occluders if geometry else None}
                 for c, grid in enumerate(self._grids)]
 
@@ -385,33 +316,6 @@ class Renderer:
         self.propagate_pass.release()
         self.lamp_buffer.release()
         self.programs.release()
-
-
-class _Volumes:
-    """The light volumes of one grid size: two for ping-pong steps, their sum, and the
-    sums' textures for the trilinear lookup, a layer per cascade."""
-
-    def __init__(self, ctx, n: int, layers: int):
-        self.n = n
-        self.a, self.b, self.acc = (LightVolume(ctx, n) for _ in range(3))
-        self.textures = VolumeTextures(ctx, n, layers)
-        # Each cascade's light beyond its first far_from(near_steps) steps (lpv/cascades.py),
-        # summed in `far` as it propagates; one volume needs none.
-        self.far = LightVolume(ctx, n) if layers > 1 else None
-        self.fars = VolumeTextures(ctx, n, layers) if layers > 1 else None
-        self.reflected_volume = None  # made on first use (bounces > 1)
-
-    def reflected(self, ctx) -> LightVolume:
-        """The next bounce's light, summed as a bounce propagates (bounces > 1)."""
-        if self.reflected_volume is None:
-            self.reflected_volume = LightVolume(ctx, self.n)
-        return self.reflected_volume
-
-    def release(self):
-        for v in (self.a, self.b, self.acc, self.textures, self.far, self.fars,
-                  self.reflected_volume):
-            if v is not None:
-                v.release()
 
 
 class _Surfels:
@@ -431,14 +335,6 @@ class _Surfels:
 
     def release(self):
         self.flux.release()
-
-
-class _PassList(list):
-    """Passes kept per cascade, released together."""
-
-    def release(self):
-        for p in self:
-            p.release()
 
 
 def _read_rgb(texture, size) -> np.ndarray:

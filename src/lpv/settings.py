@@ -13,7 +13,8 @@ MAX_IMAGE_SIDE = 16384
 MAX_MAP = 8192
 MAX_LIGHTS = 1 << 20  # unshadowed point lights per frame: 32 MiB of lamp buffer
 MAX_CASCADES = 8  # also the length of the shaders' cascade arrays (gpu/volume.py)
-GI_MODES = ("lpv", "rsm-gather", "none")
+GI_MODES = ("lpv", "gathered", "rsm-gather", "none")  # lpv.gi.METHODS has each one's class
+KERNELS = ("beam", "paper")
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -36,10 +37,14 @@ class Settings:
     rsm: int = 256            # reflective shadow map side: rsm^2 VPLs per light
     shadow_map: int = 1024    # shadow map side for direct light
     exposure: float | None = None  # None: the scene's own exposure
-    # Indirect light: "lpv" (the propagation volume), "rsm-gather" (every pixel gathers from
-    # gather_vpls^2 VPLs per light, at most rsm^2, without visibility: slow, a yardstick) or
-    # "none".
+    # Indirect light (lpv/gi): "lpv" (the propagation volume), "gathered" (every cell
+    # gathers from a tree of VPL clusters), "rsm-gather" (every pixel gathers from
+    # gather_vpls^2 VPLs per light, at most rsm^2, without visibility: slow, a yardstick)
+    # or "none".
     gi: str = "lpv"
+    # The propagation's kernel: "beam" (each face's flux goes on along its direction) or
+    # "paper" (re-emitted as a cosine lobe about the face's normal, as the I3D paper has it).
+    kernel: str = "beam"
     gather_vpls: int = 64
     # Fuzzy occlusion: propagation through a geometry volume built from the RSM and camera
     # surfels. Damping: the lookup attenuates light whose irradiance grows towards the back
@@ -129,6 +134,7 @@ class Settings:
               and 0 <= self.light_cutoff < float("inf"),
               f"light cutoff must be a non-negative number, got {self.light_cutoff!r}")
         check(self.gi in GI_MODES, f"gi {self.gi!r} is not one of {', '.join(GI_MODES)}")
+        check(self.kernel in KERNELS, f"kernel {self.kernel!r} is not one of {', '.join(KERNELS)}")
         check(isinstance(self.gather_vpls, int) and self.gather_vpls >= 1,
               f"gather_vpls must be a positive integer, got {self.gather_vpls!r}")
 

@@ -114,7 +114,7 @@ def _reflected(volume: np.ndarray, axes: np.ndarray, albedo: np.ndarray, lobes=N
 
 def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
                    outside: np.ndarray | None = None, injected: bool = False,
-                   keep: tuple | None = None) -> np.ndarray:
+                   keep: tuple | None = None, kernel: str = "beam") -> np.ndarray:
     """One iteration: every cell gathers from its 6 neighbours.
 
     Light leaving source s towards its neighbour d = s + m crosses the 5 faces of d other
@@ -144,6 +144,9 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
     (as_lobes), which carry their flux already; light from `outside` is read as_sent.
     `keep` (first, last), inclusive cell indices (Grid.cells_around): only the cells
     within get light; those beyond stay dark (light that has left the scene's bounds).
+    `kernel` "paper": each face's flux is re-emitted as a cosine lobe about the face's
+    normal, Phi_f / pi lobe(normal) (m for the front face, the side axis s for a side face,
+    w_f = SIDE_MAIN m + SIDE_SIDE s), the I3D paper's kernel, in place of the beam.
     """
     out = np.zeros_like(volume)
     lobes = as_lobes(volume) if injected else None
@@ -162,7 +165,11 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
             if src_lobes is not None:
                 intensity = np.where(from_inside > 0, _intensity(src, src_lobes, w), intensity)
             flux = solid_angle * transmitted * intensity  # through the face [W]
-            out += flux[..., None] * sh.beam(w)
+            if kernel == "paper":
+                normal = m if np.array_equal(w, m) else (w - sh.SIDE_MAIN * m) / sh.SIDE_SIDE
+                out += flux[..., None] * sh.cosine_lobe(normal) / math.pi
+            else:
+                out += flux[..., None] * sh.beam(w)
     if keep is not None:
         kept = np.zeros(volume.shape[:3], bool)
         kept[tuple(slice(a, b + 1) for a, b in zip(*keep))] = True
@@ -181,7 +188,8 @@ def reflected_step(volume: np.ndarray, axes: np.ndarray, albedo: np.ndarray,
 
 def propagate(volume: np.ndarray, iterations: int, axes: np.ndarray | None = None,
               albedo: np.ndarray | None = None, inflow: np.ndarray | None = None,
-              bounces: int = 1, keep: tuple | None = None) -> tuple[np.ndarray, np.ndarray]:
+              bounces: int = 1, keep: tuple | None = None,
+              kernel: str = "beam") -> tuple[np.ndarray, np.ndarray]:
     """(the injected volume plus the propagated light, the propagated light alone).
 
     The propagated light after k iterations, z_k, holds the light of every path of 1 to k
@@ -208,7 +216,8 @@ def propagate(volume: np.ndarray, iterations: int, axes: np.ndarray | None = Non
     own (without inflow: the parent's light entered with the first bounce). Bounce B
     reflects nothing, so exactly B bounces are in, and each bounce carries at most the
     occluders' largest albedo times the previous one's flux (what the occluders block is
-    stopped, so no light is blocked twice). The propagated light returned is bounce B's."""
+    stopped, so no light is blocked twice). The propagated light returned is bounce B's.
+    `kernel`: propagate_step's."""
     if bounces > 1 and (axes is None or albedo is None):
         raise ValueError("bounces > 1 need the occluders' axes and albedo")
     accumulated = volume.copy()
@@ -222,12 +231,12 @@ def propagate(volume: np.ndarray, iterations: int, axes: np.ndarray | None = Non
             if reflect:
                 reflected += reflected_step(seed, axes, albedo, injected=True)
             first = propagate_step(seed, axes, inflow if bounce == 0 else None, injected=True,
-                                   keep=keep)
+                                   keep=keep, kernel=kernel)
             z = first
             for k in range(1, iterations):
                 if reflect and k == iterations - 1:
                     reflected += reflected_step(z, axes, albedo)
-                z = first + propagate_step(z, axes, keep=keep)
+                z = first + propagate_step(z, axes, keep=keep, kernel=kernel)
         accumulated += z + reflected
         seed = reflected
     return accumulated, z

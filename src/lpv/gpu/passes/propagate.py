@@ -34,7 +34,7 @@ class PropagatePass:
             albedo: moderngl.Texture | None = None, inflow=None, snapshot=None,
             faces: moderngl.Buffer | None = None, far: tuple[LightVolume, int] | None = None,
             bounces: int = 1, reflected: LightVolume | None = None,
-            keep: tuple | None = None) -> LightVolume:
+            keep: tuple | None = None, kernel: str = "beam") -> LightVolume:
         """Propagate the injected light in `first` (which the first step reads as its VPLs'
         lobes: propagate.glsl FIRST) `iterations` times and add the propagated light, the
         light of every path of 1 to `iterations` steps (reference.propagate), to `acc`,
@@ -56,7 +56,8 @@ class PropagatePass:
         `iterations` times (read as lobes, as injected light is; no inflow: the parent's
         light entered with the first bounce, all of its bounces). Each bounce's reflected
         light so propagates as far as the first's, and bounce B reflects nothing: exactly B
-        bounces (reference.propagate `bounces`).
+        bounces (reference.propagate `bounces`). `kernel` "paper" re-emits each face's flux
+        as a cosine lobe about the face's normal instead of a beam (Settings.kernel).
 
         Returns the volume holding the last bounce's propagated light (first or spare) as
         the next step would send it on (reference.as_sent)."""
@@ -74,18 +75,18 @@ class PropagatePass:
             last = self._bounce(grid, iterations, first, spare, acc, geometry,
                                 None if final else albedo, inflow if bounce == 0 else None,
                                 snapshot if final else None, faces, far,
-                                None if final else reflected, keep)
+                                None if final else reflected, keep, kernel)
         return last
 
     def _bounce(self, grid, iterations, first, spare, acc, geometry, albedo, inflow, snapshot,
-                faces, far, reflected, keep) -> LightVolume:
+                faces, far, reflected, keep, kernel) -> LightVolume:
         """The `iterations` steps of one bounce (run's arguments; with `albedo` and
         `reflected`, adding what they reflect to `reflected`)."""
         first_step, early = self._volumes(grid.n)
         reflect = (faces is not None and geometry is not None and albedo is not None
                    and reflected is not None)
         features = {"OCCLUSION": int(faces is not None), "FAR": int(far is not None),
-                    **GEOMETRY_DEFINES}
+                    "PAPER_KERNEL": int(kernel == "paper"), **GEOMETRY_DEFINES}
 
         # A variant per feature set, so that what is off costs nothing; of each, one that
         # reads binding 0 and writes 1 (even iterations) and one the other way (odd ones).

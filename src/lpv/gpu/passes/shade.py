@@ -7,7 +7,7 @@ import moderngl
 from ...grid import Grid
 from ...settings import MAX_CASCADES
 from ..programs import Programs, set_uniforms
-from ..volume import VolumeTextures, cascade_uniforms
+from ..volume import cascade_uniforms
 from .inject import grid_uniforms
 
 # The glossy march's length in cells, and how many propagation steps earlier the
@@ -25,32 +25,30 @@ class ShadePass:
         self.programs = programs
         self.vaos: dict[tuple, moderngl.VertexArray] = {}  # per variant (its defines)
 
-    def run(self, gbuffer, direct: moderngl.Texture,
-            volume: tuple[VolumeTextures, VolumeTextures | None] | None,
-            grids: list[Grid], damping: bool = True, materials=None):
-        """`volume` None: no indirect light (direct only); else (accumulated, fars): the
-        light of the cascades `grids` (finest first), one layer each, and with more than
-        one cascade their light beyond their first far_from(near_steps) steps (None with one;
-        lpv/cascades.py has the split). `materials`: None where every
-        surface is Lambertian, else (brdf_table, eye, early): the BRDF table texture, the
-        camera's position and, for the glossy march, the accumulation GLOSSY_CELLS steps
-        before the last (VolumeTextures laid out as `volume`; None: no glossy term)."""
+    def run(self, gbuffer, direct: moderngl.Texture, light, grids: list[Grid],
+            damping: bool = True, materials=None):
+        """`light` None: no indirect light (direct only); else a gi.VolumeLight: the light
+        of the cascades `grids` (finest first), one layer each, with the propagation's
+        cascades their light beyond their first far_from(near_steps) steps (lpv/cascades.py
+        has the split), the glossy march's earlier accumulation and the lookup's offset
+        along the normal. `materials`: None where every surface is Lambertian, else
+        (brdf_table, eye): the BRDF table texture and the camera's position."""
         self.fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
         gbuffer.position.use(0), gbuffer.normal.use(1), gbuffer.albedo.use(2), direct.use(3)
-        fars = volume is not None and volume[1] is not None
-        if volume is not None:
-            volume[0].use(4)
+        fars = light is not None and light.fars is not None
+        if light is not None:
+            light.textures.use(4)
             if fars:
-                volume[1].use(12)
+                light.fars.use(12)
         defines = {"DAMPING": int(damping), "MAX_CASCADES": MAX_CASCADES, "FARS": int(fars)}
         if materials is not None:
-            table, eye, early = materials
-            glossy = early is not None and volume is not None
+            table, eye = materials
+            glossy = light is not None and light.early is not None
             defines.update({"G_MATERIAL": 1, "GLOSSY": int(glossy), "GLOSSY_CELLS": GLOSSY_CELLS})
             gbuffer.material.use(7), table.use(8)
             if glossy:
-                early.use(9)
+                light.early.use(9)
         program = self.programs.render("shade.glsl", defines)
         key = tuple(sorted(defines.items()))
         if key not in self.vaos:
@@ -60,7 +58,8 @@ class ShadePass:
                                "g_material": 7, "brdf_table": 8,
                                "early_r": 9, "early_g": 10, "early_b": 11,
                                "far_r": 12, "far_g": 13, "far_b": 14,
-                               "indirect_scale": 0.0 if volume is None else 1.0,
+                               "indirect_scale": 0.0 if light is None else 1.0,
+                               "lookup_offset": 0.0 if light is None else light.lookup_offset,
                                **grid_uniforms(grids[0]), **cascade_uniforms(grids)})
         if materials is not None:
             set_uniforms(program, {"eye": materials[1]})

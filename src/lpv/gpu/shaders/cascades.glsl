@@ -18,3 +18,15 @@ vec3 cascade_uvw(vec3 p, int c) {
     local.z = clamp(local.z, half_cell, 1.0 - half_cell);
     return vec3(local.xy, (local.z + float(c)) / float(cascade_count));
 }
+
+// A point takes the finest cascade that contains it, fading into the next coarser one
+// over BLEND cells after its outermost cell (shade.glsl).
+const float BLEND = 3.0;  // cells
+
+// 1 deep inside cascade c, falling to 0 at its outermost cell.
+float cascade_weight(vec3 p, int c) {
+    vec3 local = cascade_local(p, c);
+    vec3 to_face = min(local, 1.0 - local) * float(grid_n);  // cells to the nearer face, per axis
+    float cells = min(to_face.x, min(to_face.y, to_face.z));
+    return clamp((cells - 1.0) / BLEND, 0.0, 1.0);
+}

@@ -204,9 +204,15 @@ layout(std430, binding = 3) readonly buffer Faces { vec4 faces[]; };
 
 vec3 axes_at(vec3 face) { return geometry_axes(texture(geometry, geometry_uvw(face))); }
 
-void through_face(vec3 w, float solid_angle, float transmitted) {
+// PAPER_KERNEL: re-emitted as a cosine lobe of unit flux about the face's normal, the I3D
+// paper's kernel; else a unit-flux beam along w (lpv.sh.beam).
+void through_face(vec3 w, vec3 normal, float solid_angle, float transmitted) {
     vec3 flux = (transmitted * solid_angle) * source_intensity(w);  // [W]
-    vec4 beam = sh_basis(w);  // a unit-flux beam along w (lpv.sh.beam)
+#if PAPER_KERNEL
+    vec4 beam = sh_cosine_lobe(normal) / PI;
+#else
+    vec4 beam = sh_basis(w);
+#endif
     out_r += flux.r * beam;
     out_g += flux.g * beam;
     out_b += flux.b * beam;
@@ -234,11 +240,11 @@ void from_neighbour(ivec3 c, ivec3 m) {
 #else
     vec3 transmitted = vec3(1.0);
 #endif
-    through_face(f, FRONT_SOLID_ANGLE, transmitted.x);
-    through_face(SIDE_MAIN * f + SIDE_SIDE * f.yzx, SIDE_SOLID_ANGLE, transmitted.y);
-    through_face(SIDE_MAIN * f - SIDE_SIDE * f.yzx, SIDE_SOLID_ANGLE, transmitted.y);
-    through_face(SIDE_MAIN * f + SIDE_SIDE * f.zxy, SIDE_SOLID_ANGLE, transmitted.z);
-    through_face(SIDE_MAIN * f - SIDE_SIDE * f.zxy, SIDE_SOLID_ANGLE, transmitted.z);
+    through_face(f, f, FRONT_SOLID_ANGLE, transmitted.x);
+    through_face(SIDE_MAIN * f + SIDE_SIDE * f.yzx, f.yzx, SIDE_SOLID_ANGLE, transmitted.y);
+    through_face(SIDE_MAIN * f - SIDE_SIDE * f.yzx, -f.yzx, SIDE_SOLID_ANGLE, transmitted.y);
+    through_face(SIDE_MAIN * f + SIDE_SIDE * f.zxy, f.zxy, SIDE_SOLID_ANGLE, transmitted.z);
+    through_face(SIDE_MAIN * f - SIDE_SIDE * f.zxy, -f.zxy, SIDE_SOLID_ANGLE, transmitted.z);
 }
 
 // Flux [W] this cell sends through the 5 far faces of its neighbour c + m that the

@@ -42,11 +42,11 @@ uniform sampler3D far_g;
 uniform sampler3D far_b;
 #endif
 uniform float indirect_scale;  // 1, or 0 for direct light alone (--gi none)
+uniform float lookup_offset;   // cells along the normal where the lookup reads (gi method's)
 uniform vec3 eye;              // the camera's position
 layout(location = 2) out vec4 out_glossy;
 // DAMPING (a compile-time switch) 1: damp light from behind, 0: off.
 const float DAMPING_STEP = 0.2;  // cells
-const float BLEND = 3.0;         // cells
 
 // far: the light beyond the cascade's first far_from(near_steps) steps only.
 vec3 irradiance(vec3 p, vec3 n, int c, bool far) {
@@ -66,6 +66,7 @@ vec3 irradiance(vec3 p, vec3 n, int c, bool far) {
 }
 
 vec3 damped_irradiance(vec3 p, vec3 n, int c) {
+    p += lookup_offset * cascade_cell[c] * n;
     vec3 e = irradiance(p, n, c, false);
 #if DAMPING
     vec3 ahead = irradiance(p + DAMPING_STEP * cascade_cell[c] * n, n, c, false);
@@ -73,14 +74,6 @@ vec3 damped_irradiance(vec3 p, vec3 n, int c) {
     e *= pow(ratio, vec3(1.0 / DAMPING_STEP));
 #endif
     return e;
-}
-
-// 1 deep inside cascade c, falling to 0 at its outermost cell.
-float cascade_weight(vec3 p, int c) {
-    vec3 local = cascade_local(p, c);
-    vec3 to_face = min(local, 1.0 - local) * float(grid_n);  // cells to the nearer face, per axis
-    float cells = min(to_face.x, min(to_face.y, to_face.z));
-    return clamp((cells - 1.0) / BLEND, 0.0, 1.0);
 }
 
 vec3 cascaded_irradiance(vec3 p, vec3 n) {

@@ -1,0 +1,82 @@
+"""The interface every indirect-light method implements, and what a frame hands it."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .. import cascades
+from ..grid import Grid
+
+
+@dataclass(frozen=True)
+class FrameInputs:
+    """What a frame has made before its indirect light: the cascades (finest first), the
+    RSMs of every light view per cascade and their views (cascade-major: `lights` views
+    each), the camera's
+    G-buffer and direct light, the scene's bounds (lo, hi), a bound on the lamps' largest
+    per-cell sum [W/sr] and, with lamp_bounce, the camera patches lit by the lamps."""
+    scene: object
+    grids: list
+    rsms: list
+    rsm_views: list
+    lights: int
+    gbuffer: object
+    direct: object
+    bounds: tuple
+    lamp_bound: float = 0.0
+    bounce: object = None
+
+    def cascade_rsms(self, c: int) -> list:
+        """The RSMs of cascade c, one per light view."""
+        return self.rsms[c * self.lights:(c + 1) * self.lights]
+
+    def scene_rsms(self) -> list:
+        """The RSMs that see the whole scene: the coarsest cascade's."""
+        return self.rsms[-self.lights:] if self.lights else []
+
+
+@dataclass(frozen=True)
+class VolumeLight:
+    """SH light per cascade, as shade.glsl reads it: `textures` (a layer per cascade), with
+    more than one cascade of the propagation `fars` (the light beyond the first
+    far_from(near) steps, lpv/cascades.py; else None), `early` for the glossy march (None:
+    no glossy term), and the lookup's offset along the normal [cells]."""
+    textures: object
+    fars: object = None
+    early: object = None
+    lookup_offset: float = 0.0
+
+
+class GIMethod:
+    """One way to light a frame indirectly. `volume`: it fills SH cascades that the shade
+    pass, the glossy march, the viewer and cascades() read; else it has no grids.
+    `lamp_bounce`: it takes the lamps' first bounce as the camera's lit patches."""
+    volume = True
+    lamp_bounce = True
+
+    def __init__(self, renderer):
+        self.renderer = renderer
+
+    def check(self, settings) -> None:
+        """Raise InputError where the settings cannot run on this context."""
+        self.renderer.check_grid(settings.grid, settings.occlusion and self.uses_occlusion)
+
+    uses_occlusion = True
+
+    def place(self, lo, hi, camera, settings) -> list[Grid]:
+        count = cascades.count_for(settings.cascades, lo, hi, camera)
+        return cascades.place(lo, hi, camera, settings.grid, count, settings.cascade_extent,
+                              settings.snap)
+
+    def indirect(self, frame: FrameInputs, glossy: bool) -> VolumeLight | None:
+        """Run the method's passes; return what the shade pass reads (None: no indirect)."""
+        raise NotImplementedError
+
+    def shade(self, frame: FrameInputs, light: VolumeLight | None, table, eye):
+        """The final pass (its color, indirect and glossy textures), run."""
+        r, s = self.renderer, self.renderer.settings
+        final = r.resource("shade", s.size, lambda: r.make_shade())
+        grids = frame.grids or [Grid.fit(*frame.bounds, s.grid)]
+        with r.timer("shade"):
+            final.run(frame.gbuffer, frame.direct.radiance, light, grids, s.damping,
+                      (table, eye) if table is not None else None)
+        return final

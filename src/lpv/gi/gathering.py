@@ -1,0 +1,61 @@
+"""--gi gathered: every cell of every cascade gathers the light that reaches it from a
+tree of VPL clusters (radiance volume gathering; Papaioannou's Radiance Hints are the
+published form). gpu/passes/gather_volume.py runs it, reference/gather.py is its oracle
+and docs/gathered_volume.md derives it and records what was measured."""
+from __future__ import annotations
+
+from ..errors import InputError
+from ..gpu.passes.gather_volume import GatheredVolumePass
+from ..gpu.volume import LightVolume, VolumeTextures
+from .base import FrameInputs, GIMethod, VolumeLight
+
+# The lookup reads the volume this far out along the surface normal [cells]: the cell
+# centres behind a surface hold light from the surface's own VPLs at grazing angles.
+LOOKUP_OFFSET = 0.5
+
+
+class Gathering(GIMethod):
+    uses_occlusion = False
+
+    def check(self, settings) -> None:
+        super().check(settings)
+        if settings.bounces > 1:
+            raise InputError("gi gathered gathers one bounce: use --bounces 1 or --gi lpv")
+
+    def indirect(self, frame: FrameInputs, glossy: bool) -> VolumeLight:
+        """The tree of the VPLs that see the whole scene (and of the camera patches lit by
+        the lamps), then every cascade's cells from it, each into its layer."""
+        r, s = self.renderer, self.renderer.settings
+        ctx, grids = r.ctx, frame.grids
+        gather = r.resource("gathered", 0, lambda: GatheredVolumePass(ctx, r.programs))
+        volumes = r.resource("gathered_volumes", (s.grid, len(grids)),
+                             lambda: GatheredVolumes(ctx, s.grid, len(grids)))
+        # The glossy march reads cells along mirror directions: there every cell gathers.
+        sparse = not glossy
+        with r.timer("gather_tree"):
+            gather.build(frame.scene_rsms() + ([frame.bounce] if frame.bounce else []))
+            if sparse:
+                gather.mark(frame.gbuffer, grids, LOOKUP_OFFSET)
+        for c, grid in enumerate(grids):
+            with r.timer("gather_volume"):
+                gather.gather(grid, volumes.cell_light, c if sparse else None)
+                volumes.textures.upload(volumes.cell_light, c)
+        # The glossy march reads the same light at its far end: there are no steps here.
+        return VolumeLight(volumes.textures, None, volumes.textures if glossy else None,
+                           LOOKUP_OFFSET)
+
+
+class GatheredVolumes:
+    """One cascade's gathered light, and every cascade's as lookup textures."""
+
+    def __init__(self, ctx, n: int, layers: int):
+        self.cell_light = LightVolume(ctx, n)
+        self.textures = VolumeTextures(ctx, n, layers)
+
+    @property
+    def nbytes(self) -> int:
+        return self.cell_light.nbytes + self.textures.nbytes
+
+    def release(self):
+        self.cell_light.release()
+        self.textures.release()

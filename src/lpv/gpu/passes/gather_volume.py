@@ -1,0 +1,115 @@
+"""The gathered light volume (--gi gathered): the VPL maps become a tree of records
+(gather_records.glsl), and every cell of every cascade gathers from it (gather_volume.glsl).
+The numpy oracle is reference/gather.py; docs/gathered_volume.md derives the method."""
+from __future__ import annotations
+
+import math
+
+import moderngl
+
+from ...grid import Grid
+from ...reference import gather as oracle
+from ...settings import MAX_CASCADES
+from ..programs import Programs, set_uniforms
+from ..volume import LightVolume, cascade_uniforms
+from .inject import grid_uniforms
+
+RECORD_BYTES = 3 * 16  # (centroid, area), (normal, radius), (flux, 0)
+DEFINES = {"LEAF": oracle.LEAF, "FAN1": oracle.FAN1, "FAN2": oracle.FAN2,
+           "K_CELL": oracle.K_CELL, "OPEN_FROM": oracle.OPEN_FROM, "OPEN_TO": oracle.OPEN_TO}
+
+
+class GatheredVolumePass:
+    def __init__(self, ctx: moderngl.Context, programs: Programs):
+        self.ctx = ctx
+        self.leaves_program = programs.compute("gather_records.glsl", {**DEFINES, "LEVEL": 0})
+        self.middle_program = programs.compute("gather_records.glsl",
+                                               {**DEFINES, "LEVEL": 1, "FAN": oracle.FAN1})
+        self.top_program = programs.compute("gather_records.glsl",
+                                            {**DEFINES, "LEVEL": 2, "FAN": oracle.FAN2})
+        self.programs = programs
+        self.mark_program = programs.compute("gather_marks.glsl", {"MAX_CASCADES": MAX_CASCADES})
+        self.levels: list[moderngl.Buffer] = []  # top, middle, leaves
+        self.top_count = 0
+        self.marks: moderngl.Buffer | None = None  # a uint per cell and cascade, or None
+
+    @property
+    def nbytes(self) -> int:
+        return sum(b.size for b in self.levels) + (self.marks.size if self.marks else 0)
+
+    def _reserve(self, top: int) -> None:
+        counts = (top, top * oracle.FAN2 ** 2, top * (oracle.FAN2 * oracle.FAN1) ** 2)
+        if self.levels and self.levels[0].size >= max(top, 1) * RECORD_BYTES:
+            return
+        for b in self.levels:
+            b.release()
+        self.levels = [self.ctx.buffer(reserve=max(c, 1) * RECORD_BYTES) for c in counts]
+
+    def build(self, maps) -> None:
+        """The record tree of `maps`, objects with flux, normal and position textures (RSMs,
+        lamp-lit camera patches), each a subtree of whole top records."""
+        shapes = [oracle.level_shapes(*m.flux.size) for m in maps]
+        tops = [s[0][0] * s[0][1] for s in shapes]
+        self.top_count = sum(tops)
+        self._reserve(self.top_count)
+        top, middle, leaves = self.levels
+        leaves.bind_to_storage_buffer(0)
+        first = 0
+        for m, shape, count in zip(maps, shapes, tops):
+            m.flux.use(0), m.normal.use(1), m.position.use(2)
+            cols, rows = shape[2]
+            set_uniforms(self.leaves_program, {
+                "map_flux": 0, "map_normal": 1, "map_position": 2,
+                "map_width": m.flux.size[0], "map_height": m.flux.size[1],
+                "leaf_columns": cols, "top_columns": shape[0][0],
+                "first": first * (oracle.FAN2 * oracle.FAN1) ** 2, "count": cols * rows})
+            self.leaves_program.run(math.ceil(cols * rows / 64))
+            first += count
+        self.ctx.memory_barrier()
+        for program, parents, children, count in (
+                (self.middle_program, middle, leaves, self.top_count * oracle.FAN2 ** 2),
+                (self.top_program, top, middle, self.top_count)):
+            parents.bind_to_storage_buffer(0)
+            children.bind_to_storage_buffer(1)
+            set_uniforms(program, {"count": count})
+            program.run(max(1, math.ceil(count / 64)))
+            self.ctx.memory_barrier()
+
+    def mark(self, gbuffer, grids: list[Grid], lookup_offset: float) -> None:
+        """Mark the cells of `grids` that the shade pass reads for the G-buffer's pixels
+        (gather_marks.glsl); gather(layer=c) then gathers only those of cascade c."""
+        size = 4 * grids[0].n ** 3 * len(grids)
+        if self.marks is None or self.marks.size != size:
+            if self.marks is not None:
+                self.marks.release()
+            self.marks = self.ctx.buffer(reserve=size)
+        self.marks.clear()
+        self.marks.bind_to_storage_buffer(0)
+        gbuffer.position.use(0), gbuffer.normal.use(1)
+        set_uniforms(self.mark_program, {**grid_uniforms(grids[0]), **cascade_uniforms(grids),
+                                         "g_position": 0, "g_normal": 1,
+                                         "lookup_offset": lookup_offset})
+        w, h = gbuffer.position.size
+        self.mark_program.run(math.ceil(w / 8), math.ceil(h / 8))
+        self.ctx.memory_barrier()
+
+    def gather(self, grid: Grid, out: LightVolume, layer: int | None = None) -> None:
+        """The cells of `grid` gather from the tree built last, into `out`: every cell, or
+        with `layer` those that mark() marked in that cascade (the others get none)."""
+        for binding, level in enumerate(self.levels):
+            level.bind_to_storage_buffer(binding)
+        out.bind(3)
+        program = self.programs.compute("gather_volume.glsl",
+                                        {**DEFINES, "SPARSE": int(layer is not None)})
+        if layer is not None:
+            self.marks.bind_to_storage_buffer(4)
+            set_uniforms(program, {"layer": layer})
+        set_uniforms(program, {**grid_uniforms(grid), "top_count": self.top_count})
+        groups = math.ceil(grid.n / 4)
+        program.run(groups, groups, groups)
+        self.ctx.memory_barrier()
+
+    def release(self) -> None:
+        for b in self.levels + ([self.marks] if self.marks else []):
+            b.release()
+        self.levels, self.marks = [], None

@@ -1,0 +1,174 @@
+"""The gathered volume (--gi gathered) on the GPU against reference/gather.py, and the
+paper's propagation kernel against reference.propagate(kernel="paper")."""
+import types
+
+import numpy as np
+import pytest
+
+from lpv import reference
+from lpv.gpu.passes.gather_volume import GatheredVolumePass
+from lpv.gpu.passes.propagate import PropagatePass
+from lpv.gpu.programs import Programs
+from lpv.gpu.volume import LightVolume
+from lpv.grid import Grid
+from lpv.reference import gather as oracle
+
+
+@pytest.fixture(scope="module")
+def programs(ctx):
+    return Programs(ctx)
+
+
+def _random_map(ctx, rng, height, width, holes=0.2):
+    """Map-like textures (flux; normal, area in w; position, 1 in w where valid) and the
+    same arrays for the oracle."""
+    position = np.zeros((height, width, 4), np.float32)
+    position[..., :3] = rng.random((height, width, 3))
+    position[..., 3] = rng.random((height, width)) > holes
+    normal = np.zeros((height, width, 4), np.float32)
+    n = rng.normal(size=(height, width, 3))
+    normal[..., :3] = n / np.linalg.norm(n, axis=-1, keepdims=True)
+    normal[..., 3] = rng.random((height, width)) * 0.01
+    flux = np.zeros((height, width, 4), np.float32)
+    flux[..., :3] = rng.random((height, width, 3)) * 0.1
+
+    def tex(a):
+        return ctx.texture((width, height), 4, a.tobytes(), dtype="f4")
+    textures = types.SimpleNamespace(flux=tex(flux), normal=tex(normal), position=tex(position))
+    return textures, (flux[..., :3], normal, position)
+
+
+def test_gathered_volume_matches_oracle(ctx, programs):
+    """Two maps, one not a multiple of the tree's blocks, with holes: the tree and every
+    cell's gather as the oracle has them."""
+    rng = np.random.default_rng(2)
+    maps = [_random_map(ctx, rng, 70, 50), _random_map(ctx, rng, 64, 64)]
+    gather = GatheredVolumePass(ctx, programs)
+    gather.build([m for m, _ in maps])
+    grid = Grid((-0.2, -0.1, -0.3), 0.2, 7)
+    out = LightVolume(ctx, grid.n)
+    gather.gather(grid, out)
+    expected = oracle.gather(grid, [oracle.build_levels(*arrays) for _, arrays in maps])
+    np.testing.assert_allclose(out.read(), expected, rtol=1e-4, atol=1e-5 * np.abs(expected).max())
+    gather.release()
+    out.release()
+
+
+def test_sparse_gather_fills_the_cells_the_lookup_reads(ctx, programs):
+    """With marks from G-buffer-like points, the marked cells hold what the dense gather
+    gives and the others nothing; every cell a point's trilinear lookup reads (at the
+    offset point and 0.2 cells out) is marked, in each cascade that takes a share."""
+    rng = np.random.default_rng(5)
+    map_, _ = _random_map(ctx, rng, 32, 32)
+    gather = GatheredVolumePass(ctx, programs)
+    gather.build([map_])
+    grids = [Grid((0.2, 0.2, 0.2), 0.075, 8), Grid((-0.1, -0.1, -0.1), 0.15, 8)]
+    side = 16
+    points = np.zeros((side, side, 4), np.float32)
+    points[..., :3] = 0.3 + 0.4 * rng.random((side, side, 3))
+    points[..., 3] = 1.0
+    normals = np.zeros((side, side, 4), np.float32)
+    normals[..., 1] = 1.0
+    gbuffer = types.SimpleNamespace(
+        position=ctx.texture((side, side), 4, points.tobytes(), dtype="f4"),
+        normal=ctx.texture((side, side), 4, normals.tobytes(), dtype="f4"))
+    gather.mark(gbuffer, grids, 0.5)
+    marks = np.frombuffer(gather.marks.read(), np.uint32).reshape(2, 8, 8, 8)  # [c, z, y, x]
+    shares = reference.cascades.shares(grids, points[..., :3].reshape(-1, 3))
+    for c, grid in enumerate(grids):
+        dense, sparse = LightVolume(ctx, 8), LightVolume(ctx, 8)
+        gather.gather(grid, dense)
+        gather.gather(grid, sparse, layer=c)
+        marked = marks[c].transpose(2, 1, 0) > 0  # [x, y, z]
+        np.testing.assert_array_equal(sparse.read()[marked], dense.read()[marked])
+        assert np.all(sparse.read()[~marked] == 0.0) and marked.sum() < marked.size
+        taken = shares[c][0] > 0
+        p = points[..., :3].reshape(-1, 3)[taken] + 0.5 * grid.cell_size * np.array([0, 1, 0])
+        t = grid.to_texture(p) * grid.n - 0.5
+        for corner in np.ndindex(2, 2, 2):
+            cells = np.clip(np.floor(t).astype(int) + corner, 0, grid.n - 1)
+            assert marked[cells[:, 0], cells[:, 1], cells[:, 2]].all()
+        dense.release(), sparse.release()
+    gather.release()
+
+
+@pytest.mark.parametrize("open_from, bound", [(oracle.OPEN_FROM, 0.12), (0.25, 0.03)])
+def test_tree_keeps_the_flux_and_opening_matches_a_gather_of_every_texel(
+        monkeypatch, open_from, bound):
+    """Every level holds the map's flux; the tree's gather is close to reading every texel
+    as its own VPL (a lit floor, cells above it): mean |error| of band 0 measured 0.096 at
+    the default opening (0.5 to 1), 0.019 opening from 0.25 to 0.5."""
+    monkeypatch.setattr(oracle, "OPEN_FROM", open_from)
+    monkeypatch.setattr(oracle, "OPEN_TO", 2 * open_from)
+    rng = np.random.default_rng(1)
+    side = 40
+    ys, xs = np.mgrid[0:side, 0:side]
+    position = np.zeros((side, side, 4))
+    position[..., 0], position[..., 2], position[..., 3] = (xs + 0.5) / side, (ys + 0.5) / side, 1
+    normal = np.zeros((side, side, 4))
+    normal[..., 1], normal[..., 3] = 1.0, 1.0 / side ** 2
+    flux = rng.random((side, side, 3)) * 0.01
+    levels = oracle.build_levels(flux, normal, position)
+    for level in levels:
+        np.testing.assert_allclose(level["flux"].sum(0), flux.reshape(-1, 3).sum(0), rtol=1e-12)
+    grid = Grid((-0.25, 0.05, -0.25), 0.15, 6)
+    got = oracle.gather(grid, [levels])
+    texels = {"position": position[..., :3].reshape(-1, 3), "normal": normal[..., :3].reshape(-1, 3),
+              "flux": flux.reshape(-1, 3), "area": normal[..., 3].reshape(-1)}
+    idx = np.stack(np.meshgrid(*(np.arange(6),) * 3, indexing="ij"), -1).reshape(-1, 3)
+    cells = np.asarray(grid.origin) + (idx + 0.5) * grid.cell_size
+    every = np.broadcast_to(np.arange(side * side), (len(cells), side * side))
+    e, w, _ = oracle._beam(texels, every, cells, grid.cell_size)
+    want = grid.cell_size ** 2 * np.einsum("crk,crs->cks", e, reference.lookup.sh.basis(w))
+    error = np.abs(got - want.reshape(got.shape))[..., 0].mean() / np.abs(want[..., 0]).mean()
+    assert error < bound
+
+
+def test_a_cell_on_a_vpl_reads_it_at_the_cells_mean_distance():
+    """No spike: a VPL at a cell's centre gives E = Phi / (pi (K h^2 + A / pi)), the mean of
+    1 / d^2 over the cell (K = 0.1303) in place of 1 / 0. In polar coordinates that mean is
+    the integral over directions of the distance R(w) = 1 / (2 max|w_i|) to the unit
+    cube's face: quadrature on a Fibonacci sphere."""
+    i = np.arange(200000) + 0.5
+    z = 1.0 - 2.0 * i / len(i)
+    phi = np.pi * (1.0 + 5.0 ** 0.5) * i
+    w = np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], 1)
+    mean = 4.0 * np.pi * np.mean(0.5 / np.abs(w).max(1))
+    assert abs(1.0 / mean - oracle.K_CELL) < 2e-4
+    level = {"position": np.zeros((1, 3)), "normal": np.array([[0.0, 0.0, 1.0]]),
+             "flux": np.ones((1, 3)), "area": np.zeros(1), "radius": np.zeros(1)}
+    e, _, _ = oracle._beam(level, np.zeros((1, 1), int), np.array([[0.0, 0.0, 1e-9]]), 0.1)
+    np.testing.assert_allclose(e[0, 0], 1.0 / (np.pi * oracle.K_CELL * 0.01), rtol=1e-6)
+
+
+def test_paper_kernel_keeps_0_3686_of_a_uniform_fields_direction():
+    """REFERENCE.md: re-emitted as cosine lobes about the face normals, the band-1 part of a
+    spatially uniform field keeps 0.3686 a step, band 0 all of it (the beam keeps both)."""
+    vol = np.zeros((9, 9, 9, 3, 4))
+    vol[..., 0] = 1.0
+    vol[..., 3] = 0.3
+    after = reference.propagate_step(vol, kernel="paper")[4, 4, 4]
+    np.testing.assert_allclose(after[:, 0], 1.0, rtol=1e-9)
+    np.testing.assert_allclose(after[:, 3] / 0.3, 0.3686, atol=5e-4)
+
+
+@pytest.mark.parametrize("iterations", [1, 4])
+def test_paper_kernel_matches_oracle(ctx, programs, iterations):
+    rng = np.random.default_rng(7)
+    n = 8
+    grid = Grid((0.0, 0.0, 0.0), 1.0, n)
+    vol = np.zeros((n, n, n, 3, 4))
+    vol[..., 0] = rng.uniform(0.0, 1.0, (n, n, n, 3))
+    vol[..., 1:] = rng.uniform(-0.3, 0.3, (n, n, n, 3, 3)) * vol[..., :1]
+    first, spare, acc = (LightVolume(ctx, n) for _ in range(3))
+    first.write(vol)
+    acc.write(vol)
+    PropagatePass(ctx, programs).run(grid, iterations, first, spare, acc, kernel="paper")
+    expected, _ = reference.propagate(vol, iterations, kernel="paper")
+    beam, _ = reference.propagate(vol, iterations)
+    np.testing.assert_allclose(acc.read(), expected, rtol=1e-4, atol=1e-5 * np.abs(expected).max())
+    assert np.abs(expected - beam).max() > 1e-2 * np.abs(expected).max()  # a different kernel
+    for v in (first, spare, acc):
+        v.release()
+
+
