@@ -213,7 +213,8 @@ class Renderer:
         bounce = self._lamps_and_emission(scene, lamps, gbuffer, direct, camera,
                                           method.lamp_bounce)
         inputs = FrameInputs(scene, grids, rsms, rsm_views, lights, gbuffer, direct, (lo, hi),
-                             max_coefficient_sum(lamps.intensities), bounce)
+                             max_coefficient_sum(lamps.intensities), bounce,
+                             tuple(camera.position))
         light = self._light = method.indirect(inputs, glossy=table is not None and s.glossy)
         final = self._final = method.shade(inputs, light, table, camera.position)
         with timer("tonemap"):

@@ -2,11 +2,13 @@
 paper's propagation kernel against reference.propagate(kernel="paper")."""
 import types
 
+import moderngl
 import numpy as np
 import pytest
 
 from lpv import reference
 from lpv.gpu.passes.gather_volume import GatheredVolumePass
+from lpv.gpu.passes.geometry import GV_RANGE
 from lpv.gpu.passes.propagate import PropagatePass
 from lpv.gpu.programs import Programs
 from lpv.gpu.volume import LightVolume
@@ -29,13 +31,19 @@ def _random_map(ctx, rng, height, width, holes=0.2):
     n = rng.normal(size=(height, width, 3))
     normal[..., :3] = n / np.linalg.norm(n, axis=-1, keepdims=True)
     normal[..., 3] = rng.random((height, width)) * 0.01
-    flux = np.zeros((height, width, 4), np.float32)
-    flux[..., :3] = rng.random((height, width, 3)) * 0.1
+    flux = np.zeros((height, width, 3), np.float32)
+    flux[...] = rng.random((height, width, 3)) * 0.1
+    return _textures(ctx, flux, normal, position), (flux, normal, position)
+
+
+def _textures(ctx, flux, normal, position):
+    height, width = flux.shape[:2]
 
     def tex(a):
-        return ctx.texture((width, height), 4, a.tobytes(), dtype="f4")
-    textures = types.SimpleNamespace(flux=tex(flux), normal=tex(normal), position=tex(position))
-    return textures, (flux[..., :3], normal, position)
+        return ctx.texture((width, height), 4, np.ascontiguousarray(a, np.float32).tobytes(),
+                           dtype="f4")
+    rgba = np.concatenate([flux, np.zeros((height, width, 1), np.float32)], -1)
+    return types.SimpleNamespace(flux=tex(rgba), normal=tex(normal), position=tex(position))
 
 
 def test_gathered_volume_matches_oracle(ctx, programs):
@@ -172,3 +180,40 @@ def test_paper_kernel_matches_oracle(ctx, programs, iterations):
         v.release()
 
 
+
+
+def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, programs):
+    """Random occluders in the cascade's geometry volume and the coarsest's: every top
+    record's light (and its descendants') through both, as the oracle's transmittance()."""
+    rng = np.random.default_rng(4)
+    textures_, arrays = _random_map(ctx, rng, 48, 40, holes=0.0)
+    ys, xs = np.mgrid[0:48, 0:40]
+    arrays[2][..., :3] = np.stack([xs / 80.0, 0.02 * rng.random((48, 40)), ys / 96.0], -1)
+    arrays[1][..., :3] = (0.0, 1.0, 0.0)  # a floor patch 0.5 m across, facing the grid
+    maps = [(_textures(ctx, *arrays), arrays)]
+    gather = GatheredVolumePass(ctx, programs)
+    gather.build([m for m, _ in maps])
+    grid, coarse_grid = Grid((-0.2, 0.8, -0.2), 0.1, 8), Grid((-0.8, -0.2, -0.8), 0.25, 8)
+    textures, axes = [], []
+    for _ in range(2):
+        texels = (rng.random((9, 9, 9, 4)) * 80 * (rng.random((9, 9, 9, 1)) < 0.3)).astype(np.uint8)
+        texture = ctx.texture3d((9, 9, 9), 4, texels.tobytes(), dtype="f1")
+        texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        texture.repeat_x = texture.repeat_y = texture.repeat_z = False
+        textures.append(texture)
+        axes.append(GV_RANGE * texels[..., :3].transpose(2, 1, 0, 3) / 255.0)  # [x, y, z]
+    out, free = LightVolume(ctx, grid.n), LightVolume(ctx, grid.n)
+    gather.gather(grid, out, occluders=(textures[0], textures[1], coarse_grid))
+    gather.gather(grid, free)
+    levels = [oracle.build_levels(*arrays) for _, arrays in maps]
+    expected = oracle.gather(grid, levels, occluders=(axes[0], axes[1], coarse_grid))
+    scale = np.abs(expected).max()
+    # llvmpipe filters 8-bit textures with 8-bit weights: a few 1e-3 of a sample's value.
+    np.testing.assert_allclose(out.read(), expected, rtol=0.03, atol=2e-3 * scale)
+    blocked = oracle.gather(grid, levels)[..., 0].sum() - expected[..., 0].sum()
+    assert blocked > 0.05 * oracle.gather(grid, levels)[..., 0].sum()  # the occluders bite
+    np.testing.assert_allclose(free.read(), oracle.gather(grid, levels), rtol=1e-4,
+                               atol=1e-5 * scale)
+    for t in textures:
+        t.release()
+    gather.release(), out.release(), free.release()

@@ -3,7 +3,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 from .. import cascades
+from ..gpu.passes.geometry import GeometryPass
 from ..grid import Grid
 
 
@@ -11,9 +14,9 @@ from ..grid import Grid
 class FrameInputs:
     """What a frame has made before its indirect light: the cascades (finest first), the
     RSMs of every light view per cascade and their views (cascade-major: `lights` views
-    each), the camera's
-    G-buffer and direct light, the scene's bounds (lo, hi), a bound on the lamps' largest
-    per-cell sum [W/sr] and, with lamp_bounce, the camera patches lit by the lamps."""
+    each), the camera's G-buffer and direct light, the scene's bounds (lo, hi), a bound on
+    the lamps' largest per-cell sum [W/sr], with lamp_bounce the camera patches lit by the
+    lamps, and the camera's position."""
     scene: object
     grids: list
     rsms: list
@@ -24,6 +27,7 @@ class FrameInputs:
     bounds: tuple
     lamp_bound: float = 0.0
     bounce: object = None
+    eye: tuple = (0.0, 0.0, 0.0)  # the camera's position
 
     def cascade_rsms(self, c: int) -> list:
         """The RSMs of cascade c, one per light view."""
@@ -67,6 +71,23 @@ class GIMethod:
         return cascades.place(lo, hi, camera, settings.grid, count, settings.cascade_extent,
                               settings.snap)
 
+    def geometry(self, count: int) -> "PassList":
+        """A geometry volume per cascade (gpu/passes/geometry.py), kept between frames."""
+        r, n = self.renderer, self.renderer.settings.grid
+        return r.resource("geometry", (n, count), lambda: PassList(
+            GeometryPass(r.ctx, r.programs, n) for _ in range(count)))
+
+    def build_geometry(self, geometry: GeometryPass, frame: FrameInputs, c: int,
+                       albedo: bool = False) -> None:
+        """Cascade c's geometry volume from its RSMs' surfels (those of patches larger than a
+        cell go to coarser cascades; the coarsest takes all) and the camera's."""
+        s, grid = self.renderer.settings, frame.grids[c]
+        gbuffer = frame.gbuffer
+        max_area = grid.cell_size ** 2 if c < len(frame.grids) - 1 else math.inf
+        geometry.run(grid, [(m.position, m.normal, m.albedo) for m in frame.cascade_rsms(c)],
+                     [(gbuffer.position, gbuffer.normal, gbuffer.albedo)]
+                     if s.camera_surfels else [], albedo=albedo, max_area=max_area)
+
     def indirect(self, frame: FrameInputs, glossy: bool) -> VolumeLight | None:
         """Run the method's passes; return what the shade pass reads (None: no indirect)."""
         raise NotImplementedError
@@ -80,3 +101,11 @@ class GIMethod:
             final.run(frame.gbuffer, frame.direct.radiance, light, grids, s.damping,
                       (table, eye) if table is not None else None)
         return final
+
+
+class PassList(list):
+    """Passes kept per cascade, released together."""
+
+    def release(self):
+        for p in self:
+            p.release()

@@ -15,7 +15,6 @@ LOOKUP_OFFSET = 0.5
 
 
 class Gathering(GIMethod):
-    uses_occlusion = False
 
     def check(self, settings) -> None:
         super().check(settings)
@@ -30,15 +29,19 @@ class Gathering(GIMethod):
         gather = r.resource("gathered", 0, lambda: GatheredVolumePass(ctx, r.programs))
         volumes = r.resource("gathered_volumes", (s.grid, len(grids)),
                              lambda: GatheredVolumes(ctx, s.grid, len(grids)))
-        # The glossy march reads cells along mirror directions: there every cell gathers.
-        sparse = not glossy
         with r.timer("gather_tree"):
             gather.build(frame.scene_rsms() + ([frame.bounce] if frame.bounce else []))
-            if sparse:
-                gather.mark(frame.gbuffer, grids, LOOKUP_OFFSET)
+            gather.mark(frame.gbuffer, grids, LOOKUP_OFFSET, frame.eye if glossy else None)
+        geometry = self.geometry(len(grids)) if s.occlusion else None
+        if geometry is not None:
+            with r.timer("geometry"):
+                for c in range(len(grids)):
+                    self.build_geometry(geometry[c], frame, c)
         for c, grid in enumerate(grids):
+            occluders = (None if geometry is None else
+                         (geometry[c].occluders, geometry[-1].occluders, grids[-1]))
             with r.timer("gather_volume"):
-                gather.gather(grid, volumes.cell_light, c if sparse else None)
+                gather.gather(grid, volumes.cell_light, c, occluders)
                 volumes.textures.upload(volumes.cell_light, c)
         # The glossy march reads the same light at its far end: there are no steps here.
         return VolumeLight(volumes.textures, None, volumes.textures if glossy else None,

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 from .. import cascades
-from ..gpu.passes.geometry import FaceBlocking, GeometryPass
+from ..gpu.passes.geometry import FaceBlocking
 from ..gpu.passes.inject import InjectPass, fixed_point_scale
 from ..gpu.passes.shade import GLOSSY_CELLS
 from ..gpu.volume import LightVolume, VolumeTextures
@@ -29,10 +29,8 @@ class Propagation(GIMethod):
         early = (r.resource("glossy_early", (s.grid, len(grids)),
                             lambda: VolumeTextures(ctx, s.grid, len(grids))) if glossy else None)
         inject = r.resource("inject", s.grid, lambda: InjectPass(ctx, r.programs, s.grid))
-        geometry = None
-        if s.occlusion:
-            geometry = r.resource("geometry", (s.grid, len(grids)), lambda: PassList(
-                GeometryPass(ctx, r.programs, s.grid) for _ in grids))
+        geometry = self.geometry(len(grids)) if s.occlusion else None
+        if geometry is not None:
             face_blocking = r.resource("faces", s.grid,
                                        lambda: FaceBlocking(ctx, r.programs, s.grid))
         bounce = frame.bounce
@@ -59,10 +57,7 @@ class Propagation(GIMethod):
             occluders = albedo = faces = None
             if geometry is not None:
                 with timer("geometry"):
-                    geometry[c].run(grid, [(m.position, m.normal, m.albedo) for m in maps],
-                                    [(frame.gbuffer.position, frame.gbuffer.normal,
-                                      frame.gbuffer.albedo)] if s.camera_surfels else [],
-                                    albedo=s.bounces > 1, max_area=max_area)
+                    self.build_geometry(geometry[c], frame, c, albedo=s.bounces > 1)
                     face_blocking.run(geometry[c].occluders)
                 occluders, faces = geometry[c].occluders, face_blocking.buffer
                 albedo = geometry[c].albedo if s.bounces > 1 else None
@@ -115,11 +110,3 @@ class PropagationVolumes:
                   self.reflected_volume):
             if v is not None:
                 v.release()
-
-
-class PassList(list):
-    """Passes kept per cascade, released together."""
-
-    def release(self):
-        for p in self:
-            p.release()

@@ -24,10 +24,14 @@ import numpy as np
 
 from .. import sh
 from ..grid import Grid
+from .geometry import crossing, geometry_grid
+from .lookup import sample
 
 LEAF, FAN1, FAN2 = 2, 4, 4
 K_CELL = 0.1303  # the mean of 1/d^2 over a unit cube about its centre is 1 / K_CELL
 OPEN_FROM, OPEN_TO = 0.5, 1.0
+VIS_SAMPLES = 4  # the most geometry-volume samples between a cell and a top record
+VIS_MARGIN = 1.0  # cells left out at either end of that segment
 
 
 def level_shapes(width: int, height: int) -> list[tuple[int, int]]:
@@ -123,9 +127,41 @@ def _openness(level: dict, idx: np.ndarray, dist: np.ndarray, h: float) -> np.nd
     return np.clip((size - OPEN_FROM) / (OPEN_TO - OPEN_FROM), 0.0, 1.0)
 
 
-def gather(grid: Grid, maps: list[list[dict]]) -> np.ndarray:
+def transmittance(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray:
+    """(C, R): the share of the light of records idx (C, R) that reaches cell centres
+    points (C, 3) through the geometry volumes: occluders = (the axis shares of `grid`'s
+    geometry volume, those of the coarsest cascade's, the coarsest grid), each
+    (n+1)^3 x 3 (geometry.inject_geometry). At most VIS_SAMPLES samples a cell apart
+    between VIS_MARGIN cells from the cell centre and as far from the record's sphere;
+    each lets 1 - crossing() through per geometry cell its step spans; a sample inside
+    `grid` reads its volume, one beyond it the coarsest's."""
+    own, coarse, coarse_grid = occluders
+    h = grid.cell_size
+    v = level["position"][idx] - points[:, None, :]
+    d = np.linalg.norm(v, axis=-1)
+    w = v / np.maximum(d, 1e-30)[..., None]
+    start, stop = VIS_MARGIN * h, d - level["radius"][idx] - VIS_MARGIN * h
+    samples = np.clip(np.ceil((stop - start) / h), 1, VIS_SAMPLES)
+    dt = (stop - start) / samples
+    t = np.ones(d.shape)
+    for k in range(VIS_SAMPLES):
+        active = (k < samples) & (stop > start)
+        q = points[:, None, :] + (start + (k + 0.5) * dt)[..., None] * w
+        cells = (q - np.asarray(grid.origin)) / h
+        inside = np.all((cells >= 0) & (cells <= grid.n), axis=-1)
+        axes = np.where(inside[..., None],
+                        sample(own, geometry_grid(grid), q.reshape(-1, 3)).reshape(q.shape),
+                        sample(coarse, geometry_grid(coarse_grid), q.reshape(-1, 3)).reshape(q.shape))
+        cell = np.where(inside, h, coarse_grid.cell_size)
+        through = np.maximum(1.0 - crossing(axes, w), 0.0) ** (dt / cell)
+        t = np.where(active, t * through, t)
+    return t
+
+
+def gather(grid: Grid, maps: list[list[dict]], occluders=None) -> np.ndarray:
     """The volume (n, n, n, 3, 4) [W/sr] that every cell centre of `grid` gathers from the
-    records of `maps` (build_levels of each)."""
+    records of `maps` (build_levels of each); with `occluders` (transmittance()'s) each
+    top record's light, and its descendants', through the geometry volumes."""
     n, h = grid.n, grid.cell_size
     idx = np.stack(np.meshgrid(*(np.arange(n),) * 3, indexing="ij"), -1).reshape(-1, 3)
     points = np.asarray(grid.origin) + (idx + 0.5) * h
@@ -139,9 +175,11 @@ def gather(grid: Grid, maps: list[list[dict]]) -> np.ndarray:
         nodes2 = np.broadcast_to(np.arange(len(top["area"])), (len(points), len(top["area"])))
         _, _, d2 = _beam(top, nodes2, points, h)
         s2 = _openness(top, nodes2, d2, h) * (top["area"][nodes2] > 0)
-        add(top, nodes2, (1.0 - s2) * (top["area"][nodes2] > 0))
+        seen = (np.ones(nodes2.shape) if occluders is None
+                else transmittance(grid, points, top, nodes2, occluders))
+        add(top, nodes2, (1.0 - s2) * (top["area"][nodes2] > 0) * seen)
         nodes1 = (nodes2[..., None] * FAN2 ** 2 + np.arange(FAN2 ** 2)).reshape(len(points), -1)
-        w1 = np.repeat(s2, FAN2 ** 2, axis=1)
+        w1 = np.repeat(s2 * seen, FAN2 ** 2, axis=1)
         _, _, d1 = _beam(middle, nodes1, points, h)
         s1 = _openness(middle, nodes1, d1, h) * (middle["area"][nodes1] > 0)
         add(middle, nodes1, w1 * (1.0 - s1) * (middle["area"][nodes1] > 0))

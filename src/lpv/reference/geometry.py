@@ -86,4 +86,4 @@ def crossing(axes, w) -> np.ndarray:
     is reflected (bounces > 1); never more than blocking()."""
     axes = np.asarray(axes, np.float64)
     w2 = np.asarray(w, np.float64) ** 2
-    return np.clip(3 / 16 * axes.sum(-1) + 15 / 16 * (axes @ w2), 0.0, 1.0)
+    return np.clip(3 / 16 * axes.sum(-1) + 15 / 16 * np.sum(axes * w2, -1), 0.0, 1.0)

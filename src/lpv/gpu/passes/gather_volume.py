@@ -12,11 +12,14 @@ from ...reference import gather as oracle
 from ...settings import MAX_CASCADES
 from ..programs import Programs, set_uniforms
 from ..volume import LightVolume, cascade_uniforms
+from .geometry import DEFINES as GEOMETRY_DEFINES
 from .inject import grid_uniforms
+from .shade import GLOSSY_CELLS
 
 RECORD_BYTES = 3 * 16  # (centroid, area), (normal, radius), (flux, 0)
 DEFINES = {"LEAF": oracle.LEAF, "FAN1": oracle.FAN1, "FAN2": oracle.FAN2,
-           "K_CELL": oracle.K_CELL, "OPEN_FROM": oracle.OPEN_FROM, "OPEN_TO": oracle.OPEN_TO}
+           "K_CELL": oracle.K_CELL, "OPEN_FROM": oracle.OPEN_FROM, "OPEN_TO": oracle.OPEN_TO,
+           "VIS_SAMPLES": oracle.VIS_SAMPLES, "VIS_MARGIN": oracle.VIS_MARGIN}
 
 
 class GatheredVolumePass:
@@ -28,7 +31,6 @@ class GatheredVolumePass:
         self.top_program = programs.compute("gather_records.glsl",
                                             {**DEFINES, "LEVEL": 2, "FAN": oracle.FAN2})
         self.programs = programs
-        self.mark_program = programs.compute("gather_marks.glsl", {"MAX_CASCADES": MAX_CASCADES})
         self.levels: list[moderngl.Buffer] = []  # top, middle, leaves
         self.top_count = 0
         self.marks: moderngl.Buffer | None = None  # a uint per cell and cascade, or None
@@ -75,9 +77,10 @@ class GatheredVolumePass:
             program.run(max(1, math.ceil(count / 64)))
             self.ctx.memory_barrier()
 
-    def mark(self, gbuffer, grids: list[Grid], lookup_offset: float) -> None:
+    def mark(self, gbuffer, grids: list[Grid], lookup_offset: float, eye=None) -> None:
         """Mark the cells of `grids` that the shade pass reads for the G-buffer's pixels
-        (gather_marks.glsl); gather(layer=c) then gathers only those of cascade c."""
+        (gather_marks.glsl), with the camera's position `eye` also those the glossy march
+        reads; gather(layer=c) then gathers only those of cascade c."""
         size = 4 * grids[0].n ** 3 * len(grids)
         if self.marks is None or self.marks.size != size:
             if self.marks is not None:
@@ -86,24 +89,38 @@ class GatheredVolumePass:
         self.marks.clear()
         self.marks.bind_to_storage_buffer(0)
         gbuffer.position.use(0), gbuffer.normal.use(1)
-        set_uniforms(self.mark_program, {**grid_uniforms(grids[0]), **cascade_uniforms(grids),
+        program = self.programs.compute("gather_marks.glsl", {
+            "MAX_CASCADES": MAX_CASCADES, **({} if eye is None else {"GLOSSY_CELLS": GLOSSY_CELLS})})
+        if eye is not None:
+            set_uniforms(program, {"eye": eye})
+        set_uniforms(program, {**grid_uniforms(grids[0]), **cascade_uniforms(grids),
                                          "g_position": 0, "g_normal": 1,
                                          "lookup_offset": lookup_offset})
         w, h = gbuffer.position.size
-        self.mark_program.run(math.ceil(w / 8), math.ceil(h / 8))
+        program.run(math.ceil(w / 8), math.ceil(h / 8))
         self.ctx.memory_barrier()
 
-    def gather(self, grid: Grid, out: LightVolume, layer: int | None = None) -> None:
+    def gather(self, grid: Grid, out: LightVolume, layer: int | None = None,
+               occluders=None) -> None:
         """The cells of `grid` gather from the tree built last, into `out`: every cell, or
-        with `layer` those that mark() marked in that cascade (the others get none)."""
+        with `layer` those that mark() marked in that cascade (the others get none). With
+        `occluders` (own, coarse, coarse_grid): through the geometry volume textures of
+        this cascade and of the coarsest, `coarse_grid`'s (GeometryPass.occluders)."""
         for binding, level in enumerate(self.levels):
             level.bind_to_storage_buffer(binding)
         out.bind(3)
-        program = self.programs.compute("gather_volume.glsl",
-                                        {**DEFINES, "SPARSE": int(layer is not None)})
+        program = self.programs.compute("gather_volume.glsl", {
+            **DEFINES, **GEOMETRY_DEFINES, "SPARSE": int(layer is not None),
+            "VISIBILITY": int(occluders is not None)})
         if layer is not None:
             self.marks.bind_to_storage_buffer(4)
             set_uniforms(program, {"layer": layer})
+        if occluders is not None:
+            own, coarse, coarse_grid = occluders
+            own.use(0), coarse.use(1)
+            set_uniforms(program, {"occluders": 0, "coarse_occluders": 1,
+                                   "coarse_origin": coarse_grid.origin,
+                                   "coarse_cell": coarse_grid.cell_size})
         set_uniforms(program, {**grid_uniforms(grid), "top_count": self.top_count})
         groups = math.ceil(grid.n / 4)
         program.run(groups, groups, groups)

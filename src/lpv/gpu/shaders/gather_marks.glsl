@@ -3,13 +3,15 @@
 // Algorithm: each G-buffer pixel walks the cascades as shade.glsl does (finest first, each
 // taking its share until none is left) and marks, in every cascade with a share, the 2^3
 // cells its trilinear lookup reads at the lookup point and at the damping point 0.2 cells
-// further out along the normal.
+// further out along the normal. With GLOSSY_CELLS (glossy materials in view), also those
+// that the glossy march reads along the mirror direction (glossy.glsl), for every pixel.
 layout(local_size_x = 8, local_size_y = 8) in;
 #include "volume.glsl"
 #include "cascades.glsl"
 uniform sampler2D g_position;
 uniform sampler2D g_normal;
 uniform float lookup_offset;  // cells along the normal
+uniform vec3 eye;             // the camera's position (GLOSSY_CELLS)
 layout(std430, binding = 0) writeonly buffer Marks { uint marks[]; };
 
 void mark_around(vec3 p, int c) {
@@ -21,19 +23,32 @@ void mark_around(vec3 p, int c) {
     }
 }
 
+// Cells around p in the cascades that take a share of it, as shade.glsl walks them.
+void mark_cascades(vec3 p, vec3 n, float offset) {
+    float rest = 1.0;
+    for (int c = 0; c < cascade_count && rest > 0.0; c++) {
+        float w = c == cascade_count - 1 ? 1.0 : cascade_weight(p, c);
+        if (w <= 0.0) continue;
+        vec3 q = p + offset * cascade_cell[c] * n;
+        mark_around(q, c);
+        mark_around(q + 0.2 * cascade_cell[c] * n, c);
+        rest *= 1.0 - w;
+    }
+}
+
 void main() {
     ivec2 px = ivec2(gl_GlobalInvocationID.xy);
     if (any(greaterThanEqual(px, textureSize(g_position, 0)))) return;
     vec4 position = texelFetch(g_position, px, 0);
     if (position.w == 0.0) return;
     vec3 n = texelFetch(g_normal, px, 0).xyz;
-    float rest = 1.0;
-    for (int c = 0; c < cascade_count && rest > 0.0; c++) {
-        float w = c == cascade_count - 1 ? 1.0 : cascade_weight(position.xyz, c);
-        if (w <= 0.0) continue;
-        vec3 p = position.xyz + lookup_offset * cascade_cell[c] * n;
-        mark_around(p, c);
-        mark_around(p + 0.2 * cascade_cell[c] * n, c);
-        rest *= 1.0 - w;
-    }
+    mark_cascades(position.xyz, n, lookup_offset);
+#ifdef GLOSSY_CELLS
+    vec3 r = reflect(normalize(position.xyz - eye), n);
+    float h = cascade_cell[cascade_count - 1];  // glossy.glsl march_cell()
+    for (int c = cascade_count - 2; c >= 0; c--)
+        if (cascade_weight(position.xyz, c) > 0.0) h = cascade_cell[c];
+    for (int k = 1; k <= GLOSSY_CELLS; k++)
+        mark_cascades(position.xyz + float(k) * h * r, r, 0.0);
+#endif
 }

@@ -3,7 +3,8 @@
 // Definitions: record = 3 vec4 (centroid, area), (normal, radius), (flux, 0); h = cell side.
 // Algorithm: walk the level-2 records; a record that looks large from the cell,
 // r / max(d, h) > OPEN_FROM, opens into its children (fully from OPEN_TO, blended between).
-// With SPARSE, only the cells gather_marks.glsl marked (the others hold no light).
+// With SPARSE, only the cells gather_marks.glsl marked (the others hold no light); with
+// VISIBILITY, each top record's light, and its descendants', through the geometry volumes.
 // Each record read is a beam of irradiance E = Phi max(0, n.w) / (pi (max(d^2, K h^2) + A/pi))
 // along w, stored as the intensity h^2 E Y(w) [W/sr] that shade.glsl reads.
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
@@ -18,15 +19,53 @@ layout(std430, binding = 4) readonly buffer Marks { uint marks[]; };  // gather_
 uniform int layer;  // this cascade's
 #endif
 uniform int top_count;
+#if VISIBILITY
+#include "geometry_volume.glsl"
+uniform sampler3D occluders;         // this cascade's geometry volume
+uniform sampler3D coarse_occluders;  // the coarsest cascade's, beyond this one
+uniform vec3 coarse_origin;
+uniform float coarse_cell;
+#endif
 
 vec3 x;          // the cell's centre
 float h;         // its side
 vec4 sh_r, sh_g, sh_b;
 
-// read_*(j, share, leaf): adds record j's beam, times `share` and the part of it that
-// stays closed (all of a leaf); returns how far the record opens into its children.
+#if VISIBILITY
+// The share of light that the geometry volumes let through from a record at p (radius r)
+// to the cell centre x: at most VIS_SAMPLES samples a cell apart, between VIS_MARGIN cells
+// from x and as far from the record's sphere (its own surface, and the receiver's, are not
+// in the way); each blocks by crossing() along w, once per geometry cell its step spans,
+// (1 - B)^(step / cell). A sample inside this cascade reads its geometry volume, one
+// beyond it the coarsest's.
+float transmittance(vec3 p, float r) {
+    vec3 v = p - x;
+    float d = length(v);
+    float start = VIS_MARGIN * h, stop = d - r - VIS_MARGIN * h;
+    if (stop <= start) return 1.0;
+    vec3 w = v / d;
+    int samples = clamp(int(ceil((stop - start) / h)), 1, VIS_SAMPLES);
+    float dt = (stop - start) / float(samples), t = 1.0;
+    for (int k = 0; k < samples; k++) {
+        vec3 q = x + (start + (float(k) + 0.5) * dt) * w;
+        vec3 own = (q - grid_origin) / h;
+        bool inside = all(greaterThanEqual(own, vec3(0.0))) && all(lessThanEqual(own, vec3(grid_n)));
+        float cell = inside ? h : coarse_cell;
+        vec3 g = inside ? own : (q - coarse_origin) / coarse_cell;
+        vec3 uvw = (g + 0.5) / float(grid_n + 1);
+        vec4 texel = inside ? texture(occluders, uvw) : texture(coarse_occluders, uvw);
+        t *= pow(max(1.0 - crossing(geometry_axes(texel), w), 0.0), dt / cell);
+    }
+    return t;
+}
+#endif
+
+// read_*(j, share, seen, leaf): adds record j's beam, times `share`, the part of it that
+// stays closed (all of a leaf) and `seen`, the share of its light that reaches the cell:
+// a top record's own transmittance(), which its descendants take (it returns it in
+// `seen`). Returns how far the record opens into its children.
 #define RECORD_READER(name, records)                                                   \
-    float name(int j, float share, bool leaf) {                                        \
+    float name(int j, float share, inout float seen, bool leaf) {                      \
         vec4 pa = records[3 * j];                                                      \
         if (pa.w == 0.0) return 0.0;                                                   \
         vec4 nr = records[3 * j + 1];                                                  \
@@ -34,7 +73,8 @@ vec4 sh_r, sh_g, sh_b;
         float d2 = dot(v, v), d = sqrt(d2);                                            \
         float opening = leaf ? 0.0 : clamp((nr.w / max(d, h) - OPEN_FROM)              \
                                            / (OPEN_TO - OPEN_FROM), 0.0, 1.0);         \
-        float keep = share * (1.0 - opening);                                          \
+        seen = SEEN(pa.xyz, nr.w);                                                     \
+        float keep = share * (1.0 - opening) * seen;                                   \
         if (keep > 0.0) {                                                              \
             vec3 w = v / max(d, 1e-15);                                                \
             float e = keep * max(0.0, dot(nr.xyz, w))                                  \
@@ -45,7 +85,14 @@ vec4 sh_r, sh_g, sh_b;
         }                                                                              \
         return opening;                                                                \
     }
+#if VISIBILITY
+#define SEEN(p, r) transmittance(p, r)
+#else
+#define SEEN(p, r) 1.0
+#endif
 RECORD_READER(read_top, top)
+#undef SEEN
+#define SEEN(p, r) seen
 RECORD_READER(read_middle, middle)
 RECORD_READER(read_leaf, leaves)
 
@@ -62,14 +109,14 @@ void main() {
     bool needed = true;
 #endif
     for (int i = 0; needed && i < top_count; i++) {
-        float s2 = read_top(i, 1.0, false);
+        float seen2 = 1.0, s2 = read_top(i, 1.0, seen2, false);
         if (s2 == 0.0) continue;
         for (int k = 0; k < FAN2 * FAN2; k++) {
             int j = i * FAN2 * FAN2 + k;
-            float s1 = read_middle(j, s2, false);
+            float seen1 = seen2, s1 = read_middle(j, s2, seen1, false);
             if (s1 == 0.0) continue;
             for (int l = 0; l < FAN1 * FAN1; l++)
-                read_leaf(j * FAN1 * FAN1 + l, s2 * s1, true);
+                read_leaf(j * FAN1 * FAN1 + l, s2 * s1, seen1, true);
         }
     }
     volume[i_cell] = sh_r;
