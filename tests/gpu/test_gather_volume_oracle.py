@@ -186,7 +186,7 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, progra
     """Random occluders in the cascade's geometry volume and the coarsest's: every top
     record's light (and its descendants') through both, as the oracle's transmittance()."""
     rng = np.random.default_rng(4)
-    textures_, arrays = _random_map(ctx, rng, 48, 40, holes=0.0)
+    _, arrays = _random_map(ctx, rng, 48, 40, holes=0.0)
     ys, xs = np.mgrid[0:48, 0:40]
     arrays[2][..., :3] = np.stack([xs / 80.0, 0.02 * rng.random((48, 40)), ys / 96.0], -1)
     arrays[1][..., :3] = (0.0, 1.0, 0.0)  # a floor patch 0.5 m across, facing the grid

@@ -1,9 +1,8 @@
 """The interface every indirect-light method implements, and what a frame hands it."""
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import math
+from dataclasses import dataclass
 
 from .. import cascades
 from ..gpu.passes.geometry import GeometryPass
@@ -71,7 +70,7 @@ class GIMethod:
         return cascades.place(lo, hi, camera, settings.grid, count, settings.cascade_extent,
                               settings.snap)
 
-    def geometry(self, count: int) -> "PassList":
+    def geometry(self, count: int) -> PassList:
         """A geometry volume per cascade (gpu/passes/geometry.py), kept between frames."""
         r, n = self.renderer, self.renderer.settings.grid
         return r.resource("geometry", (n, count), lambda: PassList(
