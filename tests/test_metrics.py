@@ -43,3 +43,41 @@ def test_region_means():
     means = metrics.region_means(img, masks)
     assert means["left"] == pytest.approx(np.mean([0, 1, 2, 9, 10, 11]))
     assert math.isnan(means["none"])
+
+
+def _noisy_halves(rng, truth, sigma):
+    return (truth + rng.normal(0, sigma, truth.shape), truth + rng.normal(0, sigma, truth.shape))
+
+
+def test_corrected_nrmse_removes_the_references_noise():
+    """test = truth + a known bias; a, b = truth + independent noise (sigma 0.5, mean 1):
+    the corrected score is the bias's NRMSE, the plain one against (a + b) / 2 adds the
+    reference's noise, sqrt(0.1^2 + 0.5^2 / 2) = 0.361."""
+    rng = np.random.default_rng(1)
+    truth = rng.uniform(0.5, 1.5, (512, 512, 3))
+    truth /= truth.mean()
+    bias = np.where(rng.random(truth.shape) < 0.5, 0.1, -0.1)  # RMS 0.1 exactly
+    test = truth + bias
+    a, b = _noisy_halves(rng, truth, 0.5)
+    ref = (a + b) / 2
+    corrected = metrics.nrmse_corrected(test, a, b)
+    assert corrected == pytest.approx(0.1 / ref.mean(), rel=0.03)
+    assert metrics.nrmse(test, ref) == pytest.approx(math.sqrt(0.1 ** 2 + 0.5 ** 2 / 2), rel=0.02)
+    assert metrics.noise_floor(a, b) == pytest.approx(0.5 / math.sqrt(2), rel=0.02)
+    # The truth itself scores ~0 (clamped at 0 where the noise estimate overshoots).
+    assert metrics.nrmse_corrected(truth, a, b) < 0.01
+    # Independent of the reference's noise level: twice the noise, the same corrected score
+    # (within the estimate's own scatter, +-0.006 here), the plain one near 0.72.
+    a2, b2 = _noisy_halves(rng, truth, 1.0)
+    assert metrics.nrmse_corrected(test, a2, b2) == pytest.approx(0.1, abs=0.02)
+    assert metrics.nrmse(test, (a2 + b2) / 2) > 0.7
+
+
+def test_corrected_nrmse_of_noiseless_halves_is_plain_nrmse():
+    ref = np.full((4, 4, 3), 2.0)
+    assert metrics.nrmse_corrected(ref * 1.1, ref, ref) == pytest.approx(0.1)
+    assert metrics.noise_floor(ref, ref) == 0.0
+    with pytest.raises(ValueError):
+        metrics.nrmse_corrected(np.ones((2, 2, 3)), np.zeros((2, 2, 3)), np.zeros((2, 2, 3)))
+    with pytest.raises(ValueError):
+        metrics.nrmse_corrected(np.ones((2, 2, 3)), np.ones((3, 2, 3)), np.ones((3, 2, 3)))

@@ -20,7 +20,7 @@ def settings_record(settings: Settings, cascades: int) -> dict:
             "rsm": settings.rsm, "shadow_map": settings.shadow_map, "gi": settings.gi,
             "occlusion": settings.occlusion, "damping": settings.damping,
             "bounces": settings.bounces, "glossy": settings.glossy,
-            "cascades": cascades, "snap": settings.snap}
+            "cascades": cascades, "snap": settings.snap, "ssaa": settings.ssaa}
 
 
 def run_bench(scene: Scene, settings: Settings, frames: int, renderer: Renderer | None = None) -> dict:

@@ -33,7 +33,7 @@ def _settings(args):
                     cascade_extent=args.cascade_extent, snap=not args.no_snap,
                     camera_surfels=not args.no_camera_surfels, glossy=not args.no_glossy,
                     max_lights=args.max_lights, light_cutoff=args.light_cutoff,
-                    lamp_bounce=not args.inject_lamps)
+                    lamp_bounce=not args.inject_lamps, ssaa=args.ssaa)
 
 
 def _vector(text: str, flag: str):
@@ -161,31 +161,35 @@ def _write_json(path, data) -> None:
 
 def _reference(args) -> None:
     from . import output
-    from .compare.mitsuba import reference_aovs
+    from .compare.mitsuba import reference_halves
     from .reference import tonemap
     from .settings import parse_size
 
     width, height = parse_size(args.size)
-    if args.spp < 1 or args.bounces < 0:
-        raise InputError("--spp must be at least 1 and --bounces at least 0")
+    if args.spp < 2 or args.spp % 2 or args.bounces < 0:
+        raise InputError("--spp must be even and at least 2 (two halves of spp/2) and "
+                         "--bounces at least 0")
     _require_suffix(args.output, ".png")
     scene = _load_view(args)
-    aovs = reference_aovs(scene, scene.camera, width, height, args.spp, bounces=args.bounces,
-                          seed=args.seed)
-    output.save_aovs(args.aovs, aovs)
+    pair = reference_halves(scene, scene.camera, width, height, args.spp, bounces=args.bounces,
+                            seed=args.seed)
+    # The mean under the AOV names `lpv render` writes; the independent halves in a/ and b/.
+    output.save_aovs(args.aovs, pair.mean)
+    output.save_aovs(Path(args.aovs) / "a", pair.a)
+    output.save_aovs(Path(args.aovs) / "b", pair.b)
     if args.output:
-        output.save_png(args.output, tonemap(aovs["color"], scene.exposure))
-    print(f"{scene.name}: Mitsuba {width}x{height}, {args.spp} spp, {args.bounces} bounce(s) "
-          f"-> AOVs in {args.aovs}")
+        output.save_png(args.output, tonemap(pair.mean["color"], scene.exposure))
+    print(f"{scene.name}: Mitsuba {width}x{height}, {args.spp} spp (two halves), "
+          f"{args.bounces} bounce(s) -> AOVs in {args.aovs} (halves in {args.aovs}/a, /b)")
 
 
 def _compare(args) -> None:
     from .compare.figure import save_figure
-    from .compare.report import run_compare
+    from .compare.report import run_compare, score_lines
     from .output import write_atomically
 
-    if args.spp < 1:
-        raise InputError("--spp must be at least 1")
+    if args.spp < 2 or args.spp % 2:
+        raise InputError(f"--spp must be even and at least 2 (two halves of spp/2), got {args.spp}")
     _require_suffix(args.json, ".json")
     _require_suffix(args.figure, ".png")
     settings = _settings(args)
@@ -195,9 +199,8 @@ def _compare(args) -> None:
         _write_json(args.json, report)
     if args.figure:
         write_atomically(Path(args.figure), lambda tmp: save_figure(tmp, report, images))
-    for name, score in report["scores"].items():
-        cells = ", ".join(f"{k} {v:.4f}" for k, v in score.items())
-        print(f"{scene.name} {name:12s} {cells}")
+    for line in score_lines(report):
+        print(line)
 
 
 def _view(args) -> None:
@@ -217,6 +220,8 @@ def _view(args) -> None:
     if args.aovs and not args.screenshot:
         raise InputError("--aovs goes with --screenshot FILE")
     _require_suffix(args.screenshot, ".png")
+    if args.ssaa != 1:
+        raise InputError("lpv view does not supersample: --ssaa is for render, bench and compare")
     settings = _settings(args)
     scene = load_scene(args.scene)
     script = Script(args.frames, args.orbit_light, args.orbit_camera, args.light_elevation,
@@ -275,6 +280,8 @@ def _common(p, size_default="640x360"):
                    help="inject the unshadowed lamps themselves into the volume (the slides' "
                         "massive lighting; their light then also counts as indirect), not their "
                         "first bounce off the visible surfaces")
+    p.add_argument("--ssaa", type=int, default=1, metavar="N",
+                   help="supersample: render at N x N the size and box-filter every AOV down (1)")
     _view_arguments(p)
     p.add_argument("--no-snap", action="store_true",
                    help="let the cascades move by fractions of a cell (shows the flicker "
@@ -316,16 +323,19 @@ def build_parser() -> argparse.ArgumentParser:
     ref = sub.add_parser("reference", help="path-trace the scene with Mitsuba 3 (same AOVs)")
     ref.add_argument("scene", nargs="?", default=DEFAULT_SCENE)
     ref.add_argument("--size", default="256x256", help="WIDTHxHEIGHT (default %(default)s)")
-    ref.add_argument("--spp", type=int, default=256, help="samples per pixel (%(default)s)")
+    ref.add_argument("--spp", type=int, default=256,
+                     help="samples per pixel, even: two independent halves (%(default)s)")
     ref.add_argument("--bounces", type=int, default=1, help="indirect bounces (%(default)s)")
     ref.add_argument("--seed", type=int, default=0)
-    ref.add_argument("--aovs", required=True, help="directory for the .npy AOVs")
+    ref.add_argument("--aovs", required=True,
+                     help="directory for the .npy AOVs (the mean; the halves in a/ and b/)")
     ref.add_argument("-o", "--output", default=None, help="also a tone-mapped PNG")
     _view_arguments(ref)
     ref.set_defaults(run=_reference)
     c = sub.add_parser("compare", help="LPV against the Mitsuba reference, with metrics")
     _common(c, size_default="256x256")
-    c.add_argument("--spp", type=int, default=256, help="reference samples per pixel (%(default)s)")
+    c.add_argument("--spp", type=int, default=256,
+                   help="reference samples per pixel, even: two halves (%(default)s)")
     c.add_argument("--seed", type=int, default=0)
     c.add_argument("--json", default=None, help="write the report as JSON")
     c.add_argument("--figure", default=None, help="write the comparison figure (PNG)")

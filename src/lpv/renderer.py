@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import cascades, lamps as lamp_lights, transforms
+from . import cascades, lamps as lamp_lights, supersample, transforms
 from .errors import InputError
 from .gpu import context as glctx
 from .gpu.brdf_table import make_brdf_table
@@ -150,6 +150,8 @@ class Renderer:
                image: bool = True) -> Frame:
         """Render `scene` from `camera` (default: the scene's). Reads back only the AOVs
         named in `aovs` and the tone-mapped image if `image`."""
+        if self.settings.ssaa > 1:  # renders at ssaa times the size and filters down
+            return supersample.render(self, scene, camera, aovs, image)
         s, ctx = self.settings, self.ctx
         unknown = set(aovs) - set(AOVS + EXTRA_AOVS)
         if unknown:

@@ -87,6 +87,9 @@ class Settings:
     # their light counts twice, at cell resolution the second time (per region 0.20-0.99
     # of the path tracer's indirect, in the wrong places: where the direct light is).
     lamp_bounce: bool = True
+    # Supersampling: render at ssaa x ssaa the resolution and box-filter every AOV down
+    # (lpv/supersample.py); 1: one sample at each pixel's centre.
+    ssaa: int = 1
 
     def __post_init__(self):
         def check(ok, message):
@@ -94,7 +97,7 @@ class Settings:
                 raise InputError(message)
 
         for name in ("width", "height", "grid", "iterations", "rsm", "shadow_map", "bounces",
-                     "cascades", "max_lights"):
+                     "cascades", "max_lights", "ssaa"):
             value = getattr(self, name)
             check(value is None and name in ("iterations", "cascades")
                   or isinstance(value, int) and not isinstance(value, bool),
@@ -128,6 +131,10 @@ class Settings:
         check(isinstance(self.light_cutoff, (int, float)) and not isinstance(self.light_cutoff, bool)
               and 0 <= self.light_cutoff < float("inf"),
               f"light cutoff must be a non-negative number, got {self.light_cutoff!r}")
+        check(self.ssaa >= 1, f"ssaa must be at least 1, got {self.ssaa}")
+        check(max(self.width, self.height) * self.ssaa <= MAX_IMAGE_SIDE,
+              f"ssaa {self.ssaa} at {self.width}x{self.height} renders more than "
+              f"{MAX_IMAGE_SIDE} pixels per side")
         check(self.gi in GI_MODES, f"gi {self.gi!r} is not one of {', '.join(GI_MODES)}")
         check(isinstance(self.gather_vpls, int) and self.gather_vpls >= 1,
               f"gather_vpls must be a positive integer, got {self.gather_vpls!r}")

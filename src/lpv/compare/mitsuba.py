@@ -1,8 +1,10 @@
 """Ground truth from Mitsuba 3: export a Scene to it and render reference AOVs.
 
-    from lpv.compare.mitsuba import reference_aovs
+    from lpv.compare.mitsuba import reference_aovs, reference_halves
     ref = reference_aovs(scene, scene.camera, 256, 256, spp=256)
     ref["indirect"]  # (256, 256, 3) float32, the same quantity as our frame.aovs["indirect"]
+    pair = reference_halves(scene, scene.camera, 256, 256, spp=1024)
+    pair.mean["color"], pair.a["color"], pair.b["color"]  # two independent 512 spp halves
 
 The export is exact for what the scene model holds: the same world-space triangles (each
 mesh's vertices through its transform) with their vertex normals and UVs, two-sided
@@ -20,6 +22,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -409,3 +412,33 @@ def reference_aovs(scene: Scene, camera: Camera, width: int, height: int, spp: i
                    progress)
     _store(folder, aovs)
     return aovs
+
+
+@dataclass(frozen=True)
+class ReferencePair:
+    """A reference rendered as two independent halves (different seeds, spp/2 each): `mean`
+    is their average, the reference of record; a and b measure its noise
+    (metrics.nrmse_corrected, metrics.noise_floor)."""
+    a: dict
+    b: dict
+    spp: int  # both halves together
+    mean: dict = field(init=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "mean", {name: (self.a[name] + self.b[name]) * np.float32(0.5)
+                                          for name in REFERENCE_AOVS})
+
+
+def reference_halves(scene: Scene, camera: Camera, width: int, height: int, spp: int,
+                     bounces: int = 1, seed: int = 0, progress: bool = True) -> ReferencePair:
+    """reference_aovs as two independent halves of spp/2 samples each (spp even, >= 2).
+
+    Half a is reference_aovs(..., spp / 2, seed=2 seed), half b the same with seed
+    2 seed + 1: each is cached as any reference (the key names its own seed and spp), and
+    their renders' seeds (seed * CHUNKS + chunk) never coincide."""
+    if spp < 2 or spp % 2:
+        raise InputError(f"a reference in two independent halves needs an even spp >= 2, "
+                         f"got {spp}")
+    a, b = (reference_aovs(scene, camera, width, height, spp // 2, bounces=bounces,
+                           seed=2 * seed + half, progress=progress) for half in (0, 1))
+    return ReferencePair(a, b, spp)
