@@ -1,5 +1,5 @@
 """The ground-truth harness end to end: `lpv compare` and `lpv reference`, and the quality
-gate on cornell, which later work may only tighten."""
+gates on cornell and sunroom, which later work may only tighten."""
 import importlib.util
 import json
 import subprocess
@@ -7,51 +7,90 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import GATE_SIZE, GATE_SPP
 
 import lpv
+from lpv.compare.metrics import nrmse_corrected
 
 if importlib.util.find_spec("mitsuba") is None:
     pytest.skip("Mitsuba 3 is not installed", allow_module_level=True)
 
 
-@pytest.fixture(scope="module")
-def cornell_report(ctx, cache):
+def _report(ctx, name):
     from lpv.compare.report import run_compare
 
-    renderer = lpv.Renderer(lpv.Settings(width=64, height=64), ctx=ctx)
-    report, images = run_compare(lpv.load_scene("cornell"), renderer.settings, spp=64,
+    renderer = lpv.Renderer(lpv.Settings(width=GATE_SIZE, height=GATE_SIZE), ctx=ctx)
+    report, images = run_compare(lpv.load_scene(name), renderer.settings, spp=GATE_SPP,
                                  renderer=renderer, progress=False)
     renderer.release()
     return report, images
 
 
+@pytest.fixture(scope="module")
+def cornell_report(ctx, cache, gate_variant):
+    return _report(ctx, "cornell")
+
+
+@pytest.fixture(scope="module")
+def sunroom_report(ctx, cache, gate_variant):
+    return _report(ctx, "sunroom")
+
+
 def test_report_has_finite_scores_for_every_method(cornell_report):
     report, _ = cornell_report
-    assert set(report["scores"]) == {"lpv", "rsm_gather", "direct_only", "ambient"}
+    gi = {mode.replace("-", "_") for mode in lpv.settings.GI_MODES if mode != "none"}
+    assert set(report["scores"]) == gi | {"direct_only", "ambient"}
     for method, score in report["scores"].items():
-        for key in ("nrmse_total", "nrmse_indirect", "flip_total"):
+        for key in ("nrmse_total", "nrmse_indirect", "nrmse_direct", "nrmse_total_uncorrected",
+                    "flip_total"):
             assert np.isfinite(score[key]), (method, key)
+        # Taking the reference's noise out can only lower a score.
+        assert score["nrmse_total"] <= score["nrmse_total_uncorrected"]
+    floor = report["noise_floor"]
+    assert 0 < floor["direct"] < floor["total"] < floor["indirect"]
     assert set(report["regions"]) == set(lpv.load_scene("cornell").regions)
     json.dumps(report)  # serialisable as it stands
 
 
-def test_quality_gate_on_cornell(cornell_report):
-    """NRMSE of the whole image against the 1-bounce path tracer, 64x64, 64 spp, default
-    settings (32^3, 32 steps, occlusion and damping on). Measured 0.574 (LPV; 0.636 with
-    one volume fitted to the scene, propagating wavefronts (each step from the last) and
-    every order of reflection at 2 bounces; 0.689 with each face's light re-emitted as a
-    cosine lobe along its travel direction, 0.730 about the face normals, 0.735 before the
-    first step read the VPLs' lobes, 0.768 with the 2-band blocking potential alone, 1.411
-    before the geometry volume), 0.313 (RSM gather), 0.774 (direct only), 0.541 (ambient).
-    Most of the LPV's error: the light stays near where it starts; of the reference's
-    indirect light the floor gets 0.34, the walls 0.38-0.43, the ceiling 0.23 (the floor
-    got 0.69 before, most of it its own light). Lower these bounds as the LPV improves;
-    never raise them."""
-    s = cornell_report[0]["scores"]
-    assert s["lpv"]["nrmse_total"] < 0.59
-    assert s["rsm_gather"]["nrmse_total"] < 0.33
+# The quality gates: noise-corrected NRMSE (metrics.nrmse_corrected) against the 1-bounce
+# path tracer, 64x64, 2 x 512 spp, default settings (32^3, 32 steps, occlusion and damping
+# on), Mitsuba llvm_ad_rgb. Bounds: the numbers measured 2026-12-16 plus 10% or more,
+# rounded up. Lower them as the methods improve; never raise them.
+#
+# cornell measured: total / indirect / direct
+#   lpv 0.530 / 1.185 / 0.339, rsm_gather 0.235 / 0.310 / 0.339, direct only 0.743,
+#   ambient 0.502; the reference's noise floor 0.052 / 0.123 / 0.015.
+# The direct error is the edges, which the path tracer's pixels antialias (0.104 at
+# --ssaa 4: test_supersampling_halves_cornells_direct_error). History of the LPV's total,
+# uncorrected against 64 spp (noise floor about 0.2 then): 0.574 (LPV; 0.636 with one volume
+# fitted to the scene, propagating wavefronts (each step from the last) and every order of
+# reflection at 2 bounces; 0.689 with each face's light re-emitted as a cosine lobe along
+# its travel direction, 0.730 about the face normals, 0.735 before the first step read the
+# VPLs' lobes, 0.768 with the 2-band blocking potential alone, 1.411 before the geometry
+# volume). Most of the LPV's error: the light stays near where it starts; of the
+# reference's indirect light the floor gets 0.34, the walls 0.38-0.43, the ceiling 0.23.
+CORNELL_GATES = {"lpv": {"nrmse_total": 0.59, "nrmse_indirect": 1.31},
+                 "rsm_gather": {"nrmse_total": 0.26, "nrmse_indirect": 0.35},
+                 "direct_only": {"nrmse_direct": 0.38}}
+# sunroom measured: lpv 0.214 / 1.396 / 0.208, rsm_gather 0.195 / 0.171 / 0.208, direct
+# only 0.222, ambient 0.210; noise floor 0.020 / 0.267 / 0.011. The LPV scores no better
+# than no indirect light; its direct error is the shadow map (0.127 at --ssaa 4).
+SUNROOM_GATES = {"lpv": {"nrmse_total": 0.24, "nrmse_indirect": 1.54},
+                 "rsm_gather": {"nrmse_total": 0.22, "nrmse_indirect": 0.19},
+                 "direct_only": {"nrmse_direct": 0.23}}
+
+
+@pytest.mark.parametrize("name, gates", [("cornell", CORNELL_GATES),
+                                         ("sunroom", SUNROOM_GATES)])
+def test_quality_gates(request, name, gates):
+    report = request.getfixturevalue(f"{name}_report")[0]
+    s = report["scores"]
+    for method, bounds in gates.items():
+        for key, bound in bounds.items():
+            assert s[method][key] < bound, (name, method, key, s[method][key])
     # The baselines are what they are; they only check that the harness is sane.
-    assert s["rsm_gather"]["nrmse_total"] < s["ambient"]["nrmse_total"] < s["direct_only"]["nrmse_total"]
+    assert (s["rsm_gather"]["nrmse_total"] < s["ambient"]["nrmse_total"]
+            < s["direct_only"]["nrmse_total"])
 
 
 def test_ambient_baseline_is_derived_not_fitted(cornell_report):
@@ -63,15 +102,24 @@ def test_ambient_baseline_is_derived_not_fitted(cornell_report):
     np.testing.assert_allclose(images["ambient"]["indirect"], expected, rtol=1e-6)
 
 
-def test_reference_cli_writes_five_aovs(tmp_path, cache):
+def test_reference_cli_writes_five_aovs_and_both_halves(tmp_path, cache):
+    """The mean under `lpv render`'s AOV names, the independent halves in a/ and b/."""
     out = tmp_path / "ref"
     r = subprocess.run([sys.executable, "-m", "lpv", "reference", "cornell", "--size", "32x32",
-                        "--spp", "4", "--bounces", "1", "--aovs", str(out)],
+                        "--spp", "8", "--bounces", "1", "--aovs", str(out)],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     for name in lpv.AOVS:
-        a = np.load(out / f"{name}.npy")
-        assert a.shape == (32, 32, 3) and a.dtype == np.float32 and np.all(np.isfinite(a))
+        mean, a, b = (np.load(folder / f"{name}.npy") for folder in (out, out / "a", out / "b"))
+        for x in (mean, a, b):
+            assert x.shape == (32, 32, 3) and x.dtype == np.float32 and np.all(np.isfinite(x))
+        np.testing.assert_allclose(mean, (a + b) / 2, rtol=1e-6, atol=1e-7)
+    a, b = (np.load(out / half / "color.npy") for half in ("a", "b"))
+    assert np.mean(a != b) > 0.5  # other samples: noise of its own
+    odd = subprocess.run([sys.executable, "-m", "lpv", "reference", "--spp", "3", "--aovs",
+                          str(tmp_path / "x")], capture_output=True, text=True, timeout=300)
+    assert odd.returncode == 2 and "even" in odd.stderr and odd.stderr.count("\n") == 1
+    assert not (tmp_path / "x").exists()
 
 
 def test_reference_cli_takes_the_lpv_renders_view(tmp_path, cache):
@@ -108,78 +156,114 @@ def test_compare_cli_writes_report_and_figure(tmp_path, cache):
     assert np.isfinite(data["scores"]["lpv"]["nrmse_total"])
     assert data["lpv_settings"]["iterations"] == 4
     assert figure.stat().st_size > 10_000
+    # A line per method and the noise floor's, each with total, indirect and direct.
+    lines = r.stdout.splitlines()
+    for method, score in data["scores"].items():
+        line = next(x for x in lines if x.split()[1] == method)
+        assert f"{score['nrmse_total']:7.4f}" in line and f"{score['nrmse_direct']:7.4f}" in line
+    floor = next(x for x in lines if "noise floor" in x)
+    assert f"{data['noise_floor']['indirect']:7.4f}" in floor
+
+
+def _color_scores(ctx, scene, camera, pair, variants: dict) -> dict:
+    """Noise-corrected NRMSE of the colour for each name -> Settings overrides."""
+    scores = {}
+    for key, overrides in variants.items():
+        renderer = lpv.Renderer(lpv.Settings(width=GATE_SIZE, height=GATE_SIZE, **overrides),
+                                ctx=ctx)
+        color = renderer.render(scene, camera=camera, aovs=("color",), image=False).aovs["color"]
+        renderer.release()
+        scores[key] = nrmse_corrected(color, pair.a["color"], pair.b["color"])
+    return scores
 
 
 @pytest.mark.parametrize("name", ["cornell", "sunroom", "atrium"])
-def test_second_bounce_brings_the_image_closer_to_two_bounce_light(ctx, cache, name):
-    """NRMSE of the whole image against the 2-bounce path tracer, 64x64, 64 spp: measured
-    cornell 1 bounce 0.670, 2 bounces 0.619; sunroom 0.2491, 0.2463; atrium 0.720, 0.705.
-    Propagating wavefronts (each step from the last), with every order of reflection at 2
-    bounces: cornell 0.708, 0.630; sunroom 0.262, 0.263, worse with 2 (its sunlit floor lit
-    itself, 0.0048 of indirect radiance against the path tracer's 1.3e-5 at 1 bounce, about
-    the 2-bounce light that floor should get, 0.0035, so that the second bounce put it
-    over); atrium 0.856, 0.800. On sunroom half of the squared error is the direct light at
-    the sun patch's edges, which a path tracer's pixels antialias (benchmarks/README.md,
+def test_second_bounce_brings_the_image_closer_to_two_bounce_light(ctx, gate_variant, name):
+    """Noise-corrected NRMSE of the whole image against the 2-bounce path tracer, 64x64,
+    2 x 512 spp: measured cornell 1 bounce 0.635, 2 bounces 0.580; sunroom 0.2246, 0.2216;
+    atrium 0.642, 0.625 (noise floors 0.050, 0.025, 0.079). Uncorrected against 64 spp
+    before: cornell 0.670, 0.619; sunroom 0.2491, 0.2463; atrium 0.720, 0.705; propagating
+    wavefronts (each step from the last), with every order of reflection at 2 bounces:
+    cornell 0.708, 0.630; sunroom 0.262, 0.263, worse with 2 (its sunlit floor lit itself,
+    0.0048 of indirect radiance against the path tracer's 1.3e-5 at 1 bounce, about the
+    2-bounce light that floor should get, 0.0035, so that the second bounce put it over);
+    atrium 0.856, 0.800. On sunroom half of the squared error is the direct light at the sun
+    patch's edges, which a path tracer's pixels antialias (benchmarks/README.md,
     "Ablation"), so the second bounce's gain there is small. Before the reflection took only
     the light that meets the occluders face on (geometry_volume.glsl, crossing()), 2 bounces
     were worse on cornell too: 0.842 against 0.769 at 128^2."""
-    from lpv.compare.metrics import nrmse
-    from lpv.compare.mitsuba import reference_aovs
+    from lpv.compare.mitsuba import reference_halves
 
     scene = lpv.load_scene(name)
-    ref = reference_aovs(scene, scene.camera, 64, 64, 64, bounces=2, progress=False)["color"]
-    scores = {}
-    for bounces in (1, 2):
-        renderer = lpv.Renderer(lpv.Settings(width=64, height=64, bounces=bounces), ctx=ctx)
-        color = renderer.render(scene, aovs=("color",), image=False).aovs["color"]
-        scores[bounces] = nrmse(color, ref)
-        renderer.release()
+    pair = reference_halves(scene, scene.camera, GATE_SIZE, GATE_SIZE, GATE_SPP, bounces=2,
+                            progress=False)
+    scores = _color_scores(ctx, scene, None, pair, {1: {"bounces": 1}, 2: {"bounces": 2}})
     assert scores[2] < scores[1], scores
 
 
-def test_damping_does_not_raise_cornells_error(ctx, cache):
-    """NRMSE against the 1-bounce path tracer, 64x64, 64 spp, damping on and off: measured
-    0.574 on, 0.573 off (propagating wavefronts 0.636, 0.639; with cosine-lobe re-emission
-    0.689, 0.694; about the face normals 0.730, 0.740; on atrium, at 128^2 then, 0.951
-    against 1.613: light from behind the galleries' walls). The bound: damping may not
-    raise cornell's error by more than 2%. On `leak` see the next test."""
-    from lpv.compare.metrics import nrmse
-    from lpv.compare.mitsuba import reference_aovs
+def test_damping_does_not_raise_cornells_error(ctx, gate_variant):
+    """Noise-corrected NRMSE against the 1-bounce path tracer, 64x64, 2 x 512 spp, damping
+    on and off: measured 0.5304 on, 0.5293 off (uncorrected against 64 spp before: 0.574,
+    0.573; propagating wavefronts 0.636, 0.639; with cosine-lobe re-emission 0.689, 0.694;
+    about the face normals 0.730, 0.740; on atrium, at 128^2 then, 0.951 against 1.613:
+    light from behind the galleries' walls). The bound: damping may not raise cornell's
+    error by more than 2%. On `leak` see the next test."""
+    from lpv.compare.mitsuba import reference_halves
 
     scene = lpv.load_scene("cornell")
-    ref = reference_aovs(scene, scene.camera, 64, 64, 64, progress=False)["color"]
-    scores = {}
-    for damping in (True, False):
-        renderer = lpv.Renderer(lpv.Settings(width=64, height=64, damping=damping), ctx=ctx)
-        scores[damping] = nrmse(renderer.render(scene, aovs=("color",), image=False).aovs["color"], ref)
-        renderer.release()
+    pair = reference_halves(scene, scene.camera, GATE_SIZE, GATE_SIZE, GATE_SPP, progress=False)
+    scores = _color_scores(ctx, scene, None, pair, {True: {"damping": True},
+                                                    False: {"damping": False}})
     assert scores[True] <= 1.02 * scores[False], scores
     assert scores[True] != scores[False]  # it does act
 
 
-def test_damping_reduces_the_error_in_leak(ctx, cache):
+def test_damping_reduces_the_error_in_leak(ctx, gate_variant):
     """`leak` from its dark_room camera, which sees the shared wall's dark face: the lookup
     there reads the lit room's cells across a wall thinner than a cell (occlusion stops the
-    propagation through it, not the trilinear lookup). NRMSE against the 1-bounce path
-    tracer, 64x64, 64 spp: measured 3.89 off, 2.90 on; the wall's dark face gets 0.0033 of
-    indirect light off, 0.00032 on, the reference 5.4e-5 (propagating wavefronts 3.91,
-    2.98, 0.0032, 0.00027; with cosine-lobe re-emission 4.11, 3.06, 0.0037, 0.00034; about
-    the face normals 4.88, 3.14, 0.0051, 0.00046). From the scene's own camera, which sees
-    no surface lit from behind, damping changes nothing measurable (0.964 either way at
-    64^2): the dark room's leftover light reaches its floor and walls from the front."""
-    from lpv.compare.metrics import nrmse, region_masks, region_means
-    from lpv.compare.mitsuba import reference_aovs
+    propagation through it, not the trilinear lookup). Noise-corrected NRMSE against the
+    1-bounce path tracer, 64x64, 2 x 512 spp (noise floor 0.21): measured 3.69 off, 2.64 on
+    (ratio 0.716); the wall's dark face gets 0.0033 of indirect light off, 0.00032 on, the
+    reference 5.4e-5 (uncorrected against 64 spp before: 3.89, 2.90; propagating
+    wavefronts 3.91, 2.98, 0.0032, 0.00027; with cosine-lobe re-emission 4.11, 3.06,
+    0.0037, 0.00034; about the face normals 4.88, 3.14, 0.0051, 0.00046). From the scene's
+    own camera, which sees no surface lit from behind, damping changes nothing measurable
+    (0.964 either way at 64^2): the dark room's leftover light reaches its floor and walls
+    from the front."""
+    from lpv.compare.metrics import region_masks, region_means
+    from lpv.compare.mitsuba import reference_halves
 
     scene = lpv.load_scene("leak")
     camera = scene.cameras["dark_room"]
-    ref = reference_aovs(scene, camera, 64, 64, 64, progress=False)["color"]
-    scores, wall = {}, {}
+    pair = reference_halves(scene, camera, GATE_SIZE, GATE_SIZE, GATE_SPP, progress=False)
+    scores = _color_scores(ctx, scene, camera, pair, {False: {"damping": False},
+                                                      True: {"damping": True}})
+    wall = {}
     for damping in (False, True):
-        renderer = lpv.Renderer(lpv.Settings(width=64, height=64, damping=damping), ctx=ctx)
-        f = renderer.render(scene, camera=camera, aovs=("color", "indirect", "position"), image=False)
+        renderer = lpv.Renderer(lpv.Settings(width=GATE_SIZE, height=GATE_SIZE, damping=damping),
+                                ctx=ctx)
+        f = renderer.render(scene, camera=camera, aovs=("indirect", "position"), image=False)
         renderer.release()
-        scores[damping] = nrmse(f.aovs["color"], ref)
         masks = region_masks(f.aovs["position"], scene.regions)
         wall[damping] = region_means(f.aovs["indirect"], masks)["shared_wall"]
     assert scores[True] < 0.8 * scores[False], scores
     assert wall[True] < wall[False] / 5, wall
+
+
+def test_supersampling_halves_cornells_direct_error(ctx, gate_variant):
+    """Cornell's direct error is its edges, which the path tracer's pixels average: --ssaa 4
+    renders 16 samples a pixel and box-filters them. Noise-corrected NRMSE of the direct
+    light, 64x64, 2 x 512 spp: measured 0.339 at 1 sample, 0.170 at 2x2, 0.104 at 4x4
+    (sunroom 0.208, 0.133, 0.127: its shadow map's texels, not the pixels, limit it)."""
+    from lpv.compare.mitsuba import reference_halves
+
+    scene = lpv.load_scene("cornell")
+    pair = reference_halves(scene, scene.camera, GATE_SIZE, GATE_SIZE, GATE_SPP, progress=False)
+    errors = {}
+    for ssaa in (1, 4):
+        renderer = lpv.Renderer(lpv.Settings(width=GATE_SIZE, height=GATE_SIZE, gi="none",
+                                             ssaa=ssaa), ctx=ctx)
+        direct = renderer.render(scene, aovs=("direct",), image=False).aovs["direct"]
+        renderer.release()
+        errors[ssaa] = nrmse_corrected(direct, pair.a["direct"], pair.b["direct"])
+    assert errors[4] < 0.115 and errors[4] < 0.5 * errors[1], errors
