@@ -7,12 +7,14 @@ Mitsuba's time at our error (interpolated in log spp, lpv.compare.equal_quality)
 
     .venv/bin/python benchmarks/run_equal_quality.py [--scenes cornell,sunroom]
         [--sizes 256x256,640x360] [--ref-spp 1024] [--frames 5] [--max-spp 4096]
+        [--mitsuba-repeats 3]
         [--out benchmarks/results/equal-quality-llvmpipe.json]
 
 Only Mitsuba's render call is timed (its `path` integrator at that spp, the image converted
-to numpy), after an untimed render of the same spp and seed that compiles its kernels; not
-the scene's loading nor the reference's AOV passes. References come from the cache
-(.lpv-cache or $LPV_CACHE): 640x360 at 1024 spp takes minutes on a shared 2-core machine.
+to numpy), the median of --mitsuba-repeats renders after an untimed one of the same spp and
+seed that compiles its kernels; not the scene's loading nor the reference's AOV passes.
+References come from the cache (.lpv-cache or $LPV_CACHE): 640x360 at 1024 spp takes
+minutes on a shared 2-core machine.
 """
 from __future__ import annotations
 
@@ -51,18 +53,22 @@ def ours(renderer, scene, settings, frames: int, pair) -> dict:
             "nrmse_total": metrics.nrmse_corrected(color, pair.a["color"], pair.b["color"])}
 
 
-def mitsuba_sweep(scene, size, pair, target: float, max_spp: int) -> list[dict]:
-    """Mitsuba's path tracer at 1, 2, 4, ... spp until its error is at most `target`."""
+def mitsuba_sweep(scene, size, pair, target: float, max_spp: int, repeats: int) -> list[dict]:
+    """Mitsuba's path tracer at 1, 2, 4, ... spp until its error is at most `target`; the
+    median time of `repeats` renders of each (the same seed: the same image)."""
     mi = _mitsuba_with_variant()
     mi_scene = mi.load_dict(to_mitsuba(scene, scene.camera, *size, 1, 2 + BOUNCES))
     sweep, spp = [], 1
     while spp <= max_spp:
         np.asarray(mi.render(mi_scene, spp=spp, seed=SEED + spp))  # compiles the kernels
-        t0 = time.perf_counter()
-        image = np.asarray(mi.render(mi_scene, spp=spp, seed=SEED + spp))
-        seconds = time.perf_counter() - t0
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            image = np.asarray(mi.render(mi_scene, spp=spp, seed=SEED + spp))
+            times.append(time.perf_counter() - t0)
+        seconds = statistics.median(times)
         error = metrics.nrmse_corrected(image[..., :3], pair.a["color"], pair.b["color"])
-        sweep.append({"spp": spp, "seconds": seconds, "nrmse_total": error})
+        sweep.append({"spp": spp, "seconds": seconds, "all_seconds": times, "nrmse_total": error})
         print(f"    mitsuba {spp:5d} spp  {seconds * 1e3:9.1f} ms  error {error:.4f}", flush=True)
         if error <= target:
             break
@@ -77,10 +83,13 @@ def main():
     parser.add_argument("--ref-spp", type=int, default=1024, help="both halves together")
     parser.add_argument("--frames", type=int, default=5, help="our timed frames (median)")
     parser.add_argument("--max-spp", type=int, default=4096, help="Mitsuba's sweep stops here")
+    parser.add_argument("--mitsuba-repeats", type=int, default=3,
+                        help="Mitsuba's timed renders per spp (median)")
     parser.add_argument("--out", default="benchmarks/results/equal-quality-llvmpipe.json")
     args = parser.parse_args()
     sizes = [lpv.settings.parse_size(s) for s in args.sizes.split(",")]
     methods = gi_methods()
+    load_at_start = os.getloadavg()  # the machine is shared: timings depend on its load
     rows, runs = [], []
     renderer = lpv.Renderer(lpv.Settings())
     for name in args.scenes.split(","):
@@ -99,7 +108,8 @@ def main():
                 print(f"    {gi:12s} {results[gi]['frame_ms']:9.1f} ms  error "
                       f"{results[gi]['nrmse_total']:.4f}", flush=True)
             sweep = mitsuba_sweep(scene, size, pair,
-                                  min(r["nrmse_total"] for r in results.values()), args.max_spp)
+                                  min(r["nrmse_total"] for r in results.values()), args.max_spp,
+                                  args.mitsuba_repeats)
             for gi, r in results.items():
                 at = equal_error_point([p["spp"] for p in sweep], [p["nrmse_total"] for p in sweep],
                                        [p["seconds"] for p in sweep], r["nrmse_total"])
@@ -116,10 +126,11 @@ def main():
     print("\n".join(table))
     report = {
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
-        "host": platform.node(), "cpus": os.cpu_count(), "load_average": os.getloadavg(),
+        "host": platform.node(), "cpus": os.cpu_count(),
+        "load_average": {"start": load_at_start, "end": os.getloadavg()},
         "renderer": renderer_name(), "mitsuba_variant": choose_variant(),
         "reference": {"spp": args.ref_spp, "halves": 2, "bounces": BOUNCES},
-        "frames": args.frames, "max_spp": args.max_spp,
+        "frames": args.frames, "max_spp": args.max_spp, "mitsuba_repeats": args.mitsuba_repeats,
         "metric": "noise-corrected NRMSE of the whole image (lpv.compare.metrics)",
         "rows": rows, "runs": runs, "table": table,
     }
