@@ -10,11 +10,13 @@ Mitsuba's time at our error (interpolated in log spp, lpv.compare.equal_quality)
         [--mitsuba-repeats 3]
         [--out benchmarks/results/equal-quality-llvmpipe.json]
 
-Only Mitsuba's render call is timed (its `path` integrator at that spp, the image converted
-to numpy), the median of --mitsuba-repeats renders after an untimed one of the same spp and
-seed that compiles its kernels; not the scene's loading nor the reference's AOV passes.
-References come from the cache (.lpv-cache or $LPV_CACHE): 640x360 at 1024 spp takes
-minutes on a shared 2-core machine.
+Times are wall clock (ours: the frame's own timing) and, beside them, the process's CPU
+time (every thread: llvmpipe's and Dr.Jit's), which other tenants of a shared machine
+disturb less. Only Mitsuba's render call is timed (its `path` integrator at that spp, the
+image converted to numpy), the median of --mitsuba-repeats renders after an untimed one of
+the same spp and seed that compiles its kernels; not the scene's loading nor the
+reference's AOV passes. References come from the cache (.lpv-cache or $LPV_CACHE):
+640x360 at 1024 spp takes minutes on a shared 2-core machine.
 """
 from __future__ import annotations
 
@@ -46,10 +48,15 @@ SEED = 1000  # Mitsuba's test renders: far from the reference halves' seeds (0 t
 def ours(renderer, scene, settings, frames: int, pair) -> dict:
     renderer.settings = settings
     renderer.render(scene, aovs=("color",), image=False)  # compiles, uploads
-    samples = [renderer.render(scene, aovs=("color",), image=False) for _ in range(frames)]
+    samples, cpu = [], []
+    for _ in range(frames):
+        c0 = time.process_time()
+        samples.append(renderer.render(scene, aovs=("color",), image=False))
+        cpu.append(time.process_time() - c0)
     color = samples[-1].aovs["color"]
     return {"frame_ms": statistics.median(f.timings["frame"] for f in samples),
             "frames_ms": [f.timings["frame"] for f in samples],
+            "cpu_ms": statistics.median(cpu) * 1e3,
             "nrmse_total": metrics.nrmse_corrected(color, pair.a["color"], pair.b["color"])}
 
 
@@ -61,15 +68,18 @@ def mitsuba_sweep(scene, size, pair, target: float, max_spp: int, repeats: int) 
     sweep, spp = [], 1
     while spp <= max_spp:
         np.asarray(mi.render(mi_scene, spp=spp, seed=SEED + spp))  # compiles the kernels
-        times = []
+        times, cpu = [], []
         for _ in range(repeats):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             image = np.asarray(mi.render(mi_scene, spp=spp, seed=SEED + spp))
             times.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
         seconds = statistics.median(times)
         error = metrics.nrmse_corrected(image[..., :3], pair.a["color"], pair.b["color"])
-        sweep.append({"spp": spp, "seconds": seconds, "all_seconds": times, "nrmse_total": error})
-        print(f"    mitsuba {spp:5d} spp  {seconds * 1e3:9.1f} ms  error {error:.4f}", flush=True)
+        sweep.append({"spp": spp, "seconds": seconds, "all_seconds": times,
+                      "cpu_seconds": statistics.median(cpu), "nrmse_total": error})
+        print(f"    mitsuba {spp:5d} spp  {seconds * 1e3:9.1f} ms  (cpu "
+              f"{statistics.median(cpu) * 1e3:9.1f} ms)  error {error:.4f}", flush=True)
         if error <= target:
             break
         spp *= 2
@@ -105,20 +115,27 @@ def main():
             results = {}
             for gi in methods:
                 results[gi] = ours(renderer, scene, replace(base, gi=gi), args.frames, pair)
-                print(f"    {gi:12s} {results[gi]['frame_ms']:9.1f} ms  error "
-                      f"{results[gi]['nrmse_total']:.4f}", flush=True)
+                print(f"    {gi:12s} {results[gi]['frame_ms']:9.1f} ms  (cpu "
+                      f"{results[gi]['cpu_ms']:9.1f} ms)  error {results[gi]['nrmse_total']:.4f}",
+                      flush=True)
             sweep = mitsuba_sweep(scene, size, pair,
                                   min(r["nrmse_total"] for r in results.values()), args.max_spp,
                                   args.mitsuba_repeats)
+            spp, errors = [p["spp"] for p in sweep], [p["nrmse_total"] for p in sweep]
             for gi, r in results.items():
-                at = equal_error_point([p["spp"] for p in sweep], [p["nrmse_total"] for p in sweep],
-                                       [p["seconds"] for p in sweep], r["nrmse_total"])
-                speedup = at["seconds"] / (r["frame_ms"] / 1e3) if at["seconds"] else None
+                at = equal_error_point(spp, errors, [p["seconds"] for p in sweep],
+                                       r["nrmse_total"])
+                cpu = equal_error_point(spp, errors, [p["cpu_seconds"] for p in sweep],
+                                        r["nrmse_total"])
                 rows.append({"scene": name, "size": list(size), "method": method_key(gi),
-                             "frame_ms": r["frame_ms"], "nrmse_total": r["nrmse_total"],
-                             "mitsuba_spp": at["spp"], "mitsuba_ms":
-                             at["seconds"] * 1e3 if at["seconds"] else None,
-                             "bracketed": at["bracketed"], "speedup": speedup})
+                             "frame_ms": r["frame_ms"], "cpu_ms": r["cpu_ms"],
+                             "nrmse_total": r["nrmse_total"], "mitsuba_spp": at["spp"],
+                             "mitsuba_ms": at["seconds"] * 1e3 if at["seconds"] else None,
+                             "bracketed": at["bracketed"],
+                             "speedup": at["seconds"] * 1e3 / r["frame_ms"]
+                             if at["seconds"] else None,
+                             "speedup_cpu": cpu["seconds"] * 1e3 / r["cpu_ms"]
+                             if cpu["seconds"] else None})
             runs.append({"scene": name, "size": list(size), "noise_floor_total": floor,
                          "ours": results, "mitsuba": sweep})
     renderer.release()
@@ -150,16 +167,17 @@ def format_table(rows: list[dict]) -> list[str]:
     """Markdown: per scene, size and method, our time and error, Mitsuba's spp and time at
     that error, and the speed-up (">=" / "<=" where the sweep did not bracket it)."""
     out = ["| scene | size | method | ours ms | error | Mitsuba spp at that error | "
-           "Mitsuba ms | speed-up |", "|---|---|---|---|---|---|---|---|"]
+           "Mitsuba ms | speed-up | speed-up in CPU time |", "|---" * 9 + "|"]
     for r in rows:
         if r["speedup"] is None:
-            spp, ms, speed = "> max", "-", "> sweep"
+            spp, ms, speed, cpu = "> max", "-", "> sweep", "> sweep"
         else:
             mark = "" if r["bracketed"] else "<= "
             spp, ms = f"{mark}{r['mitsuba_spp']:.1f}", f"{mark}{r['mitsuba_ms']:.0f}"
-            speed = f"{mark}{r['speedup']:.2f}x"
+            speed, cpu = f"{mark}{r['speedup']:.2f}x", f"{mark}{r['speedup_cpu']:.2f}x"
         out.append(f"| {r['scene']} | {r['size'][0]}x{r['size'][1]} | {r['method']} | "
-                   f"{r['frame_ms']:.0f} | {r['nrmse_total']:.3f} | {spp} | {ms} | {speed} |")
+                   f"{r['frame_ms']:.0f} | {r['nrmse_total']:.3f} | {spp} | {ms} | {speed} | "
+                   f"{cpu} |")
     return out
 
 
