@@ -226,6 +226,26 @@ def test_cache_returns_the_same_arrays_without_rendering(monkeypatch, tmp_path):
         lm.reference_aovs(_textured_quad(), scene.camera, 16, 16, 4, seed=1, progress=False)
 
 
+def test_reference_halves_are_two_cached_references_with_their_own_seeds(monkeypatch, tmp_path):
+    """Half a is the spp/2 reference with seed 2 s, b with 2 s + 1, each cached as such:
+    independent noise, and the halves of a later call come from the cache."""
+    monkeypatch.setenv("LPV_CACHE", str(tmp_path))
+    scene = _textured_quad()
+    pair = lm.reference_halves(scene, scene.camera, 16, 16, 8, seed=1, progress=False)
+    assert len(list(tmp_path.glob("reference/*/color.npy"))) == 2
+    monkeypatch.setattr(lm, "_render", lambda *a, **k: pytest.fail("rendered despite the cache"))
+    for half, seed in ((pair.a, 2), (pair.b, 3)):
+        same = lm.reference_aovs(scene, scene.camera, 16, 16, 4, seed=seed, progress=False)
+        for name in lm.REFERENCE_AOVS:
+            np.testing.assert_array_equal(half[name], same[name])
+    np.testing.assert_allclose(pair.mean["color"], (pair.a["color"] + pair.b["color"]) / 2)
+    assert not np.array_equal(pair.a["direct"], pair.b["direct"])  # other samples
+    assert pair.spp == 8
+    for spp in (1, 7):
+        with pytest.raises(lpv.InputError, match="even spp"):
+            lm.reference_halves(scene, scene.camera, 16, 16, spp)
+
+
 @pytest.fixture
 def fresh_choice(monkeypatch):
     """choose_variant() as in a new process, with a failing probe and a fake libLLVM 19."""
