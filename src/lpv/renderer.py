@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import lamps as lamp_lights
-from . import transforms
+from . import supersample, transforms
 from .errors import InputError
 from .gi import METHODS, FrameInputs
 from .gpu import context as glctx
@@ -158,6 +158,8 @@ class Renderer:
                image: bool = True) -> Frame:
         """Render `scene` from `camera` (default: the scene's). Reads back only the AOVs
         named in `aovs` and the tone-mapped image if `image`."""
+        if self.settings.ssaa > 1:  # renders at ssaa times the size and filters down
+            return supersample.render(self, scene, camera, aovs, image)
         s, ctx = self.settings, self.ctx
         unknown = set(aovs) - set(AOVS + EXTRA_AOVS)
         if unknown:
