@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import cascades, lamps as lamp_lights, transforms
+from . import cascades, exposure as auto_exposure, lamps as lamp_lights, transforms
 from .errors import InputError
 from .gpu import context as glctx
 from .gpu.brdf_table import make_brdf_table
@@ -16,6 +16,7 @@ from .gpu.lights import follows_focus, light_views
 from .gpu.meshes import SceneBuffers
 from .gpu.passes.direct import DirectPass
 from .gpu.passes.emission import EmissionPass
+from .gpu.passes.exposure import HistogramPass
 from .gpu.passes.gather import GatherPass
 from .gpu.passes.geometry import FaceBlocking, GeometryPass
 from .gpu.passes.gbuffer import GBufferPass
@@ -71,6 +72,7 @@ class Renderer:
         self.tiled_direct_pass = TiledDirectPass(self.ctx, self.programs)
         self._vpl_maps: list = []  # the RSMs that see the whole scene (for vpl_flux)
         self._grids: list = []     # the last frame's cascades (for cascades())
+        self._metered = auto_exposure.FALLBACK  # the last automatic exposure
 
     # Resources that depend on a setting are made on first use and remade when it changes.
     def _resource(self, kind: str, key, make):
@@ -160,8 +162,7 @@ class Renderer:
         # Unshadowed point lights skip the shadow maps and RSMs: injected and lit directly.
         # Emissive surfaces light the scene the same way (lamps.emissive).
         scene, lamps = lamp_lights.split(scene)
-        lamps = lamp_lights.select(lamps, s.max_lights,
-                                   s.exposure if s.exposure is not None else scene.exposure,
+        lamps = lamp_lights.select(lamps, s.max_lights, self._set_exposure(scene) or self._metered,
                                    s.light_cutoff, extra=lamp_lights.emissive(scene))
         lo, hi = scene.bounds()
         # Direct light: a view per shadow map (a shadowed point light has six; one without
@@ -226,8 +227,12 @@ class Renderer:
                           (volumes.textures, volumes.fars) if volumes else None,
                           grids or [Grid.fit(lo, hi, s.grid)], s.damping,
                           (table, camera.position, early) if table is not None else None)
+        exposure = self._set_exposure(scene)
+        if exposure is None:  # automatic (lpv/exposure.py): metered on the GPU
+            with timer("exposure"):
+                exposure = self._meter(final.color)
         with timer("tonemap"):
-            tonemap.run(final.color, s.exposure if s.exposure is not None else scene.exposure)
+            tonemap.run(final.color, exposure)
         with timer("readback"):
             sources = {"color": final.color, "direct": direct.radiance,
                        "indirect": final.indirect, "albedo": gbuffer.albedo,
@@ -243,8 +248,20 @@ class Renderer:
         info = {"renderer": glctx.renderer_name(ctx), "timing": timer.method,
                 "programs_compiled": self.programs.compiled, "uploads": self.buffers.uploads,
                 "lights": len(views), "rsm_maps": len({id(m) for m in rsms}),
-                "point_lights": len(lamps)}
+                "point_lights": len(lamps), "exposure": exposure,
+                "exposure_auto": self._set_exposure(scene) is None}
         return Frame(picture, out, timings, grids, s, info)
+
+    def _set_exposure(self, scene: Scene) -> float | None:
+        """--exposure, else the scene's; None: automatic."""
+        return self.settings.exposure if self.settings.exposure is not None else scene.exposure
+
+    def _meter(self, color) -> float:
+        """Automatic exposure of this frame's linear colour; kept for the next frame's lamp
+        cut-off (which is chosen before the frame is lit)."""
+        counts = self._resource("histogram", 0, lambda: HistogramPass(self.ctx, self.programs))
+        self._metered = auto_exposure.from_histogram(counts.run(color))
+        return self._metered
 
     def _lamps_and_emission(self, scene: Scene, lamps, gbuffer, direct, camera: Camera):
         """The unshadowed lamps' direct light (tiled) and the emissive surfaces' radiance,

@@ -164,8 +164,9 @@ def sunroom() -> Scene:
         "left_wall": ((x0, y0, z0 - 0.01), (x1, y1, z0 + 0.01)),
         "floor": ((x0, y0 - 0.01, z0), (x1, y0 + 0.01, z1)),
     }
+    # Metered (lpv/exposure.py): the fixed 1.5 it had left all but the sun patch near black.
     return Scene([b.mesh("sunroom")], b.materials, [sun], camera, "sunroom",
-                 exposure=1.5, regions=regions)
+                 exposure=None, regions=regions)
 
 
 def _black_shell(b: _Builder, lo, hi, t: float = 0.1, e: float = 1e-3, skip=()):

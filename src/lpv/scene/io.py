@@ -11,18 +11,14 @@ import numpy as np
 
 from .. import transforms
 from ..errors import InputError
+from . import first_view
+from .gltf_extras import read_extras
 from .materials import convert, gltf_emissive_strengths
-from .model import Camera, DirectionalLight, Mesh, Scene
+from .model import Mesh, Scene
 from .obj_indices import check_obj_indices
 from .references import check_references
 
 SUFFIXES = (".obj", ".gltf", ".glb")
-
-
-def _default_camera(lo: np.ndarray, hi: np.ndarray) -> Camera:
-    centre, size = (lo + hi) / 2, float(np.linalg.norm(hi - lo))
-    eye = centre + np.array([0.35, 0.3, 1.0]) / np.linalg.norm([0.35, 0.3, 1.0]) * size * 1.1
-    return Camera(position=eye, target=centre, fov=45.0)
 
 
 def _first_line(exc: Exception) -> str:
@@ -30,8 +26,12 @@ def _first_line(exc: Exception) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-def load_file(path: str | Path) -> Scene:
-    """Load a scene file; anything wrong with it raises InputError with a one-line message."""
+def load_file(path: str | Path, auto_light: bool = True) -> Scene:
+    """Load a scene file; anything wrong with it raises InputError with a one-line message.
+
+    The file's own lights and cameras (glTF, scene/gltf_extras.py) are kept; without a camera
+    it gets first_view's, and without lights (if `auto_light`) first_view's light. Its
+    exposure is None: automatic (lpv/exposure.py)."""
     import trimesh
 
     path = Path(path)
@@ -50,7 +50,7 @@ def load_file(path: str | Path) -> Scene:
     except Exception as exc:  # trimesh raises many kinds of errors on malformed files
         raise InputError(f"{path}: cannot read scene file ({_first_line(exc)})") from None
     try:
-        return _convert(loaded, path)
+        return _convert(loaded, path, auto_light)
     except (ValueError, OSError) as exc:  # bad values, unreadable texture maps
         raise InputError(f"{path}: {_first_line(exc)}") from None
 
@@ -65,7 +65,7 @@ def _world(geom, transform: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return positions, normals / np.where(length > 0, length, 1.0)
 
 
-def _convert(loaded, path: Path) -> Scene:
+def _convert(loaded, path: Path, auto_light: bool) -> Scene:
     import trimesh
 
     meshes, materials = [], []
@@ -85,6 +85,7 @@ def _convert(loaded, path: Path) -> Scene:
         raise InputError(f"{path}: the file contains no triangles")
     scene_lo = np.min([m.positions.min(0) for m in meshes], axis=0).astype(np.float64)
     scene_hi = np.max([m.positions.max(0) for m in meshes], axis=0).astype(np.float64)
-    # Files carry no lights we read (trimesh ignores KHR_lights_punctual): a sun from above.
-    sun = DirectionalLight(direction=(-0.3, -1.0, -0.4), irradiance=(3.0, 3.0, 3.0))
-    return Scene(meshes, materials, [sun], _default_camera(scene_lo, scene_hi), path.stem)
+    extras = read_extras(path, scene_lo, scene_hi)
+    scene = Scene(meshes, materials, extras.lights, first_view.outside_camera(scene_lo, scene_hi),
+                  path.stem, exposure=None, cameras=extras.cameras)
+    return first_view.complete(scene, next(iter(extras.cameras.values()), None), auto_light)

@@ -283,7 +283,8 @@ class Scene:
     """Meshes, materials, lights and a default camera.
 
     `exposure` is the linear factor the tone mapper applies by default: a property of how
-    bright the scene is, not of the renderer. `regions` maps names to axis-aligned boxes
+    bright the scene is, not of the renderer; None (scene files): metered from each frame
+    (lpv/exposure.py). `regions` maps names to axis-aligned boxes
     ((min xyz), (max xyz)) for per-region statistics; `cameras` names preset Cameras.
     """
     meshes: list
@@ -291,7 +292,7 @@ class Scene:
     lights: list
     camera: Camera
     name: str = "scene"
-    exposure: float = 1.0
+    exposure: float | None = None
     regions: dict = field(default_factory=dict)
     # Named views (`lpv render SCENE --camera NAME`), so that views are reproducible.
     cameras: dict = field(default_factory=dict)

@@ -204,7 +204,7 @@ class Viewer:
         size = self.renderer.settings.size
         self.wnd.use()
         self.ctx.viewport = (0, 0, *size)
-        exposure = frame.settings.exposure if frame.settings.exposure is not None else self.scene.exposure
+        exposure = frame.info["exposure"]  # --exposure, the scene's, or metered (automatic)
         self.display.draw(self.view, self.renderer, frame, self.scene, camera, size, exposure)
         if shot:
             self._save_screenshot(frame, size)

@@ -109,7 +109,8 @@ class Panel:
         changed, rsm = _choice("RSM", s.rsm, MAPS, lambda n: f"{n}^2")
         if changed:
             edits["rsm"] = rsm
-        exposure = s.exposure if s.exposure is not None else viewer.scene.exposure
+        exposure = s.exposure if s.exposure is not None else (
+            viewer.last_frame.info["exposure"] if viewer.last_frame else 1.0)
         changed, exposure = imgui.slider_float("exposure", exposure, 0.05, 32.0, "%.2f",
                                                imgui.SliderFlags_.logarithmic)
         if changed:
