@@ -66,3 +66,29 @@ def project(camera, point, width: int, height: int) -> np.ndarray:
     t = math.tan(math.radians(camera.fov) / 2)
     x, y = (d @ right) / (z * t * width / height), (d @ up) / (z * t)
     return np.array([(x + 1) / 2 * width, (1 - y) / 2 * height])
+
+
+def room_obj(path: Path, size=(6.0, 2.8, 4.0)) -> Path:
+    """A closed room (walls, floor and ceiling facing in) with a table, written by trimesh's
+    OBJ exporter, without lights or camera."""
+    room = trimesh.creation.box(extents=size)
+    room.apply_translation((0, size[1] / 2, 0))
+    room.invert()  # faces and normals point into the room
+    table = trimesh.creation.box(extents=(1.2, 0.75, 0.8))
+    table.apply_translation((1.0, 0.375, -0.5))
+    trimesh.Scene({"room": room, "table": table}).export(path)
+    return path
+
+
+def objects_obj(path: Path) -> Path:
+    """An open scene: a ground plane with two boxes and a ball (a closed solid, facing out)."""
+    ground = trimesh.creation.box(extents=(8.0, 0.1, 8.0))
+    ground.apply_translation((0, -0.05, 0))
+    a = trimesh.creation.box(extents=(1, 2, 1))
+    a.apply_translation((-1.5, 1, 0))
+    b = trimesh.creation.box(extents=(1.5, 1, 1.5))
+    b.apply_translation((1.5, 0.5, 1))
+    ball = trimesh.creation.icosphere(subdivisions=2, radius=0.8)
+    ball.apply_translation((0, 0.8, -2))
+    trimesh.Scene({"ground": ground, "a": a, "b": b, "ball": ball}).export(path)
+    return path

@@ -48,11 +48,14 @@ def _vector(text: str, flag: str):
 
 
 def _load_view(args):
-    """The scene, with its camera replaced by the preset or eye/target asked for."""
+    """The scene, with its camera replaced by the preset or eye/target asked for, and the
+    lights and field of view of the command line (lpv/cli_lights.py)."""
+    from . import cli_lights
     from .scene import load_scene
     from .scene.model import Camera
 
-    scene = load_scene(args.scene)
+    lights = cli_lights.parsed(args)  # bad flags fail before the file is read
+    scene = load_scene(args.scene, auto_light=False)
     if args.camera is not None:
         if args.camera not in scene.cameras:
             names = ", ".join(sorted(scene.cameras)) or "none"
@@ -66,6 +69,7 @@ def _load_view(args):
                                   fov=scene.camera.fov)
         except ValueError as exc:
             raise InputError(str(exc)) from None
+    cli_lights.apply(scene, args, lights)
     return scene
 
 
@@ -89,8 +93,13 @@ def _render(args) -> None:
         output.save_aovs(args.aovs, frame.aovs)
     gi = (f"grid {settings.grid}^3, {_steps_text(settings, len(frame.grids))}"
           if settings.gi == "lpv" else f"gi {settings.gi}")
-    print(f"{scene.name}: {settings.width}x{settings.height}, {gi}, "
+    print(f"{scene.name}: {settings.width}x{settings.height}, {gi}, {_exposure_text(frame)}, "
           f"{frame.timings['frame']:.0f} ms -> {out}" + (f" and AOVs in {args.aovs}" if args.aovs else ""))
+
+
+def _exposure_text(frame) -> str:
+    auto = " (automatic)" if frame.info.get("exposure_auto") else ""
+    return f"exposure {frame.info['exposure']:.3g}{auto}"
 
 
 def _steps_text(settings, cascades: int) -> str:
@@ -201,7 +210,6 @@ def _compare(args) -> None:
 
 
 def _view(args) -> None:
-    from .scene import load_scene
     from .viewer import run_view
     from .viewer.app import Script
     from .viewer.display import VIEWS
@@ -218,7 +226,7 @@ def _view(args) -> None:
         raise InputError("--aovs goes with --screenshot FILE")
     _require_suffix(args.screenshot, ".png")
     settings = _settings(args)
-    scene = load_scene(args.scene)
+    scene = _load_view(args)
     script = Script(args.frames, args.orbit_light, args.orbit_camera, args.light_elevation,
                     args.screenshot, args.aovs)
     viewer = run_view(scene, settings, args.backend, not args.no_vsync, args.view,
@@ -226,6 +234,15 @@ def _view(args) -> None:
     if args.frames is not None:
         print(f"{scene.name}: {viewer.frames} frames at {settings.width}x{settings.height}, "
               f"{viewer.mean_fps:.1f} fps" + (f" -> {args.screenshot}" if args.screenshot else ""))
+
+
+def _info(args) -> None:
+    from .info import describe
+    from .scene import first_view, load_scene
+
+    scene = load_scene(args.scene, auto_light=False)
+    added = first_view.first_light(scene, scene.camera) if not scene.lights else None
+    print("\n".join(describe(scene, added)))
 
 
 def _scenes(args) -> None:
@@ -282,7 +299,10 @@ def _common(p, size_default="640x360"):
 
 
 def _view_arguments(p) -> None:
-    """--camera, --eye, --target (read by _load_view)."""
+    """--camera, --eye, --target, and cli_lights' flags (read by _load_view)."""
+    from . import cli_lights
+
+    cli_lights.add_arguments(p)
     p.add_argument("--camera", default=None, help="a camera preset of the scene (see `lpv scenes`)")
     p.add_argument("--eye", default=None, help="camera position x,y,z (overrides the preset's)")
     p.add_argument("--target", default=None, help="point the camera looks at, x,y,z")
@@ -350,6 +370,9 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--orbit-camera", type=float, default=0.0, metavar="DEG",
                    help="orbit the camera about the scene's vertical axis by DEG per frame")
     v.set_defaults(run=_view)
+    i = sub.add_parser("info", help="list a scene's meshes, materials, lights, cameras, bounds")
+    i.add_argument("scene", help="built-in scene name or .obj/.gltf/.glb file")
+    i.set_defaults(run=_info)
     s = sub.add_parser("scenes", help="list the built-in scenes")
     s.set_defaults(run=_scenes)
     return parser

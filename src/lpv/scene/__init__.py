@@ -12,12 +12,13 @@ __all__ = ["Camera", "DirectionalLight", "Material", "Mesh", "PointLight", "Scen
            "BUILTIN", "load_scene"]
 
 
-def load_scene(name_or_path: str | Path) -> Scene:
-    """A built-in scene by name (see BUILTIN) or a .obj/.gltf/.glb file."""
+def load_scene(name_or_path: str | Path, auto_light: bool = True) -> Scene:
+    """A built-in scene by name (see BUILTIN) or a .obj/.gltf/.glb file (one without lights
+    gets first_view's, unless not `auto_light`)."""
     key = str(name_or_path)
     if key in BUILTIN:
         return BUILTIN[key]()
     if Path(key).suffix.lower() in SUFFIXES:
-        return load_file(key)
+        return load_file(key, auto_light)
     raise InputError(f"unknown scene {key!r}: built-in scenes are {', '.join(sorted(BUILTIN))}, "
                      f"or give a {'/'.join(SUFFIXES)} file")
