@@ -74,23 +74,23 @@ def _load_view(args):
 
 
 def _render(args) -> None:
-    from . import output
+    from . import aov_files
     from .renderer import Renderer
 
     if args.frames is not None or args.animate:
         return _render_animation(args)
     settings = _settings(args)
     out = Path(args.output or "out.png")
-    _require_suffix(out, ".png")
+    aov_files.check_picture(out)
     if out.is_dir():
         raise InputError(f"output {out} is a directory")
     if args.aovs and Path(args.aovs).exists() and not Path(args.aovs).is_dir():
         raise InputError(f"--aovs {args.aovs} exists and is not a directory")
     scene = _load_view(args)
     frame = Renderer(settings).render(scene)
-    output.save_png(out, frame.image)
+    aov_files.save_picture(out, frame.image, frame.aovs["color"], args.exr_precision)
     if args.aovs:
-        output.save_aovs(args.aovs, frame.aovs)
+        aov_files.save(args.aovs, frame.aovs, args.aov_format, args.exr_precision)
     gi = (f"grid {settings.grid}^3, {_steps_text(settings, len(frame.grids))}"
           if settings.gi == "lpv" else f"gi {settings.gi}")
     print(f"{scene.name}: {settings.width}x{settings.height}, {gi}, {_exposure_text(frame)}, "
@@ -118,6 +118,8 @@ def _render_animation(args) -> None:
 
     if args.frames is None or not args.animate:
         raise InputError("an animation needs both --frames N and --animate")
+    if args.aov_format != "npy":
+        raise InputError("an animation's per-frame AOVs are .npy: leave out --aov-format")
     out = args.output or "anim.mp4"
     check_target(out)  # before anything is rendered
     if args.aovs and Path(args.aovs).exists() and not Path(args.aovs).is_dir():
@@ -169,26 +171,30 @@ def _write_json(path, data) -> None:
 
 
 def _reference(args) -> None:
-    from . import output
+    from . import aov_files
     from .compare.mitsuba import reference_aovs
+    from .exposure import auto_exposure
     from .reference import tonemap
     from .settings import parse_size
 
     width, height = parse_size(args.size)
     if args.spp < 1 or args.bounces < 0:
         raise InputError("--spp must be at least 1 and --bounces at least 0")
-    _require_suffix(args.output, ".png")
+    aov_files.check_picture(args.output)
     scene = _load_view(args)
     aovs = reference_aovs(scene, scene.camera, width, height, args.spp, bounces=args.bounces,
                           seed=args.seed)
-    output.save_aovs(args.aovs, aovs)
+    aov_files.save(args.aovs, aovs, args.aov_format, args.exr_precision)
     if args.output:
-        output.save_png(args.output, tonemap(aovs["color"], scene.exposure))
+        exposure = scene.exposure if scene.exposure is not None else auto_exposure(aovs["color"])
+        aov_files.save_picture(args.output, tonemap(aovs["color"], exposure), aovs["color"],
+                               args.exr_precision)
     print(f"{scene.name}: Mitsuba {width}x{height}, {args.spp} spp, {args.bounces} bounce(s) "
           f"-> AOVs in {args.aovs}")
 
 
 def _compare(args) -> None:
+    from . import aov_files
     from .compare.figure import save_figure
     from .compare.report import run_compare
     from .output import write_atomically
@@ -199,7 +205,12 @@ def _compare(args) -> None:
     _require_suffix(args.figure, ".png")
     settings = _settings(args)
     scene = _load_view(args)
-    report, images = run_compare(scene, settings, args.spp, bounces=settings.bounces, seed=args.seed)
+    reference = _saved_reference(args.reference, settings) if args.reference else None
+    report, images = run_compare(scene, settings, args.spp, bounces=settings.bounces, seed=args.seed,
+                                 reference=reference)
+    if args.aovs:
+        for name, aovs in images.items():
+            aov_files.save(Path(args.aovs) / name, aovs, args.aov_format, args.exr_precision)
     if args.json:
         _write_json(args.json, report)
     if args.figure:
@@ -207,6 +218,22 @@ def _compare(args) -> None:
     for name, score in report["scores"].items():
         cells = ", ".join(f"{k} {v:.4f}" for k, v in score.items())
         print(f"{scene.name} {name:12s} {cells}")
+
+
+def _saved_reference(path, settings) -> dict:
+    """AOVs that `lpv reference` wrote (npy folder or EXR), checked against --size."""
+    from . import aov_files
+    from .compare.mitsuba import REFERENCE_AOVS
+
+    aovs = aov_files.load(path)
+    missing = [n for n in REFERENCE_AOVS if n not in aovs]
+    if missing:
+        raise InputError(f"--reference {path} lacks the AOVs {', '.join(missing)}")
+    shapes = {a.shape for a in aovs.values()}
+    if shapes != {(settings.height, settings.width, 3)}:
+        raise InputError(f"--reference {path} is not {settings.width}x{settings.height} "
+                         f"(give the --size it was rendered at)")
+    return {n: aovs[n] for n in REFERENCE_AOVS}
 
 
 def _view(args) -> None:
@@ -308,16 +335,24 @@ def _view_arguments(p) -> None:
     p.add_argument("--target", default=None, help="point the camera looks at, x,y,z")
 
 
+def _aov_arguments(p) -> None:
+    from .aov_files import add_arguments
+
+    add_arguments(p)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="lpv", description="Global illumination by light propagation volumes.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     r = sub.add_parser("render", help="render a scene to PNG (and linear AOVs)")
     _common(r)
     r.add_argument("-o", "--output", default=None,
-                   help="PNG file (default out.png); with --frames: .mp4, .gif or numbered PNGs "
+                   help="PNG file (default out.png) or EXR (linear colour); with --frames: .mp4, .gif or numbered PNGs "
                         "such as frames/%%04d.png (default anim.mp4)")
     r.add_argument("--aovs", default=None, help="directory for color/direct/indirect/albedo/normal "
-                                                ".npy; with --frames, one folder per frame in it")
+                                                ".npy (or aovs.exr); with --frames, one folder "
+                                                "per frame in it")
+    _aov_arguments(r)
     r.add_argument("--frames", type=int, default=None,
                    help="with --animate: render N frames of the scene's animation")
     r.add_argument("--animate", action="store_true",
@@ -339,8 +374,10 @@ def build_parser() -> argparse.ArgumentParser:
     ref.add_argument("--spp", type=int, default=256, help="samples per pixel (%(default)s)")
     ref.add_argument("--bounces", type=int, default=1, help="indirect bounces (%(default)s)")
     ref.add_argument("--seed", type=int, default=0)
-    ref.add_argument("--aovs", required=True, help="directory for the .npy AOVs")
-    ref.add_argument("-o", "--output", default=None, help="also a tone-mapped PNG")
+    ref.add_argument("--aovs", required=True, help="directory for the AOVs (.npy or aovs.exr)")
+    ref.add_argument("-o", "--output", default=None,
+                     help="also a tone-mapped PNG, or an EXR of the linear colour")
+    _aov_arguments(ref)
     _view_arguments(ref)
     ref.set_defaults(run=_reference)
     c = sub.add_parser("compare", help="LPV against the Mitsuba reference, with metrics")
@@ -349,6 +386,11 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--seed", type=int, default=0)
     c.add_argument("--json", default=None, help="write the report as JSON")
     c.add_argument("--figure", default=None, help="write the comparison figure (PNG)")
+    c.add_argument("--reference", default=None,
+                   help="compare with the AOVs `lpv reference` saved (folder or .exr) instead of "
+                        "rendering them (the scene, view and --size must be the same)")
+    c.add_argument("--aovs", default=None, help="directory: each method's AOVs in a folder of its own")
+    _aov_arguments(c)
     c.set_defaults(run=_compare)
     v = sub.add_parser("view", help="interactive window (F1: keys); scripted with --frames")
     _common(v, size_default="960x540")

@@ -32,9 +32,11 @@ def _scores(test: dict, ref: dict) -> dict:
 
 
 def run_compare(scene: Scene, settings: Settings, spp: int, bounces: int = 1, seed: int = 0,
-                renderer: Renderer | None = None, progress: bool = True) -> tuple[dict, dict]:
-    """Render the LPV, the RSM gather, both baselines and the reference; return the JSON
-    report and the images (name -> dict of AOVs) for the figure."""
+                renderer: Renderer | None = None, progress: bool = True,
+                reference: dict | None = None) -> tuple[dict, dict]:
+    """Render the LPV, the RSM gather, both baselines and the reference (or take the given
+    `reference` AOVs, as `lpv reference` saved them); return the JSON report and the images
+    (name -> dict of AOVs) for the figure."""
     from .mitsuba import reference_aovs
 
     renderer = renderer or Renderer(settings)
@@ -54,8 +56,9 @@ def run_compare(scene: Scene, settings: Settings, spp: int, bounces: int = 1, se
     renderer.settings = settings
 
     t0 = time.perf_counter()
-    ref = reference_aovs(scene, scene.camera, settings.width, settings.height, spp,
-                         bounces=bounces, seed=seed, progress=progress)
+    ref = reference if reference is not None else reference_aovs(
+        scene, scene.camera, settings.width, settings.height, spp, bounces=bounces, seed=seed,
+        progress=progress)
     ref_seconds = time.perf_counter() - t0
 
     direct = lpv_frame.aovs["direct"]
