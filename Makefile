@@ -16,6 +16,7 @@ OPTIONAL_PACKAGES := libllvm19
 demo: setup
 	$(BIN)/lpv render cornell -o out/cornell.png --aovs out/cornell
 	$(BIN)/lpv render sunroom -o out/sunroom.png --aovs out/sunroom
+	$(BIN)/lpv render tests/data/BoxTextured/BoxTextured.gltf -o out/box.png
 
 test: setup
 	$(BIN)/python -m pytest -q
