@@ -27,6 +27,10 @@ def _material(m) -> str:
     maps = []
     if m.texture is not None:
         maps.append(f"base colour {m.texture.shape[1]}x{m.texture.shape[0]}")
+    if m.metal_rough is not None:
+        maps.append(f"metallicRoughness {m.metal_rough.shape[1]}x{m.metal_rough.shape[0]}")
+    if m.normal_map is not None:
+        maps.append(f"normal {m.normal_map.shape[1]}x{m.normal_map.shape[0]}")
     if m.opacity is not None:
         maps.append(f"alpha mask {m.opacity.shape[1]}x{m.opacity.shape[0]} "
                     f"(cutoff {m.alpha_cutoff:g})")

@@ -11,7 +11,7 @@ from ..scene.model import Material, Mesh
 from .programs import set_uniforms
 
 # Interleaved vertex attributes and their float counts.
-ATTRIBUTES = (("in_position", 3), ("in_normal", 3), ("in_uv", 2))
+ATTRIBUTES = (("in_position", 3), ("in_normal", 3), ("in_uv", 2), ("in_tangent", 4))
 
 
 class MeshBuffers:
@@ -59,7 +59,9 @@ def world_size(mesh: Mesh) -> float:
 
 
 def _interleaved(mesh: Mesh) -> bytes:
-    return np.hstack([mesh.positions, mesh.normals, mesh.uvs]).astype(np.float32).tobytes()
+    """Zero tangents for a mesh without: the G-buffer then leaves its normals unmapped."""
+    tangents = mesh.tangents if mesh.tangents is not None else np.zeros((len(mesh.positions), 4))
+    return np.hstack([mesh.positions, mesh.normals, mesh.uvs, tangents]).astype(np.float32).tobytes()
 
 
 class SceneBuffers:
@@ -70,8 +72,11 @@ class SceneBuffers:
         self._meshes: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
         self._textures: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
         self._opacities: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+        self._metal_rough: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+        self._normal_maps: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
         self.uploads = 0
         self.white = ctx.texture((1, 1), 3, np.ones(3, np.float32).tobytes(), dtype="f4")
+        self.flat = ctx.texture((1, 1), 3, np.array([0, 0, 1], np.float32).tobytes(), dtype="f4")
 
     def mesh(self, mesh: Mesh) -> MeshBuffers:
         buf = self._meshes.get(mesh)
@@ -106,6 +111,13 @@ class SceneBuffers:
         """The mipmapped opacity map of a masked material (one with `opacity`)."""
         return self._upload(self._opacities, material, material.opacity)
 
+    def _maps(self, material: Material) -> None:
+        """The metallicRoughness map on unit 2 and the normal map on unit 3 (white and flat
+        where the material has none)."""
+        mr, nm = material.metal_rough, material.normal_map
+        (self.white if mr is None else self._upload(self._metal_rough, material, mr)).use(2)
+        (self.flat if nm is None else self._upload(self._normal_maps, material, nm)).use(3)
+
     def draw(self, scene, program, materials: bool = True, min_size: float = 0.0):
         """Draw every mesh of `scene` with `program` (a SurfaceProgram): ranges of masked
         materials with its masked variant, the others with its opaque one; with
@@ -123,8 +135,11 @@ class SceneBuffers:
                     # roughness, metallic: read by the G-buffer alone (set_uniforms skips
                     # the names a program lacks)
                     set_uniforms(prog, {"albedo": mat.albedo, "albedo_map": 0,
-                                        "roughness": mat.roughness, "metallic": mat.metallic})
+                                        "roughness": mat.roughness, "metallic": mat.metallic,
+                                        "metal_rough_map": 2, "normal_map": 3,
+                                        "has_normal_map": mat.normal_map is not None})
                     self.texture(mat).use(location=0)
+                    self._maps(mat)
                 if mat.opacity is not None:
                     self.opacity(mat).use(location=1)
                     set_uniforms(prog, {"opacity_map": 1, "alpha_cutoff": mat.alpha_cutoff})

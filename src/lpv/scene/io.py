@@ -17,6 +17,7 @@ from .materials import convert, gltf_emissive_strengths
 from .model import Mesh, Scene
 from .obj_indices import check_obj_indices
 from .references import check_references
+from .tangents import vertex_tangents
 
 SUFFIXES = (".obj", ".gltf", ".glb")
 
@@ -79,8 +80,11 @@ def _convert(loaded, path: Path, auto_light: bool) -> Scene:
         uv = getattr(geom.visual, "uv", None)
         uvs = np.asarray(uv, np.float32) if uv is not None and len(uv) == len(geom.vertices) else None
         materials.append(convert(geom.visual, f"{geom_name}", path.parent, strengths))
+        tangents = (vertex_tangents(positions, normals, uvs, np.asarray(geom.faces))
+                    if materials[-1].normal_map is not None and uvs is not None else None)
         meshes.append(Mesh(positions=positions, normals=normals, indices=geom.faces, uvs=uvs,
-                           ranges=[(0, len(geom.faces), len(materials) - 1)], name=str(node)))
+                           ranges=[(0, len(geom.faces), len(materials) - 1)], name=str(node),
+                           tangents=tangents))
     if not meshes:
         raise InputError(f"{path}: the file contains no triangles")
     scene_lo = np.min([m.positions.min(0) for m in meshes], axis=0).astype(np.float64)

@@ -9,6 +9,7 @@ from .images import alpha, has_alpha, linear_rgb
 from .model import Material
 from .references import _gltf_json
 from .mtl import obj_opacity
+from .pbr_maps import metal_rough_map, normal_map
 
 GLTF_DEFAULT_CUTOFF = 0.5  # glTF 2.0's alphaCutoff when a MASK material gives none
 
@@ -44,8 +45,9 @@ def _metallic_roughness(mat) -> tuple[float, float]:
     a pbrMetallicRoughness block at all, and many files (trimesh's own exports, OBJ
     conversions) leave the factors out of materials meant as plain colours; taking the
     default literally would turn them all into metal. A file that gives either factor gets
-    glTF's default (1) for the other. metallicRoughnessTexture is not read: the factors
-    hold for the whole material."""
+    glTF's default (1) for the other. The metallicRoughness texture multiplies them where
+    it is drawn (pbr_maps.py; convert takes both defaults, 1, for a file with the map and
+    neither factor)."""
     rough, metal = getattr(mat, "roughnessFactor", None), getattr(mat, "metallicFactor", None)
     if rough is None and metal is None:
         return 1.0, 0.0
@@ -59,9 +61,13 @@ def convert(visual, name: str, folder: Path, emissive_strengths: dict | None = N
     gives for the material's name)."""
     mat = getattr(visual, "material", None)
     factor, image, opacity, cutoff = np.ones(4), None, None, GLTF_DEFAULT_CUTOFF
-    roughness, metallic = 1.0, 0.0
+    roughness, metallic, maps = 1.0, 0.0, (None, None)
     if mat is not None and (hasattr(mat, "baseColorFactor") or hasattr(mat, "baseColorTexture")):
         roughness, metallic = _metallic_roughness(mat)
+        maps = metal_rough_map(mat), normal_map(mat)
+        if (maps[0] is not None and getattr(mat, "roughnessFactor", None) is None
+                and getattr(mat, "metallicFactor", None) is None):
+            roughness, metallic = 1.0, 1.0  # glTF's defaults: the map alone decides
         if getattr(mat, "baseColorFactor", None) is not None:
             f = _unit_colour(mat.baseColorFactor)
             factor = np.append(f[:3], f[3] if len(f) > 3 else 1.0)
@@ -79,7 +85,8 @@ def convert(visual, name: str, folder: Path, emissive_strengths: dict | None = N
         opacity = None
     return Material(name=name, albedo=tuple(np.clip(factor[:3], 0.0, 1.0)), texture=texture,
                     opacity=opacity, alpha_cutoff=cutoff, roughness=roughness, metallic=metallic,
-                    emission=_gltf_emission(mat, emissive_strengths or {}))
+                    emission=_gltf_emission(mat, emissive_strengths or {}), metal_rough=maps[0],
+                    normal_map=maps[1])
 
 
 def _gltf_emission(mat, strengths: dict) -> tuple:

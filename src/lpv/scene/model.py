@@ -64,11 +64,16 @@ class Material:
     roughness: float = 1.0
     metallic: float = 0.0
     emission: tuple = (0.0, 0.0, 0.0)
+    # glTF's metallicRoughness texture as (H, W, 2) [roughness, metallic] in [0, 1], times
+    # the factors above; its normal texture as (H, W, 3) tangent-space unit normals (meshes
+    # drawn with it need Mesh.tangents). Same row order as `texture`.
+    metal_rough: np.ndarray | None = None
+    normal_map: np.ndarray | None = None
 
     @property
     def diffuse(self) -> bool:
         """Whether this is the plain Lambertian material (roughness 1, metallic 0)."""
-        return self.roughness == 1.0 and self.metallic == 0.0
+        return self.roughness == 1.0 and self.metallic == 0.0 and self.metal_rough is None
 
     def __post_init__(self):
         a = np.asarray(self.albedo, dtype=np.float64).reshape(-1)
@@ -96,10 +101,23 @@ class Material:
             if not 0.0 <= value <= 1.0:  # also rejects NaN
                 raise ValueError(f"material {self.name!r}: {name} must be in [0, 1]")
             setattr(self, name, value)
+        self.metal_rough = _map(self.metal_rough, 2, self.name, "metal_rough", 0.0, 1.0)
+        self.normal_map = _map(self.normal_map, 3, self.name, "normal_map", -1.0, 1.0)
         e = np.asarray(self.emission, dtype=np.float64).reshape(-1)
         if e.shape != (3,) or not np.all(np.isfinite(e)) or np.any(e < 0):
             raise ValueError(f"material {self.name!r}: emission must be 3 non-negative numbers")
         self.emission = tuple(float(x) for x in e)
+
+
+def _map(a, channels: int, material: str, name: str, low: float, high: float):
+    if a is None:
+        return None
+    a = np.ascontiguousarray(a, dtype=np.float32)
+    if a.ndim != 3 or a.shape[2] != channels or a.shape[0] < 1 or a.shape[1] < 1:
+        raise ValueError(f"material {material!r}: {name} must be (H, W, {channels})")
+    if not np.all(np.isfinite(a)) or a.min() < low or a.max() > high:
+        raise ValueError(f"material {material!r}: {name} must lie in [{low:g}, {high:g}]")
+    return a
 
 
 @dataclass(eq=False)
@@ -110,6 +128,8 @@ class Mesh:
     Triangles [ranges[i][0], ranges[i][1]) use material ranges[i][2] (index into
     Scene.materials). `transform`: the 4x4 affine object -> world matrix (column vectors,
     identity by default); normals go through transforms.normal_matrix of its linear part.
+    `tangents`: (V, 4) float32 unit tangents with the bitangent's sign in w (glTF's TANGENT),
+    for normal-mapped materials (scene/tangents.py makes them from the UVs); None: none.
     Meshes are compared by identity, so the renderer can keep one GPU copy per Mesh object
     for as long as the object lives: the vertex data is fixed once made, and a moving
     object changes its `transform` (Scene.set_transform), which costs no upload.
@@ -121,6 +141,7 @@ class Mesh:
     ranges: list = field(default_factory=list)
     name: str = "mesh"
     transform: np.ndarray | None = None
+    tangents: np.ndarray | None = None
 
     def __post_init__(self):
         self.positions = np.ascontiguousarray(self.positions, dtype=np.float32).reshape(-1, 3)
@@ -132,6 +153,10 @@ class Mesh:
         self.uvs = np.ascontiguousarray(self.uvs, dtype=np.float32).reshape(-1, 2)
         if len(self.normals) != nv or len(self.uvs) != nv:
             raise ValueError(f"mesh {self.name!r}: positions, normals and uvs differ in length")
+        if self.tangents is not None:
+            self.tangents = np.ascontiguousarray(self.tangents, dtype=np.float32).reshape(-1, 4)
+            if len(self.tangents) != nv or not np.all(np.isfinite(self.tangents)):
+                raise ValueError(f"mesh {self.name!r}: tangents must be (V, 4) finite numbers")
         if not np.all(np.isfinite(self.positions)) or not np.all(np.isfinite(self.normals)):
             raise ValueError(f"mesh {self.name!r}: non-finite vertex data")
         if self.indices.size and int(self.indices.max()) >= nv:

@@ -44,6 +44,11 @@ float shadow_texel(vec3 p) {
     return 2.0 * light_tan_half * distance(p, light_pos) / float(shadow_size);
 }
 
+// The angle [rad] between the pixel's normal-mapped normal and its geometric one (the
+// G-buffer albedo's alpha; 0 without a normal map): the slope the bias must cover may be
+// the geometric normal's, up to that much steeper than the mapped one's.
+float normal_tilt = 0.0;
+
 float visibility(vec3 p, vec3 n, vec3 to_light) {
     // Bias against shadow acne: a normal offset of 1 texel, up to 2.5 at grazing angles,
     // and 1e-4 of the window depth range in the comparison. The same for every kind of
@@ -51,6 +56,8 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
     // of a box around one, tests/test_point_shadow.py).
     float texel = shadow_texel(p);
     float slope = 1.0 - max(dot(n, to_light), 0.0);
+    if (normal_tilt > 0.0)
+        slope = 1.0 - cos(min(acos(clamp(dot(n, to_light), 0.0, 1.0)) + normal_tilt, 1.5707963));
     vec3 q = p + n * texel * (1.0 + 1.5 * slope);
 #if POINT_FACES
     // The face of the point itself: pushed along its normal it may leave that face's
@@ -80,6 +87,7 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
 void main() {
     Surface s = read_gbuffer(ivec2(gl_FragCoord.xy));
     if (!s.valid) discard;
+    normal_tilt = texelFetch(g_albedo, ivec2(gl_FragCoord.xy), 0).a;
     vec3 to_light;
     vec3 e_perp = light_incident(s.position, to_light);
     float cos_i = dot(s.normal, to_light);
