@@ -5,19 +5,19 @@ import sys
 
 import numpy as np
 import pytest
+from gltf_files import add_nodes, floor_glb, project, x_rotation
 from scipy.ndimage import uniform_filter
 
 import lpv
 from lpv.cli_lights import parse_light, parse_sun
 from lpv.errors import InputError
 
-from gltf_files import add_nodes, floor_glb, project, x_rotation
-
 LPV = [sys.executable, "-m", "lpv"]
 
 
 def run(*args):
-    return subprocess.run(LPV + list(args), capture_output=True, text=True, timeout=300)
+    return subprocess.run(LPV + list(args), capture_output=True, text=True, timeout=300,
+                          check=False)
 
 
 def test_sun_azimuth_and_elevation():
@@ -41,9 +41,9 @@ def test_point_and_spot_specs():
     assert parse_light("spot:0,4,0:0,0,0:7").cutoff_angle == 30  # the default cone
 
 
-@pytest.mark.parametrize("spec", ["point:1,2:3", "point:1,2,3", "point:1,2,3:-1", "spot:0,1,0:0,1,0:3",
-                                  "spot:0,1,0:0,0,0:3:95", "spot:0,1,0:0,0,0:3:20,30", "area:1",
-                                  "point:a,b,c:1"])
+@pytest.mark.parametrize("spec", ["point:1,2:3", "point:1,2,3", "point:1,2,3:-1",
+                                  "spot:0,1,0:0,1,0:3", "spot:0,1,0:0,0,0:3:95",
+                                  "spot:0,1,0:0,0,0:3:20,30", "area:1", "point:a,b,c:1"])
 def test_bad_light_specs(spec):
     with pytest.raises(InputError):
         parse_light(spec)

@@ -14,7 +14,8 @@ LPV = [sys.executable, "-m", "lpv"]
 
 
 def run(*args):
-    return subprocess.run(LPV + list(args), capture_output=True, text=True, timeout=300)
+    return subprocess.run(LPV + list(args), capture_output=True, text=True, timeout=300,
+                          check=False)
 
 
 def test_rgb_and_layers_round_trip_in_float_and_half(tmp_path):

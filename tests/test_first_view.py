@@ -2,12 +2,11 @@
 closed room and an open scene written by trimesh's OBJ exporter."""
 import numpy as np
 import trimesh
+from gltf_files import objects_obj, room_obj
 
 import lpv
 from lpv import Renderer, Settings
 from lpv.scene import first_view, occupancy
-
-from gltf_files import objects_obj, room_obj
 
 
 def test_closed_room_gets_a_camera_inside_and_a_lamp(tmp_path, ctx):

@@ -6,11 +6,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from gltf_files import project
 
 import lpv
 from lpv import Renderer, Settings
-
-from gltf_files import project
 
 DATA = Path(__file__).parent / "data"
 CAMERAS = DATA / "Cameras" / "Cameras.gltf"
@@ -54,11 +53,11 @@ def test_textured_box_sample_shows_its_texture(ctx):
 
 def test_info_lists_what_the_files_hold():
     out = subprocess.run([sys.executable, "-m", "lpv", "info", str(BOX)], capture_output=True,
-                         text=True, timeout=120)
+                         text=True, timeout=120, check=False)
     assert out.returncode == 0, out.stderr
     assert "triangles: 12" in out.stdout and "base colour 256x256" in out.stdout
     assert "lights: 0" in out.stdout and "lpv adds: directional" in out.stdout
     assert "bounds: (-0.5, -0.5, -0.5) to (0.5, 0.5, 0.5)" in out.stdout
     out = subprocess.run([sys.executable, "-m", "lpv", "info", str(CAMERAS)],
-                         capture_output=True, text=True, timeout=120)
+                         capture_output=True, text=True, timeout=120, check=False)
     assert "cameras: 1" in out.stdout and "camera0: at (0.5, 0.5, 3)" in out.stdout

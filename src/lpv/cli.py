@@ -206,8 +206,8 @@ def _compare(args) -> None:
     settings = _settings(args)
     scene = _load_view(args)
     reference = _saved_reference(args.reference, settings) if args.reference else None
-    report, images = run_compare(scene, settings, args.spp, bounces=settings.bounces, seed=args.seed,
-                                 reference=reference)
+    report, images = run_compare(scene, settings, args.spp, bounces=settings.bounces,
+                                 seed=args.seed, reference=reference)
     if args.aovs:
         for name, aovs in images.items():
             aov_files.save(Path(args.aovs) / name, aovs, args.aov_format, args.exr_precision)
@@ -347,7 +347,8 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("render", help="render a scene to PNG (and linear AOVs)")
     _common(r)
     r.add_argument("-o", "--output", default=None,
-                   help="PNG file (default out.png) or EXR (linear colour); with --frames: .mp4, .gif or numbered PNGs "
+                   help="PNG file (default out.png) or EXR (linear colour); with --frames: "
+                        ".mp4, .gif or numbered PNGs "
                         "such as frames/%%04d.png (default anim.mp4)")
     r.add_argument("--aovs", default=None, help="directory for color/direct/indirect/albedo/normal "
                                                 ".npy (or aovs.exr); with --frames, one folder "
@@ -389,7 +390,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--reference", default=None,
                    help="compare with the AOVs `lpv reference` saved (folder or .exr) instead of "
                         "rendering them (the scene, view and --size must be the same)")
-    c.add_argument("--aovs", default=None, help="directory: each method's AOVs in a folder of its own")
+    c.add_argument("--aovs", default=None,
+                   help="directory: each method's AOVs in a folder of its own")
     _aov_arguments(c)
     c.set_defaults(run=_compare)
     v = sub.add_parser("view", help="interactive window (F1: keys); scripted with --frames")

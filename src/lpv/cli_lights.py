@@ -83,11 +83,13 @@ def parse_light(text: str):
         return PointLight(position=position, intensity=_intensity(parts[1], "--light point"))
     if kind == "spot":
         if len(parts) not in (3, 4):
-            raise InputError(f"--light {text!r} is not spot:X,Y,Z:TX,TY,TZ:INTENSITY[:CUTOFF[,BEAM]]")
+            raise InputError(f"--light {text!r} is not "
+                             f"spot:X,Y,Z:TX,TY,TZ:INTENSITY[:CUTOFF[,BEAM]]")
         position = np.array(_numbers(parts[0], "--light spot position", (3,)))
         target = np.array(_numbers(parts[1], "--light spot target", (3,)))
         intensity = _intensity(parts[2], "--light spot")
-        cone = _numbers(parts[3], "--light spot cone", (1, 2)) if len(parts) == 4 else [DEFAULT_CUTOFF]
+        cone = ([DEFAULT_CUTOFF] if len(parts) == 3
+                else _numbers(parts[3], "--light spot cone", (1, 2)))
         if np.allclose(position, target):
             raise InputError(f"--light {text!r}: the spot's target is its position")
         beam = cone[1] if len(cone) == 2 else 0.75 * cone[0]

@@ -54,7 +54,7 @@ def read(path: str | Path) -> dict:
     try:
         with OpenEXR.File(str(path), separate_channels=True) as f:
             channels = {name: np.array(c.pixels) for name, c in f.channels().items()}
-    except Exception as exc:  # the bindings raise RuntimeError and others on bad files
+    except Exception as exc:  # noqa: BLE001 (the bindings raise RuntimeError and others)
         raise InputError(f"{path}: cannot read EXR ({str(exc).strip().splitlines()[0]})") from None
     layers: dict = {}
     for name, pixels in channels.items():

@@ -12,7 +12,7 @@ from lpv.compare import mitsuba as lm
 from lpv.compare.metrics import nrmse
 
 sys.path.insert(0, str(Path(__file__).parent.parent))
-from gltf_files import add_nodes, floor_glb, x_rotation  # noqa: E402
+from gltf_files import add_nodes, floor_glb, x_rotation
 
 if importlib.util.find_spec("mitsuba") is None:
     pytest.skip("Mitsuba 3 is not installed", allow_module_level=True)

@@ -61,7 +61,8 @@ def world_size(mesh: Mesh) -> float:
 def _interleaved(mesh: Mesh) -> bytes:
     """Zero tangents for a mesh without: the G-buffer then leaves its normals unmapped."""
     tangents = mesh.tangents if mesh.tangents is not None else np.zeros((len(mesh.positions), 4))
-    return np.hstack([mesh.positions, mesh.normals, mesh.uvs, tangents]).astype(np.float32).tobytes()
+    data = np.hstack([mesh.positions, mesh.normals, mesh.uvs, tangents])
+    return data.astype(np.float32).tobytes()
 
 
 class SceneBuffers:

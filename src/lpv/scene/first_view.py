@@ -64,8 +64,10 @@ def _floor_ceiling(grid: occupancy.Occupancy, point) -> tuple[float, float]:
     down, _ = grid.march(point, -UP[None])
     up, _ = grid.march(point, UP[None])
     y = float(point[1])
-    lo = y - down[0] if np.isfinite(down[0]) else float(grid.origin[1]) + grid.cell
-    hi = y + up[0] if np.isfinite(up[0]) else float(grid.origin[1]) + grid.cell * (grid.filled.shape[1] - 1)
+    bottom = float(grid.origin[1]) + grid.cell
+    top = float(grid.origin[1]) + grid.cell * (grid.filled.shape[1] - 1)
+    lo = y - down[0] if np.isfinite(down[0]) else bottom
+    hi = y + up[0] if np.isfinite(up[0]) else top
     return lo, hi
 
 

@@ -99,7 +99,7 @@ def _colour(value, what: str) -> np.ndarray:
 def convert_light(spec: dict, world: np.ndarray, what: str):
     """One KHR_lights_punctual light at a node's world matrix, in our radiometric units."""
     if not isinstance(spec, dict):
-        raise ValueError(f"{what} is not an object")
+        raise ValueError(f"{what} is not an object")  # noqa: TRY004 (InputError is a ValueError)
     kind = spec.get("type")
     colour = _colour(spec.get("color"), what)
     intensity = _number(spec.get("intensity"), 1.0, f"{what} intensity")
@@ -157,7 +157,7 @@ def read_extras(path: Path, lo: np.ndarray, hi: np.ndarray) -> GltfExtras:
 
     try:
         gltf = GLTF2().load(str(path))
-    except Exception as exc:  # pygltflib raises what its JSON and struct parsing raise
+    except Exception as exc:  # noqa: BLE001 (pygltflib raises what its JSON parsing raises)
         raise ValueError(f"cannot read its glTF nodes ({type(exc).__name__}: {exc})") from None
     specs = ((gltf.extensions or {}).get(LIGHTS_EXTENSION) or {}).get("lights") or []
     lights, notes, cameras = [], [], {}

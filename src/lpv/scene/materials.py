@@ -7,9 +7,9 @@ import numpy as np
 
 from .images import alpha, has_alpha, linear_rgb
 from .model import Material
-from .references import _gltf_json
 from .mtl import obj_opacity
 from .pbr_maps import metal_rough_map, normal_map
+from .references import _gltf_json
 
 GLTF_DEFAULT_CUTOFF = 0.5  # glTF 2.0's alphaCutoff when a MASK material gives none
 

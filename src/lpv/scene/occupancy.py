@@ -77,8 +77,9 @@ def build(scene, cells: int = CELLS) -> Occupancy:
         keep = a + b <= k
         bary = np.stack([a[keep], b[keep]], axis=1) / k           # (P, 2)
         group = tris[splits == k]
-        points = (group[:, None, 0] + bary[None, :, 0, None] * (group[:, None, 1] - group[:, None, 0])
-                  + bary[None, :, 1, None] * (group[:, None, 2] - group[:, None, 0]))
+        corner = group[:, None, 0]
+        points = (corner + bary[None, :, 0, None] * (group[:, None, 1] - corner)
+                  + bary[None, :, 1, None] * (group[:, None, 2] - corner))
         ijk = np.clip(grid.index(points.reshape(-1, 3)), 0, np.array(shape) - 1)
         flat = np.ravel_multi_index(ijk.T, shape)
         filled.reshape(-1)[flat] = True
