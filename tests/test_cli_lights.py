@@ -91,3 +91,14 @@ def test_sun_adds_to_the_scenes_lights():
     apply(scene, Namespace(no_file_lights=True, fov=50.0), [])
     # Nothing left: the first-view light stands in, so the picture is not black.
     assert len(scene.lights) == 1 and scene.camera.fov == 50.0
+
+
+def test_bad_gltf_light_in_a_file_exits_2_with_one_line(tmp_path):
+    bad = {"type": "spot", "spot": {"innerConeAngle": 0.9, "outerConeAngle": 0.4}}
+    path = add_nodes(floor_glb(tmp_path / "f.glb"), lights=[(bad, (0, 1, 0), x_rotation(-90))])
+    for command in ("render", "info"):
+        r = run(command, str(path), *(["--size", "16x16", "-o", str(tmp_path / "x.png")]
+                                      if command == "render" else []))
+        assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
+        assert "innerConeAngle" in r.stderr and str(path) in r.stderr
+    assert not (tmp_path / "x.png").exists()
