@@ -49,11 +49,14 @@ def _vector(text: str, flag: str):
 
 
 def _load_view(args):
-    """The scene, with its camera replaced by the preset or eye/target asked for."""
+    """The scene, with its camera replaced by the preset or eye/target asked for, and the
+    lights and field of view of the command line (lpv/cli_lights.py)."""
+    from . import cli_lights
     from .scene import load_scene
     from .scene.model import Camera
 
-    scene = load_scene(args.scene)
+    lights = cli_lights.parsed(args)  # bad flags fail before the file is read
+    scene = load_scene(args.scene, auto_light=False)
     if args.camera is not None:
         if args.camera not in scene.cameras:
             names = ", ".join(sorted(scene.cameras)) or "none"
@@ -67,32 +70,38 @@ def _load_view(args):
                                   fov=scene.camera.fov)
         except ValueError as exc:
             raise InputError(str(exc)) from None
+    cli_lights.apply(scene, args, lights)
     return scene
 
 
 def _render(args) -> None:
-    from . import output
+    from . import aov_files
     from .renderer import Renderer
 
     if args.frames is not None or args.animate:
         return _render_animation(args)
     settings = _settings(args)
     out = Path(args.output or "out.png")
-    _require_suffix(out, ".png")
+    aov_files.check_picture(out)
     if out.is_dir():
         raise InputError(f"output {out} is a directory")
     if args.aovs and Path(args.aovs).exists() and not Path(args.aovs).is_dir():
         raise InputError(f"--aovs {args.aovs} exists and is not a directory")
     scene = _load_view(args)
     frame = Renderer(settings).render(scene)
-    output.save_png(out, frame.image)
+    aov_files.save_picture(out, frame.image, frame.aovs["color"], args.exr_precision)
     if args.aovs:
-        output.save_aovs(args.aovs, frame.aovs)
+        aov_files.save(args.aovs, frame.aovs, args.aov_format, args.exr_precision)
     gi = (f"grid {settings.grid}^3, {_steps_text(settings, len(frame.grids))}"
           if settings.gi == "lpv" else f"gi {settings.gi}"
           + (f", {len(frame.grids)} x {settings.grid}^3" if frame.grids else ""))
-    print(f"{scene.name}: {settings.width}x{settings.height}, {gi}, "
+    print(f"{scene.name}: {settings.width}x{settings.height}, {gi}, {_exposure_text(frame)}, "
           f"{frame.timings['frame']:.0f} ms -> {out}" + (f" and AOVs in {args.aovs}" if args.aovs else ""))
+
+
+def _exposure_text(frame) -> str:
+    auto = " (automatic)" if frame.info.get("exposure_auto") else ""
+    return f"exposure {frame.info['exposure']:.3g}{auto}"
 
 
 def _steps_text(settings, cascades: int) -> str:
@@ -111,6 +120,8 @@ def _render_animation(args) -> None:
 
     if args.frames is None or not args.animate:
         raise InputError("an animation needs both --frames N and --animate")
+    if args.aov_format != "npy":
+        raise InputError("an animation's per-frame AOVs are .npy: leave out --aov-format")
     out = args.output or "anim.mp4"
     check_target(out)  # before anything is rendered
     if args.aovs and Path(args.aovs).exists() and not Path(args.aovs).is_dir():
@@ -162,8 +173,9 @@ def _write_json(path, data) -> None:
 
 
 def _reference(args) -> None:
-    from . import output
+    from . import aov_files
     from .compare.mitsuba import reference_halves
+    from .exposure import auto_exposure
     from .reference import tonemap
     from .settings import parse_size
 
@@ -171,21 +183,24 @@ def _reference(args) -> None:
     if args.spp < 2 or args.spp % 2 or args.bounces < 0:
         raise InputError("--spp must be even and at least 2 (two halves of spp/2) and "
                          "--bounces at least 0")
-    _require_suffix(args.output, ".png")
+    aov_files.check_picture(args.output)
     scene = _load_view(args)
     pair = reference_halves(scene, scene.camera, width, height, args.spp, bounces=args.bounces,
                             seed=args.seed)
     # The mean under the AOV names `lpv render` writes; the independent halves in a/ and b/.
-    output.save_aovs(args.aovs, pair.mean)
-    output.save_aovs(Path(args.aovs) / "a", pair.a)
-    output.save_aovs(Path(args.aovs) / "b", pair.b)
+    aov_files.save(args.aovs, pair.mean, args.aov_format, args.exr_precision)
+    for half, aovs in (("a", pair.a), ("b", pair.b)):
+        aov_files.save(Path(args.aovs) / half, aovs, args.aov_format, args.exr_precision)
     if args.output:
-        output.save_png(args.output, tonemap(pair.mean["color"], scene.exposure))
+        color = pair.mean["color"]
+        exposure = scene.exposure if scene.exposure is not None else auto_exposure(color)
+        aov_files.save_picture(args.output, tonemap(color, exposure), color, args.exr_precision)
     print(f"{scene.name}: Mitsuba {width}x{height}, {args.spp} spp (two halves), "
           f"{args.bounces} bounce(s) -> AOVs in {args.aovs} (halves in {args.aovs}/a, /b)")
 
 
 def _compare(args) -> None:
+    from . import aov_files
     from .compare.figure import save_figure
     from .compare.report import run_compare, score_lines
     from .output import write_atomically
@@ -196,7 +211,12 @@ def _compare(args) -> None:
     _require_suffix(args.figure, ".png")
     settings = _settings(args)
     scene = _load_view(args)
-    report, images = run_compare(scene, settings, args.spp, bounces=settings.bounces, seed=args.seed)
+    reference = _saved_reference(args.reference, settings) if args.reference else None
+    report, images = run_compare(scene, settings, args.spp, bounces=settings.bounces,
+                                 seed=args.seed, reference=reference)
+    if args.aovs:
+        for name, aovs in images.items():
+            aov_files.save(Path(args.aovs) / name, aovs, args.aov_format, args.exr_precision)
     if args.json:
         _write_json(args.json, report)
     if args.figure:
@@ -205,8 +225,30 @@ def _compare(args) -> None:
         print(line)
 
 
+def _saved_reference(path, settings):
+    """The reference pair that `lpv reference` wrote in folder `path` (the halves in a/
+    and b/, .npy or aovs.exr), checked against --size."""
+    from . import aov_files
+    from .compare.mitsuba import REFERENCE_AOVS, ReferencePair
+
+    halves = []
+    for half in ("a", "b"):
+        folder = Path(path) / half
+        if not folder.is_dir():
+            raise InputError(f"--reference {path} has no {half}/: give a folder that "
+                             f"`lpv reference` wrote (its two halves measure its noise)")
+        aovs = aov_files.load(folder)
+        missing = [n for n in REFERENCE_AOVS if n not in aovs]
+        if missing:
+            raise InputError(f"--reference {folder} lacks the AOVs {', '.join(missing)}")
+        if {a.shape for a in aovs.values()} != {(settings.height, settings.width, 3)}:
+            raise InputError(f"--reference {path} is not {settings.width}x{settings.height} "
+                             f"(give the --size it was rendered at)")
+        halves.append({n: aovs[n] for n in REFERENCE_AOVS})
+    return ReferencePair(*halves, spp=0)
+
+
 def _view(args) -> None:
-    from .scene import load_scene
     from .viewer import run_view
     from .viewer.app import Script
     from .viewer.display import VIEWS
@@ -225,7 +267,7 @@ def _view(args) -> None:
     if args.ssaa != 1:
         raise InputError("lpv view does not supersample: --ssaa is for render, bench and compare")
     settings = _settings(args)
-    scene = load_scene(args.scene)
+    scene = _load_view(args)
     script = Script(args.frames, args.orbit_light, args.orbit_camera, args.light_elevation,
                     args.screenshot, args.aovs)
     viewer = run_view(scene, settings, args.backend, not args.no_vsync, args.view,
@@ -233,6 +275,15 @@ def _view(args) -> None:
     if args.frames is not None:
         print(f"{scene.name}: {viewer.frames} frames at {settings.width}x{settings.height}, "
               f"{viewer.mean_fps:.1f} fps" + (f" -> {args.screenshot}" if args.screenshot else ""))
+
+
+def _info(args) -> None:
+    from .info import describe
+    from .scene import first_view, load_scene
+
+    scene = load_scene(args.scene, auto_light=False)
+    added = first_view.first_light(scene, scene.camera) if not scene.lights else None
+    print("\n".join(describe(scene, added)))
 
 
 def _scenes(args) -> None:
@@ -295,10 +346,19 @@ def _common(p, size_default="640x360"):
 
 
 def _view_arguments(p) -> None:
-    """--camera, --eye, --target (read by _load_view)."""
+    """--camera, --eye, --target, and cli_lights' flags (read by _load_view)."""
+    from . import cli_lights
+
+    cli_lights.add_arguments(p)
     p.add_argument("--camera", default=None, help="a camera preset of the scene (see `lpv scenes`)")
     p.add_argument("--eye", default=None, help="camera position x,y,z (overrides the preset's)")
     p.add_argument("--target", default=None, help="point the camera looks at, x,y,z")
+
+
+def _aov_arguments(p) -> None:
+    from .aov_files import add_arguments
+
+    add_arguments(p)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -307,10 +367,13 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("render", help="render a scene to PNG (and linear AOVs)")
     _common(r)
     r.add_argument("-o", "--output", default=None,
-                   help="PNG file (default out.png); with --frames: .mp4, .gif or numbered PNGs "
+                   help="PNG file (default out.png) or EXR (linear colour); with --frames: "
+                        ".mp4, .gif or numbered PNGs "
                         "such as frames/%%04d.png (default anim.mp4)")
     r.add_argument("--aovs", default=None, help="directory for color/direct/indirect/albedo/normal "
-                                                ".npy; with --frames, one folder per frame in it")
+                                                ".npy (or aovs.exr); with --frames, one folder "
+                                                "per frame in it")
+    _aov_arguments(r)
     r.add_argument("--frames", type=int, default=None,
                    help="with --animate: render N frames of the scene's animation")
     r.add_argument("--animate", action="store_true",
@@ -334,8 +397,11 @@ def build_parser() -> argparse.ArgumentParser:
     ref.add_argument("--bounces", type=int, default=1, help="indirect bounces (%(default)s)")
     ref.add_argument("--seed", type=int, default=0)
     ref.add_argument("--aovs", required=True,
-                     help="directory for the .npy AOVs (the mean; the halves in a/ and b/)")
-    ref.add_argument("-o", "--output", default=None, help="also a tone-mapped PNG")
+                     help="directory for the AOVs (.npy or aovs.exr: the mean; the halves in "
+                          "a/ and b/)")
+    ref.add_argument("-o", "--output", default=None,
+                     help="also a tone-mapped PNG, or an EXR of the linear colour")
+    _aov_arguments(ref)
     _view_arguments(ref)
     ref.set_defaults(run=_reference)
     c = sub.add_parser("compare", help="LPV against the Mitsuba reference, with metrics")
@@ -345,6 +411,13 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--seed", type=int, default=0)
     c.add_argument("--json", default=None, help="write the report as JSON")
     c.add_argument("--figure", default=None, help="write the comparison figure (PNG)")
+    c.add_argument("--reference", default=None,
+                   help="compare with the reference `lpv reference --aovs DIR` saved (DIR, with "
+                        "its halves in a/ and b/) instead of rendering it (the scene, view and "
+                        "--size must be the same)")
+    c.add_argument("--aovs", default=None,
+                   help="directory: each method's AOVs in a folder of its own")
+    _aov_arguments(c)
     c.set_defaults(run=_compare)
     v = sub.add_parser("view", help="interactive window (F1: keys); scripted with --frames")
     _common(v, size_default="960x540")
@@ -366,6 +439,9 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--orbit-camera", type=float, default=0.0, metavar="DEG",
                    help="orbit the camera about the scene's vertical axis by DEG per frame")
     v.set_defaults(run=_view)
+    i = sub.add_parser("info", help="list a scene's meshes, materials, lights, cameras, bounds")
+    i.add_argument("scene", help="built-in scene name or .obj/.gltf/.glb file")
+    i.set_defaults(run=_info)
     s = sub.add_parser("scenes", help="list the built-in scenes")
     s.set_defaults(run=_scenes)
     return parser

@@ -37,8 +37,7 @@ def render(renderer, scene, camera, aovs, image: bool):
         renderer.settings = s
     t0 = time.perf_counter()
     filtered = {name: box_filter(frame.aovs[name], n) for name in wanted}
-    picture = (tonemap(filtered["color"], s.exposure if s.exposure is not None else scene.exposure)
-               if image else None)
+    picture = tonemap(filtered["color"], frame.info["exposure"]) if image else None
     timings = dict(frame.timings)
     timings["downsample"] = (time.perf_counter() - t0) * 1e3
     timings["frame"] += timings["downsample"]

@@ -74,10 +74,12 @@ def _render_timed(renderer: Renderer, scene: Scene, settings: Settings):
 
 
 def run_compare(scene: Scene, settings: Settings, spp: int, bounces: int = 1, seed: int = 0,
-                renderer: Renderer | None = None, progress: bool = True) -> tuple[dict, dict]:
+                renderer: Renderer | None = None, progress: bool = True,
+                reference=None) -> tuple[dict, dict]:
     """Render every GI method (settings.gi's first: the report's `method`), both
-    baselines and the reference (spp in two halves); return the JSON report and the images
-    (name -> dict of AOVs; "reference": the halves' mean) for the figure."""
+    baselines and the reference (spp in two halves), or take `reference`, a
+    mitsuba.ReferencePair as `lpv reference` saved it; return the JSON report and the
+    images (name -> dict of AOVs; "reference": the halves' mean) for the figure."""
     from .mitsuba import reference_halves
 
     renderer = renderer or Renderer(settings)
@@ -96,8 +98,9 @@ def run_compare(scene: Scene, settings: Settings, spp: int, bounces: int = 1, se
     renderer.settings = settings
 
     t0 = time.perf_counter()
-    pair = reference_halves(scene, scene.camera, settings.width, settings.height, spp,
-                            bounces=bounces, seed=seed, progress=progress)
+    pair = reference if reference is not None else reference_halves(
+        scene, scene.camera, settings.width, settings.height, spp, bounces=bounces, seed=seed,
+        progress=progress)
     ref_seconds = time.perf_counter() - t0
 
     direct = main.aovs["direct"]
