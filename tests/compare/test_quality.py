@@ -69,13 +69,17 @@ def test_report_has_finite_scores_for_every_method(cornell_report):
 # VPLs' lobes, 0.768 with the 2-band blocking potential alone, 1.411 before the geometry
 # volume). Most of the LPV's error: the light stays near where it starts; of the
 # reference's indirect light the floor gets 0.34, the walls 0.38-0.43, the ceiling 0.23.
+# gathered (--gi gathered): 0.210 / 0.245 / 0.339.
 CORNELL_GATES = {"lpv": {"nrmse_total": 0.59, "nrmse_indirect": 1.31},
+                 "gathered": {"nrmse_total": 0.24, "nrmse_indirect": 0.27},
                  "rsm_gather": {"nrmse_total": 0.26, "nrmse_indirect": 0.35},
                  "direct_only": {"nrmse_direct": 0.38}}
 # sunroom measured: lpv 0.214 / 1.396 / 0.208, rsm_gather 0.195 / 0.171 / 0.208, direct
 # only 0.222, ambient 0.210; noise floor 0.020 / 0.267 / 0.011. The LPV scores no better
 # than no indirect light; its direct error is the shadow map (0.127 at --ssaa 4).
+# gathered: 0.196 / 0.342 / 0.208.
 SUNROOM_GATES = {"lpv": {"nrmse_total": 0.24, "nrmse_indirect": 1.54},
+                 "gathered": {"nrmse_total": 0.22, "nrmse_indirect": 0.38},
                  "rsm_gather": {"nrmse_total": 0.22, "nrmse_indirect": 0.19},
                  "direct_only": {"nrmse_direct": 0.23}}
 
