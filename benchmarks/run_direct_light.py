@@ -1,0 +1,102 @@
+"""Direct light against Mitsuba, noise-corrected: how well the shadow maps place the sun's
+(and cornell's spot's) shadow edges.
+
+    .venv/bin/python benchmarks/run_direct_light.py [--scenes sunroom cornell]
+        [--set shadow_cascades=0 --set shadow_cascades=4 ...] [--ssaa 1 4] [--out FILE.json]
+
+The reference is two independently seeded Mitsuba halves a and b (`--spp` each, cached by
+lpv.compare.mitsuba.reference_aovs); the error of a test image t is
+    sqrt(max(0, MSE(t, (a+b)/2) - MSE(a, b)/4)) / mean((a+b)/2),
+which removes the reference's own noise (MSE(a, b)/4 is that of their mean) from the score.
+`--ssaa N` renders at N x N the size and box-filters each N x N block to one pixel (the
+reference's film uses a box filter too). Each --set is one variant (comma-separated
+settings, e.g. shadow_cascades=4,shadow_map=2048); every variant meets the same references.
+Renders use gi none: the direct light does not depend on the indirect.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+import lpv
+from lpv.compare.mitsuba import reference_aovs
+
+
+def corrected_nrmse(test: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """(noise-corrected NRMSE of test against the mean of halves a and b, the reference's
+    own noise floor sqrt(MSE(a, b)/4) / mean)."""
+    test, a, b = (np.asarray(x, np.float64) for x in (test, a, b))
+    ref = (a + b) / 2
+    noise = np.mean((a - b) ** 2) / 4
+    err = np.mean((test - ref) ** 2) - noise
+    return float(np.sqrt(max(err, 0.0)) / ref.mean()), float(np.sqrt(noise) / ref.mean())
+
+
+def box_down(image: np.ndarray, n: int) -> np.ndarray:
+    """Mean of each n x n block of an (H n, W n, 3) image."""
+    if n == 1:
+        return image
+    h, w = image.shape[0] // n, image.shape[1] // n
+    return image.reshape(h, n, w, n, -1).mean(axis=(1, 3))
+
+
+def parse_variant(text: str) -> dict:
+    out = {}
+    for item in filter(None, text.split(",")):
+        key, _, value = item.partition("=")
+        out[key.strip()] = None if value == "None" else int(value)
+    return out
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--scenes", nargs="+", default=["sunroom", "cornell"])
+    parser.add_argument("--size", type=int, default=256, help="square image side (256)")
+    parser.add_argument("--spp", type=int, default=512, help="spp of each reference half (512)")
+    parser.add_argument("--ssaa", type=int, nargs="+", default=[1, 4])
+    parser.add_argument("--set", action="append", default=None, metavar="K=V,...",
+                        help="a variant of the settings (repeatable; default: the defaults)")
+    parser.add_argument("--out", default=None)
+    args = parser.parse_args()
+    variants = args.set or [""]
+    rows = []
+    for name in args.scenes:
+        scene = lpv.load_scene(name)
+        a, b = (reference_aovs(scene, scene.camera, args.size, args.size, args.spp, seed=seed,
+                               progress=False)["direct"] for seed in (1, 2))
+        renderer = None
+        for variant in variants:
+            for n in args.ssaa:
+                side = args.size * n
+                settings = replace(lpv.Settings(width=side, height=side, gi="none"),
+                                   **parse_variant(variant))
+                if renderer is None:
+                    renderer = lpv.Renderer(settings)
+                renderer.settings = settings
+                renderer.render(scene, aovs=("direct",), image=False)  # compile
+                t0 = time.perf_counter()
+                frame = renderer.render(scene, aovs=("direct",), image=False)
+                ms = (time.perf_counter() - t0) * 1e3
+                err, floor = corrected_nrmse(box_down(frame.aovs["direct"], n), a, b)
+                row = {"scene": name, "variant": variant or "defaults", "ssaa": n,
+                       "direct_nrmse": round(err, 4), "reference_noise": round(floor, 4),
+                       "shadow_ms": round(frame.timings.get("shadow", float("nan")), 2),
+                       "frame_ms": round(ms, 1)}
+                rows.append(row)
+                print(f"{name:8s} {row['variant']:40s} ssaa {n}x{n}: direct {err:.4f} "
+                      f"(reference noise {floor:.4f}), frame {ms:.0f} ms", flush=True)
+        renderer.release()
+    report = {"size": args.size, "reference_spp": [args.spp, args.spp], "rows": rows,
+              "renderer": frame.info["renderer"]}
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(json.dumps(report, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
