@@ -38,8 +38,8 @@ def _map_bytes(renderer, frame, frame_lights) -> dict:
     """GPU memory of this frame's shadow maps and RSMs (all cascades' RSM views)."""
     views = frame.info["lights"]
     passes = renderer._sized["shadow"][1]
-    points = sum(isinstance(light, lpv.PointLight) and light.shadows for light in frame_lights)
-    shadow = passes.maps[:views - 6 * points] + passes.atlases[:points]
+    mapped = sum(not isinstance(light, lpv.PointLight) or light.shadows for light in frame_lights)
+    shadow = passes.maps[:mapped]  # one map (a point light's: its faces' atlas) per light
     rsms = renderer._sized["rsm"][1].maps[:frame.info["rsm_maps"]]  # rendered this frame
     return {"shadow_views": views, "shadow_bytes": sum(_texture_bytes(t) for t in shadow),
             "rsms": len(rsms), "rsm_bytes": sum(_texture_bytes(t) for r in rsms

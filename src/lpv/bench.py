@@ -17,7 +17,8 @@ def settings_record(settings: Settings, cascades: int) -> dict:
     its nested_iterations are None)."""
     return {"grid": settings.grid, "iterations": settings.steps,
             "nested_iterations": nested_steps(settings.steps, cascades),
-            "rsm": settings.rsm, "shadow_map": settings.shadow_map, "gi": settings.gi,
+            "rsm": settings.rsm, "shadow_map": settings.shadow_map,
+            "shadow_cascades": settings.shadow_cascades, "gi": settings.gi,
             "occlusion": settings.occlusion, "damping": settings.damping,
             "bounces": settings.bounces, "glossy": settings.glossy,
             "cascades": cascades, "snap": settings.snap}

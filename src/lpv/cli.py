@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from .errors import GLContextError, InputError
+from .settings import SHADOW_CASCADES
 
 DEFAULT_SCENE = "cornell"
 
@@ -33,7 +34,8 @@ def _settings(args):
                     cascade_extent=args.cascade_extent, snap=not args.no_snap,
                     camera_surfels=not args.no_camera_surfels, glossy=not args.no_glossy,
                     max_lights=args.max_lights, light_cutoff=args.light_cutoff,
-                    lamp_bounce=not args.inject_lamps)
+                    lamp_bounce=not args.inject_lamps,
+                    shadow_cascades=args.shadow_cascades)
 
 
 def _vector(text: str, flag: str):
@@ -246,6 +248,9 @@ def _common(p, size_default="640x360"):
                    help="propagation steps (default: the grid size)")
     p.add_argument("--rsm", type=int, default=256, help="RSM side in texels (256)")
     p.add_argument("--shadow-map", type=int, default=1024, help="shadow map side (1024)")
+    p.add_argument("--shadow-cascades", type=int, default=SHADOW_CASCADES,
+                   help="shadow maps of shadow-map^2 per sun, fitted to the view; 0: one "
+                        "over the whole scene (%(default)s)")
     p.add_argument("--exposure", type=float, default=None, help="tone-mapping exposure")
     p.add_argument("--gi", default="lpv", help="indirect light: lpv (default), rsm-gather "
                                                "(brute force, slow), none")

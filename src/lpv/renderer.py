@@ -12,7 +12,7 @@ from .errors import InputError
 from .gpu import context as glctx
 from .gpu.brdf_table import make_brdf_table
 from .gpu.lamp_buffer import LampBuffer
-from .gpu.lights import follows_focus, light_views
+from .gpu.lights import follows_focus, light_views, shadow_views
 from .gpu.meshes import SceneBuffers
 from .gpu.passes.direct import DirectPass
 from .gpu.passes.emission import EmissionPass
@@ -168,6 +168,10 @@ class Renderer:
         # shadows has none here).
         own = [light_views(light, lo, hi) for light in scene.lights]
         views = [v for light_own in own for v in light_own]
+        # Shadow maps: a sun's fitted to what the camera sees (its cascades), the rest as own.
+        shadowed = [v for light, light_own in zip(scene.lights, own)
+                    for v in shadow_views(light, light_own, lo, hi, camera, s.width / s.height,
+                                          s.shadow_cascades, s.shadow_map)]
         count = cascades.count_for(s.cascades, lo, hi, camera)
         grids = (cascades.place(lo, hi, camera, s.grid, count, s.cascade_extent, s.snap)
                  if s.gi == "lpv" else [])
@@ -200,13 +204,13 @@ class Renderer:
         with timer("gbuffer"):
             gbuffer.run(self.buffers, scene, camera, near, far)
         with timer("shadow"):
-            shadow_maps = shadow.run(self.buffers, scene, views)
+            shadow_maps = shadow.run(self.buffers, scene, shadowed)
         with timer("rsm"):
             rsms = rsm.run(self.buffers, scene, rsm_views, rsm_min_sizes)
         lights = len(views)  # RSMs per cascade
         self._vpl_maps = rsms[-lights:] if lights else []  # the coarsest sees the whole scene
         with timer("direct"):
-            direct.run(gbuffer, shadow_maps, views, s.shadow_map, camera.position, table)
+            direct.run(gbuffer, shadow_maps, shadowed, s.shadow_map, camera.position, table)
         bounce = self._lamps_and_emission(scene, lamps, gbuffer, direct, camera)
         volumes = None
         if s.gi == "lpv":

@@ -14,6 +14,7 @@ MAX_MAP = 8192
 MAX_LIGHTS = 1 << 20  # unshadowed point lights per frame: 32 MiB of lamp buffer
 MAX_CASCADES = 8  # also the length of the shaders' cascade arrays (gpu/volume.py)
 GI_MODES = ("lpv", "rsm-gather", "none")
+SHADOW_CASCADES = 4  # benchmarks/README.md, "Sun shadows fitted to the view"
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -35,6 +36,9 @@ class Settings:
     iterations: int | None = None
     rsm: int = 256            # reflective shadow map side: rsm^2 VPLs per light
     shadow_map: int = 1024    # shadow map side for direct light
+    # A sun's shadow maps (each shadow_map^2): cascades fitted to slices of the camera's
+    # view (lpv/shadow_cascades.py), or 0: one map over the whole scene.
+    shadow_cascades: int = SHADOW_CASCADES
     exposure: float | None = None  # None: the scene's own exposure
     # Indirect light: "lpv" (the propagation volume), "rsm-gather" (every pixel gathers from
     # gather_vpls^2 VPLs per light, at most rsm^2, without visibility: slow, a yardstick) or
@@ -94,7 +98,7 @@ class Settings:
                 raise InputError(message)
 
         for name in ("width", "height", "grid", "iterations", "rsm", "shadow_map", "bounces",
-                     "cascades", "max_lights"):
+                     "cascades", "max_lights", "shadow_cascades"):
             value = getattr(self, name)
             check(value is None and name in ("iterations", "cascades")
                   or isinstance(value, int) and not isinstance(value, bool),
@@ -116,6 +120,8 @@ class Settings:
               "bounces above 1 need occlusion: light is reflected where the geometry volume blocks it")
         check(self.cascades is None or 0 <= self.cascades <= MAX_CASCADES,
               f"cascades must be between 0 and {MAX_CASCADES}, got {self.cascades}")
+        check(0 <= self.shadow_cascades <= MAX_CASCADES,
+              f"shadow cascades must be between 0 and {MAX_CASCADES}, got {self.shadow_cascades}")
         check(self.cascade_extent is None or (isinstance(self.cascade_extent, (int, float))
                                               and 0 < self.cascade_extent < float("inf")),
               f"cascade extent must be a positive length, got {self.cascade_extent!r}")

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import transforms
+from .. import shadow_cascades, transforms
 from ..scene.model import DirectionalLight, PointLight, SpotLight
 
 DIRECTIONAL, SPOT, POINT = 0, 1, 2
@@ -56,12 +56,14 @@ _REMEMBERED: dict = {}
 
 def view_groups(views: list[LightView]) -> list[list[LightView]]:
     """The views light by light, in order: a shadowed point light's six cube faces together
-    (face order, as point_faces makes them), every other view alone."""
+    (face order, as point_faces makes them), a sun's shadow cascades together (nearest
+    first, as cascade_views makes them), every other view alone."""
     groups, i = [], 0
     while i < len(views):
-        size = FACES if views[i].kind == POINT else 1
+        size = FACES if views[i].kind == POINT else views[i].uniforms.get("light_cascades", 1)
         group = views[i:i + size]
-        assert size == 1 or [v.uniforms["light_face"] for v in group] == list(range(FACES))
+        key = "light_face" if views[i].kind == POINT else "light_cascade"
+        assert size == 1 or [v.uniforms[key] for v in group] == list(range(size))
         groups.append(group)
         i += size
     return groups
@@ -109,26 +111,16 @@ def light_view(light, lo: np.ndarray, hi: np.ndarray, focus=None, texels: int | 
     centre = (lo + hi) / 2
     radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-6)
     if isinstance(light, DirectionalLight):
-        d = light.direction
         half = radius
         if focus is not None:
             centre, half = np.asarray(focus[0], np.float64), min(float(focus[1]), radius)
-        basis = transforms.look_at(np.zeros(3), d, (0, 1, 0))[:2, :3]  # right, up
         if texels:
+            basis = shadow_cascades.light_basis(light.direction)
             texel = 2 * half / texels
             across = basis @ centre
             centre = centre + basis.T @ (np.round(across / texel) * texel - across)
-        along = (transforms.box_corners(lo, hi) - centre) @ d  # the scene's depth along d
-        margin = 0.25 * radius
-        eye = centre + d * (float(along.min()) - margin)
-        view = transforms.look_at(eye, eye + d, (0, 1, 0))
-        proj = transforms.orthographic(half, half, 0.5 * margin,
-                                       float(along.max() - along.min()) + 1.5 * margin)
-        # Every RSM texel covers (2 half / N)^2 perpendicular to the light (set per RSM size).
-        uniforms = dict(light_kind=DIRECTIONAL, light_dir=d, light_pos=eye,
-                        light_power=light.irradiance, light_half_extent=half)
-        max_flux = float(np.max(light.irradiance)) * (2 * half) ** 2
-    elif isinstance(light, SpotLight):
+        return _sun_view(light, lo, hi, centre, half)
+    if isinstance(light, SpotLight):
         p, d = light.position, light.direction
         far = float(np.max(np.linalg.norm(transforms.box_corners(lo, hi) - p, axis=1))) * 1.01
         near = max(far * 1e-3, 1e-4)
@@ -144,3 +136,48 @@ def light_view(light, lo: np.ndarray, hi: np.ndarray, focus=None, texels: int | 
         raise TypeError(f"light_view takes a directional or spot light, not "
                         f"{type(light).__name__} (light_views takes every kind)")
     return LightView(uniforms["light_kind"], proj @ view, uniforms, max_flux)
+
+
+def _sun_view(light: DirectionalLight, lo, hi, centre: np.ndarray, half: float) -> LightView:
+    """The sun's orthographic view of the square of half side `half` across its direction
+    around `centre`, reaching from in front of the scene box [lo, hi] (towards the sun) to
+    behind it, so that every occluder between a point of the square and the sun is in it."""
+    d = light.direction
+    radius = max(float(np.linalg.norm(np.asarray(hi) - lo)) / 2, 1e-6)
+    along = (transforms.box_corners(lo, hi) - centre) @ d  # the scene's depth along d
+    margin = 0.25 * radius
+    eye = centre + d * (float(along.min()) - margin)
+    view = transforms.look_at(eye, eye + d, (0, 1, 0))
+    proj = transforms.orthographic(half, half, 0.5 * margin,
+                                   float(along.max() - along.min()) + 1.5 * margin)
+    # Every RSM texel covers (2 half / N)^2 perpendicular to the light (set per RSM size).
+    uniforms = {"light_kind": DIRECTIONAL, "light_dir": d, "light_pos": eye,
+                "light_power": light.irradiance, "light_half_extent": half}
+    max_flux = float(np.max(light.irradiance)) * (2 * half) ** 2
+    return LightView(DIRECTIONAL, proj @ view, uniforms, max_flux)
+
+
+def cascade_views(light: DirectionalLight, lo, hi, camera, aspect: float, count: int,
+                  texels: int) -> list[LightView]:
+    """A sun's shadow views fitted to what `camera` (image width / height `aspect`) sees of
+    the box [lo, hi]: `count` cascades, nearest first (lpv/shadow_cascades.py), each a
+    texel-snapped square of `texels`^2 that the direct pass picks per pixel. Their uniforms
+    number them: light_cascade c of light_cascades (view_groups keeps them together)."""
+    fits = shadow_cascades.cascade_fits(camera, aspect, lo, hi, light.direction, count, texels)
+    basis = shadow_cascades.light_basis(light.direction)
+    views = []
+    for c, (centre, half) in enumerate(fits):
+        view = _sun_view(light, lo, hi, basis.T @ centre, half)
+        view.uniforms.update(light_cascade=c, light_cascades=count)
+        views.append(view)
+    return views
+
+
+def shadow_views(light, own: list[LightView], lo, hi, camera, aspect: float, cascades: int,
+                 texels: int) -> list[LightView]:
+    """The views a light's shadow maps are rendered from for the direct light: a sun's
+    cascades fitted to the camera (cascade_views) unless `cascades` is 0, else the light's
+    own views of the whole scene, `own` (light_views)."""
+    if cascades and isinstance(light, DirectionalLight):
+        return cascade_views(light, lo, hi, camera, aspect, cascades, texels)
+    return own

@@ -3,10 +3,13 @@ materials through the microfacet BRDF (brdf.glsl) where a BRDF table is given.""
 from __future__ import annotations
 
 import moderngl
+import numpy as np
 
 from ... import transforms
+from ...settings import MAX_CASCADES
 from ..lights import POINT, view_groups
 from ..programs import Programs, set_uniforms
+from .shadow import group_tiles
 
 
 class DirectPass:
@@ -15,16 +18,18 @@ class DirectPass:
         self.radiance = ctx.texture(size, 4, dtype="f4")
         self.fbo = ctx.framebuffer([self.radiance])
         self.programs = programs
-        # Per (glossy, point faces) variant: one full-screen pass per light, a shadowed
-        # point light's six faces in one; glossy materials only where the scene has them.
-        self.vaos: dict[tuple[bool, bool], moderngl.VertexArray] = {}
+        # Per (glossy, atlas) variant, atlas "point" (a shadowed point light's six faces),
+        # "cascades" (a sun's shadow cascades) or "" (one map): one full-screen pass per
+        # light; glossy materials only where the scene has them.
+        self.vaos: dict[tuple[bool, str], moderngl.VertexArray] = {}
 
-    def _variant(self, glossy: bool, point: bool):
-        defines = {"POINT_FACES": int(point), **({"G_MATERIAL": 1} if glossy else {})}
+    def _variant(self, glossy: bool, atlas: str):
+        defines = {"POINT_FACES": int(atlas == "point"), "CASCADES": int(atlas == "cascades"),
+                   "MAX_SHADOW_CASCADES": MAX_CASCADES, **({"G_MATERIAL": 1} if glossy else {})}
         program = self.programs.render("direct.glsl", defines)
-        if (glossy, point) not in self.vaos:
-            self.vaos[glossy, point] = self.ctx.vertex_array(program, [])
-        return program, self.vaos[glossy, point]
+        if (glossy, atlas) not in self.vaos:
+            self.vaos[glossy, atlas] = self.ctx.vertex_array(program, [])
+        return program, self.vaos[glossy, atlas]
 
     def run(self, gbuffer, shadow_maps, views, shadow_size: int, eye=None, brdf_table=None):
         """`brdf_table` (a scene with glossy materials; `eye` the camera's position): read
@@ -42,18 +47,31 @@ class DirectPass:
         if glossy:
             gbuffer.material.use(4), brdf_table.use(5)
             common.update({"g_material": 4, "brdf_table": 5, "eye": eye})
+        max_side = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE") or 16384)
         i = 0  # the group's first view: shadow_maps has an entry per view
         for group in view_groups(views):
             view = group[0]
-            point = view.kind == POINT
-            program, vao = self._variant(glossy, point)
-            shadow_maps[i].use(3)  # a point light's: the faces' atlas (gpu/passes/shadow.py)
-            if point:
+            atlas = ("point" if view.kind == POINT else
+                     "cascades" if "light_cascades" in view.uniforms else "")
+            program, vao = self._variant(glossy, atlas)
+            shadow_maps[i].use(3)  # a point light's or a sun's cascades': their atlas
+            uniforms = {**common, **view.uniforms,
+                        "atlas_tiles": group_tiles(group, shadow_size, max_side)}
+            if atlas == "point":
+                uniforms["face_view_proj"] = b"".join(transforms.gl_bytes(v.view_proj)
+                                                      for v in group)
+            elif atlas == "cascades":
+                # Each cascade's texel [m], for the lookup's offset (its side / map side).
+                # The arrays are MAX_CASCADES long: the unused entries are zeros.
+                texels = np.zeros(MAX_CASCADES, np.float32)
+                texels[:len(group)] = [2 * v.uniforms["light_half_extent"] / shadow_size
+                                       for v in group]
                 matrices = b"".join(transforms.gl_bytes(v.view_proj) for v in group)
-                set_uniforms(program, {**common, **view.uniforms, "face_view_proj": matrices})
+                uniforms.update(cascade_view_proj=matrices.ljust(64 * MAX_CASCADES, b"\0"),
+                                cascade_texel=texels.tobytes(), cascade_count=len(group))
             else:
-                set_uniforms(program, {**common, **view.uniforms,
-                                       "light_view_proj": transforms.gl_bytes(view.view_proj)})
+                uniforms["light_view_proj"] = transforms.gl_bytes(view.view_proj)
+            set_uniforms(program, uniforms)
             vao.render(moderngl.TRIANGLES, vertices=3)
             i += len(group)
         self.ctx.disable(moderngl.BLEND)

@@ -16,24 +16,35 @@
 #include "brdf.glsl"
 #include "gbuffer_read.glsl"
 uniform vec3 eye;  // the camera's position, for the glossy materials' view direction
-#if POINT_FACES
-// The six faces' maps in one atlas, face f in tile (f mod 3, f div 3) (gpu/passes/shadow.py).
+uniform int shadow_size;  // one map's (a face's, a cascade's) side [texels]
+#if POINT_FACES || CASCADES
+// The maps of the light's views in one atlas of atlas_tiles tiles, view f in tile
+// (f mod across, f div across) (gpu/passes/shadow.py).
 uniform sampler2DShadow shadow_atlas;
-uniform mat4 face_view_proj[6];
-uniform int shadow_size;  // one face's side [texels]
+uniform vec2 atlas_tiles;
 // Within its tile, uv stays a texel from the border, so that the 2 x 2 taps half a texel
-// either side, each filtered over 2 x 2 texels, read this face alone.
+// either side, each filtered over 2 x 2 texels, read this view alone.
 float shadow_test(int face, vec3 uvz) {
     float inset = 1.0 / float(shadow_size);
-    vec2 tile = vec2(face % 3, face / 3);
-    vec2 uv = (tile + clamp(uvz.xy, vec2(inset), vec2(1.0 - inset))) / vec2(3.0, 2.0);
+    int across = int(atlas_tiles.x);
+    vec2 tile = vec2(face % across, face / across);
+    vec2 uv = (tile + clamp(uvz.xy, vec2(inset), vec2(1.0 - inset))) / atlas_tiles;
     return texture(shadow_atlas, vec3(uv, uvz.z));
 }
 #else
 uniform sampler2DShadow shadow_map;
-uniform mat4 light_view_proj;
-uniform int shadow_size;
 float shadow_test(int face, vec3 uvz) { return texture(shadow_map, uvz); }
+#endif
+#if POINT_FACES
+uniform mat4 face_view_proj[6];
+#elif CASCADES
+// A sun's cascades, nearest first (gpu/lights.py cascade_views): their views and texel
+// sides [m].
+uniform mat4 cascade_view_proj[MAX_SHADOW_CASCADES];
+uniform float cascade_texel[MAX_SHADOW_CASCADES];
+uniform int cascade_count;
+#else
+uniform mat4 light_view_proj;
 #endif
 out vec4 out_direct;
 
@@ -44,24 +55,46 @@ float shadow_texel(vec3 p) {
     return 2.0 * light_tan_half * distance(p, light_pos) / float(shadow_size);
 }
 
+// The point whose depth the map is asked about, against shadow acne (`texel` [m]): p moved
+// half a texel along its normal and (1 + tan i) / 2 texels towards the light, tan i up to 2.
+// Along the light the lookup stays on p's texel, so the shadow's edge stays in place; a
+// normal offset moves it by the offset's tan i (main's 1 to 2.5 texels along the normal
+// shifted sunroom's sun patch by 2.5 texels of the floor: direct NRMSE 0.211, this 0.074
+// with cascades). Much more along the light crosses thin walls where they meet the floor
+// (atrium). Measured in benchmarks/README.md, "Sun shadows fitted to the view".
+vec3 lookup_point(vec3 p, vec3 n, vec3 to_light, float texel) {
+    float c = max(dot(n, to_light), 1e-3);
+    float tan_i = min(sqrt(max(1.0 - c * c, 0.0)) / c, 2.0);
+    return p + texel * (to_light * 0.5 * (1.0 + tan_i) + n * 0.5);
+}
+
 float visibility(vec3 p, vec3 n, vec3 to_light) {
-    // Bias against shadow acne: a normal offset of 1 texel, up to 2.5 at grazing angles,
-    // and 1e-4 of the window depth range in the comparison. The same for every kind of
-    // light: a point light's faces are spots of tan_half 1 (measured: no acne on the walls
-    // of a box around one, tests/test_point_shadow.py).
-    float texel = shadow_texel(p);
-    float slope = 1.0 - max(dot(n, to_light), 0.0);
-    vec3 q = p + n * texel * (1.0 + 1.5 * slope);
 #if POINT_FACES
     // The face of the point itself: pushed along its normal it may leave that face's
     // frustum by the offset (a texel or two) near the face's edge, where the texels by the
     // edge (clamped lookup, shadow_test) stand for it.
+    vec3 q = lookup_point(p, n, to_light, shadow_texel(p));
     int face = cube_face(p - light_pos);
     vec4 clip = face_view_proj[face] * vec4(q, 1.0);
     vec3 uvz = clip.xyz / clip.w * 0.5 + 0.5;
     uvz.xy = clamp(uvz.xy, vec2(0.0), vec2(1.0));
+#elif CASCADES
+    // The finest cascade whose map holds the point with the taps' reach to spare (each
+    // holds its slice of the view with margin, lpv/shadow_cascades.py); no blend between
+    // cascades: both sides of a seam are the same shadow, only their penumbrae differ.
+    int face = -1;
+    vec3 uvz;
+    float reach = 2.0 / float(shadow_size);
+    for (int c = 0; c < cascade_count && face < 0; c++) {
+        vec3 q = lookup_point(p, n, to_light, cascade_texel[c]);
+        uvz = (cascade_view_proj[c] * vec4(q, 1.0)).xyz * 0.5 + 0.5;  // orthographic: w 1
+        if (all(greaterThanEqual(uvz.xy, vec2(reach))) && all(lessThanEqual(uvz.xy, vec2(1.0 - reach))))
+            face = c;
+    }
+    if (face < 0) return 1.0;  // in no cascade: beyond what the camera sees of the scene
 #else
     int face = 0;
+    vec3 q = lookup_point(p, n, to_light, shadow_texel(p));
     vec4 clip = light_view_proj * vec4(q, 1.0);
     vec3 uvz = clip.xyz / clip.w * 0.5 + 0.5;
 #endif

@@ -1,0 +1,191 @@
+"""Sun shadow cascades fitted to the camera (lpv/shadow_cascades.py, gpu/lights.py)."""
+import numpy as np
+import pytest
+
+import lpv
+from lpv import shadow_cascades as sc
+from lpv.errors import InputError
+from lpv.gpu.lights import cascade_views, view_groups
+
+SUN = lpv.DirectionalLight(direction=(-1.0, -0.7, 0.25), irradiance=(3.0, 2.85, 2.6))
+LO, HI = np.array([-2.1, -0.1, -2.1]), np.array([2.1, 2.9, 2.1])
+CAMERA = lpv.Camera(position=(-1.85, 1.6, 1.85), target=(1.0, 0.6, -0.6), fov=60.0)
+
+
+def _uv(view, points):
+    """Map coordinates in [0, 1]^2 of world points (the orthographic view: w = 1)."""
+    clip = np.c_[points, np.ones(len(points))] @ view.view_proj.T
+    return clip[:, :3] * 0.5 + 0.5
+
+
+def _slice_points(camera, aspect, d0, d1, lo, hi, n=4000, seed=0):
+    """Random points of the frustum slice [d0, d1] that lie inside the box."""
+    rng = np.random.default_rng(seed)
+    c = sc.slice_corners(camera, aspect, d0, d1)
+    # Trilinear blends of the corners fill the slice (a frustum: bilinear across, linear in depth).
+    t = rng.random((n, 3))
+    w = np.ones((n, 8))
+    for bit, axis in ((1, 0), (2, 1), (4, 2)):
+        k = (np.arange(8) & bit) > 0
+        w *= np.where(k, t[:, axis:axis + 1], 1 - t[:, axis:axis + 1])
+    p = w @ c
+    return p[np.all((p >= lo) & (p <= hi), axis=1)]
+
+
+def test_split_distances_blend_log_and_uniform():
+    d = sc.split_distances(0.1, 10.0, 4, blend=1.0)
+    np.testing.assert_allclose(d, 0.1 * 100 ** (np.arange(5) / 4))
+    np.testing.assert_allclose(sc.split_distances(0.1, 10.0, 4, blend=0.0), np.linspace(0.1, 10, 5))
+    half = sc.split_distances(0.1, 10.0, 4, blend=0.5)
+    assert np.all(np.diff(half) > 0) and half[0] == 0.1 and half[-1] == 10.0
+
+
+def test_clip_to_box_is_the_intersection():
+    """Every random point of the slice that lies in the box is within the clipped
+    vertices' bounds, and those vertices are in both solids (their bounds are tight)."""
+    aspect, d0, d1 = 1.0, 0.5, 3.0
+    corners = sc.slice_corners(CAMERA, aspect, d0, d1)
+    hull = sc.clip_to_box(corners, CAMERA, aspect, d0, d1, LO, HI)
+    assert len(hull) >= 4
+    inside = _slice_points(CAMERA, aspect, d0, d1, LO, HI)
+    assert len(inside) > 100
+    assert np.all(inside >= hull.min(0) - 1e-9) and np.all(inside <= hull.max(0) + 1e-9)
+    assert np.all(hull >= LO - 1e-9) and np.all(hull <= HI + 1e-9)
+    depth = (hull - CAMERA.position) @ CAMERA.forward
+    assert depth.min() >= d0 - 1e-9 and depth.max() <= d1 + 1e-9
+    # Tight: the bounds of many random points come close to the vertices' bounds.
+    many = _slice_points(CAMERA, aspect, d0, d1, LO, HI, n=200000, seed=1)
+    assert np.max(np.abs(many.min(0) - hull.min(0))) < 0.05
+    assert np.max(np.abs(many.max(0) - hull.max(0))) < 0.05
+
+
+@pytest.mark.parametrize("aspect", [1.0, 16 / 9])
+def test_every_slice_is_inside_its_cascade_map(aspect):
+    """Points of each frustum slice (within the scene's bounds) land in that cascade's map
+    with the margin the direct pass needs, and in its depth range; the maps get finer
+    towards the camera."""
+    count, texels = 4, 1024
+    views = cascade_views(SUN, LO, HI, CAMERA, aspect, count, texels)
+    depth = (lpv.transforms.box_corners(LO, HI) - CAMERA.position) @ CAMERA.forward
+    far = depth.max()
+    near = max(depth.min(), far * sc.NEAR_FRACTION)
+    splits = sc.split_distances(near, far, count)
+    margin = 2 / texels  # the direct pass's test (direct.glsl: reach)
+    for c, view in enumerate(views):
+        points = _slice_points(CAMERA, aspect, splits[c], splits[c + 1], LO, HI, seed=c)
+        assert len(points) > 50
+        uvz = _uv(view, points)
+        assert np.all(uvz[:, :2] >= margin) and np.all(uvz[:, :2] <= 1 - margin), c
+        assert np.all(uvz[:, 2] > 0) and np.all(uvz[:, 2] < 1)
+        # Its slice's exact corners too, where they lie in the box.
+        corners = sc.slice_corners(CAMERA, aspect, splits[c], splits[c + 1])
+        corners = corners[np.all((corners >= LO) & (corners <= HI), axis=1)]
+        uv = _uv(view, corners)[:, :2] if len(corners) else np.full((1, 2), 0.5)
+        assert np.all((uv >= margin) & (uv <= 1 - margin))
+    halves = [v.uniforms["light_half_extent"] for v in views]
+    assert halves[0] < halves[-1]
+    # ... and the nearest over 3x finer than one map over the whole scene (its sphere).
+    assert halves[0] < np.linalg.norm(HI - LO) / 2 / 3
+    assert [len(g) for g in view_groups(views)] == [count]
+
+
+def test_casters_towards_the_sun_are_in_the_maps_depth_range():
+    """The map reaches back to the scene's bounds towards the sun: every box corner is in
+    its depth range (an occluder anywhere in the scene casts into every cascade)."""
+    for view in cascade_views(SUN, LO, HI, CAMERA, 1.0, 3, 512):
+        z = _uv(view, lpv.transforms.box_corners(LO, HI))[:, 2]
+        assert np.all((z > 0) & (z < 1))
+
+
+def _lattice(view, texels, points):
+    """Each point's position on the map's texel grid: (texel index, offset within it)."""
+    uv = _uv(view, points)[:, :2] * texels
+    return np.floor(uv), uv - np.floor(uv)
+
+
+def test_texel_grid_is_stable_under_sub_texel_camera_moves():
+    """Moving the camera by a hundredth of a texel leaves every cascade's texel grid where it
+    was in the world: the same side, and world points at the same place within their texel
+    (the grid may at most shift by whole texels)."""
+    texels = 1024
+    rng = np.random.default_rng(3)
+    points = LO + rng.random((500, 3)) * (HI - LO)
+    base = cascade_views(SUN, LO, HI, CAMERA, 1.0, 4, texels)
+    texel = min(v.uniforms["light_half_extent"] for v in base) * 2 / texels
+    moved_any = False
+    for k in range(20):
+        step = rng.normal(size=3)
+        step *= 0.01 * texel / np.linalg.norm(step)
+        camera = lpv.Camera(position=CAMERA.position + step, target=CAMERA.target + step,
+                            fov=CAMERA.fov)
+        moved = cascade_views(SUN, LO, HI, camera, 1.0, 4, texels)
+        for a, b in zip(base, moved):
+            assert a.uniforms["light_half_extent"] == b.uniforms["light_half_extent"]
+            (ia, fa), (ib, fb) = _lattice(a, texels, points), _lattice(b, texels, points)
+            np.testing.assert_allclose(fa, fb, atol=1e-4)
+            moved_any |= not np.array_equal(ia, ib)
+    # Without snapping, the same moves shift the grid: the check above can fail.
+    fits = sc.cascade_fits(CAMERA, 1.0, LO, HI, SUN.direction, 4, texels)
+    raw = sc.clip_to_box(sc.slice_corners(CAMERA, 1.0, 0.1, 1.0), CAMERA, 1.0, 0.1, 1.0, LO, HI)
+    centre = (raw @ sc.light_basis(SUN.direction).T).mean(0)
+    assert np.any(np.abs(centre / (2 * fits[0][1] / texels) % 1) > 1e-3)
+
+
+def test_settings_and_flag_validate_the_cascade_count(capsys):
+    assert lpv.Settings(shadow_cascades=0).shadow_cascades == 0
+    for bad in (-1, 9, 2.5, True):
+        with pytest.raises(InputError, match="shadow cascades|shadow_cascades"):
+            lpv.Settings(shadow_cascades=bad)
+    from lpv.cli import main
+    assert main(["render", "cornell", "--shadow-cascades", "12", "-o", "/tmp/never.png"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "shadow cascades" in err[0]
+
+
+def _pole_scene():
+    """A 100 m square field under the sun with a pole 4 cm thick from 0.5 to 1 m above it,
+    whose shadow falls on x = 0.2 .. 0.4 m (|z| < 2 cm); the camera looks down at it from
+    1.5 m."""
+    from lpv.scene.builtin import _Builder
+
+    b = _Builder()
+    m = b.material("field", (0.5, 0.5, 0.5))
+    h = 50.0
+    b.quad(m, [(-h, 0, -h), (h, 0, -h), (h, 0, h), (-h, 0, h)], (0, 1, 0))
+    b.box(m, (-0.02, 0.5, -0.02), (0.02, 1.0, 0.02))
+    sun = lpv.DirectionalLight(direction=(0.4, -1.0, 0.0), irradiance=(2.0, 2.0, 2.0))
+    camera = lpv.Camera(position=(0.3, 1.5, 0.3), target=(0.3, 0.0, 0.0), fov=40.0)
+    return lpv.Scene([b.mesh("field")], b.materials, [sun], camera, "pole")
+
+
+@pytest.mark.parametrize("size", [128])
+def test_cascades_resolve_a_small_occluder_one_map_loses(ctx, size):
+    """One 1024^2 map over the 100 m field has 14 cm texels: the 4 cm pole's shadow is
+    lost in the filter (the floor under it stays over half lit). With cascades fitted to
+    the view its texels are millimetres: the shadow is black in the middle, its edge
+    within a pixel, and the lit field is as bright as without the pole."""
+    scene = _pole_scene()
+    lit = 0.5 / np.pi * 2.0 / np.hypot(0.4, 1.0)  # albedo / pi * E cos
+    shadows = {}
+    for cascades in (0, 4):
+        r = lpv.Renderer(lpv.Settings(width=size, height=size, gi="none",
+                                      shadow_cascades=cascades), ctx=ctx)
+        f = r.render(scene, aovs=("direct", "position"), image=False)
+        pos, direct = f.aovs["position"], f.aovs["direct"][..., 0]
+        on_floor = np.abs(pos[..., 1]) < 1e-3
+        shade = on_floor & (np.abs(pos[..., 0] - 0.3) < 0.05) & (np.abs(pos[..., 2]) < 0.01)
+        far = on_floor & (np.abs(pos[..., 2]) > 0.3)
+        assert shade.sum() >= 8 and far.sum() > 1000
+        np.testing.assert_allclose(direct[far], lit, rtol=1e-4)
+        # Across the shadow along z at x = 0.3: pixels on the floor within 10 cm.
+        row = on_floor & (np.abs(pos[..., 0] - 0.3) < 0.006) & (np.abs(pos[..., 2]) < 0.1)
+        shadows[cascades] = (direct[shade].max() / lit, pos[row][:, 2], direct[row] / lit)
+        r.release()
+    assert shadows[0][0] > 0.5, "one map over the field should lose the pole's shadow"
+    assert shadows[4][0] < 0.05
+    # Across the shadow (its edges at z = +-2 cm; a pixel is about 9 mm of floor here): dark
+    # within 1.5 cm of its middle, lit from 3 cm out.
+    z, v = shadows[4][1], shadows[4][2]
+    assert len(z) >= 20
+    assert np.all(v[np.abs(z) < 0.015] < 0.05) and np.all(v[np.abs(z) > 0.03] > 0.95)
+    assert shadows[0][2].min() > 0.5
