@@ -8,6 +8,8 @@ The reference is two independently seeded Mitsuba halves a and b (`--spp` each, 
 lpv.compare.mitsuba.reference_aovs); the error of a test image t is
     sqrt(max(0, MSE(t, (a+b)/2) - MSE(a, b)/4)) / mean((a+b)/2),
 which removes the reference's own noise (MSE(a, b)/4 is that of their mean) from the score.
+With `--timing` it also times the default frame of each variant at --timing-size (640x360),
+their frames interleaved in one process (the machine's speed varies), per-pass medians.
 `--ssaa N` renders at N x N the size and box-filters each N x N block to one pixel (the
 reference's film uses a box filter too). Each --set is one variant (comma-separated
 settings, e.g. shadow_cascades=4,shadow_map=2048); every variant meets the same references.
@@ -17,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -25,6 +28,7 @@ import numpy as np
 
 import lpv
 from lpv.compare.mitsuba import reference_aovs
+from lpv.settings import parse_size
 
 
 def corrected_nrmse(test: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
@@ -53,6 +57,31 @@ def parse_variant(text: str) -> dict:
     return out
 
 
+def timing(name: str, variants: list[str], size: str, frames: int) -> list[dict]:
+    """Median shadow, direct and frame times [ms] of each variant's default frame (gi lpv),
+    the variants' frames interleaved, and the shadow maps' memory."""
+    width, height = parse_size(size)
+    scene = lpv.load_scene(name)
+    renderers = [lpv.Renderer(replace(lpv.Settings(width=width, height=height),
+                                      **parse_variant(v))) for v in variants]
+    samples = [[] for _ in variants]
+    for r in renderers:
+        r.render(scene, aovs=(), image=True)  # compile, upload
+    for _ in range(frames):
+        for r, out in zip(renderers, samples):
+            out.append(r.render(scene, aovs=(), image=True).timings)
+    rows = []
+    for v, r, out in zip(variants, renderers, samples):
+        med = {p: round(statistics.median(t[p] for t in out), 2) for p in ("shadow", "direct", "frame")}
+        rows.append({"scene": name, "variant": v or "defaults", "size": size, "frames": frames,
+                     "median_ms": med, "shadow_map_bytes": r.memory_bytes()["shadow_maps"]})
+        print(f"{name:8s} {v or 'defaults':40s} {size}: shadow {med['shadow']:.2f} ms, direct "
+              f"{med['direct']:.2f} ms, frame {med['frame']:.1f} ms, shadow maps "
+              f"{rows[-1]['shadow_map_bytes'] / 2**20:.0f} MiB", flush=True)
+        r.release()
+    return rows
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--scenes", nargs="+", default=["sunroom", "cornell"])
@@ -61,6 +90,10 @@ def main():
     parser.add_argument("--ssaa", type=int, nargs="+", default=[1, 4])
     parser.add_argument("--set", action="append", default=None, metavar="K=V,...",
                         help="a variant of the settings (repeatable; default: the defaults)")
+    parser.add_argument("--timing", action="store_true",
+                        help="also time each variant's default frame (interleaved)")
+    parser.add_argument("--timing-size", default="640x360")
+    parser.add_argument("--frames", type=int, default=9, help="timed frames per variant (9)")
     parser.add_argument("--out", default=None)
     args = parser.parse_args()
     variants = args.set or [""]
@@ -93,6 +126,9 @@ def main():
         renderer.release()
     report = {"size": args.size, "reference_spp": [args.spp, args.spp], "rows": rows,
               "renderer": frame.info["renderer"]}
+    if args.timing:
+        report["timing"] = [row for name in args.scenes
+                            for row in timing(name, variants, args.timing_size, args.frames)]
     if args.out:
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
         Path(args.out).write_text(json.dumps(report, indent=2) + "\n")

@@ -113,6 +113,8 @@ class Renderer:
             if v.fars is not None:  # each cascade's light after its first far_from(near) steps
                 out["far_per_cascade"] = v.fars.layer_nbytes
                 out["volumes_total"] += v.far.nbytes + v.fars.nbytes
+        if "shadow" in self._sized:  # every light's maps: a sun's cascades, a point's faces
+            out["shadow_maps"] = self._sized["shadow"][1].nbytes
         if "inject" in self._sized:
             out["injection_sums"] = self._sized["inject"][1].nbytes
         if "glossy_early" in self._sized:  # the glossy march's earlier accumulation

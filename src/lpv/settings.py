@@ -14,7 +14,7 @@ MAX_MAP = 8192
 MAX_LIGHTS = 1 << 20  # unshadowed point lights per frame: 32 MiB of lamp buffer
 MAX_CASCADES = 8  # also the length of the shaders' cascade arrays (gpu/volume.py)
 GI_MODES = ("lpv", "rsm-gather", "none")
-SHADOW_CASCADES = 4  # benchmarks/README.md, "Sun shadows fitted to the view"
+SHADOW_CASCADES = 2  # benchmarks/README.md, "Sun shadows fitted to the view"
 
 
 def parse_size(text: str) -> tuple[int, int]:

@@ -98,10 +98,10 @@ class ShadowPass:
             out += [self.maps[index]] * len(group)
         return out
 
-    def nbytes(self, views) -> int:
-        """GPU memory of the maps `views` (one frame's) use: 4 bytes a texel."""
-        return sum(4 * self.size ** 2 * t[0] * t[1]
-                   for t in (group_tiles(g, self.size, self.max_side) for g in view_groups(views)))
+    @property
+    def nbytes(self) -> int:
+        """GPU memory of the maps made so far: 4 bytes a texel (24-bit depth, padded)."""
+        return sum(4 * self.size ** 2 * t[0] * t[1] for t in self.tiles)
 
     def release(self):
         for obj in self._fbos + self.maps:
