@@ -177,7 +177,20 @@ def shadow_views(light, own: list[LightView], lo, hi, camera, aspect: float, cas
                  texels: int) -> list[LightView]:
     """The views a light's shadow maps are rendered from for the direct light: a sun's
     cascades fitted to the camera (cascade_views) unless `cascades` is 0, else the light's
-    own views of the whole scene, `own` (light_views)."""
-    if cascades and isinstance(light, DirectionalLight):
-        return cascade_views(light, lo, hi, camera, aspect, cascades, texels)
-    return own
+    own views of the whole scene, `own` (light_views). A sun's are remembered for the last
+    camera, as light_views remembers (fitting costs about 0.5 ms of numpy a cascade)."""
+    if not (cascades and isinstance(light, DirectionalLight)):
+        return own
+    key = (tuple((k, np.asarray(v).tobytes()) for k, v in sorted(vars(light).items())),
+           np.asarray(lo, np.float64).tobytes(), np.asarray(hi, np.float64).tobytes(),
+           tuple(np.asarray(getattr(camera, k), np.float64).tobytes()
+                 for k in ("position", "target", "up", "fov")), float(aspect), cascades, texels)
+    views = _CASCADES.get(key)
+    if views is None:
+        if len(_CASCADES) >= 16:  # a moving camera: forget the old frames' views
+            _CASCADES.clear()
+        views = _CASCADES[key] = cascade_views(light, lo, hi, camera, aspect, cascades, texels)
+    return views
+
+
+_CASCADES: dict = {}
