@@ -189,3 +189,25 @@ def test_cascades_resolve_a_small_occluder_one_map_loses(ctx, size):
     assert len(z) >= 20
     assert np.all(v[np.abs(z) < 0.015] < 0.05) and np.all(v[np.abs(z) > 0.03] > 0.95)
     assert shadows[0][2].min() > 0.5
+
+
+@pytest.mark.parametrize("name", ["sunroom", "atrium"])
+def test_every_visible_point_is_in_a_cascade(ctx, name):
+    """Every surface point the camera sees (the G-buffer's positions) lies in some cascade's
+    map with the direct pass's margin, and the nearest cascade holds a share of them: none
+    falls through to the "outside every map: lit" case."""
+    scene = lpv.load_scene(name)
+    settings = lpv.Settings(width=96, height=54, gi="none")
+    r = lpv.Renderer(settings, ctx=ctx)
+    pos = r.render(scene, aovs=("position",), image=False).aovs["position"]
+    r.release()
+    points = pos[np.any(pos != 0, axis=-1)]
+    assert len(points) > 0.5 * 96 * 54
+    lo, hi = scene.bounds()
+    views = cascade_views(scene.lights[0], lo, hi, scene.camera, 96 / 54,
+                          settings.shadow_cascades, settings.shadow_map)
+    margin = 2 / settings.shadow_map
+    held = np.array([np.all((_uv(v, points)[:, :2] >= margin)
+                            & (_uv(v, points)[:, :2] <= 1 - margin), axis=1) for v in views])
+    assert np.all(held.any(axis=0))
+    assert held[0].mean() > 0.05
