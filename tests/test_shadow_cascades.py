@@ -211,3 +211,13 @@ def test_every_visible_point_is_in_a_cascade(ctx, name):
                             & (_uv(v, points)[:, :2] <= 1 - margin), axis=1) for v in views])
     assert np.all(held.any(axis=0))
     assert held[0].mean() > 0.05
+
+
+def test_cascade_atlas_tiles_fit_the_largest_texture():
+    from lpv.gpu.passes.shadow import cascade_tiles
+
+    assert cascade_tiles(2, 1024, 16384) == (2, 1)
+    assert cascade_tiles(4, 8192, 16384) == (2, 2)
+    assert cascade_tiles(3, 8192, 16384) == (2, 2)
+    with pytest.raises(InputError, match="do not fit"):
+        cascade_tiles(8, 8192, 16384)
