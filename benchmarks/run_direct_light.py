@@ -94,8 +94,15 @@ def main():
                         help="also time each variant's default frame (interleaved)")
     parser.add_argument("--timing-size", default="640x360")
     parser.add_argument("--frames", type=int, default=9, help="timed frames per variant (9)")
+    parser.add_argument("--tent", action="store_true",
+                        help="shadow lookups through the fixed 2 x 2 tent, not each pixel's "
+                             "footprint (gpu/passes/direct.py FOOTPRINT)")
     parser.add_argument("--out", default=None)
     args = parser.parse_args()
+    if args.tent:
+        from lpv.gpu.passes import direct
+
+        direct.FOOTPRINT = False
     variants = args.set or [""]
     rows = []
     for name in args.scenes:
@@ -124,7 +131,8 @@ def main():
                 print(f"{name:8s} {row['variant']:40s} ssaa {n}x{n}: direct {err:.4f} "
                       f"(reference noise {floor:.4f}), frame {ms:.0f} ms", flush=True)
         renderer.release()
-    report = {"size": args.size, "reference_spp": [args.spp, args.spp], "rows": rows,
+    report = {"size": args.size, "reference_spp": [args.spp, args.spp], "tent": args.tent,
+              "rows": rows,
               "renderer": frame.info["renderer"]}
     if args.timing:
         report["timing"] = [row for name in args.scenes

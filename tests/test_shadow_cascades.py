@@ -221,3 +221,52 @@ def test_cascade_atlas_tiles_fit_the_largest_texture():
     assert cascade_tiles(3, 8192, 16384) == (2, 2)
     with pytest.raises(InputError, match="do not fit"):
         cascade_tiles(8, 8192, 16384)
+
+
+def _ledge_scene(edge_x: float):
+    """A floor under a sun travelling along (0.5, -1, 0) and a slab 1 to 1.1 m above it whose
+    shadow ends at x = edge_x; the camera looks straight down at that edge from 3 m."""
+    from lpv.scene.builtin import _Builder
+
+    b = _Builder()
+    m = b.material("floor", (0.5, 0.5, 0.5))
+    b.quad(m, [(-4, 0, -4), (4, 0, -4), (4, 0, 4), (-4, 0, 4)], (0, 1, 0))
+    b.box(m, (-3.0, 1.0, -3.0), (edge_x - 0.55, 1.1, 3.0))
+    sun = lpv.DirectionalLight(direction=(0.5, -1.0, 0.0), irradiance=(2.0, 2.0, 2.0))
+    camera = lpv.Camera(position=(0.0, 3.0, 0.0), target=(0.0, 0.0, 0.0), up=(0, 0, -1),
+                        fov=15.0)
+    return lpv.Scene([b.mesh("ledge")], b.materials, [sun], camera, "ledge")
+
+
+def test_footprint_filter_integrates_the_shadow_over_each_pixel(ctx, monkeypatch):
+    """With the shadow filtered over each pixel's footprint, a row of pixels across a
+    straight shadow edge carries the lit length of that row (as the reference's box-filtered
+    pixels do) wherever the edge falls within a pixel, to a tenth of a pixel; one point
+    sample a pixel (the tent, whose texels here are 2.5x smaller than a pixel) misses it
+    by up to the edge's offset from the pixel's centre. Measured: footprint within 0.06
+    of a pixel, tent up to 0.30."""
+    from lpv.gpu.passes import direct
+
+    size = 64
+    settings = lpv.Settings(width=size, height=size, gi="none", shadow_map=512)
+    probe = lpv.Renderer(settings, ctx=ctx)
+    pos = probe.render(_ledge_scene(-10.0), aovs=("position",), image=False).aovs["position"]
+    probe.release()
+    row = size // 2
+    x = pos[row, :, 0].astype(np.float64)
+    w = float(np.median(np.diff(x)))
+    assert w > 0.005  # pixels run along +x
+    lit = 0.5 / np.pi * 2.0 / np.hypot(0.5, 1.0)
+    errors = {True: [], False: []}
+    for frac in (0.1, 0.3, 0.7, 0.9):  # where the edge falls within pixel size / 2
+        edge = x[size // 2] - 0.5 * w + frac * w
+        expected = (x[-1] + w / 2 - edge) / w  # lit pixels' worth along the row
+        for footprint in (True, False):
+            monkeypatch.setattr(direct, "FOOTPRINT", footprint)
+            r = lpv.Renderer(settings, ctx=ctx)
+            f = r.render(_ledge_scene(edge), aovs=("direct",), image=False)
+            errors[footprint].append(float(f.aovs["direct"][row, :, 0].sum() / lit) - expected)
+            r.release()
+    fp, tent = np.abs(errors[True]), np.abs(errors[False])
+    assert fp.max() < 0.1 and tent.max() > 0.25, errors
+    assert fp.mean() < 0.5 * tent.mean(), errors

@@ -212,7 +212,8 @@ class Renderer:
         lights = len(views)  # RSMs per cascade
         self._vpl_maps = rsms[-lights:] if lights else []  # the coarsest sees the whole scene
         with timer("direct"):
-            direct.run(gbuffer, shadow_maps, shadowed, s.shadow_map, camera.position, table)
+            direct.run(gbuffer, shadow_maps, shadowed, s.shadow_map, camera.position, table,
+                       camera=camera)
         bounce = self._lamps_and_emission(scene, lamps, gbuffer, direct, camera)
         volumes = None
         if s.gi == "lpv":

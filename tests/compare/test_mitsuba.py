@@ -111,11 +111,9 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
 # atrium: NRMSE 2.74, mean -4.2%: its sunlit parts are thin slivers between piers at 64x64.
 # The mean gap is not understood yet: a 4096^2 shadow map makes it -6.8%, so it is not the
 # shadow map's resolution over 40 m; shadow acne at grazing sun on the walls is suspected.
-# With 2 sun shadow cascades (lookup offset towards the light) the mean is -6.3%: at 64x64
-# it is a sum of opposite errors at edge pixels (those that Mitsuba blends of a lit and an
-# unlit wall), which the cascades change. Against 2 x 512 spp at 64x64: main -1.4%, 2
-# cascades -3.8%; at 256x256, where edges weigh less: main +3.5%, 2 cascades +1.7%
-# (benchmarks/README.md, "Sun shadows fitted to the view").
+# With 2 sun shadow cascades and lookups filtered over each pixel's footprint: -2.1%
+# (against 2 x 512 spp: +0.5% at 64x64, +3.0% at 256x256, main -1.4% and +3.5%;
+# benchmarks/README.md, "Sun shadows fitted to the view").
 # lamp (a shadowed point light, six cube faces): NRMSE 0.092, mean -0.19% (llvm_ad_rgb);
 # from its dark_room camera, which sees the door's shadow edges, NRMSE 0.32, mean -0.55%.
 # glossy: NRMSE 0.129, mean +0.2%, with its floor's specular highlight through our BRDF
@@ -131,7 +129,7 @@ def test_direct_light_agrees(builtin):
     assert nrmse(mine["direct"], ref["direct"]) < {"cornell": 0.40, "sunroom": 0.27, "leak": 1.25,
                                                    "atrium": 2.9, "lamp": 0.12, "glossy": 0.15,
                                                    "lamps": 3.0}[name]
-    assert abs(mine["direct"].mean() / ref["direct"].mean() - 1) < {"leak": 0.03, "atrium": 0.08,
+    assert abs(mine["direct"].mean() / ref["direct"].mean() - 1) < {"leak": 0.03, "atrium": 0.05,
                                                                     "lamps": 0.06}.get(name, 0.02)
 
 

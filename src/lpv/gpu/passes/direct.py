@@ -2,6 +2,8 @@
 materials through the microfacet BRDF (brdf.glsl) where a BRDF table is given."""
 from __future__ import annotations
 
+import math
+
 import moderngl
 import numpy as np
 
@@ -10,6 +12,13 @@ from ...settings import MAX_CASCADES
 from ..lights import POINT, view_groups
 from ..programs import Programs, set_uniforms
 from .shadow import group_tiles
+
+# Shadow lookups filtered over each pixel's footprint (direct.glsl), up to FOOTPRINT_TEXELS
+# texels along each of its axes, with up to FOOTPRINT_TAPS^2 taps; without a camera (or
+# FOOTPRINT False) the fixed tent of 2 x 2 taps.
+FOOTPRINT = True
+FOOTPRINT_TEXELS = 12.0
+FOOTPRINT_TAPS = 6.0
 
 
 class DirectPass:
@@ -21,20 +30,25 @@ class DirectPass:
         # Per (glossy, atlas) variant, atlas "point" (a shadowed point light's six faces),
         # "cascades" (a sun's shadow cascades) or "" (one map): one full-screen pass per
         # light; glossy materials only where the scene has them.
-        self.vaos: dict[tuple[bool, str], moderngl.VertexArray] = {}
+        self.vaos: dict[tuple[bool, str, bool], moderngl.VertexArray] = {}
 
-    def _variant(self, glossy: bool, atlas: str):
+    def _variant(self, glossy: bool, atlas: str, footprint: bool):
         defines = {"POINT_FACES": int(atlas == "point"), "CASCADES": int(atlas == "cascades"),
-                   "MAX_SHADOW_CASCADES": MAX_CASCADES, **({"G_MATERIAL": 1} if glossy else {})}
+                   "MAX_SHADOW_CASCADES": MAX_CASCADES, "FOOTPRINT": int(footprint),
+                   "FOOTPRINT_TEXELS": FOOTPRINT_TEXELS, "FOOTPRINT_TAPS": FOOTPRINT_TAPS,
+                   **({"G_MATERIAL": 1} if glossy else {})}
         program = self.programs.render("direct.glsl", defines)
-        if (glossy, atlas) not in self.vaos:
-            self.vaos[glossy, atlas] = self.ctx.vertex_array(program, [])
-        return program, self.vaos[glossy, atlas]
+        key = (glossy, atlas, footprint)
+        if key not in self.vaos:
+            self.vaos[key] = self.ctx.vertex_array(program, [])
+        return program, self.vaos[key]
 
-    def run(self, gbuffer, shadow_maps, views, shadow_size: int, eye=None, brdf_table=None):
+    def run(self, gbuffer, shadow_maps, views, shadow_size: int, eye=None, brdf_table=None,
+            camera=None):
         """`brdf_table` (a scene with glossy materials; `eye` the camera's position): read
         the G-buffer's roughness/metallic and shade those pixels with the microfacet BRDF.
-        None: every surface is Lambertian, as before glossy materials."""
+        None: every surface is Lambertian, as before glossy materials. `camera` (the
+        G-buffer's): filter the shadow lookups over each pixel's footprint."""
         glossy = brdf_table is not None
         self.fbo.use()
         self.fbo.clear(0.0, 0.0, 0.0, 0.0)
@@ -47,13 +61,17 @@ class DirectPass:
         if glossy:
             gbuffer.material.use(4), brdf_table.use(5)
             common.update({"g_material": 4, "brdf_table": 5, "eye": eye})
+        footprint = FOOTPRINT and camera is not None
+        if footprint:
+            common.update(_camera_uniforms(camera, gbuffer.size))
         max_side = int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE") or 16384)
         i = 0  # the group's first view: shadow_maps has an entry per view
         for group in view_groups(views):
             view = group[0]
             atlas = ("point" if view.kind == POINT else
                      "cascades" if "light_cascades" in view.uniforms else "")
-            program, vao = self._variant(glossy, atlas)
+            # A point light's faces keep the tent: a footprint's taps would leave the face.
+            program, vao = self._variant(glossy, atlas, footprint and atlas != "point")
             shadow_maps[i].use(3)  # a point light's or a sun's cascades': their atlas
             uniforms = {**common, **view.uniforms,
                         "atlas_tiles": group_tiles(group, shadow_size, max_side)}
@@ -79,3 +97,14 @@ class DirectPass:
     def release(self):
         for obj in (*self.vaos.values(), self.fbo, self.radiance):
             obj.release()
+
+
+def _camera_uniforms(camera, size) -> dict:
+    """The camera's axes as direct.glsl's on_plane reads them, for a G-buffer of `size`."""
+    f = camera.forward
+    r = transforms.cross3(f, camera.up)
+    r /= np.linalg.norm(r)
+    u = transforms.cross3(r, f)
+    t = math.tan(math.radians(camera.fov) / 2)
+    return {"eye": camera.position, "cam_forward": f, "cam_right": r * t * size[0] / size[1],
+            "cam_up": u * t, "viewport": size}

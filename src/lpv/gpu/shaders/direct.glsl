@@ -6,6 +6,10 @@
 // POINT_FACES (compiled in) 1: a shadowed point light in one pass, its shadow map the
 // atlas of its cube's six faces; each point looks up the face whose pyramid holds it
 // (cube_face), so every point is lit by the light once.
+// CASCADES 1: a sun's shadow cascades in one atlas (lpv/shadow_cascades.py), each point in
+// the finest that holds it. FOOTPRINT 1 (suns and spots): the shadow test is filtered over
+// the pixel's footprint on its tangent plane, as the reference's pixel integrates it;
+// else (and always for point lights) a fixed tent of 2 x 2 taps.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif
@@ -59,47 +63,120 @@ float shadow_texel(vec3 p) {
 // half a texel along its normal and (1 + tan i) / 2 texels towards the light, tan i up to 2.
 // Along the light the lookup stays on p's texel, so the shadow's edge stays in place; a
 // normal offset moves it by the offset's tan i (main's 1 to 2.5 texels along the normal
-// shifted sunroom's sun patch by 2.5 texels of the floor: direct NRMSE 0.211, this 0.074
-// with cascades). Much more along the light crosses thin walls where they meet the floor
-// (atrium). Measured in benchmarks/README.md, "Sun shadows fitted to the view".
+// shifted sunroom's sun patch by 2.5 texels of the floor: direct NRMSE 0.211, this 0.086
+// with the same map and filter). Much more along the light crosses thin walls where they
+// meet the floor (atrium). Measured in benchmarks/README.md, "Sun shadows fitted to the view".
 vec3 lookup_point(vec3 p, vec3 n, vec3 to_light, float texel) {
     float c = max(dot(n, to_light), 1e-3);
     float tan_i = min(sqrt(max(1.0 - c * c, 0.0)) / c, 2.0);
     return p + texel * (to_light * 0.5 * (1.0 + tan_i) + n * 0.5);
 }
 
+// Map coordinates (uv, window depth) of world point x in view `face`.
+vec3 light_uvz(int face, vec3 x) {
+#if POINT_FACES
+    vec4 clip = face_view_proj[face] * vec4(x, 1.0);
+#elif CASCADES
+    vec4 clip = cascade_view_proj[face] * vec4(x, 1.0);
+#else
+    vec4 clip = light_view_proj * vec4(x, 1.0);
+#endif
+    return clip.xyz / clip.w * 0.5 + 0.5;
+}
+
+#if FOOTPRINT
+// The camera, for each pixel's footprint: its axes scaled by the image's half extents at
+// distance 1 (right: tan(fov/2) aspect, up: tan(fov/2)), the G-buffer's size [pixels].
+uniform vec3 cam_forward;
+uniform vec3 cam_right;
+uniform vec3 cam_up;
+uniform vec2 viewport;
+// Where the ray through window position `frag` meets the plane through p with normal n,
+// relative to p.
+vec3 on_plane(vec2 frag, vec3 p, vec3 n) {
+    vec2 ndc = frag / viewport * 2.0 - 1.0;
+    vec3 d = cam_forward + ndc.x * cam_right + ndc.y * cam_up;
+    float dn = dot(d, n);
+    return d * (dot(p - eye, n) / (abs(dn) > 1e-6 ? dn : 1e-6)) + eye - p;
+}
+
+// The pixel's footprint in view `face` around the lookup point q: its axes (uv and depth),
+// each at most FOOTPRINT_TEXELS texels long.
+void footprint_axes(int face, vec3 q, vec3 dx, vec3 dy, out vec3 a, out vec3 b) {
+    a = light_uvz(face, q + 0.5 * dx) - light_uvz(face, q - 0.5 * dx);
+    b = light_uvz(face, q + 0.5 * dy) - light_uvz(face, q - 0.5 * dy);
+    float most = FOOTPRINT_TEXELS / float(shadow_size);
+    a *= min(1.0, most / max(length(a.xy), 1e-12));
+    b *= min(1.0, most / max(length(b.xy), 1e-12));
+}
+#endif
+
+bool in_map(vec2 uv, float margin) {
+    return all(greaterThanEqual(uv, vec2(margin))) && all(lessThanEqual(uv, vec2(1.0 - margin)));
+}
+
 float visibility(vec3 p, vec3 n, vec3 to_light) {
+#if FOOTPRINT
+    // The pixel's footprint on p's tangent plane [m]: the world vectors across it.
+    vec2 fc = gl_FragCoord.xy;
+    vec3 dx = on_plane(fc + vec2(0.5, 0.0), p, n) - on_plane(fc - vec2(0.5, 0.0), p, n);
+    vec3 dy = on_plane(fc + vec2(0.0, 0.5), p, n) - on_plane(fc - vec2(0.0, 0.5), p, n);
+    vec3 a, b;
+#endif
 #if POINT_FACES
     // The face of the point itself: pushed along its normal it may leave that face's
     // frustum by the offset (a texel or two) near the face's edge, where the texels by the
     // edge (clamped lookup, shadow_test) stand for it.
     vec3 q = lookup_point(p, n, to_light, shadow_texel(p));
     int face = cube_face(p - light_pos);
-    vec4 clip = face_view_proj[face] * vec4(q, 1.0);
-    vec3 uvz = clip.xyz / clip.w * 0.5 + 0.5;
+    vec3 uvz = light_uvz(face, q);
     uvz.xy = clamp(uvz.xy, vec2(0.0), vec2(1.0));
 #elif CASCADES
     // The finest cascade whose map holds the point with the taps' reach to spare (each
-    // holds its slice of the view with margin, lpv/shadow_cascades.py); no blend between
-    // cascades: both sides of a seam are the same shadow, only their penumbrae differ.
-    int face = -1;
-    vec3 uvz;
+    // holds its slice of the view with margin, lpv/shadow_cascades.py), and with FOOTPRINT
+    // the pixel's footprint too if one does; no blend between cascades: both sides of a
+    // seam are the same shadow, only their penumbrae differ.
+    int face = -1, inner = -1;
+    vec3 uvz, q, inner_uvz, inner_q;
     float reach = 2.0 / float(shadow_size);
     for (int c = 0; c < cascade_count && face < 0; c++) {
-        vec3 q = lookup_point(p, n, to_light, cascade_texel[c]);
-        uvz = (cascade_view_proj[c] * vec4(q, 1.0)).xyz * 0.5 + 0.5;  // orthographic: w 1
-        if (all(greaterThanEqual(uvz.xy, vec2(reach))) && all(lessThanEqual(uvz.xy, vec2(1.0 - reach))))
-            face = c;
+        vec3 qc = lookup_point(p, n, to_light, cascade_texel[c]);
+        vec3 uc = light_uvz(c, qc);
+        if (!in_map(uc.xy, reach)) continue;
+        if (inner < 0) { inner = c; inner_uvz = uc; inner_q = qc; }
+#if FOOTPRINT
+        footprint_axes(c, qc, dx, dy, a, b);
+        vec2 extent = 0.5 * (abs(a.xy) + abs(b.xy));
+        if (!in_map(uc.xy, reach + max(extent.x, extent.y))) continue;
+#endif
+        face = c, uvz = uc, q = qc;
     }
+    if (face < 0) face = inner, uvz = inner_uvz, q = inner_q;
     if (face < 0) return 1.0;  // in no cascade: beyond what the camera sees of the scene
 #else
     int face = 0;
     vec3 q = lookup_point(p, n, to_light, shadow_texel(p));
-    vec4 clip = light_view_proj * vec4(q, 1.0);
-    vec3 uvz = clip.xyz / clip.w * 0.5 + 0.5;
+    vec3 uvz = light_uvz(face, q);
 #endif
     // Outside a spot's or the sun's map nothing casts a shadow.
     if (any(lessThan(uvz, vec3(0.0))) || any(greaterThan(uvz, vec3(1.0)))) return 1.0;
+#if FOOTPRINT
+    // The pixel's footprint on p's tangent plane, in the map: a parallelogram of axes a, b
+    // (uv and depth: each tap compares the receiver plane's own depth there); m x m
+    // hardware-filtered taps spread over it, a box filter as the reference's pixel
+    // integrates. A tap off the map is lit, as the point would be.
+    footprint_axes(face, q, dx, dy, a, b);
+    int m = int(clamp(ceil(max(length(a.xy), length(b.xy)) * float(shadow_size)), 1.0,
+                      FOOTPRINT_TAPS));
+    float sum = 0.0;
+    for (int j = 0; j < m; j++)
+        for (int i = 0; i < m; i++) {
+            vec2 w = (vec2(i, j) + 0.5) / float(m) - 0.5;
+            vec3 t = uvz + a * w.x + b * w.y;
+            sum += in_map(t.xy, 0.0) ? shadow_test(face, vec3(t.xy, t.z - 1e-4)) : 1.0;
+        }
+    return sum / float(m * m);
+#else
     // 4 hardware-filtered comparisons half a texel apart: a tent over 3 x 3 texels.
     float sum = 0.0;
     for (int y = 0; y < 2; y++)
@@ -108,6 +185,7 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
             sum += shadow_test(face, vec3(uvz.xy + offset, uvz.z - 1e-4));
         }
     return sum / 4.0;
+#endif
 }
 
 void main() {
