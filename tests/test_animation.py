@@ -147,8 +147,10 @@ def test_moved_box_moves_its_colour_bleeding_and_its_shadow(small):
             & ~_shadowed_by(points, spot.position, SHORT_BOX, rest)
         region = (shadowed & free & in_beam).reshape(same_point.shape) & same_point
         assert region.sum() >= 10, (shadow_t, region.sum())
-        dark = frames[shadow_t]["direct"][region].sum(-1) < 0.2 * frames[lit_t]["direct"][region].sum(-1)
-        assert dark.mean() > 0.9, (shadow_t, region.sum(), dark.mean())
+        # The shadow is filtered over each pixel's footprint (direct.glsl): a pixel whose
+        # centre is in it is at most half lit where one straight edge crosses its footprint.
+        ratio = frames[shadow_t]["direct"][region].sum(-1) / frames[lit_t]["direct"][region].sum(-1)
+        assert np.mean(ratio < 0.2) > 0.75 and np.mean(ratio <= 0.5) > 0.9, (shadow_t, ratio)
 
 
 def test_animated_frames_upload_nothing_and_compile_nothing(small):
