@@ -149,7 +149,8 @@ def test_moved_box_moves_its_colour_bleeding_and_its_shadow(small):
         assert region.sum() >= 10, (shadow_t, region.sum())
         # The shadow is filtered over each pixel's footprint (direct.glsl): a pixel whose
         # centre is in it is at most half lit where one straight edge crosses its footprint.
-        ratio = frames[shadow_t]["direct"][region].sum(-1) / frames[lit_t]["direct"][region].sum(-1)
+        ratio = (frames[shadow_t]["direct"][region].sum(-1)
+                 / frames[lit_t]["direct"][region].sum(-1))
         assert np.mean(ratio < 0.2) > 0.75 and np.mean(ratio <= 0.5) > 0.9, (shadow_t, ratio)
 
 
