@@ -72,7 +72,8 @@ def timing(name: str, variants: list[str], size: str, frames: int) -> list[dict]
             out.append(r.render(scene, aovs=(), image=True).timings)
     rows = []
     for v, r, out in zip(variants, renderers, samples):
-        med = {p: round(statistics.median(t[p] for t in out), 2) for p in ("shadow", "direct", "frame")}
+        med = {p: round(statistics.median(t[p] for t in out), 2)
+               for p in ("shadow", "direct", "frame")}
         rows.append({"scene": name, "variant": v or "defaults", "size": size, "frames": frames,
                      "median_ms": med, "shadow_map_bytes": r.memory_bytes()["shadow_maps"]})
         print(f"{name:8s} {v or 'defaults':40s} {size}: shadow {med['shadow']:.2f} ms, direct "
