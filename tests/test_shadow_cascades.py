@@ -270,3 +270,29 @@ def test_footprint_filter_integrates_the_shadow_over_each_pixel(ctx, monkeypatch
     fp, tent = np.abs(errors[True]), np.abs(errors[False])
     assert fp.max() < 0.1 and tent.max() > 0.25, errors
     assert fp.mean() < 0.5 * tent.mean(), errors
+
+
+def test_random_cameras_see_nothing_outside_the_cascades():
+    """For cameras inside and outside the box, looking anywhere, every point of the view
+    frustum (up to the box's far side) that lies in the box is in some cascade's map with
+    the direct pass's margin, for several cascade counts and suns."""
+    rng = np.random.default_rng(11)
+    for trial in range(12):
+        eye = LO + (HI - LO) * rng.uniform(-1.0, 2.0, 3)
+        target = LO + (HI - LO) * rng.uniform(0.0, 1.0, 3)
+        camera = lpv.Camera(position=eye, target=target, fov=float(rng.uniform(20, 100)))
+        sun = lpv.DirectionalLight(direction=rng.normal(size=3), irradiance=(1.0, 1.0, 1.0))
+        count, aspect = int(rng.integers(1, 6)), float(rng.uniform(0.5, 2.5))
+        views = cascade_views(sun, LO, HI, camera, aspect, count, 512)
+        far = float(np.max((lpv.transforms.box_corners(LO, HI) - eye) @ camera.forward))
+        if far <= 0:
+            continue
+        points = _slice_points(camera, aspect, far * 1e-3, far, LO, HI, n=20000, seed=trial)
+        if len(points) == 0:
+            continue
+        margin = 2 / 512
+        held = np.zeros(len(points), bool)
+        for v in views:
+            uv = _uv(v, points)
+            held |= np.all((uv[:, :2] >= margin) & (uv[:, :2] <= 1 - margin), axis=1)
+        assert held.all(), (trial, count, (~held).sum())

@@ -137,8 +137,10 @@ def fit_square(points: np.ndarray, direction, texels: int) -> tuple[np.ndarray, 
 def cascade_fits(camera, aspect: float, lo, hi, direction, count: int, texels: int,
                  blend: float = BLEND) -> list[tuple[np.ndarray, float]]:
     """The (centre across the light, half side) of each of `count` cascades, nearest first,
-    for a sun travelling along `direction` and a camera seeing the box [lo, hi]. A slice that
-    misses the box gets the previous cascade's fit (or, for the first, the whole box's)."""
+    for a sun travelling along `direction` and a camera seeing the box [lo, hi]: the slices
+    of split_distances from NEAR_FRACTION of the far side of the box to it, the first from
+    the lens on. A slice that misses the box gets the previous cascade's fit (or, for the
+    first, the whole box's)."""
     lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
     f, e = camera.forward, np.asarray(camera.position, np.float64)
     depth = (transforms.box_corners(lo, hi) - e) @ f
@@ -148,6 +150,9 @@ def cascade_fits(camera, aspect: float, lo, hi, direction, count: int, texels: i
     if far <= 0:  # the scene lies behind the camera: one whole-scene square for each
         return [fit_square(transforms.box_corners(lo, hi), direction, texels)] * count
     splits = split_distances(near, far, count, blend)
+    # The first cascade reaches back to the lens (or the box): what lies nearer than the
+    # split's near distance is seen too.
+    splits[0] = max(float(depth.min()), 0.0)
     for d0, d1 in itertools.pairwise(splits):
         points = clip_to_box(slice_corners(camera, aspect, d0, d1), camera, aspect, d0, d1,
                              lo, hi)
