@@ -14,7 +14,7 @@ from .gi import METHODS, FrameInputs
 from .gpu import context as glctx
 from .gpu.brdf_table import make_brdf_table
 from .gpu.lamp_buffer import LampBuffer
-from .gpu.lights import follows_focus, light_views
+from .gpu.lights import follows_focus, light_views, shadow_views
 from .gpu.meshes import SceneBuffers
 from .gpu.passes.direct import DirectPass
 from .gpu.passes.emission import EmissionPass
@@ -123,6 +123,8 @@ class Renderer:
             out["cascades"] = v.textures.layers
             out["accumulated_per_cascade"] = v.textures.layer_nbytes
             out["volumes_total"] = v.nbytes
+        if "shadow" in self._sized:  # every light's maps: a sun's cascades, a point's faces
+            out["shadow_maps"] = self._sized["shadow"][1].nbytes
         if "inject" in self._sized:
             out["injection_sums"] = self._sized["inject"][1].nbytes
         if "glossy_early" in self._sized:  # the glossy march's earlier accumulation
@@ -179,6 +181,10 @@ class Renderer:
         # shadows has none here).
         own = [light_views(light, lo, hi) for light in scene.lights]
         views = [v for light_own in own for v in light_own]
+        # Shadow maps: a sun's fitted to what the camera sees (its cascades), the rest as own.
+        shadowed = [v for light, light_own in zip(scene.lights, own)
+                    for v in shadow_views(light, light_own, lo, hi, camera, s.width / s.height,
+                                          s.shadow_cascades, s.shadow_map)]
         grids = method.place(lo, hi, camera, s) if method.volume else []
         self._grids = grids
         # Without camera-centred cascades the RSMs see the whole scene, as the shadow maps do.
@@ -206,13 +212,14 @@ class Renderer:
         with timer("gbuffer"):
             gbuffer.run(self.buffers, scene, camera, near, far)
         with timer("shadow"):
-            shadow_maps = shadow.run(self.buffers, scene, views)
+            shadow_maps = shadow.run(self.buffers, scene, shadowed)
         with timer("rsm"):
             rsms = rsm.run(self.buffers, scene, rsm_views, rsm_min_sizes)
         lights = len(views)  # RSMs per cascade
         self._vpl_maps = rsms[-lights:] if lights else []  # the coarsest sees the whole scene
         with timer("direct"):
-            direct.run(gbuffer, shadow_maps, views, s.shadow_map, camera.position, table)
+            direct.run(gbuffer, shadow_maps, shadowed, s.shadow_map, camera.position, table,
+                       camera=camera)
         bounce = self._lamps_and_emission(scene, lamps, gbuffer, direct, camera,
                                           method.lamp_bounce)
         inputs = FrameInputs(scene, grids, rsms, rsm_views, lights, gbuffer, direct, (lo, hi),

@@ -111,6 +111,9 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
 # atrium: NRMSE 2.74, mean -4.2%: its sunlit parts are thin slivers between piers at 64x64.
 # The mean gap is not understood yet: a 4096^2 shadow map makes it -6.8%, so it is not the
 # shadow map's resolution over 40 m; shadow acne at grazing sun on the walls is suspected.
+# With 2 sun shadow cascades and lookups filtered over each pixel's footprint: -2.1%
+# (against 2 x 512 spp: +0.5% at 64x64, +3.0% at 256x256, main -1.4% and +3.5%;
+# benchmarks/README.md, "Sun shadows fitted to the view").
 # lamp (a shadowed point light, six cube faces): NRMSE 0.092, mean -0.19% (llvm_ad_rgb);
 # from its dark_room camera, which sees the door's shadow edges, NRMSE 0.32, mean -0.55%.
 # glossy: NRMSE 0.129, mean +0.2%, with its floor's specular highlight through our BRDF
