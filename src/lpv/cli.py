@@ -200,6 +200,22 @@ def _compare(args) -> None:
         print(f"{scene.name} {name:12s} {cells}")
 
 
+def _sweep(args) -> None:
+    from .sweep import run_sweep
+
+    result = run_sweep(args.spec, args.out, address=args.address, num_cpus=args.num_cpus,
+                       workers=args.workers, cpus_per_worker=args.cpus_per_worker,
+                       memory_gb=args.memory)
+    for record in result["failed"]:
+        print(f"failed: {Path(record['scene']).name} ({record['label']}): {record['error']}",
+              file=sys.stderr)
+    print(f"{result['jobs']} jobs: {result['ran']} run, {result['skipped']} already done, "
+          f"{len(result['failed'])} failed, {result['wall_s']:.1f} s -> {args.out}/summary.md")
+    if result["interrupted"]:
+        print("interrupted: what finished is kept; run again to go on", file=sys.stderr)
+        raise SystemExit(130)
+
+
 def _view(args) -> None:
     from .scene import load_scene
     from .viewer import run_view
@@ -350,6 +366,19 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--orbit-camera", type=float, default=0.0, metavar="DEG",
                    help="orbit the camera about the scene's vertical axis by DEG per frame")
     v.set_defaults(run=_view)
+    w = sub.add_parser("sweep", help="render a TOML spec's scenes x settings on Ray, resumable")
+    w.add_argument("spec", help="sweep spec (.toml, see lpv/sweep/spec.py)")
+    w.add_argument("--out", default="sweep-out", help="results folder, seen by every worker")
+    w.add_argument("--address", default=None, help="Ray cluster to join (default: $RAY_ADDRESS, "
+                                                   "else a local runtime)")
+    w.add_argument("--num-cpus", type=int, default=None, help="CPUs of the local runtime "
+                                                             "(default: all)")
+    w.add_argument("--workers", type=int, default=None,
+                   help="render actors (default: one per GPU, else per --cpus-per-worker CPUs)")
+    w.add_argument("--cpus-per-worker", type=int, default=1, help="CPUs each actor claims (1)")
+    w.add_argument("--memory", type=float, default=None, metavar="GIB",
+                   help="memory each actor and reference task claims from Ray")
+    w.set_defaults(run=_sweep)
     s = sub.add_parser("scenes", help="list the built-in scenes")
     s.set_defaults(run=_scenes)
     return parser

@@ -1,4 +1,4 @@
-"""A one-line progress bar on stderr, for long runs (references, animations)."""
+"""A one-line progress bar on stderr, for long runs (references, animations, sweeps)."""
 from __future__ import annotations
 
 import sys
@@ -13,12 +13,16 @@ class Progress:
         self.done, self.shown = 0, False
         self.start = time.perf_counter()
 
-    def step(self):
+    def step(self, status: str = ""):
         self.done += 1
+        self.show(status)
+
+    def show(self, status: str = ""):
+        """Redraw the bar, with `status` after the count (e.g. how many are running)."""
         if self.enabled and time.perf_counter() - self.start > 1.0:
-            filled = round(30 * self.done / self.total)
-            print(f"\r{self.label} [{'#' * filled}{'.' * (30 - filled)}] {self.done}/{self.total}",
-                  end="", file=sys.stderr, flush=True)
+            filled = round(30 * self.done / max(self.total, 1))
+            text = f"{self.label} [{'#' * filled}{'.' * (30 - filled)}] {self.done}/{self.total}"
+            print(f"\r{text} {status}".ljust(len(text) + 24), end="", file=sys.stderr, flush=True)
             self.shown = True
 
     def close(self):
