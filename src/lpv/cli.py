@@ -203,12 +203,18 @@ def _compare(args) -> None:
 def _sweep(args) -> None:
     from .sweep import run_sweep
 
-    result = run_sweep(args.spec, args.out, address=args.address, num_cpus=args.num_cpus,
-                       workers=args.workers, cpus_per_worker=args.cpus_per_worker,
-                       memory_gb=args.memory)
+    try:
+        result = run_sweep(args.spec, args.out, address=args.address, num_cpus=args.num_cpus,
+                           workers=args.workers, cpus_per_worker=args.cpus_per_worker,
+                           memory_gb=args.memory)
+    except KeyboardInterrupt:  # before any job ran (while the jobs were keyed)
+        print("interrupted: no job was started", file=sys.stderr)
+        raise SystemExit(130) from None
     for record in result["failed"]:
-        print(f"failed: {Path(record['scene']).name} ({record['label']}): {record['error']}",
-              file=sys.stderr)
+        view = " ".join([Path(record["scene"]).name]
+                        + ([record["camera"]] if record["camera"] != "default" else [])
+                        + ([f"frame {record['frame']}"] if record["frame"] is not None else []))
+        print(f"failed: {view} ({record['label']}): {record['error']}", file=sys.stderr)
     print(f"{result['jobs']} jobs: {result['ran']} run, {result['skipped']} already done, "
           f"{len(result['failed'])} failed, {result['wall_s']:.1f} s -> {args.out}/summary.md")
     if result["interrupted"]:

@@ -1,0 +1,218 @@
+"""`lpv sweep`: spec parsing and keys (no Ray), then sweeps on one local Ray runtime with 2
+CPUs shared by the module's tests (its start-up takes seconds)."""
+import csv
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lpv import cli
+from lpv.errors import InputError
+from lpv.sweep import load_spec
+from lpv.sweep.jobs import job_key
+
+TWO_BY_TWO = """
+size = "32x32"
+scenes = ["cornell", "glossy"]
+[settings]
+grid = 8
+rsm = 32
+shadow_map = 64
+[grid]
+occlusion = [false, true]
+"""
+
+
+def _spec(tmp_path, text, name="spec.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_grid_and_variants_make_every_combination(tmp_path):
+    jobs = load_spec(_spec(tmp_path, TWO_BY_TWO + """
+[[variants]]
+bounces = 1
+[[variants]]
+bounces = 2
+reference_bounces = 2
+[reference]
+spp = 4
+"""))
+    assert len(jobs) == 2 * 2 * 2
+    assert {j.scene for j in jobs} == {"cornell", "glossy"}
+    assert {(j.settings["occlusion"], j.settings["bounces"], j.reference.bounces) for j in jobs} \
+        == {(o, b, b) for o in (False, True) for b in (1, 2)}
+    assert all(j.settings["width"] == 32 and j.settings["grid"] == 8 for j in jobs)
+    assert jobs[0].label == "bounces=1 occlusion=False ref_bounces=1"
+
+
+def test_frames_cameras_and_default_values(tmp_path):
+    jobs = load_spec(_spec(tmp_path, """
+scenes = ["cornell"]
+cameras = ["default", {name = "side", eye = [3, 1, 1], target = [0, 1, 0]}]
+frames = 3
+[grid]
+iterations = ["default", 4]
+"""))
+    assert len(jobs) == 2 * 3 * 2
+    assert {j.frame for j in jobs} == {0, 1, 2}
+    assert {j.camera.name for j in jobs} == {"default", "side"}
+    assert sorted(str(j.settings.get("iterations")) for j in jobs[:2]) == ["4", "None"]
+
+
+@pytest.mark.parametrize("text, message", [
+    ("scenes = ['cornell']\n[grid]\ngird = [8, 16]\n", "gird is not a Settings field"),
+    ("scenes = ['cornell']\n[settings]\nspeed = 2\n", "speed is not a Settings field"),
+    ("scenes = ['cornell']\nscene = 'x'\n", "unknown key scene"),
+    ("scenes = []\n", "scenes must be a non-empty list"),
+    ("scenes = ['cornell']\nframes = 0\n", "frames must be a count"),
+    ("scenes = ['cornell']\n[reference]\nbounces = 1\n", "[reference] needs spp"),
+    ("scenes = ['cornell'\n", "not valid TOML"),
+])
+def test_bad_spec_is_one_line_and_exit_2(tmp_path, capsys, text, message):
+    with pytest.raises(InputError, match=message.replace("[", r"\[")):
+        load_spec(_spec(tmp_path, text))
+    assert cli.main(["sweep", str(tmp_path / "spec.toml"), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("lpv: error: ") and message in err and err.count("\n") == 1
+    assert not (tmp_path / "o").exists()  # nothing written for a bad spec
+
+
+def test_keys_are_stable_and_follow_what_determines_the_job(tmp_path):
+    spec = _spec(tmp_path, """
+size = "32x32"
+scenes = ["cornell"]
+frames = [0, 12]
+[grid]
+grid = [8, 16]
+""")
+    first = [job_key(j) for j in load_spec(spec)]
+    assert first == [job_key(j) for j in load_spec(spec)]  # same spec, same keys
+    assert len(set(first)) == 4  # the grid and the frame (cornell's box moves) change it
+    moved = _spec(tmp_path, spec.read_text().replace("32x32", "32x16"), "moved.toml")
+    assert not set(first) & {job_key(j) for j in load_spec(moved)}  # the size is in it
+
+
+# ---------------------------------------------------------------- sweeps on Ray
+
+@pytest.fixture(scope="module")
+def ray_runtime():
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False, logging_level="WARNING")
+    yield ray
+    ray.shutdown()
+
+
+def _read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_sweep_writes_jobs_summary_and_resumes(tmp_path, ray_runtime):
+    from lpv.sweep import run_sweep
+
+    spec = _spec(tmp_path, TWO_BY_TWO + "[reference]\nspp = 4\n")
+    out = tmp_path / "out"
+    result = run_sweep(spec, out, progress=False)
+    assert (result["jobs"], result["ran"], result["skipped"], result["failed"]) == (4, 4, 0, [])
+    folders = sorted((out / "jobs").iterdir())
+    assert len(folders) == 4
+    for folder in folders:
+        record = json.loads((folder / "result.json").read_text())
+        color = np.load(folder / "color.npy")
+        assert color.shape == (32, 32, 3) and color.dtype == np.float32 and color.max() > 0
+        assert (folder / "image.png").stat().st_size > 0
+        report = json.loads((folder / "compare.json").read_text())
+        assert report["reference_settings"]["spp"] == 4
+        assert record["scores"] == report["scores"]["lpv"]
+    # The references went to the sweep's own cache, one per view (2 scenes), not per job.
+    assert len(list((out / "cache" / "reference").iterdir())) == 2
+    rows = _read_csv(out / "summary.csv")
+    assert sorted((r["scene"], r["occlusion"]) for r in rows) == [
+        ("cornell", "False"), ("cornell", "True"), ("glossy", "False"), ("glossy", "True")]
+    assert all(r["status"] == "done" and float(r["nrmse_total"]) > 0 for r in rows)
+    assert (out / "summary.md").read_text().count("\n") == 2 + 4
+    assert (out / "summary.png").stat().st_size > 0
+
+    again = run_sweep(spec, out, progress=False)
+    assert (again["ran"], again["skipped"]) == (0, 4)
+    gone = folders[1]
+    kept = np.load(gone / "color.npy")
+    shutil.rmtree(gone)
+    resumed = run_sweep(spec, out, progress=False)
+    assert (resumed["ran"], resumed["skipped"], resumed["failed"]) == (1, 3, [])
+    np.testing.assert_allclose(np.load(gone / "color.npy"), kept, rtol=1e-4, atol=1e-6)
+
+
+def test_failing_jobs_are_reported_and_the_others_finish(tmp_path, ray_runtime, ctx):
+    from lpv.sweep import run_sweep
+
+    limit = int(ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 0)
+    if limit >= 48 * 256 ** 3:
+        pytest.skip("this OpenGL holds a 256^3 volume: grid 256 does not fail here")
+    (tmp_path / "broken.obj").write_text("v 0 0 0\nf 1 2 3\nthis is not an OBJ file\n")
+    spec = _spec(tmp_path, """
+size = "32x32"
+scenes = ["cornell", "broken.obj"]
+[settings]
+rsm = 32
+shadow_map = 64
+[grid]
+grid = [8, 256]
+""")
+    out = tmp_path / "out"
+    result = run_sweep(spec, out, progress=False)
+    failed = {(Path(r["scene"]).name, r["settings"]["grid"]): r["error"] for r in result["failed"]}
+    # broken.obj fails on the driver (it cannot be loaded), grid 256 in its worker (the
+    # renderer refuses a volume larger than the driver's storage buffers).
+    assert set(failed) == {("broken.obj", 8), ("broken.obj", 256), ("cornell", 256)}
+    assert "broken.obj" in failed[("broken.obj", 8)]
+    assert "grid 256" in failed[("cornell", 256)]
+    assert all("\n" not in e for e in failed.values())
+    assert result["ran"] == 2 and len(list((out / "jobs").iterdir())) == 1
+    rows = {(r["scene"], r["grid"]): r for r in _read_csv(out / "summary.csv")}
+    assert rows[("cornell", "8")]["status"] == "done"
+    assert rows[("cornell", "256")]["status"] == "failed"
+    assert "grid 256" in rows[("cornell", "256")]["error"]
+
+
+@pytest.mark.slow
+def test_ctrl_c_keeps_finished_jobs_and_the_next_run_goes_on(tmp_path):
+    pytest.importorskip("ray")
+    spec = _spec(tmp_path, """
+size = "32x32"
+scenes = ["cornell"]
+[settings]
+rsm = 32
+shadow_map = 64
+[grid]
+grid = [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]
+""")
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "lpv", "sweep", str(spec), "--out", str(out),
+               "--num-cpus", "1"]
+    proc = subprocess.Popen(command, stderr=subprocess.PIPE, text=True, env=os.environ.copy())
+    deadline = time.monotonic() + 120
+    while not list((out / "jobs").glob("*/result.json")) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err
+    done = [d for d in (out / "jobs").iterdir() if not d.name.startswith(".")]
+    assert 1 <= len(done) < 12
+    assert all((d / "result.json").is_file() for d in done)  # nothing half-written looks done
+    rows = _read_csv(out / "summary.csv")
+    assert sum(r["status"] == "done" for r in rows) == len(done)
+    assert sum(r["status"] == "not run" for r in rows) == 12 - len(done)
+    finish = subprocess.run(command, check=False, capture_output=True, text=True, timeout=300)
+    assert finish.returncode == 0, finish.stderr
+    assert f"{12 - len(done)} run, {len(done)} already done" in finish.stdout
