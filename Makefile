@@ -31,7 +31,7 @@ system-deps:
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 10) else "lpv needs Python 3.10 or newer")'
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install -q -e '.[test,viewer]'
+	$(BIN)/python -m pip install -q -e '.[test,viewer,cluster]'
 	touch $@
 
 clean:

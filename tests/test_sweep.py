@@ -216,3 +216,15 @@ grid = [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]
     finish = subprocess.run(command, check=False, capture_output=True, text=True, timeout=300)
     assert finish.returncode == 0, finish.stderr
     assert f"{12 - len(done)} run, {len(done)} already done" in finish.stdout
+
+
+def test_progress_status_leaves_no_tail_of_a_longer_one(capsys):
+    from lpv.progress import Progress
+
+    bar = Progress(4, True, "sweep")
+    bar.start -= 2.0
+    bar.show("renders running 12, failed 3")
+    bar.step("running 1")
+    bar.close()
+    first, second = capsys.readouterr().err.strip("\n").split("\r")[1:]
+    assert second.rstrip().endswith("1/4 running 1") and len(second) == len(first)

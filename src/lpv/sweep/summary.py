@@ -35,7 +35,8 @@ def _rows(records: list[dict]) -> tuple[list[str], list[dict]]:
     swept = list(dict.fromkeys(k for r in records for k in r["swept"]))
     with_ref = any(r.get("reference") for r in records)
     columns = (["scene", "camera", "frame"] + swept + (["reference_bounces"] if with_ref else [])
-               + ["status", "frame_ms"] + (["timed_frame_ms", *SCORES] if with_ref else [])
+               + ["status", "frame_ms"]
+               + (["timed_frame_ms", *SCORES, "regions"] if with_ref else [])
                + ["error", "key"])
     rows = []
     for r in records:
@@ -46,9 +47,15 @@ def _rows(records: list[dict]) -> tuple[list[str], list[dict]]:
                "status": r["status"], "frame_ms": _num(r.get("frame_ms")),
                "timed_frame_ms": _num(r.get("timed_frame_ms")),
                **{k: _num(scores.get(k), 4) for k in SCORES},
+               "regions": _regions(r.get("regions") or {}),
                "error": r.get("error", ""), "key": r["key"]}
         rows.append({c: row.get(c, "") for c in columns})
     return columns, rows
+
+
+def _regions(ratios: dict) -> str:
+    """Mean indirect per region, LPV over reference ("-": the reference has none there)."""
+    return ", ".join(f"{k} {'-' if v is None else f'{v:.3g}'}" for k, v in ratios.items())
 
 
 def _num(value, digits: int = 1) -> str:
