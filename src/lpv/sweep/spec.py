@@ -39,6 +39,7 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 SETTINGS_FIELDS = tuple(f.name for f in dataclasses.fields(Settings))
+_FIELD_DEFAULTS = {f.name: f.default for f in dataclasses.fields(Settings)}
 TOP_KEYS = {"size", "scenes", "cameras", "frames", "fps", "settings", "grid", "variants",
             "reference"}
 REFERENCE_KEYS = {"spp", "seed", "bounces"}
@@ -80,10 +81,17 @@ class Job:
     @property
     def label(self) -> str:
         """What distinguishes this job's settings from the other rows': 'occlusion=False'."""
-        parts = [f"{k}={self.settings.get(k, DEFAULT)}" for k in self.swept if k in SETTINGS_FIELDS]
+        parts = [f"{k}={v}" for k, v in self.swept_values().items()]
         if self.reference is not None and "reference_bounces" in self.swept:
             parts.append(f"ref_bounces={self.reference.bounces}")
         return " ".join(parts) or "defaults"
+
+    def swept_values(self) -> dict:
+        """The swept Settings fields' values ("default" where that is None: the renderer
+        chooses, e.g. iterations = the grid size)."""
+        values = {k: self.settings.get(k, _FIELD_DEFAULTS[k]) for k in self.swept
+                  if k in SETTINGS_FIELDS}
+        return {k: DEFAULT if v is None else v for k, v in values.items()}
 
     def make_settings(self) -> Settings:
         return Settings(**self.settings)

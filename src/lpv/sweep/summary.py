@@ -9,7 +9,6 @@ from pathlib import Path
 
 from .. import output
 from .jobs import RESULT, describe
-from .spec import DEFAULT, SETTINGS_FIELDS
 
 SCORES = ("nrmse_total", "nrmse_indirect", "flip_total")
 
@@ -26,7 +25,8 @@ def collect(out: Path, keyed) -> list[dict]:
             record = json.loads(failed.read_text())
         else:
             record = {**describe(job, key), "status": "not run"}
-        record["swept"] = {k: job.settings.get(k, DEFAULT) for k in job.swept if k in SETTINGS_FIELDS}
+        # The label from the spec as it is now (a finished job's record keeps its own).
+        record["swept"], record["label"] = job.swept_values(), job.label
         records.append(record)
     return records
 
@@ -86,31 +86,37 @@ def write_summary(out: Path, records: list[dict]) -> None:
 
 
 def _figure(path, records: list[dict]) -> None:
-    """NRMSE of the total image against the timed frame, a marker per method (gi mode),
-    each point labelled with its settings; one panel per scene."""
+    """NRMSE of the total image against the timed frame, one panel per scene: a marker per
+    method (gi mode), a colour per settings row, the rows named in one legend below."""
     import matplotlib.pyplot as plt
 
     scenes = list(dict.fromkeys(r.get("scene_name", r["scene"]) for r in records))
+    labels = list(dict.fromkeys(r["label"] for r in records))
+    colours = plt.get_cmap("tab10" if len(labels) <= 10 else "tab20")
+    colour = {label: colours(i % colours.N) for i, label in enumerate(labels)}
+    methods = list(dict.fromkeys(r["settings"].get("gi", "lpv") for r in records))
+    marker = {m: "osD^v<>p*h"[i % 10] for i, m in enumerate(methods)}
     cols = min(3, len(scenes))
     rows = -(-len(scenes) // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.4 * rows), squeeze=False)
-    markers = dict(zip(("lpv", "rsm-gather", "none"), "os^"))
+    legend_in = 0.25 + 0.17 * -(-(len(labels) + len(methods)) // 2)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows + legend_in),
+                             squeeze=False)
     for ax, scene in zip(axes.flat, scenes):
-        mine = [r for r in records if r.get("scene_name", r["scene"]) == scene]
-        for method in dict.fromkeys(r["settings"].get("gi", "lpv") for r in mine):
-            pts = [r for r in mine if r["settings"].get("gi", "lpv") == method]
-            x = [r.get("timed_frame_ms", r["frame_ms"]) for r in pts]
-            y = [r["scores"]["nrmse_total"] for r in pts]
-            ax.scatter(x, y, marker=markers.get(method, "D"), label=method)
-            for xi, yi, r in zip(x, y, pts):
-                ax.annotate(r["label"], (xi, yi), fontsize=5, xytext=(2, 2),
-                            textcoords="offset points")
-        ax.set_title(scene)
-        ax.set_xlabel("frame time [ms]")
-        ax.set_ylabel("NRMSE total vs reference")
-        ax.legend(fontsize=7)
+        for r in (r for r in records if r.get("scene_name", r["scene"]) == scene):
+            ax.scatter(r.get("timed_frame_ms", r["frame_ms"]), r["scores"]["nrmse_total"],
+                       color=colour[r["label"]], marker=marker[r["settings"].get("gi", "lpv")],
+                       edgecolors="black", linewidths=0.4)
+        ax.set_title(scene, fontsize=10)
+        ax.set_xlabel("frame time [ms]", fontsize=8)
+        ax.set_ylabel("NRMSE total vs reference", fontsize=8)
+        ax.tick_params(labelsize=7)
     for ax in list(axes.flat)[len(scenes):]:
         ax.set_visible(False)
-    fig.tight_layout()
+    handles = [plt.Line2D([], [], color=colour[label], marker="o", linestyle="", label=label)
+               for label in labels]
+    handles += [plt.Line2D([], [], color="grey", marker=marker[m], linestyle="", label=f"gi {m}")
+                for m in methods]
+    fig.legend(handles=handles, loc="lower center", ncol=2, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, legend_in / fig.get_figheight(), 1, 1))
     fig.savefig(path, format="png", dpi=130)
     plt.close(fig)
