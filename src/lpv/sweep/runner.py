@@ -79,7 +79,8 @@ def _connect(ray, address: str | None, num_cpus: int | None) -> bool:
     if address:
         ray.init(address=address, logging_level=logging.WARNING)
     else:
-        ray.init(num_cpus=num_cpus or os.cpu_count(), include_dashboard=False,
+        # "local": a new runtime of our own, even where `ray start` left one running.
+        ray.init(address="local", num_cpus=num_cpus or os.cpu_count(), include_dashboard=False,
                  logging_level=logging.WARNING)
     return True
 
