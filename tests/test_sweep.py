@@ -86,6 +86,15 @@ def test_bad_spec_is_one_line_and_exit_2(tmp_path, capsys, text, message):
     assert not (tmp_path / "o").exists()  # nothing written for a bad spec
 
 
+@pytest.mark.parametrize("flags", [["--workers", "0"], ["--cpus-per-worker", "0"],
+                                   ["--memory", "-1"], ["--workers", "two"]])
+def test_bad_runner_flags_exit_2(tmp_path, capsys, flags):
+    spec = _spec(tmp_path, "scenes = ['cornell']\n")
+    assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "o"), *flags]) == 2
+    assert capsys.readouterr().err.startswith("lpv: error: ")
+    assert not (tmp_path / "o").exists()
+
+
 def test_keys_are_stable_and_follow_what_determines_the_job(tmp_path):
     spec = _spec(tmp_path, """
 size = "32x32"

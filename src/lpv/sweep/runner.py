@@ -139,7 +139,9 @@ def run_sweep(spec_path, out, address: str | None = None, num_cpus: int | None =
               workers: int | None = None, cpus_per_worker: int = 1,
               memory_gb: float | None = None, progress: bool = True) -> dict:
     """Run the spec's unfinished jobs into `out`; write the summary. Returns counts and the
-    failures: {"jobs", "skipped", "ran", "failed": [records], "interrupted", "wall_s"}."""
+    failures: {"jobs", "skipped", "ran", "failed": [records], "interrupted", "wall_s", and
+    "jobs_s": from the runtime being up to the last job's end, the actors' start included;
+    None if no job ran}."""
     if workers is not None and workers < 1 or cpus_per_worker < 1:
         raise InputError("--workers and --cpus-per-worker must be at least 1")
     if memory_gb is not None and not memory_gb > 0:
@@ -154,23 +156,25 @@ def run_sweep(spec_path, out, address: str | None = None, num_cpus: int | None =
     keyed, failed = _key_jobs(jobs, out)
     todo = [(job, key) for job, key in keyed if key not in failed and not J.is_done(out, key)]
     skipped = sum(1 for _, key in keyed if key not in failed) - len(todo)
-    ran, interrupted = 0, False
+    ran, interrupted, t_jobs = 0, False, None
     if todo:
         ray = _ray()
         started = _connect(ray, address, num_cpus)
         try:
+            t_jobs = time.perf_counter()
             ran = _run(ray, todo, out, workers, cpus_per_worker, memory_gb, progress,
                        len(failed))
         except KeyboardInterrupt:
             interrupted = True
         finally:
+            t_jobs = time.perf_counter() - t_jobs
             if started:
                 ray.shutdown()
     records = collect(out, keyed)
     write_summary(out, records)
     failures = [r for r in records if r["status"] == "failed"]
     return {"jobs": len(keyed), "skipped": skipped, "ran": ran, "failed": failures,
-            "interrupted": interrupted, "wall_s": time.perf_counter() - t0}
+            "interrupted": interrupted, "wall_s": time.perf_counter() - t0, "jobs_s": t_jobs}
 
 
 def _run(ray, todo, out: Path, workers, cpus_per_worker, memory_gb, progress,
