@@ -12,6 +12,7 @@ contexts and shader compilation included).
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
 import statistics
@@ -33,8 +34,9 @@ def run(spec: Path, options: dict) -> dict:
         result = run_sweep(spec, out, num_cpus=2, progress=False, **options)
         if result["ran"] != 16 or result["failed"]:
             raise SystemExit(f"expected 16 finished jobs, got {result}")
+        renders = [json.loads(f.read_text())["render_s"] for f in out.glob("jobs/*/result.json")]
         return {"wall_s": result["wall_s"], "jobs_s": result["jobs_s"],
-                "load": os.getloadavg()[0]}
+                "job_render_s": statistics.median(renders), "load": os.getloadavg()[0]}
     finally:
         shutil.rmtree(out, ignore_errors=True)
 
@@ -50,9 +52,10 @@ def main():
         for name, options in CONFIGS.items():
             runs[name].append(run(args.spec, options))
             r = runs[name][-1]
-            print(f"{name:18s} wall {r['wall_s']:5.1f} s, jobs {r['jobs_s']:5.1f} s "
-                  f"(load average {r['load']:.1f})")
-    medians = {name: {k: statistics.median(r[k] for r in rs) for k in ("wall_s", "jobs_s")}
+            print(f"{name:18s} wall {r['wall_s']:5.1f} s, jobs {r['jobs_s']:5.1f} s, median "
+                  f"job {r['job_render_s']:.2f} s (load average {r['load']:.1f})")
+    medians = {name: {k: statistics.median(r[k] for r in rs)
+                      for k in ("wall_s", "jobs_s", "job_render_s")}
                for name, rs in runs.items()}
     for name, m in medians.items():
         print(f"{name:18s} median wall {m['wall_s']:5.1f} s, jobs {m['jobs_s']:5.1f} s")

@@ -110,6 +110,29 @@ grid = [8, 16]
     assert not set(first) & {job_key(j) for j in load_spec(moved)}  # the size is in it
 
 
+def test_a_workers_reused_scene_is_reset_for_each_job(tmp_path):
+    from lpv.sweep.jobs import load_view
+
+    jobs = load_spec(_spec(tmp_path, """
+scenes = ["cornell"]
+frames = [0, 6]
+cameras = ["default", {eye = [3, 1, 1], target = [0, 1, 0]}]
+"""))
+    still = load_spec(_spec(tmp_path, "scenes = ['cornell']\n", "still.toml"))
+    cache = {}
+    # Posed and turned (the last at frame 6), then the still scene (its transforms as
+    # loaded), then posed again.
+    for job in jobs + still + jobs[::-1]:
+        reused, fresh = load_view(job, cache), load_view(job)
+        assert np.array_equal(reused.camera.position, fresh.camera.position)
+        for a, b in zip(reused.meshes, fresh.meshes, strict=True):
+            assert np.array_equal(a.transform, b.transform)
+    assert len(cache) == 1
+    moved = [m.name for m, s in zip(load_view(jobs[1]).meshes, load_view(still[0]).meshes)
+             if not np.array_equal(m.transform, s.transform)]
+    assert moved  # frame 6 poses cornell's box elsewhere than the still scene: it can fail
+
+
 # ---------------------------------------------------------------- sweeps on Ray
 
 @pytest.fixture(scope="module")

@@ -28,12 +28,30 @@ JOB_ERRORS = (ValueError, TypeError, OSError)
 RESULT = "result.json"
 
 
-def load_view(job: Job):
-    """The job's scene, posed at its frame, with its camera as scene.camera."""
+def _scene(name: str, cache: dict | None):
+    """The scene `name`; with `cache` (a worker's), its last scene reused where it is the
+    same, reset to its camera and transforms as loaded, so that consecutive jobs of one
+    scene (its frames, its settings) load and upload it once."""
     from ..scene import load_scene
+
+    if cache is None:
+        return load_scene(name)
+    if name not in cache:
+        cache.clear()  # one scene at a time: a worker holds one job's worth
+        scene = load_scene(name)
+        cache[name] = (scene, scene.camera, [m.transform for m in scene.meshes])
+    scene, camera, placed = cache[name]
+    scene.camera = camera
+    for mesh, transform in zip(scene.meshes, placed):
+        mesh.transform = transform
+    return scene
+
+
+def load_view(job: Job, cache: dict | None = None):
+    """The job's scene, posed at its frame, with its camera as scene.camera."""
     from ..scene.model import Camera
 
-    scene = load_scene(job.scene)
+    scene = _scene(job.scene, cache)
     cam = job.camera
     if cam.eye is not None:
         scene.camera = Camera(position=cam.eye, target=cam.target, up=scene.camera.up,
@@ -99,14 +117,14 @@ def render_reference(job: Job) -> None:
                    bounces=job.reference.bounces, seed=job.reference.seed, progress=False)
 
 
-def run_job(renderer, job: Job, key: str, out: Path) -> dict:
+def run_job(renderer, job: Job, key: str, out: Path, scenes: dict | None = None) -> dict:
     """Render `job` with `renderer` (reused across jobs: its settings are replaced) into
-    OUT/jobs/<key>/; with a reference also compare.json (lpv.compare.report). Returns the
-    result record."""
+    OUT/jobs/<key>/; with a reference also compare.json (lpv.compare.report). `scenes`: the
+    worker's scene cache (load_view). Returns the result record."""
     from ..compare.report import run_compare
     from ..renderer import AOVS
 
-    scene = load_view(job)
+    scene = load_view(job, scenes)
     settings = job.make_settings()
     renderer.settings = settings
     t0 = time.perf_counter()

@@ -42,7 +42,7 @@ class RenderWorker:
         # llvmpipe's rasterizer threads: as many as the CPUs the actor claimed, so that
         # workers on one machine do not each spread over all its cores.
         os.environ.setdefault("LP_NUM_THREADS", str(threads))
-        self.out, self.renderer = Path(out), None
+        self.out, self.renderer, self.scenes = Path(out), None, {}
 
     def run(self, job, key: str) -> dict:
         from ..errors import GLContextError
@@ -51,13 +51,13 @@ class RenderWorker:
         try:
             if self.renderer is None:
                 self.renderer = Renderer(job.make_settings())
-            return J.run_job(self.renderer, job, key, self.out)
+            return J.run_job(self.renderer, job, key, self.out, self.scenes)
         except (*J.JOB_ERRORS, GLContextError) as exc:
             return J.record_failure(self.out, job, key, J.one_line(exc))
         except Exception as exc:  # noqa: BLE001 - a GL or driver error: the context may be unusable
             if self.renderer is not None:
                 self.renderer.release()
-            self.renderer = None
+            self.renderer, self.scenes = None, {}
             return J.record_failure(self.out, job, key, J.one_line(exc))
 
 
