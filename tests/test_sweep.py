@@ -216,6 +216,35 @@ grid = [8, 256]
     assert "grid 256" in rows[("cornell", "256")]["error"]
 
 
+def test_interrupt_kills_the_running_jobs_and_keeps_the_finished(tmp_path, ray_runtime,
+                                                                  monkeypatch):
+    from lpv.sweep import run_sweep, runner
+
+    next_result = runner._Loop.next
+    calls = []
+
+    def interrupted_on_the_second_wait(self, status):
+        calls.append(status)
+        if len(calls) == 2:  # one job finished, the next one running in its actor
+            raise KeyboardInterrupt
+        return next_result(self, status)
+
+    monkeypatch.setattr(runner._Loop, "next", interrupted_on_the_second_wait)
+    spec = _spec(tmp_path, TWO_BY_TWO)
+    out = tmp_path / "out"
+    result = run_sweep(spec, out, workers=1, progress=False)
+    assert result["interrupted"] and result["ran"] == 1
+    done = [json.loads(f.read_text()) for f in (out / "jobs").glob("*/result.json")]
+    # Only the finished job has a folder (the killed one's half-written one is hidden).
+    assert [d.name for d in (out / "jobs").iterdir() if not d.name.startswith(".")] \
+        == [done[0]["key"]]
+    rows = _read_csv(out / "summary.csv")
+    assert sorted(r["status"] for r in rows) == ["done", "not run", "not run", "not run"]
+    monkeypatch.undo()
+    rest = run_sweep(spec, out, progress=False)
+    assert (rest["ran"], rest["skipped"], rest["interrupted"]) == (3, 1, False)
+
+
 @pytest.mark.slow
 def test_ctrl_c_keeps_finished_jobs_and_the_next_run_goes_on(tmp_path):
     pytest.importorskip("ray")

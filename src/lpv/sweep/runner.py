@@ -113,6 +113,7 @@ class _Loop:
     def __init__(self, ray, total: int, progress: bool):
         self.ray, self.bar = ray, Progress(total, progress, "sweep")
         self.pending: dict = {}  # ObjectRef -> what it is
+        self.actors: list = []   # every render actor made (Ctrl-C kills them)
         self.failed = 0
 
     def next(self, status: str):
@@ -130,8 +131,13 @@ class _Loop:
                 return ref, what, value
 
     def cancel(self):
-        for ref in self.pending:
-            self.ray.cancel(ref, force=True)
+        """Stop what runs: the actors are killed (Ray cannot force-cancel an actor's task),
+        the reference tasks cancelled."""
+        for actor in self.actors:
+            self.ray.kill(actor)
+        if not self.actors:
+            for ref in self.pending:
+                self.ray.cancel(ref, force=True)
         self.pending.clear()
 
 
@@ -156,14 +162,14 @@ def run_sweep(spec_path, out, address: str | None = None, num_cpus: int | None =
     keyed, failed = _key_jobs(jobs, out)
     todo = [(job, key) for job, key in keyed if key not in failed and not J.is_done(out, key)]
     skipped = sum(1 for _, key in keyed if key not in failed) - len(todo)
-    ran, interrupted, t_jobs = 0, False, None
+    counts, interrupted, t_jobs = {"ran": 0}, False, None
     if todo:
         ray = _ray()
         started = _connect(ray, address, num_cpus)
         try:
             t_jobs = time.perf_counter()
-            ran = _run(ray, todo, out, workers, cpus_per_worker, memory_gb, progress,
-                       len(failed))
+            _run(ray, todo, out, workers, cpus_per_worker, memory_gb, progress, len(failed),
+                 counts)
         except KeyboardInterrupt:
             interrupted = True
         finally:
@@ -173,13 +179,13 @@ def run_sweep(spec_path, out, address: str | None = None, num_cpus: int | None =
     records = collect(out, keyed)
     write_summary(out, records)
     failures = [r for r in records if r["status"] == "failed"]
-    return {"jobs": len(keyed), "skipped": skipped, "ran": ran, "failed": failures,
+    return {"jobs": len(keyed), "skipped": skipped, "ran": counts["ran"], "failed": failures,
             "interrupted": interrupted, "wall_s": time.perf_counter() - t0, "jobs_s": t_jobs}
 
 
 def _run(ray, todo, out: Path, workers, cpus_per_worker, memory_gb, progress,
-         failed_before: int) -> int:
-    """Both phases; returns how many jobs were rendered (done or failed)."""
+         failed_before: int, counts: dict) -> None:
+    """Both phases; counts["ran"]: how many jobs were rendered (done or failed) so far."""
     resources = ray.cluster_resources()
     gpus = int(resources.get("GPU", 0))
     slots = max(1, int(resources.get("CPU", 1)) // cpus_per_worker)
@@ -205,7 +211,7 @@ def _run(ray, todo, out: Path, workers, cpus_per_worker, memory_gb, progress,
             else:
                 queue.append((job, key))
         idle = [actor.remote(str(out), cpus_per_worker) for _ in range(min(workers, len(queue)))]
-        ran = 0
+        loop.actors += idle
         while queue or loop.pending:
             while idle and queue:
                 worker, (job, key) = idle.pop(), queue.pop(0)
@@ -216,11 +222,11 @@ def _run(ray, todo, out: Path, workers, cpus_per_worker, memory_gb, progress,
                 record = J.record_failure(out, job, key, f"worker died: {J.one_line(record)}")
                 ray.kill(worker)
                 worker = actor.remote(str(out), cpus_per_worker)
+                loop.actors.append(worker)
             idle.append(worker)
-            ran += 1
+            counts["ran"] += 1
             loop.failed += record["status"] == "failed"
             loop.bar.step(f"renders running {len(loop.pending)}, failed {loop.failed}")
-        return ran
     except KeyboardInterrupt:
         loop.cancel()
         raise
