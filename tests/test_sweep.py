@@ -87,7 +87,9 @@ def test_bad_spec_is_one_line_and_exit_2(tmp_path, capsys, text, message):
 
 
 @pytest.mark.parametrize("flags", [["--workers", "0"], ["--cpus-per-worker", "0"],
-                                   ["--memory", "-1"], ["--workers", "two"]])
+                                   ["--memory", "-1"], ["--workers", "two"],
+                                   ["--num-cpus", "0"],
+                                   ["--address", "127.0.0.1:1", "--num-cpus", "2"]])
 def test_bad_runner_flags_exit_2(tmp_path, capsys, flags):
     spec = _spec(tmp_path, "scenes = ['cornell']\n")
     assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "o"), *flags]) == 2

@@ -152,6 +152,9 @@ def run_sweep(spec_path, out, address: str | None = None, num_cpus: int | None =
         raise InputError("--workers and --cpus-per-worker must be at least 1")
     if memory_gb is not None and not memory_gb > 0:
         raise InputError(f"--memory must be a positive number of GiB, got {memory_gb}")
+    if num_cpus is not None and (num_cpus < 1 or address or os.environ.get("RAY_ADDRESS")):
+        raise InputError("--num-cpus sizes a local runtime, at least 1; a cluster's nodes "
+                         "have theirs (ray start --num-cpus N)")
     jobs = load_spec(spec_path)
     out = Path(out).resolve()
     out.mkdir(parents=True, exist_ok=True)
