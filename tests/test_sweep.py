@@ -107,6 +107,8 @@ grid = [8, 16]
 """)
     first = [job_key(j) for j in load_spec(spec)]
     assert first == [job_key(j) for j in load_spec(spec)]  # same spec, same keys
+    cache = {}  # as the driver keys them: the scene loaded once, reset for each job
+    assert first == [job_key(j, cache) for j in load_spec(spec)[::-1]][::-1]
     assert len(set(first)) == 4  # the grid and the frame (cornell's box moves) change it
     moved = _spec(tmp_path, spec.read_text().replace("32x32", "32x16"), "moved.toml")
     assert not set(first) & {job_key(j) for j in load_spec(moved)}  # the size is in it

@@ -374,7 +374,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.set_defaults(run=_view)
     w = sub.add_parser("sweep", help="render a TOML spec's scenes x settings on Ray, resumable")
     w.add_argument("spec", help="sweep spec (.toml, see lpv/sweep/spec.py)")
-    w.add_argument("--out", default="sweep-out", help="results folder, seen by every worker "
+    w.add_argument("--out", default="out/sweep", help="results folder, seen by every worker "
                                                   "(default %(default)s)")
     w.add_argument("--address", default=None, help="Ray cluster to join (default: $RAY_ADDRESS, "
                                                    "else a local runtime)")

@@ -68,12 +68,12 @@ def load_view(job: Job, cache: dict | None = None):
     return scene
 
 
-def job_key(job: Job) -> str:
+def job_key(job: Job, scenes: dict | None = None) -> str:
     """A hash of what determines the job's output, as the reference cache keys its entries:
     the posed scene's geometry, materials and lights, the camera, every Settings field
     (the size among them), the reference asked for and lpv's version. Raises what a bad
-    scene or setting raises (JOB_ERRORS)."""
-    scene = load_view(job)
+    scene or setting raises (JOB_ERRORS). `scenes`: a scene cache (load_view)."""
+    scene = load_view(job, scenes)
     settings = dataclasses.asdict(job.make_settings())
     reference = dataclasses.astuple(job.reference) if job.reference is not None else None
     record = ("lpv-sweep", __version__, sorted(settings.items()), reference)

@@ -88,10 +88,10 @@ def _connect(ray, address: str | None, num_cpus: int | None) -> bool:
 def _key_jobs(jobs, out: Path):
     """(job, key) for every distinct job, and the failure records of those that cannot be
     loaded or whose settings are refused (failed here, on the driver, not dispatched)."""
-    keyed, failed, seen = [], {}, set()
+    keyed, failed, seen, scenes = [], {}, set(), {}
     for job in jobs:
         try:
-            key = J.job_key(job)
+            key = J.job_key(job, scenes)  # each scene loaded once (the jobs are scene-major)
         except J.JOB_ERRORS as exc:
             key = J.fallback_key(job)
             failed[key] = J.record_failure(out, job, key, J.one_line(exc))
