@@ -97,6 +97,16 @@ def test_bad_runner_flags_exit_2(tmp_path, capsys, flags):
     assert not (tmp_path / "o").exists()
 
 
+def test_an_unreachable_cluster_is_one_line_and_exit_2(tmp_path, capsys):
+    pytest.importorskip("ray")
+    spec = _spec(tmp_path, "size = '32x32'\nscenes = ['cornell']\n")
+    assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "o"),
+                     "--address", "127.0.0.1:1"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("lpv: error: cannot reach the Ray head at 127.0.0.1:1")
+    assert err.count("\n") == 1 and not (tmp_path / "o").exists()
+
+
 def test_keys_are_stable_and_follow_what_determines_the_job(tmp_path):
     spec = _spec(tmp_path, """
 size = "32x32"

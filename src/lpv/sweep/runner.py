@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import os
 import shutil
+import socket
 import time
 from pathlib import Path
 
@@ -72,17 +73,33 @@ def reference_task(out: str, job) -> str | None:
 
 
 def _connect(ray, address: str | None, num_cpus: int | None) -> bool:
-    """Start or join a runtime; False where the caller had already (its own to shut)."""
+    """Join the cluster at `address` or start a local runtime; False where the caller had
+    already (its own to shut down)."""
     if ray.is_initialized():
         return False
-    address = address or os.environ.get("RAY_ADDRESS")
     if address:
-        ray.init(address=address, logging_level=logging.WARNING)
+        try:
+            ray.init(address=address, logging_level=logging.WARNING)
+        except (ConnectionError, TimeoutError, RuntimeError) as exc:
+            raise InputError(f"cannot join the Ray cluster at {address}: {J.one_line(exc)}") from None
     else:
         # "local": a new runtime of our own, even where `ray start` left one running.
         ray.init(address="local", num_cpus=num_cpus or os.cpu_count(), include_dashboard=False,
                  logging_level=logging.WARNING)
     return True
+
+
+def _check_reachable(address: str) -> None:
+    """A HOST:PORT head that refuses connections fails at once (Ray itself retries for
+    minutes); "auto" and ray:// addresses are left to Ray."""
+    host, _, port = address.rpartition(":")
+    if not host or not port.isdigit() or "://" in address:
+        return
+    try:
+        socket.create_connection((host, int(port)), timeout=5).close()
+    except OSError as exc:
+        raise InputError(f"cannot reach the Ray head at {address} ({exc.strerror or exc}): is "
+                         "`ray start --head` running there?") from None
 
 
 def _key_jobs(jobs, out: Path):
@@ -155,10 +172,12 @@ def run_sweep(spec_path, out, address: str | None = None, num_cpus: int | None =
     if num_cpus is not None and (num_cpus < 1 or address or os.environ.get("RAY_ADDRESS")):
         raise InputError("--num-cpus sizes a local runtime, at least 1; a cluster's nodes "
                          "have theirs (ray start --num-cpus N)")
+    address = address or os.environ.get("RAY_ADDRESS") or None
     jobs = load_spec(spec_path)
+    if address:
+        _check_reachable(address)  # before anything is written
     out = Path(out).resolve()
     out.mkdir(parents=True, exist_ok=True)
-    os.environ["LPV_CACHE"] = str(out / "cache")
     for stale in (out / "jobs").glob(".*-*"):  # the half-written jobs of an interrupted run
         shutil.rmtree(stale, ignore_errors=True)
     t0 = time.perf_counter()
