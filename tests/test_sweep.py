@@ -230,6 +230,16 @@ grid = [8, 256]
     assert "grid 256" in rows[("cornell", "256")]["error"]
 
 
+def test_more_workers_than_cpus_are_not_left_waiting(tmp_path, ray_runtime):
+    from lpv.sweep import run_sweep
+
+    result = run_sweep(_spec(tmp_path, TWO_BY_TWO), tmp_path / "out", workers=5, progress=False)
+    assert (result["ran"], result["failed"]) == (4, [])
+    workers = {r["worker"] for r in map(json.loads, map(Path.read_text, (
+        tmp_path / "out" / "jobs").glob("*/result.json")))}
+    assert 1 <= len(workers) <= 2  # the runtime has 2 CPUs: at most 2 actors
+
+
 def test_interrupt_kills_the_running_jobs_and_keeps_the_finished(tmp_path, ray_runtime,
                                                                   monkeypatch):
     from lpv.sweep import run_sweep, runner

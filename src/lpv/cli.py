@@ -381,7 +381,8 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--num-cpus", type=int, default=None, help="CPUs of the local runtime "
                                                              "(default: all)")
     w.add_argument("--workers", type=int, default=None,
-                   help="render actors (default: one per GPU, else per --cpus-per-worker CPUs)")
+                   help="render actors, at most what the cluster can place (default: one "
+                        "per GPU, else per --cpus-per-worker CPUs)")
     w.add_argument("--cpus-per-worker", type=int, default=1, help="CPUs each actor claims (1)")
     w.add_argument("--memory", type=float, default=None, metavar="GIB",
                    help="memory each actor and reference task claims from Ray")

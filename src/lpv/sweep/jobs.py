@@ -150,7 +150,7 @@ def run_job(renderer, job: Job, key: str, out: Path, scenes: dict | None = None)
             _write_json(staging / "compare.json", report)
         _write_json(staging / RESULT, record)
         target = jobs / key
-        if target.exists():  # a folder left by a run of older code: replaced whole
+        if target.exists():  # one whose result.json was removed by hand: replaced whole
             shutil.rmtree(target)
         staging.rename(target)
     except BaseException:

@@ -211,7 +211,9 @@ def _run(ray, todo, out: Path, workers, cpus_per_worker, memory_gb, progress,
     resources = ray.cluster_resources()
     gpus = int(resources.get("GPU", 0))
     slots = max(1, int(resources.get("CPU", 1)) // cpus_per_worker)
-    workers = min(workers or (gpus or slots), len(todo))
+    # No more actors than the cluster can place now: one that waits for a GPU or CPUs
+    # would hold its jobs forever.
+    workers = min(workers or (gpus or slots), gpus or slots, len(todo))
     memory = {"memory": int(memory_gb * 2 ** 30)} if memory_gb else {}
     views = {}
     for job, key in todo:
