@@ -68,6 +68,16 @@ iterations = ["default", 4]
     assert sorted(str(j.settings.get("iterations")) for j in jobs[:2]) == ["4", "None"]
 
 
+@pytest.mark.parametrize("name, count", [("ablation", 7 * 6), ("variants", 7 * 9 * 3),
+                                         ("scaling", 16), ("scaling-frames", 16),
+                                         ("scaling-frames-720p", 16)])
+def test_the_benchmark_specs_are_valid(name, count):
+    jobs = load_spec(Path(__file__).parents[1] / "benchmarks" / "sweeps" / f"{name}.toml")
+    assert len(jobs) == count
+    for job in jobs:
+        job.make_settings()  # raises InputError where Settings refuses a row
+
+
 @pytest.mark.parametrize("text, message", [
     ("scenes = ['cornell']\n[grid]\ngird = [8, 16]\n", "gird is not a Settings field"),
     ("scenes = ['cornell']\n[settings]\nspeed = 2\n", "speed is not a Settings field"),
