@@ -250,6 +250,28 @@ def _saved_reference(path, settings):
     return ReferencePair(*halves, spp=0)
 
 
+def _sweep(args) -> None:
+    from .sweep import run_sweep
+
+    try:
+        result = run_sweep(args.spec, args.out, address=args.address, num_cpus=args.num_cpus,
+                           workers=args.workers, cpus_per_worker=args.cpus_per_worker,
+                           memory_gb=args.memory)
+    except KeyboardInterrupt:  # before any job ran (while the jobs were keyed)
+        print("interrupted: no job was started", file=sys.stderr)
+        raise SystemExit(130) from None
+    for record in result["failed"]:
+        view = " ".join([Path(record["scene"]).name]
+                        + ([record["camera"]] if record["camera"] != "default" else [])
+                        + ([f"frame {record['frame']}"] if record["frame"] is not None else []))
+        print(f"failed: {view} ({record['label']}): {record['error']}", file=sys.stderr)
+    print(f"{result['jobs']} jobs: {result['ran']} run, {result['skipped']} already done, "
+          f"{len(result['failed'])} failed, {result['wall_s']:.1f} s -> {args.out}/summary.md")
+    if result["interrupted"]:
+        print("interrupted: what finished is kept; run again to go on", file=sys.stderr)
+        raise SystemExit(130)
+
+
 def _view(args) -> None:
     from .viewer import run_view
     from .viewer.app import Script
@@ -447,6 +469,21 @@ def build_parser() -> argparse.ArgumentParser:
     i = sub.add_parser("info", help="list a scene's meshes, materials, lights, cameras, bounds")
     i.add_argument("scene", help="built-in scene name or .obj/.gltf/.glb file")
     i.set_defaults(run=_info)
+    w = sub.add_parser("sweep", help="render a TOML spec's scenes x settings on Ray, resumable")
+    w.add_argument("spec", help="sweep spec (.toml, see lpv/sweep/spec.py)")
+    w.add_argument("--out", default="out/sweep", help="results folder, seen by every worker "
+                                                  "(default %(default)s)")
+    w.add_argument("--address", default=None, help="Ray cluster to join (default: $RAY_ADDRESS, "
+                                                   "else a local runtime)")
+    w.add_argument("--num-cpus", type=int, default=None, help="CPUs of the local runtime "
+                                                             "(default: all)")
+    w.add_argument("--workers", type=int, default=None,
+                   help="render actors, at most what the cluster can place (default: one "
+                        "per GPU, else per --cpus-per-worker CPUs)")
+    w.add_argument("--cpus-per-worker", type=int, default=1, help="CPUs each actor claims (1)")
+    w.add_argument("--memory", type=float, default=None, metavar="GIB",
+                   help="memory each actor and reference task claims from Ray")
+    w.set_defaults(run=_sweep)
     s = sub.add_parser("scenes", help="list the built-in scenes")
     s.set_defaults(run=_scenes)
     return parser
