@@ -188,9 +188,10 @@ def test_sweep_writes_jobs_summary_and_resumes(tmp_path, ray_runtime):
         assert (folder / "image.png").stat().st_size > 0
         report = json.loads((folder / "compare.json").read_text())
         assert report["reference_settings"]["spp"] == 4
-        assert record["scores"] == report["scores"]["lpv"]
-    # The references went to the sweep's own cache, one per view (2 scenes), not per job.
-    assert len(list((out / "cache" / "reference").iterdir())) == 2
+        assert record["scores"] == report["scores"][report["method"]] == report["scores"]["lpv"]
+    # The references went to the sweep's own cache, two halves per view (2 scenes), not per
+    # job.
+    assert len(list((out / "cache" / "reference").iterdir())) == 4
     rows = _read_csv(out / "summary.csv")
     assert sorted((r["scene"], r["occlusion"]) for r in rows) == [
         ("cornell", "False"), ("cornell", "True"), ("glossy", "False"), ("glossy", "True")]

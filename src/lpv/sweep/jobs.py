@@ -108,13 +108,14 @@ def one_line(exc: BaseException) -> str:
 
 
 def render_reference(job: Job) -> None:
-    """Path-trace the job's reference into the cache ($LPV_CACHE, the sweep's OUT/cache)."""
-    from ..compare.mitsuba import reference_aovs
+    """Path-trace the job's reference, as the two halves that compare reads, into the cache
+    ($LPV_CACHE, the sweep's OUT/cache)."""
+    from ..compare.mitsuba import reference_halves
 
     scene = load_view(job)
     s = job.make_settings()
-    reference_aovs(scene, scene.camera, s.width, s.height, job.reference.spp,
-                   bounces=job.reference.bounces, seed=job.reference.seed, progress=False)
+    reference_halves(scene, scene.camera, s.width, s.height, job.reference.spp,
+                     bounces=job.reference.bounces, seed=job.reference.seed, progress=False)
 
 
 def run_job(renderer, job: Job, key: str, out: Path, scenes: dict | None = None) -> dict:
@@ -137,8 +138,9 @@ def run_job(renderer, job: Job, key: str, out: Path, scenes: dict | None = None)
         ref = job.reference
         report, _ = run_compare(scene, settings, ref.spp, bounces=ref.bounces, seed=ref.seed,
                                 renderer=renderer, progress=False)
-        record.update(scores=report["scores"]["lpv"],
-                      timed_frame_ms=report["times"]["lpv_frame_ms"],
+        method = report["method"]  # the job's own GI method
+        record.update(scores=report["scores"][method],
+                      timed_frame_ms=report["times"][f"{method}_frame_ms"],
                       regions={k: v["ratio"] for k, v in report["regions"].items()})
     jobs = out / "jobs"
     jobs.mkdir(parents=True, exist_ok=True)

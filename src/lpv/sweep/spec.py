@@ -189,6 +189,9 @@ def _reference(path: Path, spec: dict) -> dict | None:
                         f"got {value!r}")
     if "spp" not in ref:
         _fail(path, "[reference] needs spp")
+    if ref["spp"] < 2 or ref["spp"] % 2:
+        _fail(path, f"[reference] spp must be even and at least 2 (two halves of spp/2), "
+                    f"got {ref['spp']}")
     return ref
 
 
