@@ -14,9 +14,15 @@ def ctx():
 
 @pytest.fixture(autouse=True)
 def _no_gl_error(request):
+    # moderngl's calls go to the current context: a test that made (and released) a
+    # renderer's own context left that one current, so the session's is entered again.
+    uses_gl = "ctx" in request.fixturenames or "renderer" in request.fixturenames
+    if uses_gl:
+        request.getfixturevalue("ctx").__enter__()
     yield
-    if "ctx" in request.fixturenames or "renderer" in request.fixturenames:
+    if uses_gl:
         context = request.getfixturevalue("ctx")
+        context.__enter__()
         assert context.error == "GL_NO_ERROR", f"GL error after {request.node.name}"
 
 

@@ -78,10 +78,7 @@ def _render(args) -> None:
     settings = _settings(args)
     out = Path(args.output or "out.png")
     _require_suffix(out, ".png")
-    if out.is_dir():
-        raise InputError(f"output {out} is a directory")
-    if args.aovs and Path(args.aovs).exists() and not Path(args.aovs).is_dir():
-        raise InputError(f"--aovs {args.aovs} exists and is not a directory")
+    _check_outputs(out, args.aovs)
     scene = _load_view(args)
     frame = Renderer(settings).render(scene)
     output.save_png(out, frame.image)
@@ -91,6 +88,15 @@ def _render(args) -> None:
           if settings.gi == "lpv" else f"gi {settings.gi}")
     print(f"{scene.name}: {settings.width}x{settings.height}, {gi}, "
           f"{frame.timings['frame']:.0f} ms -> {out}" + (f" and AOVs in {args.aovs}" if args.aovs else ""))
+
+
+def _check_outputs(out, aovs) -> None:
+    """Outputs that cannot be written fail before anything is rendered (lpv.staging)."""
+    from .renderer import AOVS
+    from .staging import check_target
+
+    for path in ([out] if out else []) + ([Path(aovs) / f"{a}.npy" for a in AOVS] if aovs else []):
+        check_target(path)
 
 
 def _steps_text(settings, cascades: int) -> str:
@@ -111,8 +117,7 @@ def _render_animation(args) -> None:
         raise InputError("an animation needs both --frames N and --animate")
     out = args.output or "anim.mp4"
     check_target(out)  # before anything is rendered
-    if args.aovs and Path(args.aovs).exists() and not Path(args.aovs).is_dir():
-        raise InputError(f"--aovs {args.aovs} exists and is not a directory")
+    _check_outputs(out if "%" not in out else None, args.aovs and Path(args.aovs) / "0000")
     settings = _settings(args)
     scene = _load_view(args)
     report = render_sequence(Renderer(settings), scene, args.frames, args.fps, out, args.aovs)
@@ -356,9 +361,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    from .staging import outputs
+
     try:
         args = build_parser().parse_args(argv)
-        args.run(args)
+        with outputs():  # all of a run's files, renamed into place when all are written
+            args.run(args)
     except (InputError, GLContextError) as exc:
         print(f"lpv: error: {exc}", file=sys.stderr)
         return 2

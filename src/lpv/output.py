@@ -1,28 +1,30 @@
 """Writing frames to disk: each file is written to a temporary name and renamed, so an
-interrupted run leaves no half-written file."""
+interrupted run leaves no half-written file. Within lpv.staging.outputs() (every CLI run),
+the renames wait until all of the run's files are written."""
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
+from . import staging
+
 
 def write_atomically(path: Path, write) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a normal file is what users expect
+    """Call write(temporary name), then rename it onto `path`: at once, or with the rest of
+    the run's outputs inside lpv.staging.outputs(). OS errors become an InputError naming
+    `path`."""
+    stage = staging.current()
+    if stage is None:
+        with staging.outputs():
+            return write_atomically(path, write)
+    path = Path(path)
+    tmp = stage.temporary(path)
     try:
         write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    except OSError as exc:
+        raise staging.cannot_write(path, exc) from None
 
 
 def save_png(path: str | Path, image: np.ndarray) -> None:

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 import time
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,6 +30,7 @@ from .gpu.passes.tiled_direct import TiledDirectPass
 from .gpu.passes.tonemap import TonemapPass
 from .gpu.programs import Programs
 from .gpu.timing import PassTimer
+from .gpu.tracking import TrackedContext, is_live
 from .gpu.volume import LightVolume, VolumeTextures
 from .grid import Grid
 from .scene.model import Camera, Scene
@@ -55,9 +57,16 @@ class Frame:
 
 
 class Renderer:
+    """Owns the GL objects it makes, and the context when it made one (`ctx` None).
+    release(), or leaving `with Renderer(...) as r:`, frees all of them (a context the
+    caller passed in stays); a renderer dropped without either frees them when collected."""
+
     def __init__(self, settings: Settings | None = None, ctx=None):
         self.settings = settings or Settings()
-        self.ctx = ctx if ctx is not None else glctx.create_context()
+        _release_dropped()
+        raw = ctx if ctx is not None else glctx.create_context()
+        # Every object made through self.ctx is remembered, to count and release it.
+        self.ctx = TrackedContext(raw)
         self.programs = Programs(self.ctx)
         self.buffers = SceneBuffers(self.ctx)
         self.timer = PassTimer(self.ctx, use_queries=not glctx.is_software(self.ctx))
@@ -71,6 +80,14 @@ class Renderer:
         self.tiled_direct_pass = TiledDirectPass(self.ctx, self.programs)
         self._vpl_maps: list = []  # the RSMs that see the whole scene (for vpl_flux)
         self._grids: list = []     # the last frame's cascades (for cascades())
+        # Holds neither self nor a scene: the scene's meshes may outlive the renderer.
+        # What release() frees. moderngl re-binds the framebuffer used last (ctx.fbo), which
+        # must not be one of ours once released: the caller's is bound again first. Holds
+        # neither self nor a scene: the scene's meshes may outlive the renderer.
+        self._owned = (self.ctx, self.buffers, raw if ctx is None else None, raw.fbo)
+        # Dropped without release(): freed at the next safe point (_release_dropped), not
+        # from inside whatever GL work was running when the last reference went.
+        self._collected = weakref.finalize(self, _DROPPED.append, self._owned)
 
     # Resources that depend on a setting are made on first use and remade when it changes.
     def _resource(self, kind: str, key, make):
@@ -151,6 +168,8 @@ class Renderer:
         """Render `scene` from `camera` (default: the scene's). Reads back only the AOVs
         named in `aovs` and the tone-mapped image if `image`."""
         s, ctx = self.settings, self.ctx
+        _release_dropped()
+        ctx.make_current()  # moderngl's calls go to the current context, not to ctx's
         unknown = set(aovs) - set(AOVS + EXTRA_AOVS)
         if unknown:
             raise ValueError(f"unknown AOVs {sorted(unknown)}; choose from {AOVS + EXTRA_AOVS}")
@@ -336,6 +355,7 @@ class Renderer:
         """Total flux [W, RGB] of the VPLs of the RSMs that see the whole scene, in the
         frame just rendered: the light that the first bounce reflects."""
         total = np.zeros(3)
+        self.ctx.make_current()
         for m in self._vpl_maps:
             n = m.flux.size[0]
             total += np.frombuffer(m.flux.read(), np.float32).reshape(n, n, 4)[..., :3].sum((0, 1))
@@ -378,13 +398,44 @@ class Renderer:
                 for c, grid in enumerate(self._grids)]
 
     def release(self):
-        self._parking.use()
-        for _, res in self._sized.values():
-            res.release()
+        """Free every GL object this renderer made, and its context if it made that;
+        calling it again does nothing."""
         self._sized.clear()
-        self.propagate_pass.release()
-        self.lamp_buffer.release()
-        self.programs.release()
+        self._vpl_maps, self._grids = [], []
+        if self._collected.detach() is not None:
+            _release_all(*self._owned)
+
+    def live_objects(self) -> dict:
+        """GL objects made by this renderer and not released, by type (for leak checks)."""
+        return dict(self.ctx.live())
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+
+_DROPPED: list = []  # what renderers collected without release() hold, to be freed
+
+
+def _release_dropped() -> None:
+    while _DROPPED:
+        _release_all(*_DROPPED.pop())
+
+
+def _release_all(ctx: TrackedContext, buffers: SceneBuffers, own_context, callers_fbo) -> None:
+    """Free a renderer's objects in its own context (moderngl's calls go to the current
+    one), then the context if the renderer made it."""
+    if not is_live(ctx.raw):
+        return  # the caller released its context, and our objects with it
+    ctx.make_current()
+    buffers.release()  # detaches the finalizers it put on the scene's meshes and materials
+    if own_context is None:  # framebuffer 0 where the caller had none bound
+        (callers_fbo if is_live(callers_fbo) else ctx.raw.detect_framebuffer(0)).use()
+    ctx.release_all()
+    if own_context is not None:
+        own_context.release()
 
 
 class _Volumes:

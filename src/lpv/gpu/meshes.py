@@ -63,7 +63,13 @@ def _interleaved(mesh: Mesh) -> bytes:
 
 
 class SceneBuffers:
-    """Uploads each Mesh and Material texture once; `uploads` counts the uploads made."""
+    """Uploads each Mesh and Material texture once; `uploads` counts the uploads made.
+
+    A GPU copy is freed after its scene object is collected (a weakref.finalize on the
+    object queues it; the next draw, in this context, releases it: moderngl's calls go to
+    the current context, which at collection time may be another's), or by release(),
+    which also detaches those finalizers: a scene that outlives the renderer must not keep
+    the renderer's buffers, and so its context, alive."""
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
@@ -71,13 +77,15 @@ class SceneBuffers:
         self._textures: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
         self._opacities: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
         self.uploads = 0
+        self._finalizers: list[weakref.finalize] = []
+        self._collected: list = []  # GPU copies of collected scene objects, to release
         self.white = ctx.texture((1, 1), 3, np.ones(3, np.float32).tobytes(), dtype="f4")
 
     def mesh(self, mesh: Mesh) -> MeshBuffers:
         buf = self._meshes.get(mesh)
         if buf is None:
             buf = self._meshes[mesh] = MeshBuffers(self.ctx, mesh)
-            weakref.finalize(mesh, buf.release)
+            self._finalize(mesh, buf)
             self.uploads += 1
         return buf
 
@@ -93,9 +101,30 @@ class SceneBuffers:
             tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
             tex.anisotropy = 8.0
             cache[material] = tex
-            weakref.finalize(material, tex.release)
+            self._finalize(material, tex)
             self.uploads += 1
         return tex
+
+    def _finalize(self, owner, gpu_copy) -> None:
+        finalizers = self._finalizers
+        finalizers.append(weakref.finalize(owner, self._collected.append, gpu_copy))
+        if len(finalizers) > 64 and not finalizers[0].alive:  # scenes come and go
+            finalizers[:] = [f for f in finalizers if f.alive]
+
+    def release_collected(self) -> None:
+        """Free the GPU copies of the scene objects collected since the last call."""
+        while self._collected:
+            self._collected.pop().release()
+
+    def release(self) -> None:
+        """Free every GPU copy now and forget the scene objects they were made for."""
+        for finalizer in self._finalizers:
+            finalizer()  # queues the copy once and drops the finalizer's reference to it
+        self._finalizers.clear()
+        self.release_collected()
+        for cache in (self._meshes, self._textures, self._opacities):
+            cache.clear()
+        self.white.release()
 
     def texture(self, material: Material) -> moderngl.Texture:
         if material.texture is None:
@@ -111,6 +140,7 @@ class SceneBuffers:
         materials with its masked variant, the others with its opaque one; with
         `materials`, albedo uniforms are set per range; each mesh's transform per mesh.
         Meshes whose world bounding box's diagonal is below `min_size` [m] are skipped."""
+        self.release_collected()
         for mesh in scene.meshes:
             buf = self.mesh(mesh)
             if min_size > 0.0 and world_size(mesh) < min_size:
