@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import InputError
 from .grid import Grid
 from .scene.model import Camera
 
@@ -113,6 +114,9 @@ def coarsest_extent(lo, hi, n: int) -> float:
     return 2 ** BEYOND * extent * n / max(n - 2 * SPARE_CELLS, 1)
 
 
+EXTENT_RANGE = (1e-4, 1e4)  # the coarsest cascade's side, in scene sizes
+
+
 def place(lo, hi, camera: Camera, n: int, count: int, extent: float | None = None,
           snap: bool = True) -> list[Grid]:
     """The grids of `count` cascades (finest first); `count` 0 is one grid fitted to the
@@ -121,6 +125,12 @@ def place(lo, hi, camera: Camera, n: int, count: int, extent: float | None = Non
     if count == 0:
         return [Grid.fit(lo, hi, n)]
     coarsest = float(extent) if extent is not None else coarsest_extent(lo, hi, n)
+    scene = float(np.max(hi - lo)) or 1.0
+    if not EXTENT_RANGE[0] * scene <= coarsest <= EXTENT_RANGE[1] * scene:
+        # Cells far below the scene's float32 precision, or the scene inside one cell.
+        raise InputError(f"cascade extent {coarsest:g} is out of range for a scene "
+                         f"{scene:.3g} across ({EXTENT_RANGE[0]:g} to {EXTENT_RANGE[1]:g} "
+                         f"times its size)")
     grids = []
     for i in range(count):
         size = coarsest / 2 ** (count - 1 - i)

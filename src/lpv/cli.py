@@ -51,8 +51,9 @@ def _load_view(args):
     """The scene, with its camera replaced by the preset or eye/target asked for."""
     from .scene import load_scene
     from .scene.model import Camera
+    from .scene.validate import camera as check_camera
 
-    scene = load_scene(args.scene)
+    scene = load_scene(args.scene, args.lenient, args.allow_outside_paths)
     if args.camera is not None:
         if args.camera not in scene.cameras:
             names = ", ".join(sorted(scene.cameras)) or "none"
@@ -66,6 +67,7 @@ def _load_view(args):
                                   fov=scene.camera.fov)
         except ValueError as exc:
             raise InputError(str(exc)) from None
+    check_camera(scene.camera, scene)
     return scene
 
 
@@ -223,7 +225,7 @@ def _view(args) -> None:
         raise InputError("--aovs goes with --screenshot FILE")
     _require_suffix(args.screenshot, ".png")
     settings = _settings(args)
-    scene = load_scene(args.scene)
+    scene = load_scene(args.scene, args.lenient, args.allow_outside_paths)
     script = Script(args.frames, args.orbit_light, args.orbit_camera, args.light_elevation,
                     args.screenshot, args.aovs)
     viewer = run_view(scene, settings, args.backend, not args.no_vsync, args.view,
@@ -291,6 +293,16 @@ def _view_arguments(p) -> None:
     p.add_argument("--camera", default=None, help="a camera preset of the scene (see `lpv scenes`)")
     p.add_argument("--eye", default=None, help="camera position x,y,z (overrides the preset's)")
     p.add_argument("--target", default=None, help="point the camera looks at, x,y,z")
+    _file_arguments(p)
+
+
+def _file_arguments(p) -> None:
+    """--lenient, --allow-outside-paths (how scene files are read)."""
+    p.add_argument("--lenient", action="store_true",
+                   help="a scene's texture that cannot be decoded is left out with a warning "
+                        "(default: an error)")
+    p.add_argument("--allow-outside-paths", action="store_true",
+                   help="let a scene file refer to files outside its folder (default: refused)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -361,11 +373,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    from .notices import one_line_warnings
     from .staging import outputs
 
     try:
         args = build_parser().parse_args(argv)
-        with outputs():  # all of a run's files, renamed into place when all are written
+        # All of a run's files renamed into place when all are written; warnings one line each.
+        with outputs(), one_line_warnings():
             args.run(args)
     except (InputError, GLContextError) as exc:
         print(f"lpv: error: {exc}", file=sys.stderr)

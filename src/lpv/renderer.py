@@ -6,9 +6,10 @@ import time
 import weakref
 from dataclasses import dataclass, field
 
+import moderngl
 import numpy as np
 
-from . import cascades, lamps as lamp_lights, transforms
+from . import cascades, lamps as lamp_lights, limits, transforms
 from .errors import InputError
 from .gpu import context as glctx
 from .gpu.brdf_table import make_brdf_table
@@ -80,6 +81,7 @@ class Renderer:
         self.tiled_direct_pass = TiledDirectPass(self.ctx, self.programs)
         self._vpl_maps: list = []  # the RSMs that see the whole scene (for vpl_flux)
         self._grids: list = []     # the last frame's cascades (for cascades())
+        self._checked = None  # the settings last checked against the driver (limits.py)
         # Holds neither self nor a scene: the scene's meshes may outlive the renderer.
         # What release() frees. moderngl re-binds the framebuffer used last (ctx.fbo), which
         # must not be one of ours once released: the caller's is bound again first. Holds
@@ -96,7 +98,13 @@ class Renderer:
             if old is not None:
                 self._parking.use()
                 old[1].release()
-            self._sized[kind] = (key, make())
+            try:
+                self._sized[kind] = (key, make())
+            except moderngl.Error as exc:  # limits.py's estimate let through what the driver refused
+                self._sized.pop(kind, None)
+                detail = str(exc).strip().splitlines()[0] if str(exc).strip() else "no reason given"
+                raise InputError(f"the OpenGL driver could not allocate the {kind} resources for "
+                                 f"these settings ({detail}): try a smaller size or grid") from None
         return self._sized[kind][1]
 
     def _check_grid(self, n: int, occlusion: bool):
@@ -188,6 +196,9 @@ class Renderer:
         own = [light_views(light, lo, hi) for light in scene.lights]
         views = [v for light_own in own for v in light_own]
         count = cascades.count_for(s.cascades, lo, hi, camera)
+        if self._checked != (s, count, len(views)):  # the driver's limits, once per change
+            limits.check_settings(ctx, s, len(views), max(count, 1))
+            self._checked = (s, count, len(views))
         grids = (cascades.place(lo, hi, camera, s.grid, count, s.cascade_extent, s.snap)
                  if s.gi == "lpv" else [])
         self._grids = grids

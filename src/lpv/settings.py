@@ -12,6 +12,7 @@ MAX_GRID = 256
 MAX_IMAGE_SIDE = 16384
 MAX_MAP = 8192
 MAX_LIGHTS = 1 << 20  # unshadowed point lights per frame: 32 MiB of lamp buffer
+MAX_STEPS_PER_CELL = 4  # iterations at most 4 x the grid
 MAX_CASCADES = 8  # also the length of the shaders' cascade arrays (gpu/volume.py)
 GI_MODES = ("lpv", "rsm-gather", "none")
 
@@ -105,10 +106,15 @@ class Settings:
         check(self.grid <= MAX_GRID, f"grid {self.grid} is too large: at most {MAX_GRID} cells per side")
         check(self.iterations is None or self.iterations >= 0,
               f"iterations must be >= 0, got {self.iterations}")
+        # Light moves a cell a step: past 4 x the grid it has crossed the volume 4 times over.
+        check(self.iterations is None or self.iterations <= MAX_STEPS_PER_CELL * self.grid,
+              f"iterations {self.iterations} is more than {MAX_STEPS_PER_CELL} x the grid "
+              f"({MAX_STEPS_PER_CELL * self.grid})")
         check(1 <= self.rsm <= MAX_MAP, f"rsm {self.rsm} must be between 1 and {MAX_MAP}")
         check(1 <= self.shadow_map <= MAX_MAP,
               f"shadow map {self.shadow_map} must be between 1 and {MAX_MAP}")
-        check(self.exposure is None or self.exposure > 0, "exposure must be positive")
+        check(self.exposure is None or 0 < self.exposure < float("inf"),
+              f"exposure must be a positive finite number, got {self.exposure!r}")
         check(isinstance(self.occlusion, bool) and isinstance(self.damping, bool),
               "occlusion and damping must be True or False")
         check(self.bounces >= 1, f"bounces must be at least 1, got {self.bounces}")

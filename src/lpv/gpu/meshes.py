@@ -7,6 +7,7 @@ import moderngl
 import numpy as np
 
 from .. import transforms
+from ..limits import fit_texture
 from ..scene.model import Material, Mesh
 from .programs import set_uniforms
 
@@ -92,6 +93,8 @@ class SceneBuffers:
     def _upload(self, cache, material: Material, img: np.ndarray) -> moderngl.Texture:
         tex = cache.get(material)
         if tex is None:
+            img = fit_texture(img, int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE") or 16384),
+                              repr(material.name))
             components = 1 if img.ndim == 2 else img.shape[2]
             # Image row 0 is the top (v = 1); GL's row 0 is t = 0.
             tex = self.ctx.texture((img.shape[1], img.shape[0]), components,

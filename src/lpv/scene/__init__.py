@@ -12,12 +12,14 @@ __all__ = ["Camera", "DirectionalLight", "Material", "Mesh", "PointLight", "Scen
            "BUILTIN", "load_scene"]
 
 
-def load_scene(name_or_path: str | Path) -> Scene:
-    """A built-in scene by name (see BUILTIN) or a .obj/.gltf/.glb file."""
+def load_scene(name_or_path: str | Path, lenient: bool = False,
+               allow_outside: bool = False) -> Scene:
+    """A built-in scene by name (see BUILTIN) or a .obj/.gltf/.glb file (scene.io.load_file
+    says what `lenient` and `allow_outside` allow)."""
     key = str(name_or_path)
     if key in BUILTIN:
         return BUILTIN[key]()
     if Path(key).suffix.lower() in SUFFIXES:
-        return load_file(key)
+        return load_file(key, lenient, allow_outside)
     raise InputError(f"unknown scene {key!r}: built-in scenes are {', '.join(sorted(BUILTIN))}, "
                      f"or give a {'/'.join(SUFFIXES)} file")

@@ -14,7 +14,9 @@ from ..errors import InputError
 from .materials import convert, gltf_emissive_strengths
 from .model import Camera, DirectionalLight, Mesh, Scene
 from .obj_indices import check_obj_indices
+from . import validate
 from .references import check_references
+from .texture_files import check_images, pixel_cap
 
 SUFFIXES = (".obj", ".gltf", ".glb")
 
@@ -30,8 +32,10 @@ def _first_line(exc: Exception) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-def load_file(path: str | Path) -> Scene:
-    """Load a scene file; anything wrong with it raises InputError with a one-line message."""
+def load_file(path: str | Path, lenient: bool = False, allow_outside: bool = False) -> Scene:
+    """Load a scene file; anything wrong with it raises InputError with a one-line message.
+    `lenient`: an image that cannot be decoded is left out with a warning, not an error;
+    `allow_outside`: the file may refer to files outside its folder (scene/references.py)."""
     import trimesh
 
     path = Path(path)
@@ -39,18 +43,21 @@ def load_file(path: str | Path) -> Scene:
         raise InputError(f"{path}: unsupported scene file type (use {', '.join(SUFFIXES)})")
     if not path.is_file():
         raise InputError(f"{path}: no such file")
-    check_references(path)
+    check_references(path, allow_outside)
+    check_images(path, lenient, allow_outside)
     if path.suffix.lower() == ".obj":
         try:
             check_obj_indices(path.read_bytes())
         except ValueError as exc:
             raise InputError(f"{path}: {exc}") from None
-    try:
-        loaded = trimesh.load(str(path), force="scene", process=False)
+    try:  # numpy's warnings on absurd values: validate says what is wrong, in one line
+        with pixel_cap(), np.errstate(all="ignore"):
+            loaded = trimesh.load(str(path), force="scene", process=False)
     except Exception as exc:  # trimesh raises many kinds of errors on malformed files
         raise InputError(f"{path}: cannot read scene file ({_first_line(exc)})") from None
     try:
-        return _convert(loaded, path)
+        with pixel_cap(), np.errstate(all="ignore"):
+            return _convert(loaded, path)
     except (ValueError, OSError) as exc:  # bad values, unreadable texture maps
         raise InputError(f"{path}: {_first_line(exc)}") from None
 
@@ -75,10 +82,14 @@ def _convert(loaded, path: Path) -> Scene:
         geom = loaded.geometry.get(geom_name)
         if not isinstance(geom, trimesh.Trimesh) or len(geom.faces) == 0:
             continue
+        validate.faces(path, geom_name, geom.faces, len(geom.vertices))
         positions, normals = _world(geom, np.asarray(transform, np.float64))
+        validate.positions(path, geom_name, positions)
+        normals = validate.normals(path, geom_name, normals, positions, np.asarray(geom.faces))
         uv = getattr(geom.visual, "uv", None)
         uvs = np.asarray(uv, np.float32) if uv is not None and len(uv) == len(geom.vertices) else None
         materials.append(convert(geom.visual, f"{geom_name}", path.parent, strengths))
+        validate.emission(path, geom_name, materials[-1].emission)
         meshes.append(Mesh(positions=positions, normals=normals, indices=geom.faces, uvs=uvs,
                            ranges=[(0, len(geom.faces), len(materials) - 1)], name=str(node)))
     if not meshes:

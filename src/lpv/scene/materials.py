@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from PIL import Image
 
 from .images import alpha, has_alpha, linear_rgb
 from .model import Material
@@ -66,6 +67,8 @@ def convert(visual, name: str, folder: Path, emissive_strengths: dict | None = N
             f = _unit_colour(mat.baseColorFactor)
             factor = np.append(f[:3], f[3] if len(f) > 3 else 1.0)
         image = getattr(mat, "baseColorTexture", None)
+        if image is not None and not isinstance(image, Image.Image):  # trimesh kept an index
+            raise ValueError(f"material {name!r}: its base colour texture could not be read")
         opacity, cutoff = _gltf_opacity(mat, float(factor[3]), image)
     elif mat is not None:  # SimpleMaterial from OBJ/MTL
         if getattr(mat, "diffuse", None) is not None:
