@@ -11,7 +11,7 @@ VIEWER_PACKAGES := xvfb xauth libglx-mesa0 libx11-6 libx11-xcb1 libxext6 libxren
 SYSTEM_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri $(VIEWER_PACKAGES)
 OPTIONAL_PACKAGES := libllvm19
 
-.PHONY: demo test bench setup system-deps clean
+.PHONY: demo test bench fuzz setup system-deps clean
 
 demo: setup
 	$(BIN)/lpv render cornell -o out/cornell.png --aovs out/cornell
@@ -19,6 +19,13 @@ demo: setup
 
 test: setup
 	$(BIN)/python -m pytest -q
+
+# Coverage-guided fuzzing of the scene loaders (atheris), 60 s by default:
+# make fuzz FUZZ_ARGS="-max_total_time=600". Needs the fuzz extra (atheris).
+fuzz: setup
+	@$(BIN)/python -c 'import atheris' 2>/dev/null || $(BIN)/python -m pip install -q -e '.[fuzz]' \
+		|| { echo "make fuzz: atheris does not install on this Python; the seeded fuzz tests (tests/test_fuzz.py) still run in make test" >&2; exit 1; }
+	$(BIN)/python tools/fuzz_loaders.py -max_total_time=60 $(FUZZ_ARGS)
 
 bench: setup
 	$(BIN)/python benchmarks/run_core.py

@@ -226,7 +226,7 @@ def _big_png(rng: random.Random) -> bytes:
                                   (12000, 12000)]))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _zero_png(width: int, height: int) -> bytes:
     """A valid greyscale PNG of zeros, made without holding its pixels."""
     def chunk(kind: bytes, body: bytes) -> bytes:

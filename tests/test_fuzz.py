@@ -5,8 +5,8 @@ import time
 import warnings
 
 import pytest
-
 from fuzz_inputs import KINDS, mutate
+
 from lpv.errors import InputError
 from lpv.scene import load_scene
 

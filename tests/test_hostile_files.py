@@ -7,8 +7,8 @@ import warnings
 
 import numpy as np
 import pytest
-
 from fuzz_inputs import _zero_png, png_bytes, seeds
+
 from lpv import cli
 from lpv.errors import InputError
 from lpv.scene import load_scene

@@ -12,10 +12,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from fuzz_inputs import KINDS, mutate  # noqa: E402
+from fuzz_inputs import KINDS, mutate
 
-from lpv.errors import InputError  # noqa: E402
-from lpv.scene import load_scene  # noqa: E402
+from lpv.errors import InputError
+from lpv.scene import load_scene
 
 
 def run_case(kind: str, seed: int, folder: Path):

@@ -11,10 +11,10 @@ import numpy as np
 
 from .. import transforms
 from ..errors import InputError
+from . import validate
 from .materials import convert, gltf_emissive_strengths
 from .model import Camera, DirectionalLight, Mesh, Scene
 from .obj_indices import check_obj_indices
-from . import validate
 from .references import check_references
 from .texture_files import check_images, pixel_cap
 
