@@ -24,7 +24,8 @@ def warn(message: str, cause=None) -> None:
 
 
 def _show(message, category, filename, lineno, file=None, line=None) -> None:
-    warn(f"{message} ({category.__name__})", cause=(category, str(message)))
+    text = (str(message).strip().splitlines() or [""])[0]
+    warn(f"{text} ({category.__name__})", cause=(category, str(message)))
 
 
 @contextmanager

@@ -1,0 +1,88 @@
+"""Settings against the driver's limits (lpv.limits), and warnings one line per cause."""
+import warnings
+
+import numpy as np
+import pytest
+
+from fuzz_inputs import seeds
+from lpv import Settings, cli, limits, notices
+from lpv.errors import InputError
+
+
+class _Driver:
+    """What limits.py reads of a context: info and extensions."""
+
+    def __init__(self, side=16384, depth=2048, renderer="SomeGPU", extensions=()):
+        self.info = {"GL_MAX_TEXTURE_SIZE": side, "GL_MAX_RENDERBUFFER_SIZE": side,
+                     "GL_MAX_VIEWPORT_DIMS": (side, side), "GL_MAX_3D_TEXTURE_SIZE": depth,
+                     "GL_RENDERER": renderer}
+        self.extensions = set(extensions)
+
+
+def test_size_maps_and_volumes_against_the_driver():
+    small = _Driver(side=1024, depth=64)
+    with pytest.raises(InputError, match="larger than this OpenGL allows .1024x1024"):
+        limits.check_settings(small, Settings(width=2048, height=16))
+    with pytest.raises(InputError, match="rsm 2048 is larger"):
+        limits.check_settings(small, Settings(width=16, height=16, rsm=2048))
+    with pytest.raises(InputError, match="GL_MAX_3D_TEXTURE_SIZE"):
+        limits.check_settings(small, Settings(width=16, height=16, grid=32), cascades=4)
+    limits.check_settings(small, Settings(width=1024, height=1024, grid=16), cascades=4)
+
+
+def test_memory_beyond_what_is_free(monkeypatch):
+    monkeypatch.setattr(limits, "free_memory", lambda ctx: 2 ** 30)
+    with pytest.raises(InputError, match=r"need about \d+\.\d GiB of GPU memory, 1.0 GiB is free"):
+        limits.check_settings(_Driver(), Settings(width=8192, height=8192))
+    limits.check_settings(_Driver(), Settings(width=640, height=360))
+
+
+def test_the_estimate_counts_what_a_frame_allocates(renderer):
+    """frame_bytes() bounds the volumes the renderer reports it allocated."""
+    from lpv.scene import load_scene
+
+    renderer.render(load_scene("cornell"), aovs=(), image=False)
+    volumes = renderer.memory_bytes()["volumes_total"]
+    settings = renderer.settings
+    assert limits.frame_bytes(settings, views=1, cascades=4) > volumes
+    assert limits.frame_bytes(settings) > 128 * 128 * 100
+
+
+def test_the_drivers_limit_in_the_cli(capsys):
+    """16384^2 passed the per-side limit of llvmpipe and died in 'framebuffer is not
+    complete'; now it is one line (memory, or the driver's refusal)."""
+    status = cli.main(["render", "cornell", "--size", "16384x16384", "--grid", "4", "--rsm", "16",
+                       "--shadow-map", "16", "-o", "/tmp/lpv-never-written.png"])
+    err = capsys.readouterr().err.splitlines()
+    assert status == 2 and len(err) == 1 and err[0].startswith("lpv: error:"), err
+
+
+def test_wider_textures_are_downscaled_by_the_smallest_factor(capsys):
+    image = np.arange(5000 * 3, dtype=np.float32).reshape(1, 5000, 3)
+    with notices.one_line_warnings():
+        small = limits.fit_texture(image, 2048, "'t'")
+        limits.fit_texture(image, 2048, "'t'")  # the same cause again: no second line
+    assert small.shape == (1, 1667, 3) and small[0, 1, 0] == image[0, 3, 0]
+    assert len(capsys.readouterr().err.splitlines()) == 1
+
+
+def test_absurd_coordinates_give_one_line_and_no_numpy_warning(tmp_path, capsys):
+    name, files = seeds()["obj"]
+    for file, data in files.items():
+        (tmp_path / file).write_bytes(data)
+    (tmp_path / name).write_bytes(files[name].replace(b"v 1 1 0", b"v 1e38 1e38 1e38"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        status = cli.main(["render", str(tmp_path / name), "--size", "16x16", "-o",
+                           str(tmp_path / "x.png")])
+    err = capsys.readouterr().err.splitlines()
+    assert status == 2 and len(err) == 1 and "from the origin" in err[0], err
+
+
+def test_python_warnings_become_one_line_each(capsys):
+    with notices.one_line_warnings():
+        for _ in range(3):
+            warnings.warn("something odd\nwith a second line", UserWarning, stacklevel=1)
+        np.float32(1e38) * np.float32(1e38)  # numpy's overflow warning: silenced
+    err = capsys.readouterr().err.splitlines()
+    assert err == ["lpv: warning: something odd (UserWarning)"], err
