@@ -3,8 +3,8 @@ import warnings
 
 import numpy as np
 import pytest
-
 from fuzz_inputs import seeds
+
 from lpv import Settings, cli, limits, notices
 from lpv.errors import InputError
 
