@@ -131,3 +131,14 @@ def test_gl_objects_stay_flat_over_frames_with_settings_changes(ctx):
     n = len(edits)
     assert counts[n:2 * n] == counts[2 * n:], counts
     assert max(counts) > 40 and not dropped, (counts, len(dropped))
+
+
+def test_a_renderer_on_a_callers_context_after_one_was_dropped(ctx):
+    """The dropped renderer's context, released when the next renderer is made, was left
+    current: the next one's objects went to it (GL_INVALID_OPERATION in its first frame)."""
+    scene = load_scene("cornell")
+    Renderer(TINY).render(scene)  # dropped without release()
+    gc.collect()
+    with Renderer(TINY, ctx=ctx) as r:
+        assert r.render(scene).image.max() > 0
+    assert ctx.error == "GL_NO_ERROR"

@@ -68,6 +68,7 @@ class Renderer:
         raw = ctx if ctx is not None else glctx.create_context()
         # Every object made through self.ctx is remembered, to count and release it.
         self.ctx = TrackedContext(raw)
+        self.ctx.make_current()  # a released renderer's context may be the current one
         self.programs = Programs(self.ctx)
         self.buffers = SceneBuffers(self.ctx)
         self.timer = PassTimer(self.ctx, use_queries=not glctx.is_software(self.ctx))
