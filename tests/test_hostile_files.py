@@ -159,3 +159,15 @@ def test_a_texture_wider_than_the_driver_allows_is_downscaled_with_one_warning(t
     err = capsys.readouterr().err.splitlines()
     assert status == 0 and len(err) == 1, err
     assert "GL_MAX_TEXTURE_SIZE" in err[0] and "downscaled by 2" in err[0]
+
+
+def test_lenient_glb_with_a_corrupt_embedded_image(tmp_path, capsys):
+    """trimesh decodes embedded images lazily: the corrupt one used to end in an error after
+    the --lenient warning (two lines)."""
+    path = _write(tmp_path, "glb", lambda f: f.update({"s.glb": f["s.glb"][:-40] + b"\0" * 40}))
+    from lpv import notices
+
+    with notices.one_line_warnings():
+        scene = load_scene(path, lenient=True)
+    err = capsys.readouterr().err.splitlines()
+    assert scene.materials[0].texture is None and len(err) == 1 and "--lenient" in err[0], err

@@ -60,6 +60,8 @@ def test_release_frees_every_object_and_the_own_context():
     assert r.live_objects() == {}
     assert isinstance(raw.mglo, moderngl.InvalidObject)  # the context it made is gone
     r.release()  # a second call does nothing
+    with pytest.raises(RuntimeError, match="released"):
+        r.render(scene)
 
 
 def test_a_callers_context_survives_and_its_own_objects_too(ctx):

@@ -177,6 +177,8 @@ class Renderer:
         """Render `scene` from `camera` (default: the scene's). Reads back only the AOVs
         named in `aovs` and the tone-mapped image if `image`."""
         s, ctx = self.settings, self.ctx
+        if not self._collected.alive:
+            raise RuntimeError("this renderer was released: make a new one")
         _release_dropped()
         ctx.make_current()  # moderngl's calls go to the current context, not to ctx's
         unknown = set(aovs) - set(AOVS + EXTRA_AOVS)

@@ -57,7 +57,7 @@ def load_file(path: str | Path, lenient: bool = False, allow_outside: bool = Fal
         raise InputError(f"{path}: cannot read scene file ({_first_line(exc)})") from None
     try:
         with pixel_cap(), np.errstate(all="ignore"):
-            return _convert(loaded, path)
+            return _convert(loaded, path, lenient)
     except (ValueError, OSError) as exc:  # bad values, unreadable texture maps
         raise InputError(f"{path}: {_first_line(exc)}") from None
 
@@ -72,7 +72,7 @@ def _world(geom, transform: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return positions, normals / np.where(length > 0, length, 1.0)
 
 
-def _convert(loaded, path: Path) -> Scene:
+def _convert(loaded, path: Path, lenient: bool = False) -> Scene:
     import trimesh
 
     meshes, materials = [], []
@@ -88,7 +88,7 @@ def _convert(loaded, path: Path) -> Scene:
         normals = validate.normals(path, geom_name, normals, positions, np.asarray(geom.faces))
         uv = getattr(geom.visual, "uv", None)
         uvs = np.asarray(uv, np.float32) if uv is not None and len(uv) == len(geom.vertices) else None
-        materials.append(convert(geom.visual, f"{geom_name}", path.parent, strengths))
+        materials.append(convert(geom.visual, f"{geom_name}", path.parent, strengths, lenient))
         validate.emission(path, geom_name, materials[-1].emission)
         meshes.append(Mesh(positions=positions, normals=normals, indices=geom.faces, uvs=uvs,
                            ranges=[(0, len(geom.faces), len(materials) - 1)], name=str(node)))

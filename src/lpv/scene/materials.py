@@ -54,10 +54,12 @@ def _metallic_roughness(mat) -> tuple[float, float]:
     return clip(rough), clip(metal)
 
 
-def convert(visual, name: str, folder: Path, emissive_strengths: dict | None = None) -> Material:
+def convert(visual, name: str, folder: Path, emissive_strengths: dict | None = None,
+            lenient: bool = False) -> Material:
     """Base colour factor (linear, as glTF defines it), texture (sRGB, decoded), mask,
     roughness/metallic factors and emission (times the strength that `emissive_strengths`
-    gives for the material's name)."""
+    gives for the material's name). A texture that cannot be decoded is a ValueError, or
+    with `lenient` left out (scene/texture_files.py has said so in its warning)."""
     mat = getattr(visual, "material", None)
     factor, image, opacity, cutoff = np.ones(4), None, None, GLTF_DEFAULT_CUTOFF
     roughness, metallic = 1.0, 0.0
@@ -69,11 +71,12 @@ def convert(visual, name: str, folder: Path, emissive_strengths: dict | None = N
         image = getattr(mat, "baseColorTexture", None)
         if image is not None and not isinstance(image, Image.Image):  # trimesh kept an index
             raise ValueError(f"material {name!r}: its base colour texture could not be read")
+        image = _decodable(image, name, lenient)
         opacity, cutoff = _gltf_opacity(mat, float(factor[3]), image)
     elif mat is not None:  # SimpleMaterial from OBJ/MTL
         if getattr(mat, "diffuse", None) is not None:
             factor[:3] = _unit_colour(mat.diffuse)[:3]
-        image = getattr(mat, "image", None)
+        image = _decodable(getattr(mat, "image", None), name, lenient)
         opacity = obj_opacity(mat, folder)
     texture = linear_rgb(image) if image is not None else None
     # Filtering and mipmaps average texels, so a map at or above the cutoff everywhere has
@@ -83,6 +86,21 @@ def convert(visual, name: str, folder: Path, emissive_strengths: dict | None = N
     return Material(name=name, albedo=tuple(np.clip(factor[:3], 0.0, 1.0)), texture=texture,
                     opacity=opacity, alpha_cutoff=cutoff, roughness=roughness, metallic=metallic,
                     emission=_gltf_emission(mat, emissive_strengths or {}))
+
+
+def _decodable(image, name: str, lenient: bool):
+    """`image` once its pixels are decoded (trimesh decodes lazily), None if they cannot be
+    and `lenient`."""
+    if image is None:
+        return None
+    try:
+        image.load()
+    except Exception:  # noqa: BLE001 - PIL's decoders raise many kinds: all mean corrupt
+        if lenient:
+            return None
+        raise ValueError(f"material {name!r}: its base colour texture cannot be decoded "
+                         f"(--lenient renders without it)") from None
+    return image
 
 
 def _gltf_emission(mat, strengths: dict) -> tuple:
