@@ -1,5 +1,5 @@
 # make demo: set up .venv (and missing Debian packages when root), render the built-in scenes.
-# make test: the whole test suite.
+# make test: the whole test suite (pytest -m slow: the long runs). make fuzz: atheris on the loaders.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
