@@ -56,9 +56,10 @@ def _load_view(args):
     from . import cli_lights
     from .scene import load_scene
     from .scene.model import Camera
+    from .scene.validate import camera as check_camera
 
     lights = cli_lights.parsed(args)  # bad flags fail before the file is read
-    scene = load_scene(args.scene, auto_light=False)
+    scene = load_scene(args.scene, False, args.lenient, args.allow_outside_paths)
     if args.camera is not None:
         if args.camera not in scene.cameras:
             names = ", ".join(sorted(scene.cameras)) or "none"
@@ -73,6 +74,7 @@ def _load_view(args):
         except ValueError as exc:
             raise InputError(str(exc)) from None
     cli_lights.apply(scene, args, lights)
+    check_camera(scene.camera, scene)
     return scene
 
 
@@ -85,10 +87,7 @@ def _render(args) -> None:
     settings = _settings(args)
     out = Path(args.output or "out.png")
     aov_files.check_picture(out)
-    if out.is_dir():
-        raise InputError(f"output {out} is a directory")
-    if args.aovs and Path(args.aovs).exists() and not Path(args.aovs).is_dir():
-        raise InputError(f"--aovs {args.aovs} exists and is not a directory")
+    _check_outputs(out, args.aovs, args.aov_format)
     scene = _load_view(args)
     frame = Renderer(settings).render(scene)
     aov_files.save_picture(out, frame.image, frame.aovs["color"], args.exr_precision)
@@ -104,6 +103,17 @@ def _render(args) -> None:
 def _exposure_text(frame) -> str:
     auto = " (automatic)" if frame.info.get("exposure_auto") else ""
     return f"exposure {frame.info['exposure']:.3g}{auto}"
+
+
+def _check_outputs(out, aovs, aov_format: str = "npy") -> None:
+    """Outputs that cannot be written fail before anything is rendered (lpv.staging)."""
+    from .aov_files import EXR_NAME
+    from .renderer import AOVS
+    from .staging import check_target
+
+    files = [EXR_NAME] if aov_format == "exr" else [f"{a}.npy" for a in AOVS]
+    for path in ([out] if out else []) + ([Path(aovs) / f for f in files] if aovs else []):
+        check_target(path)
 
 
 def _steps_text(settings, cascades: int) -> str:
@@ -126,8 +136,7 @@ def _render_animation(args) -> None:
         raise InputError("an animation's per-frame AOVs are .npy: leave out --aov-format")
     out = args.output or "anim.mp4"
     check_target(out)  # before anything is rendered
-    if args.aovs and Path(args.aovs).exists() and not Path(args.aovs).is_dir():
-        raise InputError(f"--aovs {args.aovs} exists and is not a directory")
+    _check_outputs(out if "%" not in out else None, args.aovs and Path(args.aovs) / "0000")
     settings = _settings(args)
     scene = _load_view(args)
     report = render_sequence(Renderer(settings), scene, args.frames, args.fps, out, args.aovs)
@@ -380,6 +389,16 @@ def _view_arguments(p) -> None:
     p.add_argument("--camera", default=None, help="a camera preset of the scene (see `lpv scenes`)")
     p.add_argument("--eye", default=None, help="camera position x,y,z (overrides the preset's)")
     p.add_argument("--target", default=None, help="point the camera looks at, x,y,z")
+    _file_arguments(p)
+
+
+def _file_arguments(p) -> None:
+    """--lenient, --allow-outside-paths (how scene files are read)."""
+    p.add_argument("--lenient", action="store_true",
+                   help="a scene's texture that cannot be decoded is left out with a warning "
+                        "(default: an error)")
+    p.add_argument("--allow-outside-paths", action="store_true",
+                   help="let a scene file refer to files outside its folder (default: refused)")
 
 
 def _aov_arguments(p) -> None:
@@ -490,9 +509,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    from .notices import one_line_warnings
+    from .staging import outputs
+
     try:
         args = build_parser().parse_args(argv)
-        args.run(args)
+        # All of a run's files renamed into place when all are written; warnings one line each.
+        with outputs(), one_line_warnings():
+            args.run(args)
     except (InputError, GLContextError) as exc:
         print(f"lpv: error: {exc}", file=sys.stderr)
         return 2

@@ -3,11 +3,13 @@ from __future__ import annotations
 
 import math
 import time
+import weakref
 from dataclasses import dataclass, field
 
+import moderngl
 import numpy as np
 
-from . import exposure as auto_exposure, lamps as lamp_lights
+from . import exposure as auto_exposure, lamps as lamp_lights, limits
 from . import supersample, transforms
 from .errors import InputError
 from .gi import METHODS, FrameInputs
@@ -29,6 +31,7 @@ from .gpu.passes.tiled_direct import TiledDirectPass
 from .gpu.passes.tonemap import TonemapPass
 from .gpu.programs import Programs
 from .gpu.timing import PassTimer
+from .gpu.tracking import TrackedContext, is_live
 from .grid import Grid
 from .scene.model import Camera, Scene
 from .settings import Settings
@@ -54,9 +57,17 @@ class Frame:
 
 
 class Renderer:
+    """Owns the GL objects it makes, and the context when it made one (`ctx` None).
+    release(), or leaving `with Renderer(...) as r:`, frees all of them (a context the
+    caller passed in stays); a renderer dropped without either frees them when collected."""
+
     def __init__(self, settings: Settings | None = None, ctx=None):
         self.settings = settings or Settings()
-        self.ctx = ctx if ctx is not None else glctx.create_context()
+        _release_dropped()
+        raw = ctx if ctx is not None else glctx.create_context()
+        # Every object made through self.ctx is remembered, to count and release it.
+        self.ctx = TrackedContext(raw)
+        self.ctx.make_current()  # a released renderer's context may be the current one
         self.programs = Programs(self.ctx)
         self.buffers = SceneBuffers(self.ctx)
         self.timer = PassTimer(self.ctx, use_queries=not glctx.is_software(self.ctx))
@@ -74,6 +85,15 @@ class Renderer:
         self._vpl_maps: list = []  # the RSMs that see the whole scene (for vpl_flux)
         self._grids: list = []     # the last frame's cascades (for cascades())
         self._metered = auto_exposure.FALLBACK  # the last automatic exposure
+        self._checked = None  # the settings last checked against the driver (limits.py)
+        # Holds neither self nor a scene: the scene's meshes may outlive the renderer.
+        # What release() frees. moderngl re-binds the framebuffer used last (ctx.fbo), which
+        # must not be one of ours once released: the caller's is bound again first. Holds
+        # neither self nor a scene: the scene's meshes may outlive the renderer.
+        self._owned = (self.ctx, self.buffers, raw if ctx is None else None, raw.fbo)
+        # Dropped without release(): freed at the next safe point (_release_dropped), not
+        # from inside whatever GL work was running when the last reference went.
+        self._collected = weakref.finalize(self, _DROPPED.append, self._owned)
 
     def resource(self, kind: str, key, make):
         """The resource `kind` (a pass or volumes), made by make() on first use and made
@@ -83,7 +103,13 @@ class Renderer:
             if old is not None:
                 self._parking.use()
                 old[1].release()
-            self._sized[kind] = (key, make())
+            try:
+                self._sized[kind] = (key, make())
+            except moderngl.Error as exc:  # limits.py's estimate let through what the driver refused
+                self._sized.pop(kind, None)
+                detail = str(exc).strip().splitlines()[0] if str(exc).strip() else "no reason given"
+                raise InputError(f"the OpenGL driver could not allocate the {kind} resources for "
+                                 f"these settings ({detail}): try a smaller size or grid") from None
         return self._sized[kind][1]
 
     def check_grid(self, n: int, occlusion: bool):
@@ -165,6 +191,10 @@ class Renderer:
         if self.settings.ssaa > 1:  # renders at ssaa times the size and filters down
             return supersample.render(self, scene, camera, aovs, image)
         s, ctx = self.settings, self.ctx
+        if not self._collected.alive:
+            raise RuntimeError("this renderer was released: make a new one")
+        _release_dropped()
+        ctx.make_current()  # moderngl's calls go to the current context, not to ctx's
         unknown = set(aovs) - set(AOVS + EXTRA_AOVS)
         if unknown:
             raise ValueError(f"unknown AOVs {sorted(unknown)}; choose from {AOVS + EXTRA_AOVS}")
@@ -186,6 +216,9 @@ class Renderer:
                     for v in shadow_views(light, light_own, lo, hi, camera, s.width / s.height,
                                           s.shadow_cascades, s.shadow_map)]
         grids = method.place(lo, hi, camera, s) if method.volume else []
+        if self._checked != (s, len(grids), len(views)):  # the driver's limits, once per change
+            limits.check_settings(ctx, s, len(views), max(len(grids), 1))
+            self._checked = (s, len(grids), len(views))
         self._grids = grids
         # Without camera-centred cascades the RSMs see the whole scene, as the shadow maps do.
         rsm_views, rsm_min_sizes = (self._cascade_rsm_views(scene, lo, hi, grids, own)
@@ -294,6 +327,7 @@ class Renderer:
         """Total flux [W, RGB] of the VPLs of the RSMs that see the whole scene, in the
         frame just rendered: the light that the first bounce reflects."""
         total = np.zeros(3)
+        self.ctx.make_current()
         for m in self._vpl_maps:
             n = m.flux.size[0]
             total += np.frombuffer(m.flux.read(), np.float32).reshape(n, n, 4)[..., :3].sum((0, 1))
@@ -336,13 +370,44 @@ class Renderer:
                 for c, grid in enumerate(self._grids)]
 
     def release(self):
-        self._parking.use()
-        for _, res in self._sized.values():
-            res.release()
+        """Free every GL object this renderer made, and its context if it made that;
+        calling it again does nothing."""
         self._sized.clear()
-        self.propagate_pass.release()
-        self.lamp_buffer.release()
-        self.programs.release()
+        self._vpl_maps, self._grids = [], []
+        if self._collected.detach() is not None:
+            _release_all(*self._owned)
+
+    def live_objects(self) -> dict:
+        """GL objects made by this renderer and not released, by type (for leak checks)."""
+        return dict(self.ctx.live())
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+
+_DROPPED: list = []  # what renderers collected without release() hold, to be freed
+
+
+def _release_dropped() -> None:
+    while _DROPPED:
+        _release_all(*_DROPPED.pop())
+
+
+def _release_all(ctx: TrackedContext, buffers: SceneBuffers, own_context, callers_fbo) -> None:
+    """Free a renderer's objects in its own context (moderngl's calls go to the current
+    one), then the context if the renderer made it."""
+    if not is_live(ctx.raw):
+        return  # the caller released its context, and our objects with it
+    ctx.make_current()
+    buffers.release()  # detaches the finalizers it put on the scene's meshes and materials
+    if own_context is None:  # framebuffer 0 where the caller had none bound
+        (callers_fbo if is_live(callers_fbo) else ctx.raw.detect_framebuffer(0)).use()
+    ctx.release_all()
+    if own_context is not None:
+        own_context.release()
 
 
 class _Surfels:

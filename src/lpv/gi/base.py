@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 from .. import cascades
@@ -57,7 +58,7 @@ class GIMethod:
     lamp_bounce = True
 
     def __init__(self, renderer):
-        self.renderer = renderer
+        self.renderer = weakref.proxy(renderer)  # no cycle: a dropped renderer is freed at once
 
     def check(self, settings) -> None:
         """Raise InputError where the settings cannot run on this context."""
