@@ -1,5 +1,6 @@
 # make demo: set up .venv (and missing Debian packages when root), render the built-in scenes.
-# make test: the whole test suite (pytest -m slow: the long runs). make fuzz: atheris on the loaders.
+# make test: the whole test suite. make test-fast: without the slow, Mitsuba and viewer tests.
+# make lint: ruff. make fuzz: atheris on the loaders.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -11,7 +12,7 @@ VIEWER_PACKAGES := xvfb xauth libglx-mesa0 libx11-6 libx11-xcb1 libxext6 libxren
 SYSTEM_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri $(VIEWER_PACKAGES)
 OPTIONAL_PACKAGES := libllvm19
 
-.PHONY: demo test bench fuzz setup system-deps clean
+.PHONY: demo test test-fast lint bench fuzz setup system-deps clean
 
 demo: setup
 	$(BIN)/lpv render cornell -o out/cornell.png --aovs out/cornell
@@ -20,6 +21,12 @@ demo: setup
 
 test: setup
 	$(BIN)/python -m pytest -q
+
+test-fast: setup
+	$(BIN)/python -m pytest -q -m "not slow and not mitsuba and not viewer"
+
+lint: setup
+	$(BIN)/ruff check .
 
 # Coverage-guided fuzzing of the scene loaders (atheris), 60 s by default:
 # make fuzz FUZZ_ARGS="-max_total_time=600". Needs the fuzz extra (atheris).

@@ -31,3 +31,15 @@ def renderer(ctx):
     from lpv import Renderer, Settings
 
     return Renderer(Settings(width=128, height=128), ctx=ctx)
+
+
+def pytest_collection_modifyitems(items):
+    """Test tiers (make test-fast leaves out slow, mitsuba and viewer): the ground-truth
+    tests (tests/compare, and any test named for Mitsuba) path-trace; the viewer's open a
+    window under Xvfb."""
+    for item in items:
+        path = item.path.as_posix()
+        if "/tests/compare/" in path or "mitsuba" in item.name:
+            item.add_marker(pytest.mark.mitsuba)
+        if path.endswith("/test_viewer.py"):
+            item.add_marker(pytest.mark.viewer)

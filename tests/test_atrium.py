@@ -62,6 +62,7 @@ def test_no_seam_where_the_finest_cascade_ends_on_a_straight_wall(frame):
     assert abs(beyond / inside - 1) < 0.25
 
 
+@pytest.mark.slow  # 4-7 s: make test-fast leaves it out
 def test_snapped_cascades_are_steadier_than_unsnapped_ones(ctx, atrium):
     """The sub-cell camera path of `lpv bench --stability` from the courtyard, sideways (the
     grids follow it there; from the gallery they are held at the scene's side), with the

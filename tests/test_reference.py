@@ -133,6 +133,7 @@ def test_propagation_steps_the_sum_of_the_light_so_far():
     np.testing.assert_allclose(acc[3:6, 3:6, 3:6], 4 * uniform[3:6, 3:6, 3:6], rtol=1e-9, atol=1e-12)
 
 
+@pytest.mark.slow  # 4-7 s: make test-fast leaves it out
 def test_point_source_irradiance_without_gain():
     """An isotropic point source of flux Phi in free space: on a surface facing it at
     r = 2, 4 and 8 cells, along an axis, a face diagonal, a body diagonal and (2, 1, 0),

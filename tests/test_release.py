@@ -38,6 +38,7 @@ def _fresh_renderers(count: int) -> float:
     return _rss_mb() - before
 
 
+@pytest.mark.slow  # 4-7 s: make test-fast leaves it out
 def test_forty_fresh_renderers_add_under_4_mb():
     # 20 MB for 200 renderers, proportionally (before: about 7 MB per renderer, its context).
     grown = _fresh_renderers(40)

@@ -172,6 +172,7 @@ def _read_csv(path):
         return list(csv.DictReader(f))
 
 
+@pytest.mark.slow  # 4-7 s: make test-fast leaves it out
 def test_sweep_writes_jobs_summary_and_resumes(tmp_path, ray_runtime):
     from lpv.sweep import run_sweep
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from contextlib import nullcontext
 from pathlib import Path
 
 from .errors import GLContextError, InputError
@@ -409,6 +410,7 @@ def _aov_arguments(p) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="lpv", description="Global illumination by light propagation volumes.")
+    parser.set_defaults(staged=True)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     r = sub.add_parser("render", help="render a scene to PNG (and linear AOVs)")
     _common(r)
@@ -502,7 +504,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--cpus-per-worker", type=int, default=1, help="CPUs each actor claims (1)")
     w.add_argument("--memory", type=float, default=None, metavar="GIB",
                    help="memory each actor and reference task claims from Ray")
-    w.set_defaults(run=_sweep)
+    w.set_defaults(run=_sweep, staged=False)
     s = sub.add_parser("scenes", help="list the built-in scenes")
     s.set_defaults(run=_scenes)
     return parser
@@ -514,8 +516,10 @@ def main(argv=None) -> int:
 
     try:
         args = build_parser().parse_args(argv)
-        # All of a run's files renamed into place when all are written; warnings one line each.
-        with outputs(), one_line_warnings():
+        # All of a run's files renamed into place when all are written (but a sweep's: each
+        # job's folder is renamed into place by itself, and an interrupted sweep keeps them);
+        # warnings one line each.
+        with outputs() if args.staged else nullcontext(), one_line_warnings():
             args.run(args)
     except (InputError, GLContextError) as exc:
         print(f"lpv: error: {exc}", file=sys.stderr)
