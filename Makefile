@@ -27,6 +27,7 @@ test-fast: setup
 
 lint: setup
 	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
 
 # Coverage-guided fuzzing of the scene loaders (atheris), 60 s by default:
 # make fuzz FUZZ_ARGS="-max_total_time=600". Needs the fuzz extra (atheris).

@@ -1,4 +1,5 @@
 """What the benchmark scripts share: their command line and the writing of their report."""
+
 from __future__ import annotations
 
 import argparse
@@ -8,8 +9,9 @@ from pathlib import Path
 from lpv.settings import parse_size
 
 
-def frame_arguments(frames: int, size: str | None = "640x360",
-                    frames_help: str | None = None) -> argparse.ArgumentParser:
+def frame_arguments(
+    frames: int, size: str | None = "640x360", frames_help: str | None = None
+) -> argparse.ArgumentParser:
     """A parser with --frames (timed frames, default `frames`), --size (WIDTHxHEIGHT, unless
     `size` is None) and --out (the JSON report); scripts add their own before parsing, and
     read the size with image_size()."""

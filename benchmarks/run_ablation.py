@@ -9,6 +9,7 @@ DIR/jobs; references are cached in DIR/cache. A variant of the defaults for ever
 old --set FIELD=VALUE) goes into the spec's [settings] table of a copy of it;
 benchmarks/sweeps/variants.toml is the variants table's sweep.
 """
+
 from __future__ import annotations
 
 import sys

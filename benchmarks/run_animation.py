@@ -4,14 +4,15 @@ machine's drift hits both alike. Target: within 10% (only transforms change: no 
 
     .venv/bin/python benchmarks/run_animation.py [--frames N] [--size WxH] [--out FILE.json]
 """
+
 from __future__ import annotations
 
 import platform
 import statistics
 
-import lpv
-
 from common import frame_arguments, image_size, write_report
+
+import lpv
 
 
 def main():
@@ -35,21 +36,29 @@ def main():
             passes[kind].append(frame.timings)
     median = {k: statistics.median(v) for k, v in times.items()}
     report = {
-        "scene": "cornell", "size": [width, height], "grid": settings.grid,
-        "iterations": settings.steps, "frames_each": args.frames, "fps": args.fps,
-        "renderer": frame.info["renderer"], "timing_method": frame.info["timing"],
+        "scene": "cornell",
+        "size": [width, height],
+        "grid": settings.grid,
+        "iterations": settings.steps,
+        "frames_each": args.frames,
+        "fps": args.fps,
+        "renderer": frame.info["renderer"],
+        "timing_method": frame.info["timing"],
         "host": platform.node(),
         "median_frame_ms": median,
         "animated_over_still": median["animated"] / median["still"],
-        "median_pass_ms": {k: {p: statistics.median(t[p] for t in v) for p in v[0]}
-                           for k, v in passes.items()},
+        "median_pass_ms": {
+            k: {p: statistics.median(t[p] for t in v) for p in v[0]} for k, v in passes.items()
+        },
         "uploads_during_timed_frames": renderer.buffers.uploads - uploads,
         "frame_ms": times,
     }
-    print(f"{report['renderer']}, {width}x{height}, {args.frames} frames each, interleaved: "
-          f"still {median['still']:.1f} ms, animated {median['animated']:.1f} ms, ratio "
-          f"{report['animated_over_still']:.3f}, uploads during the timed frames "
-          f"{report['uploads_during_timed_frames']}")
+    print(
+        f"{report['renderer']}, {width}x{height}, {args.frames} frames each, interleaved: "
+        f"still {median['still']:.1f} ms, animated {median['animated']:.1f} ms, ratio "
+        f"{report['animated_over_still']:.3f}, uploads during the timed frames "
+        f"{report['uploads_during_timed_frames']}"
+    )
     write_report(args.out, report)
 
 

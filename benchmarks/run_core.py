@@ -5,12 +5,13 @@ CryEngine's 8 propagation steps and with the default (grid-size) steps.
 
 Writes a JSON list of `lpv bench` reports and prints a Markdown table of the medians.
 """
+
 from __future__ import annotations
+
+from common import frame_arguments, image_size, write_report
 
 import lpv
 from lpv.bench import run_bench
-
-from common import frame_arguments, image_size, write_report
 
 
 def main():
@@ -25,7 +26,10 @@ def main():
             settings = lpv.Settings(width=width, height=height, iterations=iterations)
             reports.append(run_bench(scene, settings, args.frames, renderer))
     passes = list(reports[0]["median_ms"])
-    print(f"{reports[0]['renderer']}, {reports[0]['timing_method']}, median of {args.frames} frames, ms\n")
+    print(
+        f"{reports[0]['renderer']}, {reports[0]['timing_method']}, "
+        f"median of {args.frames} frames, ms\n"
+    )
     print("| scene | steps | " + " | ".join(passes) + " |")
     print("|---|---|" + "---|" * len(passes))
     for r in reports:
@@ -33,8 +37,12 @@ def main():
         print(f"| {r['scene']} | {r['settings']['iterations']} | {cells} |")
     mem = reports[0]["memory_bytes"]
     # memory_bytes holds byte counts and one count of cascades.
-    print("\nmemory at 32^3: " + ", ".join(f"{k} {v}" if k == "cascades" else f"{k} {v / 1024:.0f} KiB"
-                                           for k, v in mem.items()))
+    print(
+        "\nmemory at 32^3: "
+        + ", ".join(
+            f"{k} {v}" if k == "cascades" else f"{k} {v / 1024:.0f} KiB" for k, v in mem.items()
+        )
+    )
     write_report(args.out, reports)
 
 

@@ -18,6 +18,7 @@ the same spp and seed that compiles its kernels; not the scene's loading nor the
 reference's AOV passes. References come from the cache (.lpv-cache or $LPV_CACHE):
 640x360 at 1024 spp takes minutes on a shared 2-core machine.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -54,10 +55,12 @@ def ours(renderer, scene, settings, frames: int, pair) -> dict:
         samples.append(renderer.render(scene, aovs=("color",), image=False))
         cpu.append(time.process_time() - c0)
     color = samples[-1].aovs["color"]
-    return {"frame_ms": statistics.median(f.timings["frame"] for f in samples),
-            "frames_ms": [f.timings["frame"] for f in samples],
-            "cpu_ms": statistics.median(cpu) * 1e3,
-            "nrmse_total": metrics.nrmse_corrected(color, pair.a["color"], pair.b["color"])}
+    return {
+        "frame_ms": statistics.median(f.timings["frame"] for f in samples),
+        "frames_ms": [f.timings["frame"] for f in samples],
+        "cpu_ms": statistics.median(cpu) * 1e3,
+        "nrmse_total": metrics.nrmse_corrected(color, pair.a["color"], pair.b["color"]),
+    }
 
 
 def mitsuba_sweep(scene, size, pair, target: float, max_spp: int, repeats: int) -> list[dict]:
@@ -76,10 +79,20 @@ def mitsuba_sweep(scene, size, pair, target: float, max_spp: int, repeats: int) 
             cpu.append(time.process_time() - c0)
         seconds = statistics.median(times)
         error = metrics.nrmse_corrected(image[..., :3], pair.a["color"], pair.b["color"])
-        sweep.append({"spp": spp, "seconds": seconds, "all_seconds": times,
-                      "cpu_seconds": statistics.median(cpu), "nrmse_total": error})
-        print(f"    mitsuba {spp:5d} spp  {seconds * 1e3:9.1f} ms  (cpu "
-              f"{statistics.median(cpu) * 1e3:9.1f} ms)  error {error:.4f}", flush=True)
+        sweep.append(
+            {
+                "spp": spp,
+                "seconds": seconds,
+                "all_seconds": times,
+                "cpu_seconds": statistics.median(cpu),
+                "nrmse_total": error,
+            }
+        )
+        print(
+            f"    mitsuba {spp:5d} spp  {seconds * 1e3:9.1f} ms  (cpu "
+            f"{statistics.median(cpu) * 1e3:9.1f} ms)  error {error:.4f}",
+            flush=True,
+        )
         if error <= target:
             break
         spp *= 2
@@ -93,8 +106,9 @@ def main():
     parser.add_argument("--ref-spp", type=int, default=1024, help="both halves together")
     parser.add_argument("--frames", type=int, default=5, help="our timed frames (median)")
     parser.add_argument("--max-spp", type=int, default=4096, help="Mitsuba's sweep stops here")
-    parser.add_argument("--mitsuba-repeats", type=int, default=3,
-                        help="Mitsuba's timed renders per spp (median)")
+    parser.add_argument(
+        "--mitsuba-repeats", type=int, default=3, help="Mitsuba's timed renders per spp (median)"
+    )
     parser.add_argument("--out", default="benchmarks/results/equal-quality-llvmpipe.json")
     args = parser.parse_args()
     sizes = [lpv.settings.parse_size(s) for s in args.sizes.split(",")]
@@ -109,47 +123,78 @@ def main():
             pair = reference_halves(scene, scene.camera, *size, args.ref_spp, bounces=BOUNCES)
             ref_s = time.perf_counter() - t0
             floor = metrics.noise_floor(pair.a["color"], pair.b["color"])
-            print(f"{name} {size[0]}x{size[1]}: reference {args.ref_spp} spp (noise floor "
-                  f"{floor:.4f}, {ref_s:.0f} s incl. cache)", flush=True)
+            print(
+                f"{name} {size[0]}x{size[1]}: reference {args.ref_spp} spp (noise floor "
+                f"{floor:.4f}, {ref_s:.0f} s incl. cache)",
+                flush=True,
+            )
             base = replace(renderer.settings, width=size[0], height=size[1])
             results = {}
             for gi in methods:
                 results[gi] = ours(renderer, scene, replace(base, gi=gi), args.frames, pair)
-                print(f"    {gi:12s} {results[gi]['frame_ms']:9.1f} ms  (cpu "
-                      f"{results[gi]['cpu_ms']:9.1f} ms)  error {results[gi]['nrmse_total']:.4f}",
-                      flush=True)
-            sweep = mitsuba_sweep(scene, size, pair,
-                                  min(r["nrmse_total"] for r in results.values()), args.max_spp,
-                                  args.mitsuba_repeats)
+                print(
+                    f"    {gi:12s} {results[gi]['frame_ms']:9.1f} ms  (cpu "
+                    f"{results[gi]['cpu_ms']:9.1f} ms)  error {results[gi]['nrmse_total']:.4f}",
+                    flush=True,
+                )
+            sweep = mitsuba_sweep(
+                scene,
+                size,
+                pair,
+                min(r["nrmse_total"] for r in results.values()),
+                args.max_spp,
+                args.mitsuba_repeats,
+            )
             spp, errors = [p["spp"] for p in sweep], [p["nrmse_total"] for p in sweep]
             for gi, r in results.items():
-                at = equal_error_point(spp, errors, [p["seconds"] for p in sweep],
-                                       r["nrmse_total"])
-                cpu = equal_error_point(spp, errors, [p["cpu_seconds"] for p in sweep],
-                                        r["nrmse_total"])
-                rows.append({"scene": name, "size": list(size), "method": method_key(gi),
-                             "frame_ms": r["frame_ms"], "cpu_ms": r["cpu_ms"],
-                             "nrmse_total": r["nrmse_total"], "mitsuba_spp": at["spp"],
-                             "mitsuba_ms": at["seconds"] * 1e3 if at["seconds"] else None,
-                             "bracketed": at["bracketed"],
-                             "speedup": at["seconds"] * 1e3 / r["frame_ms"]
-                             if at["seconds"] else None,
-                             "speedup_cpu": cpu["seconds"] * 1e3 / r["cpu_ms"]
-                             if cpu["seconds"] else None})
-            runs.append({"scene": name, "size": list(size), "noise_floor_total": floor,
-                         "ours": results, "mitsuba": sweep})
+                at = equal_error_point(spp, errors, [p["seconds"] for p in sweep], r["nrmse_total"])
+                cpu = equal_error_point(
+                    spp, errors, [p["cpu_seconds"] for p in sweep], r["nrmse_total"]
+                )
+                rows.append(
+                    {
+                        "scene": name,
+                        "size": list(size),
+                        "method": method_key(gi),
+                        "frame_ms": r["frame_ms"],
+                        "cpu_ms": r["cpu_ms"],
+                        "nrmse_total": r["nrmse_total"],
+                        "mitsuba_spp": at["spp"],
+                        "mitsuba_ms": at["seconds"] * 1e3 if at["seconds"] else None,
+                        "bracketed": at["bracketed"],
+                        "speedup": at["seconds"] * 1e3 / r["frame_ms"] if at["seconds"] else None,
+                        "speedup_cpu": cpu["seconds"] * 1e3 / r["cpu_ms"]
+                        if cpu["seconds"]
+                        else None,
+                    }
+                )
+            runs.append(
+                {
+                    "scene": name,
+                    "size": list(size),
+                    "noise_floor_total": floor,
+                    "ours": results,
+                    "mitsuba": sweep,
+                }
+            )
     renderer.release()
     table = format_table(rows)
     print("\n".join(table))
     report = {
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
-        "host": platform.node(), "cpus": os.cpu_count(),
+        "host": platform.node(),
+        "cpus": os.cpu_count(),
         "load_average": {"start": load_at_start, "end": os.getloadavg()},
-        "renderer": renderer_name(), "mitsuba_variant": choose_variant(),
+        "renderer": renderer_name(),
+        "mitsuba_variant": choose_variant(),
         "reference": {"spp": args.ref_spp, "halves": 2, "bounces": BOUNCES},
-        "frames": args.frames, "max_spp": args.max_spp, "mitsuba_repeats": args.mitsuba_repeats,
+        "frames": args.frames,
+        "max_spp": args.max_spp,
+        "mitsuba_repeats": args.mitsuba_repeats,
         "metric": "noise-corrected NRMSE of the whole image (lpv.compare.metrics)",
-        "rows": rows, "runs": runs, "table": table,
+        "rows": rows,
+        "runs": runs,
+        "table": table,
     }
     write_report(args.out, report)
 
@@ -166,8 +211,11 @@ def renderer_name() -> str:
 def format_table(rows: list[dict]) -> list[str]:
     """Markdown: per scene, size and method, our time and error, Mitsuba's spp and time at
     that error, and the speed-up (">=" / "<=" where the sweep did not bracket it)."""
-    out = ["| scene | size | method | ours ms | error | Mitsuba spp at that error | "
-           "Mitsuba ms | speed-up | speed-up in CPU time |", "|---" * 9 + "|"]
+    out = [
+        "| scene | size | method | ours ms | error | Mitsuba spp at that error | "
+        "Mitsuba ms | speed-up | speed-up in CPU time |",
+        "|---" * 9 + "|",
+    ]
     for r in rows:
         if r["speedup"] is None:
             spp, ms, speed, cpu = "> max", "-", "> sweep", "> sweep"
@@ -175,9 +223,11 @@ def format_table(rows: list[dict]) -> list[str]:
             mark = "" if r["bracketed"] else "<= "
             spp, ms = f"{mark}{r['mitsuba_spp']:.1f}", f"{mark}{r['mitsuba_ms']:.0f}"
             speed, cpu = f"{mark}{r['speedup']:.2f}x", f"{mark}{r['speedup_cpu']:.2f}x"
-        out.append(f"| {r['scene']} | {r['size'][0]}x{r['size'][1]} | {r['method']} | "
-                   f"{r['frame_ms']:.0f} | {r['nrmse_total']:.3f} | {spp} | {ms} | {speed} | "
-                   f"{cpu} |")
+        out.append(
+            f"| {r['scene']} | {r['size'][0]}x{r['size'][1]} | {r['method']} | "
+            f"{r['frame_ms']:.0f} | {r['nrmse_total']:.3f} | {spp} | {ms} | {speed} | "
+            f"{cpu} |"
+        )
     return out
 
 

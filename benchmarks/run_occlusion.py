@@ -3,6 +3,7 @@ frames of both kinds interleaved in one process so that machine noise hits both 
 
     .venv/bin/python benchmarks/run_occlusion.py [--frames N] [--iterations K] [--out FILE]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -10,9 +11,9 @@ import json
 import statistics
 from dataclasses import replace
 
-import lpv
-
 from common import write_report
+
+import lpv
 
 
 def main():
@@ -36,12 +37,18 @@ def main():
                 samples[name].append(frame.timings)
     med = {k: {p: statistics.median(t[p] for t in v) for p in v[0]} for k, v in samples.items()}
     occluded = med["on"]["geometry"] + med["on"]["propagate"]
-    report = {"scene": args.scene, "iterations": args.iterations, "cascades": 0, "frames": args.frames,
-              "renderer": frame.info["renderer"], "median_ms": med,
-              "geometry_plus_occluded_propagation_ms": occluded,
-              "free_propagation_ms": med["off"]["propagate"],
-              "ratio": occluded / med["off"]["propagate"],
-              "geometry_volume_bytes": renderer._sized["geometry"][1][0].nbytes}
+    report = {
+        "scene": args.scene,
+        "iterations": args.iterations,
+        "cascades": 0,
+        "frames": args.frames,
+        "renderer": frame.info["renderer"],
+        "median_ms": med,
+        "geometry_plus_occluded_propagation_ms": occluded,
+        "free_propagation_ms": med["off"]["propagate"],
+        "ratio": occluded / med["off"]["propagate"],
+        "geometry_volume_bytes": renderer._sized["geometry"][1][0].nbytes,
+    }
     print(json.dumps({k: v for k, v in report.items() if k != "median_ms"}, indent=2))
     write_report(args.out, report)
 

@@ -8,6 +8,7 @@ transform with a non-uniform scale: as .glb (alphaMode MASK) and as .obj + .mtl 
 map_d). Times trimesh alone and lpv.load_scene (median of 3 loads each), then renders the
 loaded glTF scene with its mask and with the same material made opaque, frames interleaved.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -20,14 +21,13 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
+from common import write_report
 from PIL import Image
 
 import lpv
 from lpv.bench import run_bench
 from lpv.gpu.context import renderer_name
 from lpv.scene.model import Scene
-
-from common import write_report
 
 
 def sheet(triangles: int) -> tuple[trimesh.Trimesh, np.ndarray]:
@@ -37,10 +37,14 @@ def sheet(triangles: int) -> tuple[trimesh.Trimesh, np.ndarray]:
     height = 0.05 * np.sin(12 * u) * np.cos(9 * v)
     vertices = np.column_stack([u.ravel() * 2 - 1, v.ravel() * 2 - 1, height.ravel()])
     corner = (np.arange(n)[None, :] + (n + 1) * np.arange(n)[:, None]).ravel()
-    faces = np.vstack([np.column_stack([corner, corner + 1, corner + n + 2]),
-                       np.column_stack([corner, corner + n + 2, corner + n + 1])])
+    faces = np.vstack(
+        [
+            np.column_stack([corner, corner + 1, corner + n + 2]),
+            np.column_stack([corner, corner + n + 2, corner + n + 1]),
+        ]
+    )
     mesh = trimesh.Trimesh(vertices, faces, process=False)
-    mesh.vertex_normals  # computed once, so that the files carry normals
+    _ = mesh.vertex_normals  # computed once, so that the files carry normals
     return mesh, np.column_stack([u.ravel(), v.ravel()])
 
 
@@ -48,7 +52,7 @@ def texture() -> Image.Image:
     y, x = np.mgrid[0:1024, 0:1024] / 1024.0
     rgba = np.zeros((1024, 1024, 4), np.uint8)
     rgba[..., 0], rgba[..., 1], rgba[..., 2] = 200 * x + 40, 120, 200 * y + 40
-    holes = ((x * 8) % 1 - 0.5) ** 2 + ((y * 8) % 1 - 0.5) ** 2 < 0.3 ** 2
+    holes = ((x * 8) % 1 - 0.5) ** 2 + ((y * 8) % 1 - 0.5) ** 2 < 0.3**2
     rgba[..., 3] = np.where(holes, 0, 255)
     return Image.fromarray(rgba, "RGBA")
 
@@ -56,8 +60,9 @@ def texture() -> Image.Image:
 def write_files(folder: Path, triangles: int) -> tuple[Path, Path, int]:
     mesh, uv = sheet(triangles)
     image = texture()
-    material = trimesh.visual.material.PBRMaterial(baseColorTexture=image, alphaMode="MASK",
-                                                   alphaCutoff=0.5)
+    material = trimesh.visual.material.PBRMaterial(
+        baseColorTexture=image, alphaMode="MASK", alphaCutoff=0.5
+    )
     mesh.visual = trimesh.visual.TextureVisuals(uv=uv, material=material)
     transform = np.diag([3.0, 1.0, 2.0, 1.0])
     scene = trimesh.Scene()
@@ -101,11 +106,17 @@ def main():
         for name, path in (("glb", glb), ("obj", obj)):
             report[f"{name}_mib"] = path.stat().st_size / 2**20
             report[f"{name}_trimesh_s"] = median_time(
-                lambda: trimesh.load(str(path), force="scene", process=False))
-            report[f"{name}_load_scene_s"] = median_time(lambda: lpv.load_scene(path))
+                lambda path=path: trimesh.load(str(path), force="scene", process=False)
+            )
+            report[f"{name}_load_scene_s"] = median_time(lambda path=path: lpv.load_scene(path))
         scene = lpv.load_scene(glb)
-    opaque = Scene(scene.meshes, [replace(m, opacity=None) for m in scene.materials],
-                   scene.lights, scene.camera, scene.name + "-opaque")
+    opaque = Scene(
+        scene.meshes,
+        [replace(m, opacity=None) for m in scene.materials],
+        scene.lights,
+        scene.camera,
+        scene.name + "-opaque",
+    )
     settings = lpv.Settings(width=640, height=360, iterations=8)
     renderer = lpv.Renderer(settings)
     runs = {"masked": [], "opaque": []}

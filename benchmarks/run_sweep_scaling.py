@@ -9,6 +9,7 @@ wall_s is the whole run_sweep as `lpv sweep` calls it (keying the jobs, Ray's st
 summary); jobs_s from the runtime being up to the last job's end (the actors' start, GL
 contexts and shader compilation included).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -24,8 +25,11 @@ from common import write_report
 from lpv.sweep import run_sweep
 
 SPEC = Path(__file__).parent / "sweeps" / "scaling.toml"
-CONFIGS = {"1 worker": {"workers": 1}, "2 workers": {"workers": 2},
-           "1 worker, 2 CPUs": {"workers": 1, "cpus_per_worker": 2}}
+CONFIGS = {
+    "1 worker": {"workers": 1},
+    "2 workers": {"workers": 2},
+    "1 worker, 2 CPUs": {"workers": 1, "cpus_per_worker": 2},
+}
 
 
 def run(spec: Path, options: dict) -> dict:
@@ -35,8 +39,12 @@ def run(spec: Path, options: dict) -> dict:
         if result["ran"] != 16 or result["failed"]:
             raise SystemExit(f"expected 16 finished jobs, got {result}")
         renders = [json.loads(f.read_text())["render_s"] for f in out.glob("jobs/*/result.json")]
-        return {"wall_s": result["wall_s"], "jobs_s": result["jobs_s"],
-                "job_render_s": statistics.median(renders), "load": os.getloadavg()[0]}
+        return {
+            "wall_s": result["wall_s"],
+            "jobs_s": result["jobs_s"],
+            "job_render_s": statistics.median(renders),
+            "load": os.getloadavg()[0],
+        }
     finally:
         shutil.rmtree(out, ignore_errors=True)
 
@@ -52,15 +60,26 @@ def main():
         for name, options in CONFIGS.items():
             runs[name].append(run(args.spec, options))
             r = runs[name][-1]
-            print(f"{name:18s} wall {r['wall_s']:5.1f} s, jobs {r['jobs_s']:5.1f} s, median "
-                  f"job {r['job_render_s']:.2f} s (load average {r['load']:.1f})")
-    medians = {name: {k: statistics.median(r[k] for r in rs)
-                      for k in ("wall_s", "jobs_s", "job_render_s")}
-               for name, rs in runs.items()}
+            print(
+                f"{name:18s} wall {r['wall_s']:5.1f} s, jobs {r['jobs_s']:5.1f} s, median "
+                f"job {r['job_render_s']:.2f} s (load average {r['load']:.1f})"
+            )
+    medians = {
+        name: {k: statistics.median(r[k] for r in rs) for k in ("wall_s", "jobs_s", "job_render_s")}
+        for name, rs in runs.items()
+    }
     for name, m in medians.items():
         print(f"{name:18s} median wall {m['wall_s']:5.1f} s, jobs {m['jobs_s']:5.1f} s")
-    write_report(args.out, {"jobs": 16, "spec": args.spec.name, "cpus": os.cpu_count(),
-                            "runs": runs, "median": medians})
+    write_report(
+        args.out,
+        {
+            "jobs": 16,
+            "spec": args.spec.name,
+            "cpus": os.cpu_count(),
+            "runs": runs,
+            "median": medians,
+        },
+    )
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ itself bounds the Python side from above.
     .venv/bin/python benchmarks/viewer_cpu.py [SCENE] [--frames N] [--size WxH] [--view MODE]
                                               [--orbit-light DEG]
 """
+
 import argparse
 import cProfile
 import pstats
@@ -38,8 +39,12 @@ def group(func) -> str:
     filename, _, name = func
     if is_gl(func):
         return "GL"
-    for key, label in (("lpv/viewer", "viewer"), ("lpv/", "renderer"), ("moderngl", "moderngl (Python)"),
-                       ("numpy", "numpy")):
+    for key, label in (
+        ("lpv/viewer", "viewer"),
+        ("lpv/", "renderer"),
+        ("moderngl", "moderngl (Python)"),
+        ("numpy", "numpy"),
+    ):
         if key in filename:
             return label
     return "imgui" if filename == "~" and "imgui" in name else "other"
@@ -48,8 +53,10 @@ def group(func) -> str:
 def profiler_cost_per_call() -> float:
     """Main-thread CPU seconds that cProfile on the thread clock adds per call event,
     measured on an empty function."""
+
     def f():
         pass
+
     n = 200_000
     c0 = time.thread_time()
     for _ in range(n):
@@ -64,11 +71,18 @@ def profiler_cost_per_call() -> float:
     return max((time.thread_time() - c0 - bare) / n, 0.0)
 
 
-def measure(scene, settings: Settings, frames: int, view: str, animate: bool,
-            orbit_light: float) -> dict:
+def measure(
+    scene, settings: Settings, frames: int, view: str, animate: bool, orbit_light: float
+) -> dict:
     window = open_window("headless", settings.size)
-    viewer = Viewer(window, scene, settings, view=view, animate=animate,
-                    script=Script(frames=10 ** 9, orbit_light=orbit_light))
+    viewer = Viewer(
+        window,
+        scene,
+        settings,
+        view=view,
+        animate=animate,
+        script=Script(frames=10**9, orbit_light=orbit_light),
+    )
     for _ in range(3):  # compile programs, allocate, build the font atlas
         viewer.step()
     cpu, wall = [], []
@@ -87,16 +101,26 @@ def measure(scene, settings: Settings, frames: int, view: str, animate: bool,
     stats = pstats.Stats(profile).stats
     cost = profiler_cost_per_call() * 1e3
     gl_calls = sum(nc for f, (nc, _, _, _, _) in stats.items() if is_gl(f)) / frames
-    gl = sum(tt for f, (_, _, tt, _, _) in stats.items() if is_gl(f)) / frames * 1e3 - gl_calls * cost
+    gl = (
+        sum(tt for f, (_, _, tt, _, _) in stats.items() if is_gl(f)) / frames * 1e3
+        - gl_calls * cost
+    )
     groups = {}
     for f, (_, _, tt, _, _) in stats.items():
         groups[group(f)] = groups.get(group(f), 0.0) + tt / frames * 1e3
     calls = sum(nc for nc, _, _, _, _ in stats.values()) / frames
     top = sorted(((tt, f) for f, (_, _, tt, _, _) in stats.items() if not is_gl(f)), reverse=True)
     cpu_ms = statistics.median(cpu)
-    return {"cpu": cpu_ms, "wall": statistics.median(wall), "gl": max(gl, 0.0),
-            "python": cpu_ms - max(gl, 0.0), "calls": calls, "gl_calls": gl_calls,
-            "groups": groups, "top": [(tt / frames * 1e3, f) for tt, f in top[:12]]}
+    return {
+        "cpu": cpu_ms,
+        "wall": statistics.median(wall),
+        "gl": max(gl, 0.0),
+        "python": cpu_ms - max(gl, 0.0),
+        "calls": calls,
+        "gl_calls": gl_calls,
+        "groups": groups,
+        "top": [(tt / frames * 1e3, f) for tt, f in top[:12]],
+    }
 
 
 def main():
@@ -106,25 +130,34 @@ def main():
     p.add_argument("--size", default="640x360")
     p.add_argument("--view", default="final")
     p.add_argument("--animate", action="store_true")
-    p.add_argument("--orbit-light", type=float, default=1.0,
-                   help="degrees the light turns per frame (0: a still light, whose views the "
-                        "renderer keeps)")
+    p.add_argument(
+        "--orbit-light",
+        type=float,
+        default=1.0,
+        help="degrees the light turns per frame (0: a still light, whose views the renderer keeps)",
+    )
     args = p.parse_args()
     w, h = parse_size(args.size)
     scene = load_scene(args.scene)
-    runs = {f"{w}x{h}": Settings(width=w, height=h),
-            "tiny GPU work": Settings(width=64, height=36, grid=8, iterations=32, rsm=8,
-                                      shadow_map=8)}
+    runs = {
+        f"{w}x{h}": Settings(width=w, height=h),
+        "tiny GPU work": Settings(width=64, height=36, grid=8, iterations=32, rsm=8, shadow_map=8),
+    }
     for label, settings in runs.items():
         r = measure(scene, settings, args.frames, args.view, args.animate, args.orbit_light)
-        print(f"{args.scene} {label}, view {args.view}, light turning {args.orbit_light} deg a "
-              f"frame, median of {args.frames} frames: "
-              f"wall {r['wall']:.1f} ms ({1e3 / r['wall']:.1f} fps); main-thread CPU "
-              f"{r['cpu']:.2f} ms, of it in GL calls {r['gl']:.2f} ms "
-              f"({r['gl_calls']:.0f} calls): Python side {r['python']:.2f} ms")
-        print(f"  {r['calls']:.0f} calls per frame; own CPU by module with the profiler on: " +
-              ", ".join(f"{k} {v:.2f} ms" for k, v in sorted(r["groups"].items(),
-                                                            key=lambda kv: -kv[1])))
+        print(
+            f"{args.scene} {label}, view {args.view}, light turning {args.orbit_light} deg a "
+            f"frame, median of {args.frames} frames: "
+            f"wall {r['wall']:.1f} ms ({1e3 / r['wall']:.1f} fps); main-thread CPU "
+            f"{r['cpu']:.2f} ms, of it in GL calls {r['gl']:.2f} ms "
+            f"({r['gl_calls']:.0f} calls): Python side {r['python']:.2f} ms"
+        )
+        print(
+            f"  {r['calls']:.0f} calls per frame; own CPU by module with the profiler on: "
+            + ", ".join(
+                f"{k} {v:.2f} ms" for k, v in sorted(r["groups"].items(), key=lambda kv: -kv[1])
+            )
+        )
         for tt, f in r["top"]:
             print(f"    {tt:7.3f} ms  {f[2]} ({f[0].split('/')[-1]}:{f[1]})")
 

@@ -1,5 +1,6 @@
 """Shared fixtures: one headless GL context for the session, checked for errors after
 every test that used it."""
+
 import pytest
 
 from lpv.gpu.context import create_context

@@ -6,6 +6,7 @@ external buffer and image, GLB with embedded ones) with one of its files mutated
 byte level (flips, cuts, repeats, inserted bytes) or, for text and JSON, at the token
 level (numbers replaced by huge, tiny, non-finite or negative ones, indices out of range,
 JSON values of the wrong type, deep nesting, duplicate keys, paths out of the folder)."""
+
 from __future__ import annotations
 
 import base64
@@ -21,8 +22,9 @@ from PIL import Image
 
 
 def png_bytes(size=(4, 4), mode="RGB") -> bytes:
-    image = Image.fromarray(np.random.default_rng(1).integers(
-        0, 255, (size[1], size[0], len(mode)), np.uint8), mode)
+    image = Image.fromarray(
+        np.random.default_rng(1).integers(0, 255, (size[1], size[0], len(mode)), np.uint8), mode
+    )
     out = io.BytesIO()
     image.save(out, format="PNG")
     return out.getvalue()
@@ -53,25 +55,50 @@ map_d a.png
 def _gltf_tree(buffer_uri: str, image_uri: str, nbytes: int) -> dict:
     return {
         "asset": {"version": "2.0"},
-        "scene": 0, "scenes": [{"nodes": [0]}],
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
         "nodes": [{"mesh": 0, "translation": [0, 0, 0]}],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1},
-                                    "indices": 2, "material": 0}]}],
-        "materials": [{"name": "m", "pbrMetallicRoughness": {
-            "baseColorFactor": [1, 1, 1, 1], "baseColorTexture": {"index": 0},
-            "roughnessFactor": 0.5, "metallicFactor": 0.0},
-            "emissiveFactor": [0.1, 0.1, 0.1],
-            "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 2.0}}}],
+        "meshes": [
+            {
+                "primitives": [
+                    {"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}
+                ]
+            }
+        ],
+        "materials": [
+            {
+                "name": "m",
+                "pbrMetallicRoughness": {
+                    "baseColorFactor": [1, 1, 1, 1],
+                    "baseColorTexture": {"index": 0},
+                    "roughnessFactor": 0.5,
+                    "metallicFactor": 0.0,
+                },
+                "emissiveFactor": [0.1, 0.1, 0.1],
+                "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 2.0}},
+            }
+        ],
         "textures": [{"source": 0}],
-        "images": [{"uri": image_uri}] if image_uri else [{"bufferView": 3, "mimeType": "image/png"}],
+        "images": [{"uri": image_uri}]
+        if image_uri
+        else [{"bufferView": 3, "mimeType": "image/png"}],
         "accessors": [
-            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
-             "min": [0, 0, 0], "max": [1, 1, 0]},
+            {
+                "bufferView": 0,
+                "componentType": 5126,
+                "count": 4,
+                "type": "VEC3",
+                "min": [0, 0, 0],
+                "max": [1, 1, 0],
+            },
             {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"},
-            {"bufferView": 2, "componentType": 5125, "count": 6, "type": "SCALAR"}],
-        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
-                        {"buffer": 0, "byteOffset": 48, "byteLength": 32},
-                        {"buffer": 0, "byteOffset": 80, "byteLength": 24}],
+            {"bufferView": 2, "componentType": 5125, "count": 6, "type": "SCALAR"},
+        ],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 32},
+            {"buffer": 0, "byteOffset": 80, "byteLength": 24},
+        ],
         "buffers": [{"byteLength": nbytes, **({"uri": buffer_uri} if buffer_uri else {})}],
     }
 
@@ -88,31 +115,76 @@ def seeds() -> dict:
     png = png_bytes()
     geometry = _geometry()
     gltf = _gltf_tree("b.bin", "t.png", len(geometry))
-    embedded = _gltf_tree("data:application/octet-stream;base64,"
-                          + base64.b64encode(geometry).decode(), "t.png", len(geometry))
+    embedded = _gltf_tree(
+        "data:application/octet-stream;base64," + base64.b64encode(geometry).decode(),
+        "t.png",
+        len(geometry),
+    )
     # GLB: the geometry and the PNG in the binary chunk.
     blob = geometry + png + b"\0" * (-len(png) % 4)
     tree = _gltf_tree(None, None, len(blob))
     tree["bufferViews"].append({"buffer": 0, "byteOffset": len(geometry), "byteLength": len(png)})
     text = json.dumps(tree).encode()
     text += b" " * (-len(text) % 4)
-    glb = (struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(text) + 8 + len(blob))
-           + struct.pack("<II", len(text), 0x4E4F534A) + text
-           + struct.pack("<II", len(blob), 0x004E4942) + blob)
+    glb = (
+        struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(text) + 8 + len(blob))
+        + struct.pack("<II", len(text), 0x4E4F534A)
+        + text
+        + struct.pack("<II", len(blob), 0x004E4942)
+        + blob
+    )
     return {
-        "obj": ("s.obj", {"s.obj": OBJ, "m.mtl": MTL, "t.png": png,
-                          "a.png": png_bytes(mode="RGBA")}),
+        "obj": (
+            "s.obj",
+            {"s.obj": OBJ, "m.mtl": MTL, "t.png": png, "a.png": png_bytes(mode="RGBA")},
+        ),
         "gltf": ("s.gltf", {"s.gltf": json.dumps(gltf).encode(), "b.bin": geometry, "t.png": png}),
         "gltf-embedded": ("s.gltf", {"s.gltf": json.dumps(embedded).encode(), "t.png": png}),
         "glb": ("s.glb", {"s.glb": glb}),
     }
 
 
-_NUMBERS = [b"0", b"-1", b"1e300", b"-1e300", b"1e38", b"nan", b"inf", b"-inf", b"1e-45",
-            b"4294967295", b"2147483648", b"99999999", b"0.5", b"-0", b"1e999", b"3"]
-_JSON_VALUES = [None, True, -1, 0, 5, 1e300, 2 ** 40, "x", "../../etc/passwd", "/etc/hostname",
-                [], {}, [1, 2, 3], {"uri": "../x"}, [[[[]]]], "data:image/png;base64,AAAA",
-                float("nan"), "MASK", "VEC4", 5123, 99]
+_NUMBERS = [
+    b"0",
+    b"-1",
+    b"1e300",
+    b"-1e300",
+    b"1e38",
+    b"nan",
+    b"inf",
+    b"-inf",
+    b"1e-45",
+    b"4294967295",
+    b"2147483648",
+    b"99999999",
+    b"0.5",
+    b"-0",
+    b"1e999",
+    b"3",
+]
+_JSON_VALUES = [
+    None,
+    True,
+    -1,
+    0,
+    5,
+    1e300,
+    2**40,
+    "x",
+    "../../etc/passwd",
+    "/etc/hostname",
+    [],
+    {},
+    [1, 2, 3],
+    {"uri": "../x"},
+    [[[[]]]],
+    "data:image/png;base64,AAAA",
+    float("nan"),
+    "MASK",
+    "VEC4",
+    5123,
+    99,
+]
 
 
 def _mutate_bytes(data: bytes, rng: random.Random) -> bytes:
@@ -127,14 +199,14 @@ def _mutate_bytes(data: bytes, rng: random.Random) -> bytes:
     elif op == 1:  # cut
         del data[i:]
     elif op == 2:  # delete a span
-        del data[i:i + rng.randrange(1, 64)]
+        del data[i : i + rng.randrange(1, 64)]
     elif op == 3:  # repeat a span
-        data[i:i] = data[i:i + rng.randrange(1, 256)] * rng.randrange(1, 64)
+        data[i:i] = data[i : i + rng.randrange(1, 256)] * rng.randrange(1, 64)
     elif op == 4:  # random bytes
         data[i:i] = rng.randbytes(rng.randrange(1, 32))
     else:  # overwrite a 32-bit word with an interesting value
         value = rng.choice([0, 1, 0xFFFFFFFF, 0x7FFFFFFF, 0x80000000, 20000, 16385, 1 << 20])
-        data[i:i + 4] = struct.pack("<I", value)
+        data[i : i + 4] = struct.pack("<I", value)
     return bytes(data)
 
 
@@ -152,11 +224,26 @@ def _mutate_text(data: bytes, rng: random.Random) -> bytes:
         elif op == 2:
             tokens.insert(i, tokens[rng.randrange(len(tokens))])
         elif op == 3:
-            tokens[i] = rng.choice([b"vn 0 0 0", b"v 1e38 0 0", b"f 1 2 99", b"f 0 1 2",
-                                    b"f -9 1 2", b"mtllib ../../etc/passwd", b"Ke 1e300 0 0",
-                                    b"map_Kd /etc/hostname", b"map_Kd big.png", b"v nan 0 0",
-                                    b"vt 1e300 0", b"usemtl nope", b"f 1/99/1 2/2/1 3/3/1",
-                                    b"map_d -imfchan", b"newmtl", b"d 7"])
+            tokens[i] = rng.choice(
+                [
+                    b"vn 0 0 0",
+                    b"v 1e38 0 0",
+                    b"f 1 2 99",
+                    b"f 0 1 2",
+                    b"f -9 1 2",
+                    b"mtllib ../../etc/passwd",
+                    b"Ke 1e300 0 0",
+                    b"map_Kd /etc/hostname",
+                    b"map_Kd big.png",
+                    b"v nan 0 0",
+                    b"vt 1e300 0",
+                    b"usemtl nope",
+                    b"f 1/99/1 2/2/1 3/3/1",
+                    b"map_d -imfchan",
+                    b"newmtl",
+                    b"d 7",
+                ]
+            )
         else:
             tokens[i] = tokens[i] * rng.randrange(2, 5)
     sep = b" " if b" ".join(tokens).count(b"\n") == data.count(b"\n") else b"\n"
@@ -193,9 +280,12 @@ def _mutate_json(data: bytes, rng: random.Random) -> bytes:
                 parent = parent[key]
             if rng.random() < 0.8:
                 value = rng.choice(_JSON_VALUES)
-                if isinstance(parent[path[-1]], (int, float)) and not isinstance(
-                        parent[path[-1]], bool) and rng.random() < 0.5:
-                    value = rng.choice([-1, 0, 1, 3, 7, 1000, 20000, 1e300, 2 ** 31, 2 ** 63])
+                if (
+                    isinstance(parent[path[-1]], (int, float))
+                    and not isinstance(parent[path[-1]], bool)
+                    and rng.random() < 0.5
+                ):
+                    value = rng.choice([-1, 0, 1, 3, 7, 1000, 20000, 1e300, 2**31, 2**63])
                 parent[path[-1]] = value
             else:
                 del parent[path[-1]]
@@ -212,34 +302,48 @@ def _mutate_glb(data: bytes, rng: random.Random) -> bytes:
     if rng.random() < 0.4 or len(data) < 20:
         return _mutate_bytes(data, rng)
     length = struct.unpack_from("<I", data, 12)[0]
-    text = _mutate_json(data[20:20 + length].rstrip(b" "), rng)
+    text = _mutate_json(data[20 : 20 + length].rstrip(b" "), rng)
     text += b" " * (-len(text) % 4)
-    rest = data[20 + length:]
-    return (struct.pack("<4sII", b"glTF", 2, 20 + len(text) + len(rest))
-            + struct.pack("<II", len(text), 0x4E4F534A) + text + rest)
+    rest = data[20 + length :]
+    return (
+        struct.pack("<4sII", b"glTF", 2, 20 + len(text) + len(rest))
+        + struct.pack("<II", len(text), 0x4E4F534A)
+        + text
+        + rest
+    )
 
 
 def _big_png(rng: random.Random) -> bytes:
     """A PNG whose header claims a size worth checking (decompression bombs, wider than
     GL_MAX_TEXTURE_SIZE) while its pixels compress to almost nothing."""
-    return _zero_png(*rng.choice([(20000, 1), (1, 20000), (16385, 2), (20000, 20000),
-                                  (12000, 12000)]))
+    return _zero_png(
+        *rng.choice([(20000, 1), (1, 20000), (16385, 2), (20000, 20000), (12000, 12000)])
+    )
 
 
 @functools.cache
 def _zero_png(width: int, height: int) -> bytes:
     """A valid greyscale PNG of zeros, made without holding its pixels."""
+
     def chunk(kind: bytes, body: bytes) -> bytes:
-        return (struct.pack(">I", len(body)) + kind + body
-                + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF))
+        return (
+            struct.pack(">I", len(body))
+            + kind
+            + body
+            + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+        )
 
     packer, row, parts = zlib.compressobj(9), bytes(width + 1), []
     for _ in range(height):
         parts.append(packer.compress(row))
     parts.append(packer.flush())
     header = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", b"".join(parts))
-            + chunk(b"IEND", b""))
+    return (
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", header)
+        + chunk(b"IDAT", b"".join(parts))
+        + chunk(b"IEND", b"")
+    )
 
 
 def mutate(kind: str, seed: int) -> tuple[str, dict]:

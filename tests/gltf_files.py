@@ -1,5 +1,6 @@
 """Scene files written by standard exporters for the tests: geometry through trimesh's glTF
 exporter, lights and cameras added with pygltflib (as a DCC tool's exporter writes them)."""
+
 from __future__ import annotations
 
 import math
@@ -36,16 +37,31 @@ def add_nodes(path: Path, lights=(), cameras=(), out: Path | None = None) -> Pat
     specs = []
     for spec, translation, rotation in lights:
         specs.append(spec)
-        gltf.nodes.append(Node(name=spec.get("name"), translation=list(translation),
-                               rotation=list(rotation),
-                               extensions={LIGHTS: {"light": len(specs) - 1}}))
+        gltf.nodes.append(
+            Node(
+                name=spec.get("name"),
+                translation=list(translation),
+                rotation=list(rotation),
+                extensions={LIGHTS: {"light": len(specs) - 1}},
+            )
+        )
         roots.append(len(gltf.nodes) - 1)
     for name, yfov, translation, rotation in cameras:
-        gltf.cameras.append(Camera(type="perspective", name=f"{name}_camera",
-                                   perspective=Perspective(yfov=yfov, znear=0.01,
-                                                           aspectRatio=1.5)))
-        gltf.nodes.append(Node(name=name, camera=len(gltf.cameras) - 1,
-                               translation=list(translation), rotation=list(rotation)))
+        gltf.cameras.append(
+            Camera(
+                type="perspective",
+                name=f"{name}_camera",
+                perspective=Perspective(yfov=yfov, znear=0.01, aspectRatio=1.5),
+            )
+        )
+        gltf.nodes.append(
+            Node(
+                name=name,
+                camera=len(gltf.cameras) - 1,
+                translation=list(translation),
+                rotation=list(rotation),
+            )
+        )
         roots.append(len(gltf.nodes) - 1)
     if specs:
         gltf.extensionsUsed = sorted(set(gltf.extensionsUsed or []) | {LIGHTS})

@@ -10,6 +10,7 @@ through the hole lands on x in [1.5, 2], y in [0, 0.5], a patch the camera sees 
 the banner. Pixels are classified by rays computed here from the camera, not by the
 renderer.
 """
+
 import importlib.util
 import math
 
@@ -52,11 +53,13 @@ def sun() -> DirectionalLight:
 def banner_scene(masked: bool = True) -> Scene:
     b = _Builder()
     b.materials.append(Material("wall", WALL_ALBEDO))
-    b.materials.append(Material("banner", BANNER_ALBEDO,
-                                opacity=hole_opacity() if masked else None))
+    b.materials.append(
+        Material("banner", BANNER_ALBEDO, opacity=hole_opacity() if masked else None)
+    )
     b.quad(0, [(-4, -3, 0), (4, -3, 0), (4, 3, 0), (-4, 3, 0)], (0, 0, 1))
-    b.quad(1, [(-1, -1, BANNER_Z), (1, -1, BANNER_Z), (1, 1, BANNER_Z), (-1, 1, BANNER_Z)],
-           (0, 0, 1))
+    b.quad(
+        1, [(-1, -1, BANNER_Z), (1, -1, BANNER_Z), (1, 1, BANNER_Z), (-1, 1, BANNER_Z)], (0, 0, 1)
+    )
     return Scene([b.mesh("banner")], b.materials, [sun()], camera(), "banner")
 
 
@@ -167,19 +170,23 @@ def test_masked_material_uploads_once(renderer):
     assert renderer.buffers.uploads == first
 
 
-@pytest.mark.parametrize("opacity, cutoff, message", [
-    (np.full((2, 2, 1), 0.5), 0.5, "opacity must be"),
-    (np.full((2, 2), 1.5), 0.5, "opacity must lie"),
-    (np.full((2, 2), np.nan), 0.5, "opacity must lie"),
-    (np.ones((2, 2)), 1.2, "alpha_cutoff"),
-    (None, float("nan"), "alpha_cutoff"),
-])
+@pytest.mark.parametrize(
+    "opacity, cutoff, message",
+    [
+        (np.full((2, 2, 1), 0.5), 0.5, "opacity must be"),
+        (np.full((2, 2), 1.5), 0.5, "opacity must lie"),
+        (np.full((2, 2), np.nan), 0.5, "opacity must lie"),
+        (np.ones((2, 2)), 1.2, "alpha_cutoff"),
+        (None, float("nan"), "alpha_cutoff"),
+    ],
+)
 def test_material_validates_opacity(opacity, cutoff, message):
     with pytest.raises(ValueError, match=message):
         Material("m", opacity=opacity, alpha_cutoff=cutoff)
 
 
 # ----------------------------------------------------------------------------- files
+
 
 def srgb_decode(c):
     """IEC 61966-2-1, written out here so that the test does not use the loader's own."""
@@ -191,10 +198,12 @@ LEFT, RIGHT = (200, 80, 50), (60, 140, 220)  # sRGB halves of the banner's textu
 
 
 def _quad(corners, uv, material):
-    return trimesh.Trimesh(np.asarray(corners, float), [[0, 1, 2], [0, 2, 3]],
-                           visual=trimesh.visual.TextureVisuals(uv=np.asarray(uv, float),
-                                                                material=material),
-                           process=False)
+    return trimesh.Trimesh(
+        np.asarray(corners, float),
+        [[0, 1, 2], [0, 2, 3]],
+        visual=trimesh.visual.TextureVisuals(uv=np.asarray(uv, float), material=material),
+        process=False,
+    )
 
 
 def _banner_rgba() -> Image.Image:
@@ -212,8 +221,13 @@ BANNER = [(-1, -1, BANNER_Z), (1, -1, BANNER_Z), (1, 1, BANNER_Z), (-1, 1, BANNE
 def write_banner_gltf(path, alpha_mode="MASK", cutoff=0.5):
     PBR = trimesh.visual.material.PBRMaterial
     wall = _quad(WALL, UV, PBR(name="wall", baseColorFactor=WALL_ALBEDO + (1.0,)))
-    banner = _quad(BANNER, UV, PBR(name="banner", baseColorTexture=_banner_rgba(),
-                                   alphaMode=alpha_mode, alphaCutoff=cutoff))
+    banner = _quad(
+        BANNER,
+        UV,
+        PBR(
+            name="banner", baseColorTexture=_banner_rgba(), alphaMode=alpha_mode, alphaCutoff=cutoff
+        ),
+    )
     trimesh.Scene({"wall": wall, "banner": banner}).export(path)
 
 
@@ -241,16 +255,23 @@ def test_gltf_alpha_mask_and_texture(tmp_path, renderer, suffix):
         assert_colours(pixels, srgb_decode(colour))
 
 
-@pytest.mark.parametrize("mode, cutoff, factor_alpha, expect", [
-    ("OPAQUE", 0.5, 1.0, "opaque"),      # alpha ignored
-    ("BLEND", 0.9, 1.0, "mask 0.5"),     # BLEND is MASK at 0.5, whatever cutoff is stored
-    ("MASK", 0.25, 1.0, "mask 0.25"),
-    ("MASK", 0.5, 0.4, "all holes"),     # factor alpha times texture alpha
-])
+@pytest.mark.parametrize(
+    "mode, cutoff, factor_alpha, expect",
+    [
+        ("OPAQUE", 0.5, 1.0, "opaque"),  # alpha ignored
+        ("BLEND", 0.9, 1.0, "mask 0.5"),  # BLEND is MASK at 0.5, whatever cutoff is stored
+        ("MASK", 0.25, 1.0, "mask 0.25"),
+        ("MASK", 0.5, 0.4, "all holes"),  # factor alpha times texture alpha
+    ],
+)
 def test_gltf_alpha_modes(tmp_path, mode, cutoff, factor_alpha, expect):
     PBR = trimesh.visual.material.PBRMaterial
-    mat = PBR(baseColorFactor=(1.0, 1.0, 1.0, factor_alpha), baseColorTexture=_banner_rgba(),
-              alphaMode=mode, alphaCutoff=cutoff)
+    mat = PBR(
+        baseColorFactor=(1.0, 1.0, 1.0, factor_alpha),
+        baseColorTexture=_banner_rgba(),
+        alphaMode=mode,
+        alphaCutoff=cutoff,
+    )
     path = tmp_path / "q.glb"
     trimesh.Scene({"q": _quad(BANNER, UV, mat)}).export(path)
     material = lpv.load_scene(path).materials[0]
@@ -279,12 +300,20 @@ def write_banner_obj(folder, map_d="mask.png", extra=""):
     Image.fromarray(np.tile(np.uint8(LEFT), (8, 8, 1)), "RGB").save(folder / "colour.png")
     (folder / "banner.mtl").write_text(
         f"newmtl wall\nKd {WALL_ALBEDO[0]} {WALL_ALBEDO[1]} {WALL_ALBEDO[2]}\n"
-        f"newmtl banner\nKd 1 1 1\nmap_Kd colour.png\nmap_d {map_d}\n{extra}")
+        f"newmtl banner\nKd 1 1 1\nmap_Kd colour.png\nmap_d {map_d}\n{extra}"
+    )
     lines = ["mtllib banner.mtl"]
     lines += [f"v {x} {y} {z}" for x, y, z in WALL + BANNER]
     lines += [f"vt {u} {v}" for u, v in UV]
-    lines += ["vn 0 0 1", "usemtl wall", "f 1/1/1 2/2/1 3/3/1", "f 1/1/1 3/3/1 4/4/1",
-              "usemtl banner", "f 5/1/1 6/2/1 7/3/1", "f 5/1/1 7/3/1 8/4/1"]
+    lines += [
+        "vn 0 0 1",
+        "usemtl wall",
+        "f 1/1/1 2/2/1 3/3/1",
+        "f 1/1/1 3/3/1 4/4/1",
+        "usemtl banner",
+        "f 5/1/1 6/2/1 7/3/1",
+        "f 5/1/1 7/3/1 8/4/1",
+    ]
     (folder / "banner.obj").write_text("\n".join(lines) + "\n")
     return folder / "banner.obj"
 
@@ -298,33 +327,42 @@ def test_obj_map_d_mask(tmp_path, renderer):
     assert_hole_in_gbuffer(aovs, WALL_ALBEDO, srgb_decode(LEFT))
 
 
-@pytest.mark.parametrize("map_d, extra, expect", [
-    ("-clamp on mask.png", "d 0.5\n", "half"),            # options skipped, d scales the map
-    ("-imfchan r rgba.png", "", "red"),
-    ("rgba.png", "", "alpha"),                           # an image with alpha: its alpha
-])
+@pytest.mark.parametrize(
+    "map_d, extra, expect",
+    [
+        ("-clamp on mask.png", "d 0.5\n", "half"),  # options skipped, d scales the map
+        ("-imfchan r rgba.png", "", "red"),
+        ("rgba.png", "", "alpha"),  # an image with alpha: its alpha
+    ],
+)
 def test_obj_map_d_options_and_channels(tmp_path, map_d, extra, expect):
     rgba = np.zeros((4, 4, 4), np.uint8)
     rgba[..., 0], rgba[..., 3] = 51, 102  # red 0.2, alpha 0.4: both under the cutoff
     Image.fromarray(rgba, "RGBA").save(tmp_path / "rgba.png")
     path = write_banner_obj(tmp_path, map_d, extra)
     opacity = [m.opacity for m in lpv.load_scene(path).materials if m.opacity is not None][0]
-    want = {"half": 0.5 * hole_opacity(), "red": np.full((4, 4), 0.2),
-            "alpha": np.full((4, 4), 0.4)}
+    want = {
+        "half": 0.5 * hole_opacity(),
+        "red": np.full((4, 4), 0.2),
+        "alpha": np.full((4, 4), 0.4),
+    }
     np.testing.assert_allclose(opacity, want[expect], atol=1e-6)
 
 
 def test_obj_dissolve_without_map_stays_opaque(tmp_path):
     (tmp_path / "m.mtl").write_text("newmtl glass\nKd 0.5 0.5 0.5\nd 0.3\n")
-    (tmp_path / "q.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nusemtl glass\n"
-                                   "f 1 2 3\n")
+    (tmp_path / "q.obj").write_text(
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nusemtl glass\nf 1 2 3\n"
+    )
     assert lpv.load_scene(tmp_path / "q.obj").materials[0].opacity is None
 
 
 # ----------------------------------------------------------------------------- Mitsuba
 
-@pytest.mark.skipif(importlib.util.find_spec("mitsuba") is None,
-                    reason="Mitsuba 3 is not installed")
+
+@pytest.mark.skipif(
+    importlib.util.find_spec("mitsuba") is None, reason="Mitsuba 3 is not installed"
+)
 def test_mitsuba_export_has_the_same_hole(monkeypatch, tmp_path, renderer):
     """The export's `mask` lets Mitsuba's camera rays and shadow rays through the hole: its
     direct light at the wall through the hole, in the patch and in the shadow is ours."""

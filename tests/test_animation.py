@@ -1,6 +1,7 @@
 """Animated objects: per-mesh transforms on the GPU against their numpy placement, light and
 shadow following a moved object in the same frame, no uploads for moves, the sequence
 writer behind `lpv render --frames N --animate`, and the Mitsuba export of a moved mesh."""
+
 import importlib.util
 import subprocess
 import sys
@@ -18,10 +19,12 @@ SMALL = dict(width=64, height=64, grid=16, rsm=64, shadow_map=512)
 LPV = [sys.executable, "-m", "lpv"]
 # The boxes of Mitsuba's cornell_box() as scene/builtin.py places them: 3x4 rows taking
 # [-1, 1]^3 to the box (REFERENCE.md); the tall one moves with the cornell animation.
-TALL_BOX = np.array([[0.28491, 0, 0.0939491, -0.33], [0, 0.61, 0, -0.4],
-                     [-0.0939491, 0, 0.28491, -0.28]])
-SHORT_BOX = np.array([[0.286891, 0, -0.0877115, 0.335], [0, 0.3, 0, -0.7],
-                      [0.0877115, 0, 0.286891, 0.38]])
+TALL_BOX = np.array(
+    [[0.28491, 0, 0.0939491, -0.33], [0, 0.61, 0, -0.4], [-0.0939491, 0, 0.28491, -0.28]]
+)
+SHORT_BOX = np.array(
+    [[0.286891, 0, -0.0877115, 0.335], [0, 0.3, 0, -0.7], [0.0877115, 0, 0.286891, 0.38]]
+)
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +68,8 @@ def test_transformed_mesh_renders_as_its_numpy_placed_copy(small, seed, mirror):
     baked = lpv.load_scene("cornell")
     positions, normals = world_vertices(box)
     baked.meshes[baked.meshes.index(_tall_box(baked))] = Mesh(
-        positions, normals, box.indices, box.uvs, box.ranges, "tall box")
+        positions, normals, box.indices, box.uvs, box.ranges, "tall box"
+    )
     np.testing.assert_array_equal(moved.bounds(), baked.bounds())  # the same volume
     aovs = ("position", "normal", "albedo", "direct", "indirect")
     a = small.render(moved, aovs=aovs, image=False).aovs
@@ -110,8 +114,9 @@ def test_moved_box_moves_its_colour_bleeding_and_its_shadow(small):
     frames = {}
     for t in (0.0, 1.0):  # at rest beside the red wall; half a period on, beside the green
         scene.pose(t)
-        frames[t] = small.render(scene, aovs=("direct", "indirect", "position", "normal"),
-                                 image=False).aovs
+        frames[t] = small.render(
+            scene, aovs=("direct", "indirect", "position", "normal"), image=False
+        ).aovs
     shift = scene.animation(1.0)["tall box"][:3, 3]
     assert shift[0] > 0.8  # the box went right
     # Colour bleeding: the spot lights the box's top, which throws blue light up onto the
@@ -143,14 +148,14 @@ def test_moved_box_moves_its_colour_bleeding_and_its_shadow(small):
         in_beam = (to_point @ spot.direction) > cos_beam * np.linalg.norm(to_point, axis=1)
         move = {t: scene.animation(t)["tall box"] for t in frames}
         shadowed = _shadowed_by(points, spot.position, TALL_BOX, move[shadow_t])
-        free = ~_shadowed_by(points, spot.position, TALL_BOX, move[lit_t]) \
-            & ~_shadowed_by(points, spot.position, SHORT_BOX, rest)
+        free = ~_shadowed_by(points, spot.position, TALL_BOX, move[lit_t]) & ~_shadowed_by(
+            points, spot.position, SHORT_BOX, rest
+        )
         region = (shadowed & free & in_beam).reshape(same_point.shape) & same_point
         assert region.sum() >= 10, (shadow_t, region.sum())
         # The shadow is filtered over each pixel's footprint (direct.glsl): a pixel whose
         # centre is in it is at most half lit where one straight edge crosses its footprint.
-        ratio = (frames[shadow_t]["direct"][region].sum(-1)
-                 / frames[lit_t]["direct"][region].sum(-1))
+        ratio = frames[shadow_t]["direct"][region].sum(-1) / frames[lit_t]["direct"][region].sum(-1)
         assert np.mean(ratio < 0.2) > 0.75 and np.mean(ratio <= 0.5) > 0.9, (shadow_t, ratio)
 
 
@@ -191,8 +196,12 @@ def test_bad_transforms_and_names_are_refused():
     scene = lpv.load_scene("cornell")
     with pytest.raises(ValueError, match="no mesh 'nope'"):
         scene.set_transform("nope", np.eye(4))
-    for bad in (np.eye(3), np.diag([1, 1, 0, 1]), np.full((4, 4), np.nan),
-                np.vstack([np.eye(4)[:3], [1, 0, 0, 1]])):
+    for bad in (
+        np.eye(3),
+        np.diag([1, 1, 0, 1]),
+        np.full((4, 4), np.nan),
+        np.vstack([np.eye(4)[:3], [1, 0, 0, 1]]),
+    ):
         with pytest.raises(ValueError, match="tall box"):
             scene.set_transform("tall box", bad)
     still = lpv.load_scene("sunroom")
@@ -222,7 +231,9 @@ def test_render_frames_writes_a_movie_of_the_moving_box(tmp_path, suffix):
     import imageio.v3 as iio
 
     out = tmp_path / f"x{suffix}"
-    r = _run("render", "cornell", "--frames", "3", "--animate", "-o", str(out), "--fps", "3", *QUICK)
+    r = _run(
+        "render", "cornell", "--frames", "3", "--animate", "-o", str(out), "--fps", "3", *QUICK
+    )
     assert r.returncode == 0, r.stderr
     assert "3 frames" in r.stdout
     frames = iio.imread(out, index=None)
@@ -235,23 +246,38 @@ def test_render_frames_writes_a_movie_of_the_moving_box(tmp_path, suffix):
 
 def test_render_frames_to_numbered_pngs_with_per_frame_aovs(tmp_path):
     pattern, aovs = tmp_path / "f" / "%03d.png", tmp_path / "aovs"
-    r = _run("render", "cornell", "--frames", "2", "--animate", "-o", str(pattern),
-             "--aovs", str(aovs), "--fps", "2", *QUICK)
+    r = _run(
+        "render",
+        "cornell",
+        "--frames",
+        "2",
+        "--animate",
+        "-o",
+        str(pattern),
+        "--aovs",
+        str(aovs),
+        "--fps",
+        "2",
+        *QUICK,
+    )
     assert r.returncode == 0, r.stderr
     assert sorted(p.name for p in (tmp_path / "f").iterdir()) == ["000.png", "001.png"]
     first, second = (np.load(aovs / f"{i:04d}" / "direct.npy") for i in (0, 1))
     assert first.shape == (64, 64, 3) and np.abs(first - second).mean() > 0.1 * first.mean()
 
 
-@pytest.mark.parametrize("args", [
-    ["cornell", "--frames", "0", "--animate", "-o", "x.gif"],
-    ["sunroom", "--frames", "2", "--animate", "-o", "x.gif"],  # no animation
-    ["cornell", "--frames", "2", "-o", "x.gif"],               # --frames without --animate
-    ["cornell", "--animate", "-o", "x.gif"],                   # --animate without --frames
-    ["cornell", "--frames", "2", "--animate", "-o", "x.png"],  # a still's name, no %d
-    ["cornell", "--frames", "2", "--animate", "-o", "x.avi"],
-    ["cornell", "--frames", "2", "--animate", "--fps", "0", "-o", "x.gif"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["cornell", "--frames", "0", "--animate", "-o", "x.gif"],
+        ["sunroom", "--frames", "2", "--animate", "-o", "x.gif"],  # no animation
+        ["cornell", "--frames", "2", "-o", "x.gif"],  # --frames without --animate
+        ["cornell", "--animate", "-o", "x.gif"],  # --animate without --frames
+        ["cornell", "--frames", "2", "--animate", "-o", "x.png"],  # a still's name, no %d
+        ["cornell", "--frames", "2", "--animate", "-o", "x.avi"],
+        ["cornell", "--frames", "2", "--animate", "--fps", "0", "-o", "x.gif"],
+    ],
+)
 def test_bad_animation_arguments_are_one_line_errors(tmp_path, args):
     r = _run("render", *args, cwd=tmp_path)
     assert r.returncode == 2, (args, r.stderr)
@@ -259,7 +285,9 @@ def test_bad_animation_arguments_are_one_line_errors(tmp_path, args):
     assert not list(tmp_path.iterdir())  # nothing written
 
 
-@pytest.mark.skipif(importlib.util.find_spec("mitsuba") is None, reason="Mitsuba 3 is not installed")
+@pytest.mark.skipif(
+    importlib.util.find_spec("mitsuba") is None, reason="Mitsuba 3 is not installed"
+)
 def test_moved_box_exports_to_mitsuba_where_our_gbuffer_has_it(small):
     """Mitsuba's aov integrator on the exported scene, the tall box moved: the same albedo,
     normal and hit position as our G-buffer on pixels away from edges."""
@@ -270,14 +298,19 @@ def test_moved_box_exports_to_mitsuba_where_our_gbuffer_has_it(small):
     ours = small.render(scene, aovs=("albedo", "normal", "position"), image=False).aovs
     mi = lm._mitsuba_with_variant()
     loaded = mi.load_dict(lm.to_mitsuba(scene, scene.camera, 64, 64, 4, 2, integrator="aov"))
-    box = next(s for s in loaded.shapes()  # to_mitsuba's key: mesh{index}_{range}
-               if s.id() == f"mesh{scene.meshes.index(_tall_box(scene))}_0")
-    np.testing.assert_allclose([list(box.bbox().min), list(box.bbox().max)],
-                               _tall_box(scene).bounds(), atol=1e-5)
+    box = next(
+        s
+        for s in loaded.shapes()  # to_mitsuba's key: mesh{index}_{range}
+        if s.id() == f"mesh{scene.meshes.index(_tall_box(scene))}_0"
+    )
+    np.testing.assert_allclose(
+        [list(box.bbox().min), list(box.bbox().max)], _tall_box(scene).bounds(), atol=1e-5
+    )
     image = np.asarray(mi.render(loaded, spp=4), np.float64)
     albedo, normal, position = np.split(image[..., -9:], 3, axis=-1)
-    normal = np.where(np.sum(normal * (scene.camera.position - position), -1, keepdims=True) < 0,
-                      -normal, normal)
+    normal = np.where(
+        np.sum(normal * (scene.camera.position - position), -1, keepdims=True) < 0, -normal, normal
+    )
     # Interior: the 3x3 neighbourhood shows one surface in our albedo and normal.
     inner = np.zeros((64, 64), bool)
     inner[1:-1, 1:-1] = True
@@ -292,8 +325,14 @@ def test_moved_box_exports_to_mitsuba_where_our_gbuffer_has_it(small):
     assert inner.mean() > 0.6 and box_pixels.sum() > 30
     # Mitsuba averages 4 random positions per pixel (a pixel is 5 cm across the back wall,
     # more on the floor seen at a slant): measured median 0.011 m, 99th percentile 0.058 m.
-    for mine, theirs, tol in ((ours["albedo"], albedo, 0.02), (ours["normal"], normal, 0.02),
-                              (ours["position"], position, 0.1)):
+    for mine, theirs, tol in (
+        (ours["albedo"], albedo, 0.02),
+        (ours["normal"], normal, 0.02),
+        (ours["position"], position, 0.1),
+    ):
         agree = np.abs(mine - theirs).max(-1) < tol
-        assert agree[inner].mean() > 0.99 and agree[box_pixels].mean() > 0.99, \
-            (tol, agree[inner].mean(), agree[box_pixels].mean())
+        assert agree[inner].mean() > 0.99 and agree[box_pixels].mean() > 0.99, (
+            tol,
+            agree[inner].mean(),
+            agree[box_pixels].mean(),
+        )

@@ -1,5 +1,6 @@
 """The large scene: cascades reach what the finest grid does not, blend without a seam,
 and stay steady under a sub-cell camera path (with the geometry volume from the RSMs)."""
+
 from dataclasses import replace
 
 import numpy as np

@@ -1,4 +1,5 @@
 """Placement of the cascades: nesting, snapping, the default count."""
+
 import numpy as np
 import pytest
 
@@ -37,7 +38,8 @@ def test_cascades_halve_and_nest():
         assert np.all(np.asarray(child.origin) >= np.asarray(parent.origin) - 1e-9)
     # The coarsest covers the whole scene.
     assert np.all(np.asarray(grids[2].origin) <= LO) and np.all(
-        np.asarray(grids[2].origin) + sizes[2] >= HI)
+        np.asarray(grids[2].origin) + sizes[2] >= HI
+    )
 
 
 def test_snapping_keeps_grids_still_under_sub_cell_moves():

@@ -1,4 +1,5 @@
 """The command line: outputs, and one-line errors with exit status 2 for bad input."""
+
 import json
 import subprocess
 import sys
@@ -27,8 +28,18 @@ def test_render_writes_png_and_aovs(tmp_path):
 
 def test_bench_writes_json(tmp_path):
     report = tmp_path / "b.json"
-    r = run("bench", "cornell", "--size", "64x64", "--frames", "2", "--iterations", "2",
-            "--json", str(report))
+    r = run(
+        "bench",
+        "cornell",
+        "--size",
+        "64x64",
+        "--frames",
+        "2",
+        "--iterations",
+        "2",
+        "--json",
+        str(report),
+    )
     assert r.returncode == 0, r.stderr
     data = json.loads(report.read_text())
     for name in ("gbuffer", "rsm", "inject", "propagate", "shade", "frame"):
@@ -41,23 +52,26 @@ def test_scenes_lists_builtins():
     assert r.returncode == 0 and "cornell" in r.stdout and "sunroom" in r.stdout
 
 
-@pytest.mark.parametrize("args", [
-    ["render", "missing.glb"],
-    ["render", "nosuchscene"],
-    ["render", "--size", "64"],
-    ["render", "--size", "0x10"],
-    ["render", "--grid", "1"],
-    ["render", "--grid", "100000"],
-    ["render", "--iterations", "-1"],
-    ["render", "--rsm", "0"],
-    ["render", "-o", "picture.jpg"],
-    ["bench", "--frames", "0"],
-    ["render", "--grid", "abc"],
-    ["render", "--bounces", "0"],
-    ["render", "--bounces", "2", "--no-occlusion"],
-    ["render", "--gi", "magic"],
-    ["frobnicate"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["render", "missing.glb"],
+        ["render", "nosuchscene"],
+        ["render", "--size", "64"],
+        ["render", "--size", "0x10"],
+        ["render", "--grid", "1"],
+        ["render", "--grid", "100000"],
+        ["render", "--iterations", "-1"],
+        ["render", "--rsm", "0"],
+        ["render", "-o", "picture.jpg"],
+        ["bench", "--frames", "0"],
+        ["render", "--grid", "abc"],
+        ["render", "--bounces", "0"],
+        ["render", "--bounces", "2", "--no-occlusion"],
+        ["render", "--gi", "magic"],
+        ["frobnicate"],
+    ],
+)
 def test_bad_input_exits_2_with_one_line(tmp_path, args):
     r = run(*args, cwd=tmp_path)
     assert r.returncode == 2, (r.returncode, r.stderr)
@@ -76,10 +90,19 @@ def test_corrupt_file_exits_2(tmp_path):
 
 def test_no_gl_context_is_one_paragraph(tmp_path):
     # An EGL platform that cannot exist: context creation fails, lpv explains and exits 2.
-    env = {"PATH": "/usr/bin:/bin", "EGL_PLATFORM": "nonexistent", "LIBGL_ALWAYS_SOFTWARE": "1",
-           "__EGL_VENDOR_LIBRARY_FILENAMES": str(tmp_path / "none.json")}
-    r = subprocess.run(LPV + ["render", "-o", str(tmp_path / "x.png")], capture_output=True,
-                       text=True, env=env, timeout=120)
+    env = {
+        "PATH": "/usr/bin:/bin",
+        "EGL_PLATFORM": "nonexistent",
+        "LIBGL_ALWAYS_SOFTWARE": "1",
+        "__EGL_VENDOR_LIBRARY_FILENAMES": str(tmp_path / "none.json"),
+    }
+    r = subprocess.run(
+        LPV + ["render", "-o", str(tmp_path / "x.png")],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert r.returncode == 2, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1 and "apt-get install" in r.stderr
     assert not (tmp_path / "x.png").exists()
@@ -93,8 +116,19 @@ def test_render_refuses_a_directory_as_output(tmp_path):
 
 def test_small_rsm_renders_with_every_gi_mode(tmp_path):
     for gi in ("lpv", "rsm-gather", "none"):
-        r = run("render", "--size", "16x16", "--rsm", "16", "--grid", "8", "--gi", gi,
-                "-o", str(tmp_path / f"{gi}.png"))
+        r = run(
+            "render",
+            "--size",
+            "16x16",
+            "--rsm",
+            "16",
+            "--grid",
+            "8",
+            "--gi",
+            gi,
+            "-o",
+            str(tmp_path / f"{gi}.png"),
+        )
         assert r.returncode == 0, (gi, r.stderr)
 
 

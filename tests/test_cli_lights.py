@@ -1,4 +1,5 @@
 """--sun, --light, --no-file-lights and --fov (lpv/cli_lights.py), and their errors."""
+
 import math
 import subprocess
 import sys
@@ -16,8 +17,9 @@ LPV = [sys.executable, "-m", "lpv"]
 
 
 def run(*args):
-    return subprocess.run(LPV + list(args), capture_output=True, text=True, timeout=300,
-                          check=False)
+    return subprocess.run(
+        LPV + list(args), capture_output=True, text=True, timeout=300, check=False
+    )
 
 
 def test_sun_azimuth_and_elevation():
@@ -41,16 +43,35 @@ def test_point_and_spot_specs():
     assert parse_light("spot:0,4,0:0,0,0:7").cutoff_angle == 30  # the default cone
 
 
-@pytest.mark.parametrize("spec", ["point:1,2:3", "point:1,2,3", "point:1,2,3:-1",
-                                  "spot:0,1,0:0,1,0:3", "spot:0,1,0:0,0,0:3:95",
-                                  "spot:0,1,0:0,0,0:3:20,30", "area:1", "point:a,b,c:1"])
+@pytest.mark.parametrize(
+    "spec",
+    [
+        "point:1,2:3",
+        "point:1,2,3",
+        "point:1,2,3:-1",
+        "spot:0,1,0:0,1,0:3",
+        "spot:0,1,0:0,0,0:3:95",
+        "spot:0,1,0:0,0,0:3:20,30",
+        "area:1",
+        "point:a,b,c:1",
+    ],
+)
 def test_bad_light_specs(spec):
     with pytest.raises(InputError):
         parse_light(spec)
 
 
-@pytest.mark.parametrize("args", [["--sun", "10"], ["--sun", "10,0"], ["--sun", "10,45,-1"],
-                                  ["--light", "point:1,2:3"], ["--fov", "0"], ["--fov", "x"]])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--sun", "10"],
+        ["--sun", "10,0"],
+        ["--sun", "10,45,-1"],
+        ["--light", "point:1,2:3"],
+        ["--fov", "0"],
+        ["--fov", "x"],
+    ],
+)
 def test_bad_flags_exit_2_with_one_line(args, tmp_path):
     r = run("render", "cornell", "--size", "16x16", "-o", str(tmp_path / "x.png"), *args)
     assert r.returncode == 2 and r.stderr.startswith("lpv: error:") and r.stderr.count("\n") == 1
@@ -61,11 +82,27 @@ def test_command_line_point_light_replaces_the_files_spot(tmp_path):
     """--no-file-lights drops the file's spot, --light adds a lamp: the floor is brightest
     under the lamp, seen through the file's camera with --fov."""
     spot = {"type": "spot", "intensity": 2000.0, "spot": {"outerConeAngle": 0.3}}
-    path = add_nodes(floor_glb(tmp_path / "f.glb"), lights=[(spot, (-1, 1.5, -1), x_rotation(-90))],
-                     cameras=[("view", 0.9, (0, 3.5, 3.5), x_rotation(-45))])
+    path = add_nodes(
+        floor_glb(tmp_path / "f.glb"),
+        lights=[(spot, (-1, 1.5, -1), x_rotation(-90))],
+        cameras=[("view", 0.9, (0, 3.5, 3.5), x_rotation(-45))],
+    )
     out = tmp_path / "x.exr"
-    r = run("render", str(path), "--size", "96x64", "--grid", "16", "-o", str(out),
-            "--no-file-lights", "--light", "point:1.2,0.8,0.6:2", "--fov", "60")
+    r = run(
+        "render",
+        str(path),
+        "--size",
+        "96x64",
+        "--grid",
+        "16",
+        "-o",
+        str(out),
+        "--no-file-lights",
+        "--light",
+        "point:1.2,0.8,0.6:2",
+        "--fov",
+        "60",
+    )
     assert r.returncode == 0, r.stderr
     assert "(automatic)" in r.stdout
     from lpv import exr
@@ -87,7 +124,7 @@ def test_sun_adds_to_the_scenes_lights():
     before = list(scene.lights)
     args = Namespace(no_file_lights=False, fov=None)
     apply(scene, args, [parse_sun("45,60")])
-    assert scene.lights[:len(before)] == before and len(scene.lights) == len(before) + 1
+    assert scene.lights[: len(before)] == before and len(scene.lights) == len(before) + 1
     apply(scene, Namespace(no_file_lights=True, fov=50.0), [])
     # Nothing left: the first-view light stands in, so the picture is not black.
     assert len(scene.lights) == 1 and scene.camera.fov == 50.0
@@ -97,8 +134,11 @@ def test_bad_gltf_light_in_a_file_exits_2_with_one_line(tmp_path):
     bad = {"type": "spot", "spot": {"innerConeAngle": 0.9, "outerConeAngle": 0.4}}
     path = add_nodes(floor_glb(tmp_path / "f.glb"), lights=[(bad, (0, 1, 0), x_rotation(-90))])
     for command in ("render", "info"):
-        r = run(command, str(path), *(["--size", "16x16", "-o", str(tmp_path / "x.png")]
-                                      if command == "render" else []))
+        r = run(
+            command,
+            str(path),
+            *(["--size", "16x16", "-o", str(tmp_path / "x.png")] if command == "render" else []),
+        )
         assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
         assert "innerConeAngle" in r.stderr and str(path) in r.stderr
     assert not (tmp_path / "x.png").exists()

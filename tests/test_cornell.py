@@ -1,5 +1,6 @@
 """End to end on the built-in Cornell box: AOVs, direct vs indirect, colour bleeding, with
 the propagated and the gathered volume."""
+
 from dataclasses import replace
 
 import numpy as np
@@ -26,8 +27,9 @@ def test_all_aovs_finite_and_consistent(frame):
         assert a.shape == (128, 128, 3) and a.dtype == np.float32, name
         assert np.all(np.isfinite(a)), name
         assert np.all(a[..., :3] >= 0) or name == "normal", name
-    np.testing.assert_allclose(frame.aovs["color"], frame.aovs["direct"] + frame.aovs["indirect"],
-                               rtol=1e-5, atol=1e-7)
+    np.testing.assert_allclose(
+        frame.aovs["color"], frame.aovs["direct"] + frame.aovs["indirect"], rtol=1e-5, atol=1e-7
+    )
     assert frame.image.shape == (128, 128, 3) and frame.image.dtype == np.uint8
 
 
@@ -36,7 +38,7 @@ def test_red_wall_is_on_the_left_and_the_floor_at_the_bottom(frame):
     left, right = albedo[64, 3], albedo[64, 124]
     assert left[0] > 5 * left[1] and right[1] > 2 * right[0]
     assert _mask(frame, (0, 1, 0))[120].mean() > 0.5  # floor in the bottom rows
-    assert _mask(frame, (0, -1, 0))[2].mean() > 0.5   # ceiling in the top rows
+    assert _mask(frame, (0, -1, 0))[2].mean() > 0.5  # ceiling in the top rows
 
 
 def test_ceiling_is_lit_only_indirectly(frame):

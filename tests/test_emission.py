@@ -1,5 +1,6 @@
 """Emissive materials: glTF's emissiveFactor, emissive triangles as Lambertian lamps, their
 light in the frame and their emitted radiance where the camera sees their front."""
+
 import math
 
 import numpy as np
@@ -21,8 +22,11 @@ def panel_scene(panel_half=0.15, height=1.0):
     b.quad(floor, [(-2, 0, -2), (2, 0, -2), (2, 0, 2), (-2, 0, 2)], (0, 1, 0))
     b.materials.append(lpv.Material("panel", albedo=(0.2, 0.2, 0.2), emission=PANEL))
     h = panel_half
-    b.quad(len(b.materials) - 1, [(-h, height, -h), (h, height, -h), (h, height, h), (-h, height, h)],
-           (0, -1, 0))
+    b.quad(
+        len(b.materials) - 1,
+        [(-h, height, -h), (h, height, -h), (h, height, h), (-h, height, h)],
+        (0, -1, 0),
+    )
     camera = lpv.Camera(position=(0, 0.6, 3.0), target=(0, 0.45, 0), fov=50)
     return lpv.Scene([b.mesh("panel")], b.materials, [], camera, "panel", exposure=1.0)
 
@@ -35,8 +39,9 @@ def test_emissive_triangles_carry_the_panels_flux():
     np.testing.assert_allclose(positions[:, 1], 1.0, atol=1e-6)
     # Flux of a Lambertian emitter: pi L A; the lamps' I(w) = I max(0, a.w) has flux pi I.
     area = 0.3 * 0.3
-    np.testing.assert_allclose(math.pi * intensities.sum(axis=0), math.pi * np.asarray(PANEL) * area,
-                               rtol=1e-5)
+    np.testing.assert_allclose(
+        math.pi * intensities.sum(axis=0), math.pi * np.asarray(PANEL) * area, rtol=1e-5
+    )
     np.testing.assert_allclose(math.pi * soft, area / 2)  # the disc of each triangle's area
 
 
@@ -48,8 +53,9 @@ def test_bad_emission_is_rejected():
 def test_frame_shows_the_panel_and_its_light(ctx):
     scene = panel_scene()
     renderer = lpv.Renderer(lpv.Settings(width=64, height=64, grid=16), ctx=ctx)
-    frame = renderer.render(scene, aovs=("direct", "indirect", "albedo", "normal", "position"),
-                            image=False)
+    frame = renderer.render(
+        scene, aovs=("direct", "indirect", "albedo", "normal", "position"), image=False
+    )
     renderer.release()
     a = frame.aovs
     assert frame.info["point_lights"] == 2
@@ -58,11 +64,21 @@ def test_frame_shows_the_panel_and_its_light(ctx):
     assert panel.sum() > 0 and floor.sum() > 1000
     # The camera is below the panel, in front of it: its pixels show its radiance (in the
     # plane of its own lamps, it gets no light from them).
-    np.testing.assert_allclose(a["direct"][panel], np.broadcast_to(PANEL, (panel.sum(), 3)), rtol=1e-6)
+    np.testing.assert_allclose(
+        a["direct"][panel], np.broadcast_to(PANEL, (panel.sum(), 3)), rtol=1e-6
+    )
     # The floor is lit by it: the brute-force sum over the two triangle lamps.
     used = lamps.select([], 10, scene.exposure, extra=lamps.emissive(scene))
-    expected = direct_radiance(a["position"][floor], a["normal"][floor], a["albedo"][floor],
-                               used.positions, used.intensities, used.ranges, used.axes, used.soft)
+    expected = direct_radiance(
+        a["position"][floor],
+        a["normal"][floor],
+        a["albedo"][floor],
+        used.positions,
+        used.intensities,
+        used.ranges,
+        used.axes,
+        used.soft,
+    )
     np.testing.assert_allclose(a["direct"][floor], expected, rtol=1e-4, atol=1e-7)
     assert a["indirect"][floor].mean() > 0  # the lamps went into the volume too
 
@@ -76,14 +92,18 @@ def test_panel_emits_from_its_front_only(ctx, eye, seen):
     renderer.release()
     # The panel fills the view: its radiance from below (its normal's side), none from
     # above; its own lamps, in its plane, give it no light on either side.
-    np.testing.assert_allclose(a["direct"], np.broadcast_to(seen, a["direct"].shape), rtol=1e-6,
-                               atol=1e-6)
+    np.testing.assert_allclose(
+        a["direct"], np.broadcast_to(seen, a["direct"].shape), rtol=1e-6, atol=1e-6
+    )
 
 
 def test_gltf_emissive_factor_becomes_the_materials_emission(tmp_path):
     mesh = trimesh.creation.box(extents=(1, 1, 1))
-    mesh.visual = trimesh.visual.TextureVisuals(material=trimesh.visual.material.PBRMaterial(
-        baseColorFactor=(0.5, 0.5, 0.5, 1.0), emissiveFactor=(1.0, 0.5, 0.25)))
+    mesh.visual = trimesh.visual.TextureVisuals(
+        material=trimesh.visual.material.PBRMaterial(
+            baseColorFactor=(0.5, 0.5, 0.5, 1.0), emissiveFactor=(1.0, 0.5, 0.25)
+        )
+    )
     path = tmp_path / "lamp.glb"
     trimesh.Scene({"lamp": mesh}).export(path)
     loaded = lpv.load_scene(path)
@@ -94,11 +114,16 @@ def test_gltf_emissive_strength_scales_the_factor(tmp_path):
     import json
 
     mesh = trimesh.creation.box(extents=(1, 1, 1))
-    mesh.visual = trimesh.visual.TextureVisuals(material=trimesh.visual.material.PBRMaterial(
-        name="glow", emissiveFactor=(1.0, 0.5, 0.25)))
+    mesh.visual = trimesh.visual.TextureVisuals(
+        material=trimesh.visual.material.PBRMaterial(name="glow", emissiveFactor=(1.0, 0.5, 0.25))
+    )
     path = tmp_path / "lamp.gltf"
     trimesh.Scene({"lamp": mesh}).export(path)
     tree = json.loads(path.read_text())
-    tree["materials"][0]["extensions"] = {"KHR_materials_emissive_strength": {"emissiveStrength": 6.0}}
+    tree["materials"][0]["extensions"] = {
+        "KHR_materials_emissive_strength": {"emissiveStrength": 6.0}
+    }
     path.write_text(json.dumps(tree))
-    np.testing.assert_allclose(lpv.load_scene(path).materials[0].emission, (6.0, 3.0, 1.5), atol=1e-6)
+    np.testing.assert_allclose(
+        lpv.load_scene(path).materials[0].emission, (6.0, 3.0, 1.5), atol=1e-6
+    )

@@ -1,5 +1,6 @@
 """EXR output through OpenEXR: linear colour, multi-layer AOV files in half or float, read
 back by the OpenEXR bindings; `lpv compare --reference` reads what was saved."""
+
 import json
 import shutil
 import subprocess
@@ -15,8 +16,9 @@ LPV = [sys.executable, "-m", "lpv"]
 
 
 def run(*args):
-    return subprocess.run(LPV + list(args), capture_output=True, text=True, timeout=300,
-                          check=False)
+    return subprocess.run(
+        LPV + list(args), capture_output=True, text=True, timeout=300, check=False
+    )
 
 
 def test_rgb_and_layers_round_trip_in_float_and_half(tmp_path):
@@ -48,18 +50,47 @@ def test_aov_files_load_what_save_wrote(tmp_path):
 
 
 def test_render_writes_linear_exr_and_exr_aovs(tmp_path):
-    r = run("render", "cornell", "--size", "48x32", "--grid", "8", "-o", str(tmp_path / "c.exr"),
-            "--aovs", str(tmp_path / "npy"))
+    r = run(
+        "render",
+        "cornell",
+        "--size",
+        "48x32",
+        "--grid",
+        "8",
+        "-o",
+        str(tmp_path / "c.exr"),
+        "--aovs",
+        str(tmp_path / "npy"),
+    )
     assert r.returncode == 0, r.stderr
     colour = exr.read(tmp_path / "c.exr")["color"]
     np.testing.assert_array_equal(colour, np.load(tmp_path / "npy" / "color.npy"))
-    r = run("render", "cornell", "--size", "48x32", "--grid", "8", "-o", str(tmp_path / "c.png"),
-            "--aovs", str(tmp_path / "x"), "--aov-format", "exr", "--exr-precision", "half")
+    r = run(
+        "render",
+        "cornell",
+        "--size",
+        "48x32",
+        "--grid",
+        "8",
+        "-o",
+        str(tmp_path / "c.png"),
+        "--aovs",
+        str(tmp_path / "x"),
+        "--aov-format",
+        "exr",
+        "--exr-precision",
+        "half",
+    )
     assert r.returncode == 0, r.stderr
     with OpenEXR.File(str(tmp_path / "x" / "aovs.exr"), separate_channels=True) as f:
         channels = f.channels()
-        assert {n.split(".")[0] for n in channels} == {"color", "direct", "indirect", "albedo",
-                                                       "normal"}
+        assert {n.split(".")[0] for n in channels} == {
+            "color",
+            "direct",
+            "indirect",
+            "albedo",
+            "normal",
+        }
         assert channels["indirect.G"].pixels.dtype == np.float16
     assert not list(tmp_path.rglob(".*"))  # no temporary files left behind
 
@@ -68,13 +99,35 @@ def test_compare_reads_a_saved_reference(tmp_path):
     """Our own AOVs given as both halves of the reference: the LPV then scores a zero error
     against it, so the saved files (not a Mitsuba render) are what was compared."""
     aovs = tmp_path / "ref"
-    r = run("render", "cornell", "--size", "32x32", "--grid", "8", "-o", str(tmp_path / "c.png"),
-            "--aovs", str(aovs / "a"), "--aov-format", "exr")
+    r = run(
+        "render",
+        "cornell",
+        "--size",
+        "32x32",
+        "--grid",
+        "8",
+        "-o",
+        str(tmp_path / "c.png"),
+        "--aovs",
+        str(aovs / "a"),
+        "--aov-format",
+        "exr",
+    )
     assert r.returncode == 0, r.stderr
     shutil.copytree(aovs / "a", aovs / "b")
     report = tmp_path / "r.json"
-    r = run("compare", "cornell", "--size", "32x32", "--grid", "8", "--reference", str(aovs),
-            "--json", str(report))
+    r = run(
+        "compare",
+        "cornell",
+        "--size",
+        "32x32",
+        "--grid",
+        "8",
+        "--reference",
+        str(aovs),
+        "--json",
+        str(report),
+    )
     assert r.returncode == 0, r.stderr
     scores = json.loads(report.read_text())["scores"]
     assert scores["lpv"]["nrmse_total"] == pytest.approx(0.0, abs=1e-6)
@@ -83,9 +136,14 @@ def test_compare_reads_a_saved_reference(tmp_path):
     assert r.returncode == 2 and "--size" in r.stderr and r.stderr.count("\n") == 1
 
 
-@pytest.mark.parametrize("args", [["render", "cornell", "-o", "x.tif"],
-                                  ["render", "cornell", "--aov-format", "tiff"],
-                                  ["compare", "cornell", "--reference", "missing"]])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["render", "cornell", "-o", "x.tif"],
+        ["render", "cornell", "--aov-format", "tiff"],
+        ["compare", "cornell", "--reference", "missing"],
+    ],
+)
 def test_bad_outputs_and_references_are_one_line_errors(tmp_path, args):
     r = run(*args)
     assert r.returncode == 2 and r.stderr.startswith("lpv: error:") and r.stderr.count("\n") == 1

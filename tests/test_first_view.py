@@ -1,5 +1,6 @@
 """A good first picture of a file without camera or lights (scene/first_view.py), on a
 closed room and an open scene written by trimesh's OBJ exporter."""
+
 import numpy as np
 import trimesh
 from gltf_files import objects_obj, room_obj
@@ -19,7 +20,8 @@ def test_closed_room_gets_a_camera_inside_and_a_lamp(tmp_path, ctx):
     (light,) = scene.lights
     assert isinstance(light, lpv.PointLight) and 2.0 < light.position[1] < 2.8
     frame = Renderer(Settings(width=96, height=64, grid=16), ctx=ctx).render(
-        scene, aovs=("color", "albedo", "position"))
+        scene, aovs=("color", "albedo", "position")
+    )
     # The interior fills the picture (walls everywhere, not the outside of the shell)...
     assert np.all(frame.aovs["albedo"].max(axis=2) > 0)
     p = frame.aovs["position"].reshape(-1, 3)

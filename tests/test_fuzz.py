@@ -1,6 +1,7 @@
 """Seeded fuzzing of the scene loaders: mutated OBJ/MTL/PNG/glTF/GLB files (tests/
 fuzz_inputs.py) load or fail with one InputError line; nothing else escapes, and no case
 takes long (a 12000^2 map once took minutes). Load only, no rendering."""
+
 import time
 import warnings
 

@@ -1,5 +1,6 @@
 """The GI methods behind one interface (lpv.gi): every Settings.gi has a method, the
 renderer names none of them, and each fills what the frame promises."""
+
 from dataclasses import replace
 from pathlib import Path
 
@@ -44,5 +45,5 @@ def test_gathered_volume_reports_its_memory(renderer):
     finally:
         renderer.settings = settings
     # The VPL tree of one 256^2 RSM (and the cell marks), under 2 MiB; a cascade's light.
-    assert 0 < memory["gather_tree"] < 2 * 2 ** 20
-    assert memory["accumulated_per_cascade"] == 3 * 32 ** 3 * 16
+    assert 0 < memory["gather_tree"] < 2 * 2**20
+    assert memory["accumulated_per_cascade"] == 3 * 32**3 * 16

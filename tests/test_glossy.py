@@ -1,6 +1,7 @@
 """Glossy materials and reflections: the BRDF and its table against independent
 quadrature and Mitsuba's BSDFs, the GPU's glossy march against the numpy reference, the
 glossy term in a scene, and the improvement over diffuse-only against the path tracer."""
+
 import importlib.util
 import json
 import subprocess
@@ -20,8 +21,9 @@ from lpv.renderer import _read_rgb
 from lpv.scene.builtin import _Builder, cornell
 from lpv.scene.model import Camera, DirectionalLight, Material, Scene, SpotLight
 
-needs_mitsuba = pytest.mark.skipif(importlib.util.find_spec("mitsuba") is None,
-                                   reason="Mitsuba 3 is not installed")
+needs_mitsuba = pytest.mark.skipif(
+    importlib.util.find_spec("mitsuba") is None, reason="Mitsuba 3 is not installed"
+)
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -55,7 +57,7 @@ def test_split_sum_table_matches_plain_quadrature(mu, roughness):
     lobe f_s(F0) cos_l over plain directions instead (rough enough lobes for that grid):
     int = F0 A + B for every F0."""
     l, dw = _hemisphere()
-    n, v = np.array([0, 0, 1.0]), np.array([np.sqrt(1 - mu * mu), 0, mu])
+    _n, v = np.array([0, 0, 1.0]), np.array([np.sqrt(1 - mu * mu), 0, mu])
     h = (v + l) / np.linalg.norm(v + l, axis=1, keepdims=True)
     a = brdf.alpha(roughness)
     spec = brdf.ggx_d(h[:, 2], a) * brdf.smith_g1(mu, a) * brdf.smith_g1(l[:, 2], a) / (4 * mu)
@@ -90,11 +92,15 @@ def test_schlick_is_close_to_the_exact_dielectric_fresnel():
 # 6.3% (the fitted (eta, k) of F0 0.3 in blue, lpv/brdf.conductor_ior), blend 16.8% (its
 # diffuse part at grazing light: the coat's transmission from Schlick's E, and R_int).
 @needs_mitsuba
-@pytest.mark.parametrize("material, median, worst", [
-    (Material("plastic", (0.8, 0.2, 0.1), roughness=0.3), 0.06, 0.21),
-    (Material("conductor", (0.9, 0.6, 0.3), roughness=0.4, metallic=1.0), 0.015, 0.07),
-    (Material("blend", (0.5, 0.5, 0.5), roughness=0.5, metallic=0.5), 0.055, 0.18),
-], ids=lambda m: getattr(m, "name", None))
+@pytest.mark.parametrize(
+    "material, median, worst",
+    [
+        (Material("plastic", (0.8, 0.2, 0.1), roughness=0.3), 0.06, 0.21),
+        (Material("conductor", (0.9, 0.6, 0.3), roughness=0.4, metallic=1.0), 0.015, 0.07),
+        (Material("blend", (0.5, 0.5, 0.5), roughness=0.5, metallic=0.5), 0.055, 0.18),
+    ],
+    ids=lambda m: getattr(m, "name", None),
+)
 def test_brdf_matches_mitsubas_bsdf(material, median, worst):
     from lpv.compare import mitsuba as lm
 
@@ -114,20 +120,35 @@ def test_brdf_matches_mitsubas_bsdf(material, median, worst):
         si.wi = mi.Vector3f(*map(float, wi))
         si.sh_frame = mi.Frame3f(mi.Normal3f(0, 0, 1))
         theirs = np.array(bsdf.eval(mi.BSDFContext(), si, mi.Vector3f(*map(float, wo)))).ravel()
-        mine = brdf.eval_brdf_cos(np.array(material.albedo), np.array(material.roughness),
-                                  np.array(material.metallic), np.array([0, 0, 1.0]), wi, wo)
+        mine = brdf.eval_brdf_cos(
+            np.array(material.albedo),
+            np.array(material.roughness),
+            np.array(material.metallic),
+            np.array([0, 0, 1.0]),
+            wi,
+            wo,
+        )
         errors.append(np.max(np.abs(mine - theirs) / np.maximum(theirs, 1e-6)))
-    assert np.median(errors) < median and np.max(errors) < worst, (np.median(errors), np.max(errors))
+    assert np.median(errors) < median and np.max(errors) < worst, (
+        np.median(errors),
+        np.max(errors),
+    )
 
 
 def _glossy_plane(material, light=None) -> Scene:
     b = _Builder()
     b.materials.append(material)
     b.quad(0, [(-2, 0, -2), (2, 0, -2), (2, 0, 2), (-2, 0, 2)], (0, 1, 0))
-    light = light or SpotLight((0.6, 1, 0), (-0.3, -1, 0.2), (2.0, 1.5, 1.0), cutoff_angle=50,
-                               beam_width=35)
-    return Scene([b.mesh("plane")], b.materials, [light],
-                 Camera(position=(-1.2, 2.5, 1.0), target=(0.3, 0, -0.3), fov=50), "plane")
+    light = light or SpotLight(
+        (0.6, 1, 0), (-0.3, -1, 0.2), (2.0, 1.5, 1.0), cutoff_angle=50, beam_width=35
+    )
+    return Scene(
+        [b.mesh("plane")],
+        b.materials,
+        [light],
+        Camera(position=(-1.2, 2.5, 1.0), target=(0.3, 0, -0.3), fov=50),
+        "plane",
+    )
 
 
 def test_gpu_direct_light_matches_the_numpy_brdf(ctx):
@@ -137,9 +158,12 @@ def test_gpu_direct_light_matches_the_numpy_brdf(ctx):
     renderer = lpv.Renderer(lpv.Settings(width=48, height=48, gi="none"), ctx=ctx)
     sun = DirectionalLight((0.4, -1.0, 0.3), (1.5, 1.2, 1.0))
     for _ in range(4):
-        material = Material("random", tuple(rng.uniform(0.05, 0.95, 3)),
-                            roughness=float(rng.uniform(0.1, 0.9)),
-                            metallic=float(rng.choice([0.0, 1.0, rng.uniform()])))
+        material = Material(
+            "random",
+            tuple(rng.uniform(0.05, 0.95, 3)),
+            roughness=float(rng.uniform(0.1, 0.9)),
+            metallic=float(rng.choice([0.0, 1.0, rng.uniform()])),
+        )
         scene = _glossy_plane(material, sun)
         aovs = renderer.render(scene, aovs=("direct", "position", "normal"), image=False).aovs
         valid = np.linalg.norm(aovs["normal"], axis=-1) > 0.5
@@ -147,12 +171,24 @@ def test_gpu_direct_light_matches_the_numpy_brdf(ctx):
         v = scene.camera.position - p
         v /= np.linalg.norm(v, axis=1, keepdims=True)
         # The G-buffer holds roughness and metallic in 8 bits.
-        rough, metal = (np.round(np.full(len(p), x) * 255) / 255 for x in (material.roughness,
-                                                                            material.metallic))
-        expected = brdf.eval_brdf_cos(np.array(material.albedo), rough, metal, n, v,
-                                      np.broadcast_to(-sun.direction, p.shape)) * sun.irradiance
-        np.testing.assert_allclose(aovs["direct"][valid], expected, rtol=2e-3,
-                                   atol=1e-3 * expected.max())
+        rough, metal = (
+            np.round(np.full(len(p), x) * 255) / 255
+            for x in (material.roughness, material.metallic)
+        )
+        expected = (
+            brdf.eval_brdf_cos(
+                np.array(material.albedo),
+                rough,
+                metal,
+                n,
+                v,
+                np.broadcast_to(-sun.direction, p.shape),
+            )
+            * sun.irradiance
+        )
+        np.testing.assert_allclose(
+            aovs["direct"][valid], expected, rtol=2e-3, atol=1e-3 * expected.max()
+        )
     renderer.release()
 
 
@@ -161,11 +197,15 @@ def test_gpu_direct_light_matches_the_numpy_brdf(ctx):
 # plastic 0.063 / 1.002, conductor 0.079 / 0.998, blend 0.032 / 1.010 (most of the NRMSE
 # is Mitsuba's sampling noise in the highlight).
 @needs_mitsuba
-@pytest.mark.parametrize("material, bound", [
-    (Material("plastic", (0.3, 0.2, 0.1), roughness=0.3), 0.075),
-    (Material("conductor", (0.9, 0.6, 0.3), roughness=0.4, metallic=1.0), 0.09),
-    (Material("blend", (0.5, 0.5, 0.5), roughness=0.5, metallic=0.5), 0.04),
-], ids=lambda m: getattr(m, "name", None))
+@pytest.mark.parametrize(
+    "material, bound",
+    [
+        (Material("plastic", (0.3, 0.2, 0.1), roughness=0.3), 0.075),
+        (Material("conductor", (0.9, 0.6, 0.3), roughness=0.4, metallic=1.0), 0.09),
+        (Material("blend", (0.5, 0.5, 0.5), roughness=0.5, metallic=0.5), 0.04),
+    ],
+    ids=lambda m: getattr(m, "name", None),
+)
 def test_direct_specular_light_agrees_with_mitsuba(ctx, material, bound):
     from lpv.compare.mitsuba import reference_aovs
 
@@ -180,8 +220,12 @@ def test_direct_specular_light_agrees_with_mitsuba(ctx, material, bound):
 
 
 def _write_random(textures, rng, n, layers):
-    textures.write([rng.normal(size=(n, n, n, 3, 4)) * [0.3, 0.5, 0.5, 0.5] + [1.0, 0, 0, 0]
-                    for _ in range(layers)])
+    textures.write(
+        [
+            rng.normal(size=(n, n, n, 3, 4)) * [0.3, 0.5, 0.5, 0.5] + [1.0, 0, 0, 0]
+            for _ in range(layers)
+        ]
+    )
 
 
 @pytest.mark.parametrize("cascades", [0, 3])
@@ -207,10 +251,19 @@ def test_gpu_glossy_term_matches_reference_on_random_volumes(ctx, cascades):
         _write_random(fars, rng, n, layers)
     far_volumes = None if fars is None else fars.read()
     shade = sized["shade"][1]
-    shade.run(sized["gbuffer"][1], sized["direct"][1].radiance, VolumeLight(final, fars, early),
-              frame.grids, settings.damping, (sized["brdf_table"][1], camera.position))
+    shade.run(
+        sized["gbuffer"][1],
+        sized["direct"][1].radiance,
+        VolumeLight(final, fars, early),
+        frame.grids,
+        settings.damping,
+        (sized["brdf_table"][1], camera.position),
+    )
     got = _read_rgb(shade.glossy, settings.size)
-    material = np.frombuffer(sized["gbuffer"][1].material.read(), np.uint8).reshape(64, 64, 2)[::-1] / 255.0
+    material = (
+        np.frombuffer(sized["gbuffer"][1].material.read(), np.uint8).reshape(64, 64, 2)[::-1]
+        / 255.0
+    )
     pos, nrm, albedo = (frame.aovs[k] for k in ("position", "normal", "albedo"))
     glossy = (np.linalg.norm(nrm, axis=-1) > 0.5) & (material[..., 0] < 1.0)
     assert glossy.mean() > 0.2  # the floor
@@ -219,18 +272,21 @@ def test_gpu_glossy_term_matches_reference_on_random_volumes(ctx, cascades):
     v /= np.linalg.norm(v, axis=1, keepdims=True)
     cos_v = np.sum(nn * v, axis=1)
     r = 2 * cos_v[:, None] * nn - v
-    radiance = reference.glossy_radiance(final.read(), early.read(),
-                                         frame.grids, p, r, fars=far_volumes)
-    diffuse, specular = brdf.indirect_factors(albedo[glossy], material[glossy, 0],
-                                              material[glossy, 1], cos_v)
+    radiance = reference.glossy_radiance(
+        final.read(), early.read(), frame.grids, p, r, fars=far_volumes
+    )
+    diffuse, specular = brdf.indirect_factors(
+        albedo[glossy], material[glossy, 0], material[glossy, 1], cos_v
+    )
     expected = specular * radiance
     assert np.all(got[~glossy] == 0)
     np.testing.assert_allclose(got[glossy], expected, rtol=0.02, atol=0.01 * expected.max())
     assert np.abs(got[glossy] - expected).mean() < 0.005 * expected.mean()
     # The rest of their indirect light: the coat-dimmed diffuse part of the irradiance.
     indirect = _read_rgb(shade.indirect, settings.size)[glossy] - got[glossy]
-    e = reference.cascaded_irradiance(final.read(), frame.grids, p, nn,
-                                      damping=settings.damping, fars=far_volumes)
+    e = reference.cascaded_irradiance(
+        final.read(), frame.grids, p, nn, damping=settings.damping, fars=far_volumes
+    )
     np.testing.assert_allclose(indirect, diffuse * e, rtol=0.03, atol=0.01 * (diffuse * e).max())
     renderer.release()
 
@@ -244,9 +300,14 @@ def _mirror_beside_red_wall() -> Scene:
     b.quad(mirror, [(-1, 0, -1), (1, 0, -1), (1, 0, 1), (-1, 0, 1)], (0, 1, 0))
     b.quad(red, [(-1, 0, -1), (-1, 1.5, -1), (-1, 1.5, 1), (-1, 0, 1)], (1, 0, 0))
     spot = SpotLight((0.6, 1.2, 0.0), (-1.6, -0.5, 0.0), (4.0, 4.0, 4.0), cutoff_angle=35)
-    return Scene([b.mesh("mirror")], b.materials, [spot],
-                 Camera(position=(1.6, 1.0, 0.0), target=(-0.2, 0.0, 0.0), fov=50), "mirror",
-                 regions={"plane": ((-1, -0.01, -1), (1, 0.01, 1))})
+    return Scene(
+        [b.mesh("mirror")],
+        b.materials,
+        [spot],
+        Camera(position=(1.6, 1.0, 0.0), target=(-0.2, 0.0, 0.0), fov=50),
+        "mirror",
+        regions={"plane": ((-1, -0.01, -1), (1, 0.01, 1))},
+    )
 
 
 @pytest.fixture(scope="module")
@@ -297,7 +358,10 @@ def test_gltf_metallic_roughness_factors(tmp_path):
     def load(**factors):
         mesh = trimesh.creation.box()
         mesh.visual = trimesh.visual.TextureVisuals(
-            material=trimesh.visual.material.PBRMaterial(baseColorFactor=[200, 50, 50, 255], **factors))
+            material=trimesh.visual.material.PBRMaterial(
+                baseColorFactor=[200, 50, 50, 255], **factors
+            )
+        )
         trimesh.Scene(mesh).export(tmp_path / "m.glb")
         m = lpv.load_scene(tmp_path / "m.glb").materials[0]
         return m.roughness, m.metallic
@@ -327,13 +391,16 @@ def test_no_glossy_flag():
 # spot lights, 0.09 (0.62 propagating wavefronts: most of that was the wall's own light).
 # Lower the gate as the LPV improves; never raise it.
 GLOSSY_GATE = 0.32
+
+
 @needs_mitsuba
 def test_glossy_improves_on_diffuse_only_against_mitsuba(ctx):
     from lpv.compare.report import run_compare
 
     renderer = lpv.Renderer(lpv.Settings(width=96, height=96), ctx=ctx)
-    report, _ = run_compare(lpv.load_scene("glossy"), renderer.settings, spp=64,
-                            renderer=renderer, progress=False)
+    report, _ = run_compare(
+        lpv.load_scene("glossy"), renderer.settings, spp=64, renderer=renderer, progress=False
+    )
     renderer.release()
     s = report["scores"]
     assert report["lpv_settings"]["glossy"] is True
@@ -345,9 +412,26 @@ def test_glossy_improves_on_diffuse_only_against_mitsuba(ctx):
 @needs_mitsuba
 def test_compare_cli_reports_glossy_on_and_off(tmp_path):
     out = tmp_path / "r.json"
-    r = subprocess.run([sys.executable, "-m", "lpv", "compare", "glossy", "--size", "24x24",
-                        "--spp", "4", "--grid", "8", "--json", str(out)],
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "lpv",
+            "compare",
+            "glossy",
+            "--size",
+            "24x24",
+            "--spp",
+            "4",
+            "--grid",
+            "8",
+            "--json",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     data = json.loads(out.read_text())
     assert data["lpv_settings"]["glossy"] is True

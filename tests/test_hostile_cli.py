@@ -1,5 +1,6 @@
 """Bad command lines, run in this process through lpv.cli.main: each ends with exit status 2
 and one `lpv: error:` line on stderr, no traceback, nothing written."""
+
 import pytest
 
 from lpv import cli
@@ -22,16 +23,28 @@ BAD_VALUES = {
     "--target": ["1,2", "nan,0,0", "1e300,1,1", ""],
     "--camera": ["nope", ""],
 }
-CASES = [["render", "cornell", *FAST, flag, value] for flag, values in BAD_VALUES.items()
-         for value in values]
+CASES = [
+    ["render", "cornell", *FAST, flag, value]
+    for flag, values in BAD_VALUES.items()
+    for value in values
+]
 CASES += [
-    ["render", "nope"], ["render", "missing.obj"], ["render", "x.fbx"], ["render", "/etc/passwd"],
-    ["render", "/"], ["render", "cornell", "--bogus"], ["bogus"], [], ["render", "cornell", "--size"],
-    ["render", "cornell", *FAST, "-o", "x.jpg"], ["render", "cornell", *FAST, "-o", "/proc/x.png"],
+    ["render", "nope"],
+    ["render", "missing.obj"],
+    ["render", "x.fbx"],
+    ["render", "/etc/passwd"],
+    ["render", "/"],
+    ["render", "cornell", "--bogus"],
+    ["bogus"],
+    [],
+    ["render", "cornell", "--size"],
+    ["render", "cornell", *FAST, "-o", "x.jpg"],
+    ["render", "cornell", *FAST, "-o", "/proc/x.png"],
     ["render", "cornell", *FAST, "-o", "/etc/passwd/x.png"],
     ["render", "cornell", *FAST, "-o", "a" * 300 + ".png"],
     ["render", "cornell", *FAST, "--aovs", "/proc/x"],
-    ["render", "cornell", *FAST, "--frames", "2"], ["render", "cornell", *FAST, "--animate"],
+    ["render", "cornell", *FAST, "--frames", "2"],
+    ["render", "cornell", *FAST, "--animate"],
     ["render", "cornell", *FAST, "--frames", "0", "--animate"],
     ["render", "cornell", *FAST, "--frames", "-3", "--animate"],
     ["render", "cornell", *FAST, "--frames", "2", "--animate", "--fps", "0"],
@@ -43,18 +56,23 @@ CASES += [
     ["render", "cornell", *FAST, "--eye", "0,0,0", "--target", "0,0,0"],
     ["render", "cornell", *FAST, "--eye", "0.5,30,0.5", "--target", "0.5,0,0.5"],
     ["render", "cornell", *FAST, "--eye", "100000,0,0"],
-    ["bench", "cornell", *FAST, "--frames", "0"], ["bench", "cornell", *FAST, "--frames", "-1"],
+    ["bench", "cornell", *FAST, "--frames", "0"],
+    ["bench", "cornell", *FAST, "--frames", "-1"],
     ["bench", "cornell", *FAST, "--frames", "1", "--json", "/"],
     ["bench", "cornell", *FAST, "--frames", "1", "--json", "/proc/x.json"],
-    ["reference", "cornell"], ["reference", "cornell", "--aovs", "/tmp/x", "--spp", "0"],
+    ["reference", "cornell"],
+    ["reference", "cornell", "--aovs", "/tmp/x", "--spp", "0"],
     ["reference", "cornell", "--aovs", "/tmp/x", "--bounces", "-1"],
     ["reference", "cornell", "--aovs", "/tmp/x", "--size", "0x0"],
     ["reference", "cornell", "--aovs", "/tmp/x", "-o", "x.txt"],
-    ["compare", "cornell", *FAST, "--spp", "0"], ["compare", "cornell", *FAST, "--json", "x.txt"],
+    ["compare", "cornell", *FAST, "--spp", "0"],
+    ["compare", "cornell", *FAST, "--json", "x.txt"],
     ["compare", "cornell", *FAST, "--figure", "x.jpg"],
-    ["view", "cornell", "--backend", "headless"], ["view", "cornell", "--frames", "0"],
+    ["view", "cornell", "--backend", "headless"],
+    ["view", "cornell", "--frames", "0"],
     ["view", "cornell", "--view", "nope", "--frames", "1"],
-    ["view", "cornell", "--screenshot", "x.png"], ["view", "cornell", "--frames", "1", "--aovs", "x"],
+    ["view", "cornell", "--screenshot", "x.png"],
+    ["view", "cornell", "--frames", "1", "--aovs", "x"],
     ["scenes", "extra"],
 ]
 

@@ -1,4 +1,5 @@
 """Settings against the driver's limits (lpv.limits), and warnings one line per cause."""
+
 import warnings
 
 import numpy as np
@@ -13,9 +14,13 @@ class _Driver:
     """What limits.py reads of a context: info and extensions."""
 
     def __init__(self, side=16384, depth=2048, renderer="SomeGPU", extensions=()):
-        self.info = {"GL_MAX_TEXTURE_SIZE": side, "GL_MAX_RENDERBUFFER_SIZE": side,
-                     "GL_MAX_VIEWPORT_DIMS": (side, side), "GL_MAX_3D_TEXTURE_SIZE": depth,
-                     "GL_RENDERER": renderer}
+        self.info = {
+            "GL_MAX_TEXTURE_SIZE": side,
+            "GL_MAX_RENDERBUFFER_SIZE": side,
+            "GL_MAX_VIEWPORT_DIMS": (side, side),
+            "GL_MAX_3D_TEXTURE_SIZE": depth,
+            "GL_RENDERER": renderer,
+        }
         self.extensions = set(extensions)
 
 
@@ -31,7 +36,7 @@ def test_size_maps_and_volumes_against_the_driver():
 
 
 def test_memory_beyond_what_is_free(monkeypatch):
-    monkeypatch.setattr(limits, "free_memory", lambda ctx: 2 ** 30)
+    monkeypatch.setattr(limits, "free_memory", lambda ctx: 2**30)
     with pytest.raises(InputError, match=r"need about \d+\.\d GiB of GPU memory, 1.0 GiB is free"):
         limits.check_settings(_Driver(), Settings(width=8192, height=8192))
     limits.check_settings(_Driver(), Settings(width=640, height=360))
@@ -51,8 +56,22 @@ def test_the_estimate_counts_what_a_frame_allocates(renderer):
 def test_the_drivers_limit_in_the_cli(capsys):
     """16384^2 passed the per-side limit of llvmpipe and died in 'framebuffer is not
     complete'; now it is one line (memory, or the driver's refusal)."""
-    status = cli.main(["render", "cornell", "--size", "16384x16384", "--grid", "4", "--rsm", "16",
-                       "--shadow-map", "16", "-o", "/tmp/lpv-never-written.png"])
+    status = cli.main(
+        [
+            "render",
+            "cornell",
+            "--size",
+            "16384x16384",
+            "--grid",
+            "4",
+            "--rsm",
+            "16",
+            "--shadow-map",
+            "16",
+            "-o",
+            "/tmp/lpv-never-written.png",
+        ]
+    )
     err = capsys.readouterr().err.splitlines()
     assert status == 2 and len(err) == 1 and err[0].startswith("lpv: error:"), err
 
@@ -73,8 +92,9 @@ def test_absurd_coordinates_give_one_line_and_no_numpy_warning(tmp_path, capsys)
     (tmp_path / name).write_bytes(files[name].replace(b"v 1 1 0", b"v 1e38 1e38 1e38"))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        status = cli.main(["render", str(tmp_path / name), "--size", "16x16", "-o",
-                           str(tmp_path / "x.png")])
+        status = cli.main(
+            ["render", str(tmp_path / name), "--size", "16x16", "-o", str(tmp_path / "x.png")]
+        )
     err = capsys.readouterr().err.splitlines()
     assert status == 2 and len(err) == 1 and "from the origin" in err[0], err
 

@@ -1,4 +1,5 @@
 """Metrics on synthetic images with known answers."""
+
 import math
 
 import numpy as np
@@ -38,8 +39,9 @@ def test_region_means():
     pos = np.zeros((2, 3, 3))
     pos[:, :, 0] = [0.0, 1.0, 2.0]
     img = np.arange(18, dtype=float).reshape(2, 3, 3)
-    masks = metrics.region_masks(pos, {"left": ((-0.5, -1, -1), (0.5, 1, 1)),
-                                       "none": ((5, 5, 5), (6, 6, 6))})
+    masks = metrics.region_masks(
+        pos, {"left": ((-0.5, -1, -1), (0.5, 1, 1)), "none": ((5, 5, 5), (6, 6, 6))}
+    )
     means = metrics.region_means(img, masks)
     assert means["left"] == pytest.approx(np.mean([0, 1, 2, 9, 10, 11]))
     assert math.isnan(means["none"])
@@ -62,7 +64,7 @@ def test_corrected_nrmse_removes_the_references_noise():
     ref = (a + b) / 2
     corrected = metrics.nrmse_corrected(test, a, b)
     assert corrected == pytest.approx(0.1 / ref.mean(), rel=0.03)
-    assert metrics.nrmse(test, ref) == pytest.approx(math.sqrt(0.1 ** 2 + 0.5 ** 2 / 2), rel=0.02)
+    assert metrics.nrmse(test, ref) == pytest.approx(math.sqrt(0.1**2 + 0.5**2 / 2), rel=0.02)
     assert metrics.noise_floor(a, b) == pytest.approx(0.5 / math.sqrt(2), rel=0.02)
     # The truth itself scores ~0 (clamped at 0 where the noise estimate overshoots).
     assert metrics.nrmse_corrected(truth, a, b) < 0.01

@@ -1,4 +1,5 @@
 """Geometry volume, fuzzy occlusion and damping, end to end on scenes built for them."""
+
 from dataclasses import replace
 
 import numpy as np
@@ -16,7 +17,9 @@ def _region_indirect(renderer, scene, **changes):
         f = renderer.render(scene, aovs=("indirect", "position"), image=False)
     finally:
         renderer.settings = base
-    return metrics.region_means(f.aovs["indirect"], metrics.region_masks(f.aovs["position"], scene.regions))
+    return metrics.region_means(
+        f.aovs["indirect"], metrics.region_masks(f.aovs["position"], scene.regions)
+    )
 
 
 def test_occlusion_keeps_light_out_of_the_dark_room(renderer):
@@ -46,8 +49,11 @@ def _lit_plane():
     m = b.material("plane", (0.5, 0.5, 0.5))
     b.quad(m, [(-1, 0, -1), (1, 0, -1), (1, 0, 1), (-1, 0, 1)], (0, 1, 0))
     # A black speck far away, so that the grid reaches well beyond the plane.
-    b.quad(b.material("speck", (0, 0, 0)), [(-2, 2, -2), (-1.9, 2, -2), (-1.9, 2, -1.9), (-2, 2, -1.9)],
-           (0, -1, 0))
+    b.quad(
+        b.material("speck", (0, 0, 0)),
+        [(-2, 2, -2), (-1.9, 2, -2), (-1.9, 2, -1.9), (-2, 2, -1.9)],
+        (0, -1, 0),
+    )
     sun = lpv.DirectionalLight(direction=(0, -1, 0), irradiance=(1, 1, 1))
     cam = lpv.Camera(position=(0, 3, 0.01), target=(0, 0, 0), fov=50)
     return lpv.Scene([b.mesh("plane")], b.materials, [sun], cam, "plane")
@@ -82,7 +88,9 @@ def test_damping_attenuates_light_from_behind(ctx):
     scene.camera = lpv.Camera(position=(0, -3, 0.01), target=(0, 0, 0), fov=50)
     out = {}
     for damping in (False, True):
-        r = lpv.Renderer(lpv.Settings(width=64, height=64, occlusion=False, damping=damping), ctx=ctx)
+        r = lpv.Renderer(
+            lpv.Settings(width=64, height=64, occlusion=False, damping=damping), ctx=ctx
+        )
         f = r.render(scene, aovs=("indirect",), image=False)
         out[damping] = f.aovs["indirect"][24:40, 24:40].mean()
         r.release()
@@ -118,7 +126,9 @@ def test_each_bounce_adds_light(renderer):
     for damping in (True, False):
         for bounces in (1, 2, 3):
             renderer.settings = replace(base, bounces=bounces, damping=damping)
-            images[damping, bounces] = renderer.render(scene, aovs=("indirect",), image=False).aovs["indirect"]
+            images[damping, bounces] = renderer.render(scene, aovs=("indirect",), image=False).aovs[
+                "indirect"
+            ]
     renderer.settings = base
     assert all(np.all(np.isfinite(i)) for i in images.values())
     # (At 64^2 the 2-bounce path tracer's mean is 4.9x the 1-bounce LPV's.)

@@ -1,5 +1,6 @@
 """Outputs are all-or-nothing: a run that fails anywhere leaves existing outputs as they were
 and writes nothing new; OS errors on output paths are one line and exit status 2."""
+
 import hashlib
 import os
 
@@ -21,15 +22,26 @@ def main(capsys, *args):
 
 
 def _digests(folder):
-    return {p.relative_to(folder): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
+    return {
+        p.relative_to(folder): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
 
 
 @pytest.fixture
 def done(tmp_path, capsys):
     """A folder with a finished run's PNG and AOVs, and a file and a folder in the way."""
-    status, err = main(capsys, "render", "cornell", *FAST, "-o", str(tmp_path / "old.png"),
-                       "--aovs", str(tmp_path / "old"))
+    status, err = main(
+        capsys,
+        "render",
+        "cornell",
+        *FAST,
+        "-o",
+        str(tmp_path / "old.png"),
+        "--aovs",
+        str(tmp_path / "old"),
+    )
     assert status == 0, err
     (tmp_path / "file.txt").write_text("not a folder\n")
     (tmp_path / "blocked" / "color.npy").mkdir(parents=True)
@@ -43,14 +55,31 @@ BAD = {
     "300-char name": lambda d: ["-o", str(d / ("a" * 300 + ".png"))],
     "png is a folder": lambda d: ["-o", str(d / "blocked" / "d.png")],
     "aovs in proc": lambda d: ["-o", str(d / "old.png"), "--aovs", "/proc/lpv-test"],
-    "aovs under a file": lambda d: ["-o", str(d / "old.png"), "--aovs", str(d / "file.txt" / "sub")],
+    "aovs under a file": lambda d: [
+        "-o",
+        str(d / "old.png"),
+        "--aovs",
+        str(d / "file.txt" / "sub"),
+    ],
     "aovs is a file": lambda d: ["-o", str(d / "old.png"), "--aovs", str(d / "file.txt")],
     "color.npy is a folder": lambda d: ["-o", str(d / "old.png"), "--aovs", str(d / "blocked")],
     "long aov folder": lambda d: ["-o", str(d / "old.png"), "--aovs", str(d / ("b" * 300))],
-    "animation aovs in proc": lambda d: ["--frames", "2", "--animate", "-o", str(d / "a.gif"),
-                                         "--aovs", "/proc/lpv-test"],
-    "animation frames under a file": lambda d: ["--frames", "2", "--animate",
-                                                "-o", str(d / "file.txt" / "%04d.png")],
+    "animation aovs in proc": lambda d: [
+        "--frames",
+        "2",
+        "--animate",
+        "-o",
+        str(d / "a.gif"),
+        "--aovs",
+        "/proc/lpv-test",
+    ],
+    "animation frames under a file": lambda d: [
+        "--frames",
+        "2",
+        "--animate",
+        "-o",
+        str(d / "file.txt" / "%04d.png"),
+    ],
 }
 
 
@@ -65,7 +94,9 @@ def test_unwritable_outputs_are_one_line_and_leave_old_outputs(done, capsys, cas
 
 
 def test_bench_json_onto_a_directory(done, capsys):
-    status, err = main(capsys, "bench", "cornell", *FAST, "--frames", "1", "--json", str(done / "old"))
+    status, err = main(
+        capsys, "bench", "cornell", *FAST, "--frames", "1", "--json", str(done / "old")
+    )
     assert status == 2 and err == [f"lpv: error: cannot write {done / 'old'}: it is a directory"]
 
 
@@ -83,8 +114,18 @@ def test_a_failure_after_the_png_keeps_the_old_png(done, capsys, monkeypatch):
         return real_save(file, array, **kw)
 
     monkeypatch.setattr(np, "save", failing_save)
-    status, err = main(capsys, "render", "cornell", *FAST, "--grid", "5",
-                       "-o", str(done / "old.png"), "--aovs", str(done / "old"))
+    status, err = main(
+        capsys,
+        "render",
+        "cornell",
+        *FAST,
+        "--grid",
+        "5",
+        "-o",
+        str(done / "old.png"),
+        "--aovs",
+        str(done / "old"),
+    )
     assert status == 2 and "no space left on device" in err[0] and len(err) == 1, err
     assert _digests(done) == before
     assert not list(done.rglob(".lpv-*"))
@@ -133,8 +174,9 @@ def test_a_read_only_folder(done, capsys):
     folder.mkdir()
     folder.chmod(0o555)
     try:
-        status, err = main(capsys, "render", "cornell", *FAST, "-o", str(done / "old.png"),
-                           "--aovs", str(folder))
+        status, err = main(
+            capsys, "render", "cornell", *FAST, "-o", str(done / "old.png"), "--aovs", str(folder)
+        )
     finally:
         folder.chmod(0o755)
     assert status == 2 and "permission denied" in err[0] and len(err) == 1

@@ -1,5 +1,6 @@
 """metallicRoughness textures and normal maps: tangents from the UVs, the G-buffer's normal
 and material, and the direct light they change."""
+
 import numpy as np
 import trimesh
 from PIL import Image
@@ -26,8 +27,14 @@ def test_tangents_follow_u_with_the_bitangents_sign():
 
 def _quad_scene(uv, material, sun=(0.0, 0.0, -1.0)) -> Scene:
     mesh = Mesh(QUAD, NORMALS, FACES, uvs=uv, tangents=vertex_tangents(QUAD, NORMALS, uv, FACES))
-    return Scene([mesh], [material], [DirectionalLight(sun, (1, 1, 1))],
-                 Camera(position=(0, 0, 3), target=(0, 0, 0), fov=30), "quad", exposure=1.0)
+    return Scene(
+        [mesh],
+        [material],
+        [DirectionalLight(sun, (1, 1, 1))],
+        Camera(position=(0, 0, 3), target=(0, 0, 0), fov=30),
+        "quad",
+        exposure=1.0,
+    )
 
 
 def test_normal_map_tilts_the_gbuffer_normal_and_the_direct_light(ctx):
@@ -36,8 +43,9 @@ def test_normal_map_tilts_the_gbuffer_normal_and_the_direct_light(ctx):
     uv = (QUAD[:, :2] + 1) / 2
     sun = -TILT  # travelling against the mapped normal: full sun on it, cos 45 without
     flat = renderer.render(_quad_scene(uv, Material("m"), sun), image=False).aovs
-    mapped = renderer.render(_quad_scene(uv, Material("m", normal_map=tilted), sun),
-                             image=False).aovs
+    mapped = renderer.render(
+        _quad_scene(uv, Material("m", normal_map=tilted), sun), image=False
+    ).aovs
     np.testing.assert_allclose(mapped["normal"][16, 16], TILT, atol=2e-3)
     ratio = mapped["direct"][8:24, 8:24].mean() / flat["direct"][8:24, 8:24].mean()
     assert abs(ratio - np.sqrt(2)) < 0.01, ratio
@@ -51,8 +59,8 @@ def test_metallic_map_makes_one_half_metal(ctx):
     renderer = Renderer(Settings(width=32, height=32, grid=8), ctx=ctx)
     uv = (QUAD[:, :2] + 1) / 2
     maps = np.zeros((64, 64, 2), np.float32)  # fine enough that filtering blends 1/64 only
-    maps[..., 0] = 1.0         # roughness 1 everywhere
-    maps[:, :32, 1] = 1.0      # metallic on the left half (u < 0.5)
+    maps[..., 0] = 1.0  # roughness 1 everywhere
+    maps[:, :32, 1] = 1.0  # metallic on the left half (u < 0.5)
     half = Material("m", albedo=(0.8, 0.8, 0.8), metallic=1.0, metal_rough=maps)
     assert not half.diffuse
     sun = (-0.3, 0.0, -1.0)
@@ -60,10 +68,12 @@ def test_metallic_map_makes_one_half_metal(ctx):
     left, right = direct[10:22, 3:13].mean(), direct[10:22, 19:29].mean()
     assert left < 0.7 * right, (left, right)  # a rough metal sends less back this way
     # Each half is the material its map says, as without a map.
-    plain = renderer.render(_quad_scene(uv, Material("m", albedo=(0.8, 0.8, 0.8)), sun),
-                            image=False).aovs["direct"]
-    metal = renderer.render(_quad_scene(uv, Material("m", albedo=(0.8, 0.8, 0.8), metallic=1.0),
-                                        sun), image=False).aovs["direct"]
+    plain = renderer.render(
+        _quad_scene(uv, Material("m", albedo=(0.8, 0.8, 0.8)), sun), image=False
+    ).aovs["direct"]
+    metal = renderer.render(
+        _quad_scene(uv, Material("m", albedo=(0.8, 0.8, 0.8), metallic=1.0), sun), image=False
+    ).aovs["direct"]
     np.testing.assert_allclose(plain[10:22, 19:29].mean(), right, rtol=0.01)
     np.testing.assert_allclose(metal[10:22, 3:13].mean(), left, rtol=0.01)
 
@@ -74,10 +84,15 @@ def test_gltf_maps_written_by_trimesh_are_read_and_drawn(tmp_path, ctx):
     mr[..., 1], mr[..., 2] = 128, 255  # roughness 0.5, metallic 1
     normal = np.full((4, 4, 3), np.round((np.append(TILT[:2], TILT[2]) + 1) / 2 * 255), np.uint8)
     material = trimesh.visual.material.PBRMaterial(
-        baseColorFactor=(200, 200, 200, 255), roughnessFactor=1.0, metallicFactor=1.0,
-        metallicRoughnessTexture=Image.fromarray(mr), normalTexture=Image.fromarray(normal))
-    quad = trimesh.Trimesh(QUAD, FACES, process=False,
-                           visual=trimesh.visual.TextureVisuals(uv=uv, material=material))
+        baseColorFactor=(200, 200, 200, 255),
+        roughnessFactor=1.0,
+        metallicFactor=1.0,
+        metallicRoughnessTexture=Image.fromarray(mr),
+        normalTexture=Image.fromarray(normal),
+    )
+    quad = trimesh.Trimesh(
+        QUAD, FACES, process=False, visual=trimesh.visual.TextureVisuals(uv=uv, material=material)
+    )
     path = tmp_path / "maps.glb"
     trimesh.Scene(quad).export(path)
     scene = lpv.load_scene(path)

@@ -1,6 +1,7 @@
 """Point lights that cast shadows and bounce light: the cube faces' RSMs and direct light
 against the numpy reference (lpv/reference/cube_faces.py) on random boxes, a wall's
 shadow, and the lamp scene's indirect light where no direct light arrives."""
+
 import math
 
 import numpy as np
@@ -16,8 +17,9 @@ SIZE = 64
 
 @pytest.fixture(scope="module")
 def small(ctx):
-    r = lpv.Renderer(lpv.Settings(width=SIZE, height=SIZE, rsm=64, shadow_map=512, grid=16,
-                                  cascades=0), ctx=ctx)
+    r = lpv.Renderer(
+        lpv.Settings(width=SIZE, height=SIZE, rsm=64, shadow_map=512, grid=16, cascades=0), ctx=ctx
+    )
     yield r
     r.release()
 
@@ -30,8 +32,9 @@ def _box_room(rng):
     b = _Builder()
     albedo = tuple(rng.uniform(0.2, 0.9, 3))
     b.box(b.material("box", albedo), -half, half)  # surfaces are two-sided: seen from inside
-    light = lpv.PointLight(position=rng.uniform(-0.8, 0.8, 3) * half,
-                           intensity=rng.uniform(0.5, 3.0, 3), shadows=True)
+    light = lpv.PointLight(
+        position=rng.uniform(-0.8, 0.8, 3) * half, intensity=rng.uniform(0.5, 3.0, 3), shadows=True
+    )
     cam = lpv.Camera(position=0.9 * half, target=-half, fov=80)
     return lpv.Scene([b.mesh("box")], b.materials, [light], cam, "box"), np.array(albedo)
 
@@ -92,8 +95,9 @@ def test_direct_light_in_a_box_matches_reference(small, seed):
     scene, albedo = _box_room(np.random.default_rng(seed))
     light = scene.lights[0]
     a = small.render(scene, aovs=("direct", "position", "normal", "albedo"), image=False).aovs
-    expected = ref.direct_radiance(a["position"], a["normal"], a["albedo"], light.position,
-                                   light.intensity)
+    expected = ref.direct_radiance(
+        a["position"], a["normal"], a["albedo"], light.position, light.intensity
+    )
     err = np.abs(a["direct"] - expected).max(axis=-1) / expected.max(axis=-1)
     # Measured: max relative error 4.2e-7 (seed 5), 3.7e-7 (seed 6), pixels of all six
     # faces in view.
@@ -127,8 +131,13 @@ def test_wall_casts_the_point_lights_shadow(small):
     before = on_floor & (pos[..., 0] < -0.2)
     assert behind.sum() > 500 and before.sum() > 500
     assert walled["direct"][behind].max() == 0.0
-    expected = ref.direct_radiance(open_floor["position"], open_floor["normal"],
-                                   open_floor["albedo"], light.position, light.intensity)
+    expected = ref.direct_radiance(
+        open_floor["position"],
+        open_floor["normal"],
+        open_floor["albedo"],
+        light.position,
+        light.intensity,
+    )
     np.testing.assert_allclose(open_floor["direct"][behind], expected[behind], rtol=1e-3)
     np.testing.assert_allclose(walled["direct"][before], open_floor["direct"][before], rtol=1e-3)
 
@@ -143,11 +152,13 @@ def test_lamp_lights_the_dark_room_indirectly(ctx):
     no direct light but does get bounce light through the door (the LPV of the lamp's
     cube-face RSMs)."""
     scene = lpv.load_scene("lamp")
-    r = lpv.Renderer(lpv.Settings(width=SIZE, height=SIZE, rsm=64, shadow_map=512, grid=16),
-                     ctx=ctx)
+    r = lpv.Renderer(
+        lpv.Settings(width=SIZE, height=SIZE, rsm=64, shadow_map=512, grid=16), ctx=ctx
+    )
     try:
-        a = r.render(scene, scene.cameras["dark_room"], aovs=("direct", "indirect", "position"),
-                     image=False).aovs
+        a = r.render(
+            scene, scene.cameras["dark_room"], aovs=("direct", "indirect", "position"), image=False
+        ).aovs
     finally:
         r.release()
     shadowed = _region(a["position"], scene.regions["shadowed_floor"])
@@ -169,8 +180,9 @@ def test_cascades_share_the_lamps_rsms_unless_they_draw_different_meshes(ctx):
     A mesh larger than the middle cascade's cell but smaller than the coarsest's is left
     out of the coarsest cascade's RSMs only: that cascade gets six of its own."""
     scene = lpv.load_scene("lamp")
-    r = lpv.Renderer(lpv.Settings(width=32, height=32, rsm=32, shadow_map=128, grid=16,
-                                  cascades=3), ctx=ctx)
+    r = lpv.Renderer(
+        lpv.Settings(width=32, height=32, rsm=32, shadow_map=128, grid=16, cascades=3), ctx=ctx
+    )
     try:
         frame = r.render(scene, aovs=(), image=False)
         assert len(frame.grids) == 3 and frame.info["lights"] == 6

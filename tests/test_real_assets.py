@@ -1,5 +1,6 @@
 """Public real-world glTF files (KhronosGroup/glTF-Sample-Assets, licences beside them in
 tests/data): a file with cameras (one perspective, one orthographic) and a textured box."""
+
 import subprocess
 import sys
 from pathlib import Path
@@ -42,7 +43,8 @@ def test_textured_box_sample_shows_its_texture(ctx):
     (material,) = scene.materials
     assert material.texture.shape == (256, 256, 3)
     frame = Renderer(Settings(width=96, height=72, grid=16), ctx=ctx).render(
-        scene, aovs=("albedo", "color"))
+        scene, aovs=("albedo", "color")
+    )
     albedo = frame.aovs["albedo"][frame.aovs["albedo"].max(axis=2) > 0]
     # The Cesium logo: green hills and blue sky on white, through the G-buffer.
     r, g, b = albedo.T
@@ -52,12 +54,22 @@ def test_textured_box_sample_shows_its_texture(ctx):
 
 
 def test_info_lists_what_the_files_hold():
-    out = subprocess.run([sys.executable, "-m", "lpv", "info", str(BOX)], capture_output=True,
-                         text=True, timeout=120, check=False)
+    out = subprocess.run(
+        [sys.executable, "-m", "lpv", "info", str(BOX)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert out.returncode == 0, out.stderr
     assert "triangles: 12" in out.stdout and "base colour 256x256" in out.stdout
     assert "lights: 0" in out.stdout and "lpv adds: directional" in out.stdout
     assert "bounds: (-0.5, -0.5, -0.5) to (0.5, 0.5, 0.5)" in out.stdout
-    out = subprocess.run([sys.executable, "-m", "lpv", "info", str(CAMERAS)],
-                         capture_output=True, text=True, timeout=120, check=False)
+    out = subprocess.run(
+        [sys.executable, "-m", "lpv", "info", str(CAMERAS)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert "cameras: 1" in out.stdout and "camera0: at (0.5, 0.5, 3)" in out.stdout

@@ -1,4 +1,5 @@
 """The numpy oracle's physics: injection, free-space propagation, lookup."""
+
 import math
 
 import numpy as np
@@ -51,8 +52,9 @@ def test_a_cosine_lobe_read_through_2band_sh_sends_1138_of_its_flux_and_the_shar
     up = front * 0.75 + 4 * side * (0.25 + a / 2)
     sideways = 4 * (front * 0.25 + side * ((0.25 + b / 2) + (0.25 - b / 2) + 0.5))
     assert (up + sideways) / math.pi == pytest.approx(1.138, abs=1e-3)
-    np.testing.assert_allclose(reference.carried_share(vol)[2, 2, 2], math.pi / (up + sideways),
-                               rtol=1e-9)
+    np.testing.assert_allclose(
+        reference.carried_share(vol)[2, 2, 2], math.pi / (up + sideways), rtol=1e-9
+    )
     after = reference.propagate_step(vol)
     assert after[..., 0, 0].sum() * math.sqrt(4 * math.pi) == pytest.approx(1.0, rel=1e-9)
     # Isotropic light, or light too weakly directional for any face value to be negative,
@@ -72,8 +74,9 @@ def test_every_step_carries_a_vpls_flux_exactly():
     current = reference.inject(grid, [[7.5, 7.5, 7.5] - 0.5 * n[0]], n, [[1.0, 2.0, 3.0]])
     for k in range(6):
         current = reference.propagate_step(current, injected=k == 0)
-        np.testing.assert_allclose(current[..., 0].sum(axis=(0, 1, 2)) * math.sqrt(4 * math.pi),
-                                   [1.0, 2.0, 3.0], rtol=1e-9)
+        np.testing.assert_allclose(
+            current[..., 0].sum(axis=(0, 1, 2)) * math.sqrt(4 * math.pi), [1.0, 2.0, 3.0], rtol=1e-9
+        )
 
 
 @pytest.mark.parametrize("normal", [(0.0, 1.0, 0.0), (0.6, 0.0, -0.8), (0.48, -0.6, 0.64)])
@@ -86,14 +89,19 @@ def test_first_step_of_injected_vpls_carries_their_flux_along_their_lobes(normal
     n = np.array([normal])
     vol = reference.inject(grid, [[2.5, 2.5, 2.5] - 0.5 * n[0]], n, [[1.0, 2.0, 3.0]])
     after = reference.propagate_step(vol, injected=True)
-    np.testing.assert_allclose(after[..., 0].sum(axis=(0, 1, 2)) * math.sqrt(4 * math.pi),
-                               [1.0, 2.0, 3.0], rtol=1e-9)
+    np.testing.assert_allclose(
+        after[..., 0].sum(axis=(0, 1, 2)) * math.sqrt(4 * math.pi), [1.0, 2.0, 3.0], rtol=1e-9
+    )
     for m, faces in sh.propagation_faces():
         neighbour = after[tuple(np.array([2, 2, 2]) + m.astype(int))]
         if all(n[0] @ w <= 0 for _, w in faces):  # every face of that neighbour behind n
             assert np.abs(neighbour).max() < 1e-12  # rounding of iso = a - |b| / 2
-    both = reference.inject(grid, [[2.5, 2.0, 2.5], [2.5, 2.5, 2.0]], [[0, 1.0, 0], [0, 0, 1.0]],
-                            [[1.0, 1.0, 1.0], [0.5, 0.5, 0.5]])
+    both = reference.inject(
+        grid,
+        [[2.5, 2.0, 2.5], [2.5, 2.5, 2.0]],
+        [[0, 1.0, 0], [0, 0, 1.0]],
+        [[1.0, 1.0, 1.0], [0.5, 0.5, 0.5]],
+    )
     after = reference.propagate_step(both, injected=True)
     assert after[..., 0, 0].sum() * math.sqrt(4 * math.pi) == pytest.approx(1.5, rel=1e-9)
 
@@ -130,7 +138,9 @@ def test_propagation_steps_the_sum_of_the_light_so_far():
     uniform = np.zeros((9, 9, 9, 3, 4))
     uniform[..., 0] = (1.0, 2.0, 0.5)  # isotropic: its lobes are isotropic light alone
     acc, _ = reference.propagate(uniform, 3)
-    np.testing.assert_allclose(acc[3:6, 3:6, 3:6], 4 * uniform[3:6, 3:6, 3:6], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(
+        acc[3:6, 3:6, 3:6], 4 * uniform[3:6, 3:6, 3:6], rtol=1e-9, atol=1e-12
+    )
 
 
 @pytest.mark.slow  # 4-7 s: make test-fast leaves it out
@@ -151,7 +161,7 @@ def test_point_source_irradiance_without_gain():
     flux = 100.0
     vol[16, 16, 16, :, 0] = flux / math.sqrt(4 * math.pi)  # intensity Phi/(4 pi) everywhere
     r = np.array([2.0, 4.0, 8.0])
-    exact = flux / (4 * math.pi * r ** 2)
+    exact = flux / (4 * math.pi * r**2)
     ratios = {}
     for steps in (8, 32):
         acc, _ = reference.propagate(vol, steps)
@@ -192,8 +202,11 @@ def test_reflection_returns_at_most_albedo_times_the_light_sent():
     axes = rng.uniform(0, 1.5, (n + 1,) * 3 + (3,))  # blocking up to (and past) 1
     a_max = 0.8
     albedo = np.concatenate([np.full((n + 1,) * 3 + (3,), a_max), np.ones((n + 1,) * 3 + (1,))], -1)
-    sent = sum(sa * np.maximum(0, vol @ sh.basis(w)).sum() for _, faces in sh.propagation_faces()
-               for sa, w in faces)
+    sent = sum(
+        sa * np.maximum(0, vol @ sh.basis(w)).sum()
+        for _, faces in sh.propagation_faces()
+        for sa, w in faces
+    )
     reflected = _reflected(vol, axes, albedo)
     flux_reflected = reflected[..., 0].sum() * math.sqrt(4 * math.pi)  # integral of the SH
     assert 0 < flux_reflected <= a_max * sent * (1 + 1e-12)
@@ -224,7 +237,9 @@ def test_a_bounce_carries_at_most_albedo_times_the_previous_ones_flux():
     one, _ = reference.propagate(vol, steps, axes)
     two, _ = reference.propagate(vol, steps, axes, albedo, bounces=2)
     three, _ = reference.propagate(vol, steps, axes, albedo, bounces=3)
-    assert np.all(two[..., 0] >= one[..., 0] - 1e-12) and np.all(three[..., 0] >= two[..., 0] - 1e-12)
+    assert np.all(two[..., 0] >= one[..., 0] - 1e-12) and np.all(
+        three[..., 0] >= two[..., 0] - 1e-12
+    )
     assert flux(two) > flux(one)
     with pytest.raises(ValueError):
         reference.propagate(vol, steps, axes, bounces=2)
@@ -263,10 +278,14 @@ def test_light_split_by_distance_between_cascades_reaches_farther():
     coarse_acc, coarse_far = accumulate(coarse, 16)
     for height, alone_below, split_above in ((8, 0.9, 0.9), (10, 0.6, 0.9)):
         p, n = np.array([[8.0, 1.0 + height, 8.0]]), np.array([[0.0, -1.0, 0.0]])
-        d2 = (points[:, 0] - 8) ** 2 + height ** 2 + (points[:, 2] - 8) ** 2
-        exact = (height ** 2 / d2 ** 2).sum() / math.pi
+        d2 = (points[:, 0] - 8) ** 2 + height**2 + (points[:, 2] - 8) ** 2
+        exact = (height**2 / d2**2).sum() / math.pi
         assert reference.cascades.weight(fine, p)[0] == 1.0  # deep inside the fine grid
         alone = reference.cascaded_irradiance([full], [fine], p, n)[0, 0] / exact
-        split = reference.cascaded_irradiance([fine_acc, coarse_acc], [fine, coarse], p, n,
-                                              fars=[fine_far, coarse_far])[0, 0] / exact
+        split = (
+            reference.cascaded_irradiance(
+                [fine_acc, coarse_acc], [fine, coarse], p, n, fars=[fine_far, coarse_far]
+            )[0, 0]
+            / exact
+        )
         assert alone < alone_below and split_above < split < 1.3, (height, alone, split)

@@ -1,4 +1,5 @@
 """Renderers free what they make: every GL object, and the context when they made it."""
+
 import dataclasses
 import gc
 import weakref
@@ -14,7 +15,7 @@ TINY = Settings(width=32, height=32, grid=8, rsm=32, shadow_map=64)
 
 def _rss_mb() -> float:
     with open("/proc/self/statm") as f:
-        return int(f.read().split()[1]) * 4096 / 2 ** 20
+        return int(f.read().split()[1]) * 4096 / 2**20
 
 
 def _fresh_renderers(count: int) -> float:
@@ -114,8 +115,17 @@ def test_gl_objects_stay_flat_over_frames_with_settings_changes(ctx):
     release() caught by moderngl's context_gc mode. (A probe texture's GL name grows on Mesa
     with every object made and deleted, leak or not: Mesa does not reuse GL names.)"""
     scene = load_scene("glossy")
-    edits = [{}, {"grid": 12}, {"width": 48}, {"gi": "none"}, {"occlusion": False},
-             {"gi": "rsm-gather"}, {"bounces": 2}, {"cascades": 0}, {"shadow_map": 32}]
+    edits = [
+        {},
+        {"grid": 12},
+        {"width": 48},
+        {"gi": "none"},
+        {"occlusion": False},
+        {"gi": "rsm-gather"},
+        {"bounces": 2},
+        {"cascades": 0},
+        {"shadow_map": 32},
+    ]
     ctx.gc_mode = "context_gc"
     counts = []
     try:
@@ -132,7 +142,7 @@ def test_gl_objects_stay_flat_over_frames_with_settings_changes(ctx):
         ctx.objects.clear()
     # The first cycle compiles the program variants; the second and third hold the same.
     n = len(edits)
-    assert counts[n:2 * n] == counts[2 * n:], counts
+    assert counts[n : 2 * n] == counts[2 * n :], counts
     assert max(counts) > 40 and not dropped, (counts, len(dropped))
 
 

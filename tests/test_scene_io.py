@@ -1,4 +1,5 @@
 """Scene files through trimesh, and the one-line errors for bad ones."""
+
 import numpy as np
 import pytest
 import trimesh
@@ -12,7 +13,8 @@ def test_obj_loads_with_material_colour(tmp_path):
     (tmp_path / "m.mtl").write_text("newmtl red\nKd 0.8 0.1 0.1\n")
     (tmp_path / "box.obj").write_text(
         "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nusemtl red\n"
-        "f 1//1 2//1 3//1\nf 1//1 3//1 4//1\n")
+        "f 1//1 2//1 3//1\nf 1//1 3//1 4//1\n"
+    )
     scene = lpv.load_scene(tmp_path / "box.obj")
     assert sum(m.triangle_count for m in scene.meshes) == 2
     assert scene.materials[0].albedo[0] > 5 * scene.materials[0].albedo[1]
@@ -41,8 +43,9 @@ def test_glb_with_texture_and_node_transform(tmp_path, renderer):
     np.testing.assert_allclose(frame.aovs["albedo"][64, 64], factor * tex[0, 0], atol=2e-3)
 
 
-@pytest.mark.parametrize("content, suffix", [(b"not a gltf", ".glb"), (b"{broken json", ".gltf"),
-                                             (b"", ".obj")])
+@pytest.mark.parametrize(
+    "content, suffix", [(b"not a gltf", ".glb"), (b"{broken json", ".gltf"), (b"", ".obj")]
+)
 def test_malformed_files_give_one_line_errors(tmp_path, content, suffix):
     path = tmp_path / f"bad{suffix}"
     path.write_bytes(content)
@@ -62,7 +65,8 @@ def _glb_box(path, **export):
     mesh = trimesh.creation.box(extents=(1, 1, 1))
     mesh.visual = trimesh.visual.TextureVisuals(
         uv=np.zeros((len(mesh.vertices), 2)),
-        image=Image.fromarray(np.full((4, 4, 3), 200, np.uint8)))
+        image=Image.fromarray(np.full((4, 4, 3), 200, np.uint8)),
+    )
     trimesh.Scene({"box": mesh}).export(path, **export)
     return path
 
@@ -83,15 +87,18 @@ def _gltf_with(tmp_path, edit):
 def _truncated_glb(tmp_path, keep):
     data = _glb_box(tmp_path / "whole.glb").read_bytes()
     path = tmp_path / "cut.glb"
-    path.write_bytes(data[:int(len(data) * keep)])
+    path.write_bytes(data[: int(len(data) * keep)])
     return path
 
 
 def _obj(tmp_path, faces, mtl=None):
     if mtl is not None:
         (tmp_path / "m.mtl").write_text(mtl)
-    (tmp_path / "f.obj").write_text(("mtllib m.mtl\nusemtl a\n" if mtl is not None else "")
-                                    + "v 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\n" + faces)
+    (tmp_path / "f.obj").write_text(
+        ("mtllib m.mtl\nusemtl a\n" if mtl is not None else "")
+        + "v 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\n"
+        + faces
+    )
     return tmp_path / "f.obj"
 
 
@@ -119,20 +126,26 @@ BAD_FILES = {
     "glb cut in its buffer": (lambda p: _truncated_glb(p, 0.9), "cannot read"),
     "gltf buffer missing": (
         lambda p: _gltf_with(p, lambda t: t["buffers"][0].update(uri="gone.bin")),
-        "refers to 'gone.bin', which is missing"),
+        "refers to 'gone.bin', which is missing",
+    ),
     "gltf texture missing": (  # URIs are percent-encoded
         lambda p: _gltf_with(p, lambda t: t["images"][0].update(uri="no%20tex.png")),
-        "refers to 'no tex.png', which is missing"),
+        "refers to 'no tex.png', which is missing",
+    ),
     "obj index beyond the vertices": (lambda p: _obj(p, "f 1 2 9\n"), "cannot read"),
     "obj negative index beyond": (lambda p: _obj(p, "f 1 2 -7\n"), "cannot read"),
     "obj index 0": (lambda p: _obj(p, "f 0 1 2\n"), "index 0"),
     "obj texture index 0": (lambda p: _obj(p, "f 1/0 2/1 3/1\n"), "index 0"),
     "obj index not a number": (lambda p: _obj(p, "f 1 2 x\n"), "cannot read"),
     "mtl missing": (_obj_without_its_mtl, "refers to 'm.mtl'"),
-    "map_Kd missing": (lambda p: _obj(p, "f 1/1 2/1 3/1\n", "newmtl a\nmap_Kd gone.png\n"),
-                       "refers to 'gone.png'"),
-    "map_d missing": (lambda p: _obj(p, "f 1/1 2/1 3/1\n", "newmtl a\nmap_d -clamp on gone.png\n"),
-                      "refers to 'gone.png'"),
+    "map_Kd missing": (
+        lambda p: _obj(p, "f 1/1 2/1 3/1\n", "newmtl a\nmap_Kd gone.png\n"),
+        "refers to 'gone.png'",
+    ),
+    "map_d missing": (
+        lambda p: _obj(p, "f 1/1 2/1 3/1\n", "newmtl a\nmap_d -clamp on gone.png\n"),
+        "refers to 'gone.png'",
+    ),
     "map_d not an image": (lambda p: _obj_with_map_d(p, b"text"), "m.png"),
     "dissolve out of range": (lambda p: _obj_with_map_d(p, _png(), "d 2\n"), "dissolve"),
 }
@@ -154,18 +167,26 @@ def test_cli_bad_file_exits_2_and_writes_nothing(tmp_path):
 
     path = _truncated_glb(tmp_path, 0.5)
     out, aovs = tmp_path / "out.png", tmp_path / "aovs"
-    done = subprocess.run([sys.executable, "-m", "lpv", "render", str(path), "-o", str(out),
-                           "--aovs", str(aovs)], capture_output=True, text=True, timeout=120)
+    done = subprocess.run(
+        [sys.executable, "-m", "lpv", "render", str(path), "-o", str(out), "--aovs", str(aovs)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and str(path) in done.stderr
     assert not out.exists() and not aovs.exists()
 
 
-@pytest.mark.parametrize("linear", [
-    np.diag([2.0, 1.0, 0.25]),                                   # non-uniform scale
-    np.diag([-1.0, 1.0, 1.0]),                                   # a mirror
-    trimesh.transformations.rotation_matrix(0.7, (1, 2, 3))[:3, :3] @ np.diag([3.0, -0.5, 1.0]),
-], ids=["scale", "mirror", "rotated-mirrored-scale"])
+@pytest.mark.parametrize(
+    "linear",
+    [
+        np.diag([2.0, 1.0, 0.25]),  # non-uniform scale
+        np.diag([-1.0, 1.0, 1.0]),  # a mirror
+        trimesh.transformations.rotation_matrix(0.7, (1, 2, 3))[:3, :3] @ np.diag([3.0, -0.5, 1.0]),
+    ],
+    ids=["scale", "mirror", "rotated-mirrored-scale"],
+)
 @pytest.mark.parametrize("with_normals", [True, False], ids=["file-normals", "computed"])
 def test_node_transforms_carry_normals(tmp_path, linear, with_normals):
     """A unit sphere under a node transform is an ellipsoid: its outward normal at the image

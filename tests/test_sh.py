@@ -1,4 +1,5 @@
 """SH identities by quadrature, and the propagation constants."""
+
 import math
 
 import numpy as np

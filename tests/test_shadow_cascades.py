@@ -1,4 +1,5 @@
 """Sun shadow cascades fitted to the camera (lpv/shadow_cascades.py, gpu/lights.py)."""
+
 import numpy as np
 import pytest
 
@@ -27,7 +28,7 @@ def _slice_points(camera, aspect, d0, d1, lo, hi, n=4000, seed=0):
     w = np.ones((n, 8))
     for bit, axis in ((1, 0), (2, 1), (4, 2)):
         k = (np.arange(8) & bit) > 0
-        w *= np.where(k, t[:, axis:axis + 1], 1 - t[:, axis:axis + 1])
+        w *= np.where(k, t[:, axis : axis + 1], 1 - t[:, axis : axis + 1])
     p = w @ c
     return p[np.all((p >= lo) & (p <= hi), axis=1)]
 
@@ -113,11 +114,12 @@ def test_texel_grid_is_stable_under_sub_texel_camera_moves():
     base = cascade_views(SUN, LO, HI, CAMERA, 1.0, 4, texels)
     texel = min(v.uniforms["light_half_extent"] for v in base) * 2 / texels
     moved_any = False
-    for k in range(20):
+    for _k in range(20):
         step = rng.normal(size=3)
         step *= 0.01 * texel / np.linalg.norm(step)
-        camera = lpv.Camera(position=CAMERA.position + step, target=CAMERA.target + step,
-                            fov=CAMERA.fov)
+        camera = lpv.Camera(
+            position=CAMERA.position + step, target=CAMERA.target + step, fov=CAMERA.fov
+        )
         moved = cascade_views(SUN, LO, HI, camera, 1.0, 4, texels)
         for a, b in zip(base, moved):
             assert a.uniforms["light_half_extent"] == b.uniforms["light_half_extent"]
@@ -137,6 +139,7 @@ def test_settings_and_flag_validate_the_cascade_count(capsys):
         with pytest.raises(InputError, match="shadow cascades|shadow_cascades"):
             lpv.Settings(shadow_cascades=bad)
     from lpv.cli import main
+
     assert main(["render", "cornell", "--shadow-cascades", "12", "-o", "/tmp/never.png"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "shadow cascades" in err[0]
@@ -168,8 +171,9 @@ def test_cascades_resolve_a_small_occluder_one_map_loses(ctx, size):
     lit = 0.5 / np.pi * 2.0 / np.hypot(0.4, 1.0)  # albedo / pi * E cos
     shadows = {}
     for cascades in (0, 4):
-        r = lpv.Renderer(lpv.Settings(width=size, height=size, gi="none",
-                                      shadow_cascades=cascades), ctx=ctx)
+        r = lpv.Renderer(
+            lpv.Settings(width=size, height=size, gi="none", shadow_cascades=cascades), ctx=ctx
+        )
         f = r.render(scene, aovs=("direct", "position"), image=False)
         pos, direct = f.aovs["position"], f.aovs["direct"][..., 0]
         on_floor = np.abs(pos[..., 1]) < 1e-3
@@ -204,11 +208,24 @@ def test_every_visible_point_is_in_a_cascade(ctx, name):
     points = pos[np.any(pos != 0, axis=-1)]
     assert len(points) > 0.5 * 96 * 54
     lo, hi = scene.bounds()
-    views = cascade_views(scene.lights[0], lo, hi, scene.camera, 96 / 54,
-                          settings.shadow_cascades, settings.shadow_map)
+    views = cascade_views(
+        scene.lights[0],
+        lo,
+        hi,
+        scene.camera,
+        96 / 54,
+        settings.shadow_cascades,
+        settings.shadow_map,
+    )
     margin = 2 / settings.shadow_map
-    held = np.array([np.all((_uv(v, points)[:, :2] >= margin)
-                            & (_uv(v, points)[:, :2] <= 1 - margin), axis=1) for v in views])
+    held = np.array(
+        [
+            np.all(
+                (_uv(v, points)[:, :2] >= margin) & (_uv(v, points)[:, :2] <= 1 - margin), axis=1
+            )
+            for v in views
+        ]
+    )
     assert np.all(held.any(axis=0))
     assert held[0].mean() > 0.05
 
@@ -233,8 +250,7 @@ def _ledge_scene(edge_x: float):
     b.quad(m, [(-4, 0, -4), (4, 0, -4), (4, 0, 4), (-4, 0, 4)], (0, 1, 0))
     b.box(m, (-3.0, 1.0, -3.0), (edge_x - 0.55, 1.1, 3.0))
     sun = lpv.DirectionalLight(direction=(0.5, -1.0, 0.0), irradiance=(2.0, 2.0, 2.0))
-    camera = lpv.Camera(position=(0.0, 3.0, 0.0), target=(0.0, 0.0, 0.0), up=(0, 0, -1),
-                        fov=15.0)
+    camera = lpv.Camera(position=(0.0, 3.0, 0.0), target=(0.0, 0.0, 0.0), up=(0, 0, -1), fov=15.0)
     return lpv.Scene([b.mesh("ledge")], b.materials, [sun], camera, "ledge")
 
 

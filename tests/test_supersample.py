@@ -1,4 +1,5 @@
 """Supersampling (--ssaa N): render N x N larger, box-filter every AOV down."""
+
 import math
 import subprocess
 import sys
@@ -36,9 +37,13 @@ def _edge_scene(edge_x: float) -> Scene:
     b = _Builder()
     floor = b.material("floor", ALBEDO)
     b.quad(floor, [(-4, 0, -4), (edge_x, 0, -4), (edge_x, 0, 4), (-4, 0, 4)], (0, 1, 0))
-    return Scene([b.mesh("floor")], b.materials, [DirectionalLight((0.2, -1, 0.1), (1, 1, 1))],
-                 Camera(position=(0, EYE_HEIGHT, 0), target=(0, 0, 0), up=(0, 0, -1), fov=FOV),
-                 "edge")
+    return Scene(
+        [b.mesh("floor")],
+        b.materials,
+        [DirectionalLight((0.2, -1, 0.1), (1, 1, 1))],
+        Camera(position=(0, EYE_HEIGHT, 0), target=(0, 0, 0), up=(0, 0, -1), fov=FOV),
+        "edge",
+    )
 
 
 def test_an_edge_a_quarter_into_a_pixel_filters_to_a_quarter(ctx):
@@ -73,8 +78,9 @@ def test_every_aov_is_the_filtered_large_frame(ctx):
     big = large.render(scene, aovs=names, image=False)
     for name in names:
         assert frame.aovs[name].shape == (16, 24, 3) and frame.aovs[name].dtype == np.float32
-        np.testing.assert_allclose(frame.aovs[name], box_filter(big.aovs[name], 2),
-                                   rtol=1e-5, atol=1e-6, err_msg=name)
+        np.testing.assert_allclose(
+            frame.aovs[name], box_filter(big.aovs[name], 2), rtol=1e-5, atol=1e-6, err_msg=name
+        )
     np.testing.assert_array_equal(frame.image, tonemap(frame.aovs["color"], scene.exposure))
     assert frame.image.shape == (16, 24, 3)
     assert frame.settings.ssaa == 2 and frame.settings.size == (24, 16)
@@ -105,15 +111,30 @@ def test_bad_ssaa_is_an_input_error(value):
 
 def test_render_cli_supersamples(tmp_path):
     def lpv_cli(*args):
-        return subprocess.run([sys.executable, "-m", "lpv", *args], capture_output=True,
-                              text=True, timeout=300)
+        return subprocess.run(
+            [sys.executable, "-m", "lpv", *args], capture_output=True, text=True, timeout=300
+        )
 
-    r = lpv_cli("render", "cornell", "--size", "32x24", "--ssaa", "2", "--iterations", "2",
-                "--aovs", str(tmp_path / "aovs"), "-o", str(tmp_path / "c.png"))
+    r = lpv_cli(
+        "render",
+        "cornell",
+        "--size",
+        "32x24",
+        "--ssaa",
+        "2",
+        "--iterations",
+        "2",
+        "--aovs",
+        str(tmp_path / "aovs"),
+        "-o",
+        str(tmp_path / "c.png"),
+    )
     assert r.returncode == 0, r.stderr
     assert np.load(tmp_path / "aovs" / "normal.npy").shape == (24, 32, 3)
-    for bad in (["render", "--ssaa", "0"], ["view", "--ssaa", "2", "--backend", "headless",
-                                            "--frames", "1"]):
+    for bad in (
+        ["render", "--ssaa", "0"],
+        ["view", "--ssaa", "2", "--backend", "headless", "--frames", "1"],
+    ):
         r = lpv_cli(*bad, "-o" if bad[0] == "render" else "--screenshot", str(tmp_path / "x.png"))
         assert r.returncode == 2 and "ssaa" in r.stderr and r.stderr.count("\n") == 1, r.stderr
     assert not (tmp_path / "x.png").exists()

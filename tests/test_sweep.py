@@ -1,5 +1,6 @@
 """`lpv sweep`: spec parsing and keys (no Ray), then sweeps on one local Ray runtime with 2
 CPUs shared by the module's tests (its start-up takes seconds)."""
+
 import csv
 import json
 import os
@@ -37,7 +38,11 @@ def _spec(tmp_path, text, name="spec.toml"):
 
 
 def test_grid_and_variants_make_every_combination(tmp_path):
-    jobs = load_spec(_spec(tmp_path, TWO_BY_TWO + """
+    jobs = load_spec(
+        _spec(
+            tmp_path,
+            TWO_BY_TWO
+            + """
 [[variants]]
 bounces = 1
 [[variants]]
@@ -45,32 +50,47 @@ bounces = 2
 reference_bounces = 2
 [reference]
 spp = 4
-"""))
+""",
+        )
+    )
     assert len(jobs) == 2 * 2 * 2
     assert {j.scene for j in jobs} == {"cornell", "glossy"}
-    assert {(j.settings["occlusion"], j.settings["bounces"], j.reference.bounces) for j in jobs} \
-        == {(o, b, b) for o in (False, True) for b in (1, 2)}
+    assert {
+        (j.settings["occlusion"], j.settings["bounces"], j.reference.bounces) for j in jobs
+    } == {(o, b, b) for o in (False, True) for b in (1, 2)}
     assert all(j.settings["width"] == 32 and j.settings["grid"] == 8 for j in jobs)
     assert jobs[0].label == "bounces=1 occlusion=False ref_bounces=1"
 
 
 def test_frames_cameras_and_default_values(tmp_path):
-    jobs = load_spec(_spec(tmp_path, """
+    jobs = load_spec(
+        _spec(
+            tmp_path,
+            """
 scenes = ["cornell"]
 cameras = ["default", {name = "side", eye = [3, 1, 1], target = [0, 1, 0]}]
 frames = 3
 [grid]
 iterations = ["default", 4]
-"""))
+""",
+        )
+    )
     assert len(jobs) == 2 * 3 * 2
     assert {j.frame for j in jobs} == {0, 1, 2}
     assert {j.camera.name for j in jobs} == {"default", "side"}
     assert sorted(str(j.settings.get("iterations")) for j in jobs[:2]) == ["4", "None"]
 
 
-@pytest.mark.parametrize("name, count", [("ablation", 7 * 6), ("variants", 7 * 9 * 3),
-                                         ("scaling", 16), ("scaling-frames", 16),
-                                         ("scaling-frames-720p", 16)])
+@pytest.mark.parametrize(
+    "name, count",
+    [
+        ("ablation", 7 * 6),
+        ("variants", 7 * 9 * 3),
+        ("scaling", 16),
+        ("scaling-frames", 16),
+        ("scaling-frames-720p", 16),
+    ],
+)
 def test_the_benchmark_specs_are_valid(name, count):
     jobs = load_spec(Path(__file__).parents[1] / "benchmarks" / "sweeps" / f"{name}.toml")
     assert len(jobs) == count
@@ -78,15 +98,18 @@ def test_the_benchmark_specs_are_valid(name, count):
         job.make_settings()  # raises InputError where Settings refuses a row
 
 
-@pytest.mark.parametrize("text, message", [
-    ("scenes = ['cornell']\n[grid]\ngird = [8, 16]\n", "gird is not a Settings field"),
-    ("scenes = ['cornell']\n[settings]\nspeed = 2\n", "speed is not a Settings field"),
-    ("scenes = ['cornell']\nscene = 'x'\n", "unknown key scene"),
-    ("scenes = []\n", "scenes must be a non-empty list"),
-    ("scenes = ['cornell']\nframes = 0\n", "frames must be a count"),
-    ("scenes = ['cornell']\n[reference]\nbounces = 1\n", "[reference] needs spp"),
-    ("scenes = ['cornell'\n", "not valid TOML"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("scenes = ['cornell']\n[grid]\ngird = [8, 16]\n", "gird is not a Settings field"),
+        ("scenes = ['cornell']\n[settings]\nspeed = 2\n", "speed is not a Settings field"),
+        ("scenes = ['cornell']\nscene = 'x'\n", "unknown key scene"),
+        ("scenes = []\n", "scenes must be a non-empty list"),
+        ("scenes = ['cornell']\nframes = 0\n", "frames must be a count"),
+        ("scenes = ['cornell']\n[reference]\nbounces = 1\n", "[reference] needs spp"),
+        ("scenes = ['cornell'\n", "not valid TOML"),
+    ],
+)
 def test_bad_spec_is_one_line_and_exit_2(tmp_path, capsys, text, message):
     with pytest.raises(InputError, match=message.replace("[", r"\[")):
         load_spec(_spec(tmp_path, text))
@@ -96,10 +119,17 @@ def test_bad_spec_is_one_line_and_exit_2(tmp_path, capsys, text, message):
     assert not (tmp_path / "o").exists()  # nothing written for a bad spec
 
 
-@pytest.mark.parametrize("flags", [["--workers", "0"], ["--cpus-per-worker", "0"],
-                                   ["--memory", "-1"], ["--workers", "two"],
-                                   ["--num-cpus", "0"],
-                                   ["--address", "127.0.0.1:1", "--num-cpus", "2"]])
+@pytest.mark.parametrize(
+    "flags",
+    [
+        ["--workers", "0"],
+        ["--cpus-per-worker", "0"],
+        ["--memory", "-1"],
+        ["--workers", "two"],
+        ["--num-cpus", "0"],
+        ["--address", "127.0.0.1:1", "--num-cpus", "2"],
+    ],
+)
 def test_bad_runner_flags_exit_2(tmp_path, capsys, flags):
     spec = _spec(tmp_path, "scenes = ['cornell']\n")
     assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "o"), *flags]) == 2
@@ -110,21 +140,26 @@ def test_bad_runner_flags_exit_2(tmp_path, capsys, flags):
 def test_an_unreachable_cluster_is_one_line_and_exit_2(tmp_path, capsys):
     pytest.importorskip("ray")
     spec = _spec(tmp_path, "size = '32x32'\nscenes = ['cornell']\n")
-    assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "o"),
-                     "--address", "127.0.0.1:1"]) == 2
+    assert (
+        cli.main(["sweep", str(spec), "--out", str(tmp_path / "o"), "--address", "127.0.0.1:1"])
+        == 2
+    )
     err = capsys.readouterr().err
     assert err.startswith("lpv: error: cannot reach the Ray head at 127.0.0.1:1")
     assert err.count("\n") == 1 and not (tmp_path / "o").exists()
 
 
 def test_keys_are_stable_and_follow_what_determines_the_job(tmp_path):
-    spec = _spec(tmp_path, """
+    spec = _spec(
+        tmp_path,
+        """
 size = "32x32"
 scenes = ["cornell"]
 frames = [0, 12]
 [grid]
 grid = [8, 16]
-""")
+""",
+    )
     first = [job_key(j) for j in load_spec(spec)]
     assert first == [job_key(j) for j in load_spec(spec)]  # same spec, same keys
     cache = {}  # as the driver keys them: the scene loaded once, reset for each job
@@ -137,11 +172,16 @@ grid = [8, 16]
 def test_a_workers_reused_scene_is_reset_for_each_job(tmp_path):
     from lpv.sweep.jobs import load_view
 
-    jobs = load_spec(_spec(tmp_path, """
+    jobs = load_spec(
+        _spec(
+            tmp_path,
+            """
 scenes = ["cornell"]
 frames = [0, 6]
 cameras = ["default", {eye = [3, 1, 1], target = [0, 1, 0]}]
-"""))
+""",
+        )
+    )
     still = load_spec(_spec(tmp_path, "scenes = ['cornell']\n", "still.toml"))
     cache = {}
     # Posed and turned (the last at frame 6), then the still scene (its transforms as
@@ -152,12 +192,16 @@ cameras = ["default", {eye = [3, 1, 1], target = [0, 1, 0]}]
         for a, b in zip(reused.meshes, fresh.meshes, strict=True):
             assert np.array_equal(a.transform, b.transform)
     assert len(cache) == 1
-    moved = [m.name for m, s in zip(load_view(jobs[1]).meshes, load_view(still[0]).meshes)
-             if not np.array_equal(m.transform, s.transform)]
+    moved = [
+        m.name
+        for m, s in zip(load_view(jobs[1]).meshes, load_view(still[0]).meshes)
+        if not np.array_equal(m.transform, s.transform)
+    ]
     assert moved  # frame 6 poses cornell's box elsewhere than the still scene: it can fail
 
 
 # ---------------------------------------------------------------- sweeps on Ray
+
 
 @pytest.fixture(scope="module")
 def ray_runtime():
@@ -195,7 +239,11 @@ def test_sweep_writes_jobs_summary_and_resumes(tmp_path, ray_runtime):
     assert len(list((out / "cache" / "reference").iterdir())) == 4
     rows = _read_csv(out / "summary.csv")
     assert sorted((r["scene"], r["occlusion"]) for r in rows) == [
-        ("cornell", "False"), ("cornell", "True"), ("glossy", "False"), ("glossy", "True")]
+        ("cornell", "False"),
+        ("cornell", "True"),
+        ("glossy", "False"),
+        ("glossy", "True"),
+    ]
     assert all(r["status"] == "done" and float(r["nrmse_total"]) > 0 for r in rows)
     assert (out / "summary.md").read_text().count("\n") == 2 + 4
     assert (out / "summary.png").stat().st_size > 0
@@ -214,10 +262,12 @@ def test_failing_jobs_are_reported_and_the_others_finish(tmp_path, ray_runtime, 
     from lpv.sweep import run_sweep
 
     limit = int(ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 0)
-    if limit >= 48 * 256 ** 3:
+    if limit >= 48 * 256**3:
         pytest.skip("this OpenGL holds a 256^3 volume: grid 256 does not fail here")
     (tmp_path / "broken.obj").write_text("v 0 0 0\nf 1 2 3\nthis is not an OBJ file\n")
-    spec = _spec(tmp_path, """
+    spec = _spec(
+        tmp_path,
+        """
 size = "32x32"
 scenes = ["cornell", "broken.obj"]
 [settings]
@@ -225,7 +275,8 @@ rsm = 32
 shadow_map = 64
 [grid]
 grid = [8, 256]
-""")
+""",
+    )
     out = tmp_path / "out"
     result = run_sweep(spec, out, progress=False)
     failed = {(Path(r["scene"]).name, r["settings"]["grid"]): r["error"] for r in result["failed"]}
@@ -247,13 +298,18 @@ def test_more_workers_than_cpus_are_not_left_waiting(tmp_path, ray_runtime):
 
     result = run_sweep(_spec(tmp_path, TWO_BY_TWO), tmp_path / "out", workers=5, progress=False)
     assert (result["ran"], result["failed"]) == (4, [])
-    workers = {r["worker"] for r in map(json.loads, map(Path.read_text, (
-        tmp_path / "out" / "jobs").glob("*/result.json")))}
+    workers = {
+        r["worker"]
+        for r in map(
+            json.loads, map(Path.read_text, (tmp_path / "out" / "jobs").glob("*/result.json"))
+        )
+    }
     assert 1 <= len(workers) <= 2  # the runtime has 2 CPUs: at most 2 actors
 
 
-def test_interrupt_kills_the_running_jobs_and_keeps_the_finished(tmp_path, ray_runtime,
-                                                                  monkeypatch):
+def test_interrupt_kills_the_running_jobs_and_keeps_the_finished(
+    tmp_path, ray_runtime, monkeypatch
+):
     from lpv.sweep import run_sweep, runner
 
     next_result = runner._Loop.next
@@ -272,8 +328,9 @@ def test_interrupt_kills_the_running_jobs_and_keeps_the_finished(tmp_path, ray_r
     assert result["interrupted"] and result["ran"] == 1
     done = [json.loads(f.read_text()) for f in (out / "jobs").glob("*/result.json")]
     # Only the finished job has a folder (the killed one's half-written one is hidden).
-    assert [d.name for d in (out / "jobs").iterdir() if not d.name.startswith(".")] \
-        == [done[0]["key"]]
+    assert [d.name for d in (out / "jobs").iterdir() if not d.name.startswith(".")] == [
+        done[0]["key"]
+    ]
     rows = _read_csv(out / "summary.csv")
     assert sorted(r["status"] for r in rows) == ["done", "not run", "not run", "not run"]
     monkeypatch.undo()
@@ -284,7 +341,9 @@ def test_interrupt_kills_the_running_jobs_and_keeps_the_finished(tmp_path, ray_r
 @pytest.mark.slow
 def test_ctrl_c_keeps_finished_jobs_and_the_next_run_goes_on(tmp_path):
     pytest.importorskip("ray")
-    spec = _spec(tmp_path, """
+    spec = _spec(
+        tmp_path,
+        """
 size = "32x32"
 scenes = ["cornell"]
 [settings]
@@ -292,10 +351,20 @@ rsm = 32
 shadow_map = 64
 [grid]
 grid = [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]
-""")
+""",
+    )
     out = tmp_path / "out"
-    command = [sys.executable, "-m", "lpv", "sweep", str(spec), "--out", str(out),
-               "--num-cpus", "1"]
+    command = [
+        sys.executable,
+        "-m",
+        "lpv",
+        "sweep",
+        str(spec),
+        "--out",
+        str(out),
+        "--num-cpus",
+        "1",
+    ]
     proc = subprocess.Popen(command, stderr=subprocess.PIPE, text=True, env=os.environ.copy())
     deadline = time.monotonic() + 120
     while not list((out / "jobs").glob("*/result.json")) and time.monotonic() < deadline:

@@ -1,5 +1,6 @@
 """The viewer: a scripted run in a real glfw window under Xvfb, and the viewer's parts on
 moderngl-window's headless EGL window (view modes, light motion, resizing, memory)."""
+
 import gc
 import os
 import shutil
@@ -29,17 +30,39 @@ LPV = [sys.executable, "-m", "lpv"]
 def _xvfb_run():
     path = shutil.which("xvfb-run")
     if path is None and os.geteuid() != 0:
-        pytest.skip("xvfb-run is missing (Debian: apt-get install xvfb xauth; `make test` "
-                    "installs it when run as root)")
+        pytest.skip(
+            "xvfb-run is missing (Debian: apt-get install xvfb xauth; `make test` "
+            "installs it when run as root)"
+        )
     assert path, "xvfb-run is missing although `make test` installs it when run as root"
     return [path, "-a", "-s", "-screen 0 1024x768x24"]
 
 
 def test_scripted_run_in_a_glfw_window_under_xvfb(tmp_path):
     shot, aovs = tmp_path / "S.png", tmp_path / "aovs"
-    cmd = _xvfb_run() + LPV + ["view", "cornell", "--frames", "30", "--screenshot", str(shot),
-                               "--aovs", str(aovs), "--size", "192x108", "--grid", "16",
-                               "--rsm", "128", "--shadow-map", "256", "--no-vsync"]
+    cmd = (
+        _xvfb_run()
+        + LPV
+        + [
+            "view",
+            "cornell",
+            "--frames",
+            "30",
+            "--screenshot",
+            str(shot),
+            "--aovs",
+            str(aovs),
+            "--size",
+            "192x108",
+            "--grid",
+            "16",
+            "--rsm",
+            "128",
+            "--shadow-map",
+            "256",
+            "--no-vsync",
+        ]
+    )
     run = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
     assert run.returncode == 0, run.stderr
     assert "30 frames" in run.stdout
@@ -55,10 +78,16 @@ def test_scripted_run_in_a_glfw_window_under_xvfb(tmp_path):
 
 
 def test_bad_view_arguments_are_one_line_errors():
-    for args in (["--backend", "headless"], ["--frames", "0"], ["--view", "nope", "--frames", "1"],
-                 ["--screenshot", "x.jpg", "--frames", "1"], ["--screenshot", "x.png"]):
-        run = subprocess.run(LPV + ["view", "cornell", *args], capture_output=True, text=True,
-                             timeout=60)
+    for args in (
+        ["--backend", "headless"],
+        ["--frames", "0"],
+        ["--view", "nope", "--frames", "1"],
+        ["--screenshot", "x.jpg", "--frames", "1"],
+        ["--screenshot", "x.png"],
+    ):
+        run = subprocess.run(
+            LPV + ["view", "cornell", *args], capture_output=True, text=True, timeout=60
+        )
         assert run.returncode == 2, (args, run.stderr)
         assert run.stderr.count("\n") == 1 and run.stderr.startswith("lpv: error:")
 
@@ -67,7 +96,7 @@ def test_bad_view_arguments_are_one_line_errors():
 def _viewer(ctx):
     settings = Settings(**SMALL)
     window = open_window("headless", settings.size)
-    v = Viewer(window, load_scene("cornell"), settings, script=Script(frames=10 ** 9))
+    v = Viewer(window, load_scene("cornell"), settings, script=Script(frames=10**9))
     v.panel.visible = False  # the window's pixels are then the view alone
     # moderngl's calls go to the current context: the window's is made current only inside
     # the viewer's tests, the session's everywhere else. (Leaving a `with ctx:` block does not
@@ -117,8 +146,9 @@ def test_every_view_mode_draws_and_direct_differs_from_indirect(viewer):
 
 
 def _indirect(viewer):
-    return viewer.renderer.render(viewer.scene, viewer.fly.camera(), aovs=("indirect",),
-                                  image=False).aovs["indirect"]
+    return viewer.renderer.render(
+        viewer.scene, viewer.fly.camera(), aovs=("indirect",), image=False
+    ).aovs["indirect"]
 
 
 def test_scripted_light_rotation_moves_the_indirect_light(viewer):
@@ -154,7 +184,7 @@ def test_panel_edits_reach_the_renderer(ctx):
     assert apply_edits(renderer, {"grid": 8, "iterations": 3, "damping": False}) is None
     frame = renderer.render(scene, aovs=(), image=False)
     assert (frame.settings.grid, frame.settings.steps, frame.settings.damping) == (8, 3, False)
-    assert frame.grids[0].n == 8 and renderer.memory_bytes()["light_volume"] == 48 * 8 ** 3
+    assert frame.grids[0].n == 8 and renderer.memory_bytes()["light_volume"] == 48 * 8**3
     assert renderer.cascades()[0]["light"].n == 8
     # An impossible combination is refused with its reason; the settings stay as they were.
     message = apply_edits(renderer, {"bounces": 2, "occlusion": False})
@@ -166,10 +196,23 @@ def _live_gl(ctx):
     """Live moderngl objects of `ctx` (not released) and the bytes of their storage."""
     count, size = 0, 0
     for obj in gc.get_objects():
-        if isinstance(obj, (moderngl.Buffer, moderngl.Texture, moderngl.Texture3D,
-                            moderngl.Framebuffer, moderngl.VertexArray, moderngl.Renderbuffer,
-                            moderngl.Program, moderngl.ComputeShader)) \
-                and getattr(obj, "ctx", None) is ctx and not isinstance(obj.mglo, moderngl.InvalidObject):
+        if (
+            isinstance(
+                obj,
+                (
+                    moderngl.Buffer,
+                    moderngl.Texture,
+                    moderngl.Texture3D,
+                    moderngl.Framebuffer,
+                    moderngl.VertexArray,
+                    moderngl.Renderbuffer,
+                    moderngl.Program,
+                    moderngl.ComputeShader,
+                ),
+            )
+            and getattr(obj, "ctx", None) is ctx
+            and not isinstance(obj.mglo, moderngl.InvalidObject)
+        ):
             count += 1
             if isinstance(obj, moderngl.Buffer):
                 size += obj.size
@@ -182,16 +225,25 @@ def _live_gl(ctx):
 def test_toggling_settings_and_resizing_does_not_grow_gpu_memory(viewer):
     ctx = viewer.ctx
     ctx.gc_mode = "context_gc"  # objects dropped without release() land in ctx.objects
-    toggles = [{"grid": 8}, {"width": 128, "height": 64}, {"gi": "none"}, {"occlusion": False},
-               {"rsm": 32}, {"gi": "rsm-gather"}, {"grid": 24},
-               {"gi": "lpv", "occlusion": True, "bounces": 2}]
+    toggles = [
+        {"grid": 8},
+        {"width": 128, "height": 64},
+        {"gi": "none"},
+        {"occlusion": False},
+        {"rsm": 32},
+        {"gi": "rsm-gather"},
+        {"grid": 24},
+        {"gi": "lpv", "occlusion": True, "bounces": 2},
+    ]
 
     def cycle():
         for edit in toggles:
             assert apply_edits(viewer.renderer, edit) is None
             viewer.step()
-        assert apply_edits(viewer.renderer, {**SMALL, "gi": "lpv", "occlusion": True,
-                                             "bounces": 1}) is None
+        assert (
+            apply_edits(viewer.renderer, {**SMALL, "gi": "lpv", "occlusion": True, "bounces": 1})
+            is None
+        )
         viewer.animate = not viewer.animate
         viewer.step()
         gc.collect()

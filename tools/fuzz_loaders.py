@@ -5,6 +5,7 @@ buffer and image, glTF with a data URI, GLB) and a file of it, and replaces that
 the fuzzer's bytes; the scene is then loaded. InputError is the expected failure; any other
 exception is a finding (libFuzzer saves the input as crash-*). Extra arguments go to
 libFuzzer, e.g. -max_total_time=60 -runs=100000 corpus_dir/."""
+
 from __future__ import annotations
 
 import sys
@@ -14,8 +15,10 @@ from pathlib import Path
 try:
     import atheris
 except ImportError:
-    sys.exit("make fuzz needs atheris (pip install atheris, or '.[fuzz]'); it did not import "
-             "on this Python")
+    sys.exit(
+        "make fuzz needs atheris (pip install atheris, or '.[fuzz]'); it did not import "
+        "on this Python"
+    )
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 

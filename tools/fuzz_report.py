@@ -1,5 +1,6 @@
 """Run N mutated scene files per kind through the loader and count what escapes as anything
 other than InputError (and what takes over a second): `python tools/fuzz_report.py 250`."""
+
 from __future__ import annotations
 
 import collections
@@ -40,7 +41,12 @@ def run_case(kind: str, seed: int, folder: Path):
 
 
 def main(per_kind: int) -> int:
-    counts, escapes, slow, warned = collections.Counter(), collections.Counter(), [], collections.Counter()
+    counts, escapes, slow, warned = (
+        collections.Counter(),
+        collections.Counter(),
+        [],
+        collections.Counter(),
+    )
     with tempfile.TemporaryDirectory() as tmp:
         for kind in KINDS:
             for seed in range(per_kind):

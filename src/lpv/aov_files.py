@@ -1,6 +1,7 @@
 """AOVs on disk in either format the command line offers (--aov-format): one NAME.npy per AOV
 (float32) or one multi-layer EXR, DIR/aovs.exr (lpv/exr.py); and the pictures (-o): PNG
 (tone-mapped) or EXR (linear colour)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -16,11 +17,19 @@ PICTURES = (".png", ".exr")
 
 
 def add_arguments(p, aovs_help: str | None = None) -> None:
-    p.add_argument("--aov-format", default="npy", choices=FORMATS,
-                   help="--aovs as one NAME.npy per AOV (default) or one multi-layer "
-                        f"{EXR_NAME} (layers NAME.R/G/B)")
-    p.add_argument("--exr-precision", default="float", choices=tuple(exr.PRECISIONS),
-                   help="EXR channels as 32-bit float (default) or half")
+    p.add_argument(
+        "--aov-format",
+        default="npy",
+        choices=FORMATS,
+        help="--aovs as one NAME.npy per AOV (default) or one multi-layer "
+        f"{EXR_NAME} (layers NAME.R/G/B)",
+    )
+    p.add_argument(
+        "--exr-precision",
+        default="float",
+        choices=tuple(exr.PRECISIONS),
+        help="EXR channels as 32-bit float (default) or half",
+    )
 
 
 def check_picture(path) -> None:

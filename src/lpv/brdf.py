@@ -40,17 +40,18 @@ The table (split_sum_table) is the "split-sum" factorisation of the specular int
 with mu = cos_v. We compute A and B by deterministic quadrature (stratified samples of
 the GGX half-vector distribution), so no published fit is involved.
 """
+
 from __future__ import annotations
 
 import functools
 
 import numpy as np
 
-IOR = 1.5            # the dielectric's index of refraction (glTF's F0 = 0.04)
+IOR = 1.5  # the dielectric's index of refraction (glTF's F0 = 0.04)
 F0_DIELECTRIC = ((IOR - 1) / (IOR + 1)) ** 2  # 0.04
-ALPHA_MIN = 2e-3     # GGX alpha floor: a perfect mirror (alpha 0) is a delta lobe
-TABLE_SIZE = 32      # the table's samples of mu = cos_v and of roughness, each from 0 to 1
-SAMPLES = 48         # per axis of the stratified half-vector quadrature (48^2 per entry)
+ALPHA_MIN = 2e-3  # GGX alpha floor: a perfect mirror (alpha 0) is a delta lobe
+TABLE_SIZE = 32  # the table's samples of mu = cos_v and of roughness, each from 0 to 1
+SAMPLES = 48  # per axis of the stratified half-vector quadrature (48^2 per entry)
 INTERNAL_MU_SAMPLES = 64  # R_int's sum over mu, as Mitsuba's (MI_ROUGH_TRANSMITTANCE_RES)
 
 
@@ -80,7 +81,7 @@ def fresnel_dielectric(cos_i, eta):
     """Exact unpolarised Fresnel reflectance at a dielectric interface, light arriving at
     cos_i from the side where the relative index (other side over this) is eta."""
     cos_i = np.clip(np.asarray(cos_i, np.float64), 0.0, 1.0)
-    sin_t2 = (1.0 - cos_i ** 2) / eta ** 2
+    sin_t2 = (1.0 - cos_i**2) / eta**2
     cos_t = np.sqrt(np.clip(1.0 - sin_t2, 0.0, 1.0))
     rs = (cos_i - eta * cos_t) / np.maximum(cos_i + eta * cos_t, 1e-12)
     rp = (eta * cos_i - cos_t) / np.maximum(eta * cos_i + cos_t, 1e-12)
@@ -163,8 +164,10 @@ def split_sum_table() -> np.ndarray:
             fc = (1.0 - vh) ** 5
             out[j, i, 0] = np.mean((1.0 - fc) * w)
             out[j, i, 1] = np.mean(fc * w)
-        internal = [np.mean(fresnel_dielectric(vh, 1.0 / IOR) * w)
-                    for vh, w in (_reflectance_weights(mu, a) for mu in inner_mus)]
+        internal = [
+            np.mean(fresnel_dielectric(vh, 1.0 / IOR) * w)
+            for vh, w in (_reflectance_weights(mu, a) for mu in inner_mus)
+        ]
         e = F0_DIELECTRIC * out[j, :, 0] + out[j, :, 1]
         out[j, :, 2] = 2.0 * np.mean(np.asarray(internal) * inner_mus)  # Mitsuba's sum
         out[j, :, 3] = 2.0 * np.trapezoid(e * mus, mus)
@@ -180,14 +183,15 @@ def table_lookup(mu, roughness) -> np.ndarray:
     x0 = np.minimum(np.floor(x).astype(int), TABLE_SIZE - 2)
     y0 = np.minimum(np.floor(y).astype(int), TABLE_SIZE - 2)
     fx, fy = (x - x0)[..., None], (y - y0)[..., None]
-    return ((1 - fy) * ((1 - fx) * t[y0, x0] + fx * t[y0, x0 + 1])
-            + fy * ((1 - fx) * t[y0 + 1, x0] + fx * t[y0 + 1, x0 + 1]))
+    return (1 - fy) * ((1 - fx) * t[y0, x0] + fx * t[y0, x0 + 1]) + fy * (
+        (1 - fx) * t[y0 + 1, x0] + fx * t[y0 + 1, x0 + 1]
+    )
 
 
 def coat_scale(table_entry) -> np.ndarray:
     """1 / (eta^2 (1 - R_int)): the diffuse base's light, refracted out through the coat,
     with all the light the coat reflects back into it."""
-    return 1.0 / (IOR ** 2 * (1.0 - table_entry[..., 2]))
+    return 1.0 / (IOR**2 * (1.0 - table_entry[..., 2]))
 
 
 def directional_albedo(table_entry, f0):
@@ -205,8 +209,14 @@ def indirect_factors(albedo, roughness, metallic, cos_v) -> tuple[np.ndarray, np
     metallic = np.asarray(metallic, np.float64)[..., None]
     entry = table_lookup(cos_v, roughness)
     t_v = 1.0 - directional_albedo(entry, F0_DIELECTRIC)
-    diffuse = ((1.0 - metallic) * albedo / np.pi * t_v * (1.0 - entry[..., 3:4])
-               * coat_scale(entry)[..., None])
+    diffuse = (
+        (1.0 - metallic)
+        * albedo
+        / np.pi
+        * t_v
+        * (1.0 - entry[..., 3:4])
+        * coat_scale(entry)[..., None]
+    )
     f0 = (1.0 - metallic) * F0_DIELECTRIC + metallic * albedo
     return diffuse, directional_albedo(entry, f0)
 
@@ -227,8 +237,10 @@ def eval_brdf_cos(albedo, roughness, metallic, n, v, l) -> np.ndarray:
     tv = table_lookup(cos_v[..., 0], roughness[..., 0])
     tl = table_lookup(cos_l[..., 0], roughness[..., 0])
     t = lambda e: 1.0 - directional_albedo(e, F0_DIELECTRIC)
-    plastic = (schlick(F0_DIELECTRIC, vh) * spec
-               + albedo / np.pi * t(tv) * t(tl) * coat_scale(tv)[..., None] * cl)
+    plastic = (
+        schlick(F0_DIELECTRIC, vh) * spec
+        + albedo / np.pi * t(tv) * t(tl) * coat_scale(tv)[..., None] * cl
+    )
     metal = schlick(albedo, vh) * spec
     glossy = (1.0 - metallic) * plastic + metallic * metal
     lambert = albedo / np.pi * cl

@@ -33,6 +33,7 @@ Nested cascades so need only NEAR_STEPS steps, and a nested cascade takes in, th
 faces, its parent's light of its first far_from(NEAR_STEPS) steps (the light from outside
 it of the same stretch).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -111,14 +112,15 @@ def coarsest_extent(lo, hi, n: int) -> float:
     spare cells."""
     extent = float(np.max(np.asarray(hi, np.float64) - np.asarray(lo, np.float64)))
     extent = extent if extent > 0.0 else 1.0
-    return 2 ** BEYOND * extent * n / max(n - 2 * SPARE_CELLS, 1)
+    return 2**BEYOND * extent * n / max(n - 2 * SPARE_CELLS, 1)
 
 
 EXTENT_RANGE = (1e-4, 1e4)  # the coarsest cascade's side, in scene sizes
 
 
-def place(lo, hi, camera: Camera, n: int, count: int, extent: float | None = None,
-          snap: bool = True) -> list[Grid]:
+def place(
+    lo, hi, camera: Camera, n: int, count: int, extent: float | None = None, snap: bool = True
+) -> list[Grid]:
     """The grids of `count` cascades (finest first); `count` 0 is one grid fitted to the
     scene's bounds, not following the camera (the single-volume renderer)."""
     lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
@@ -128,9 +130,11 @@ def place(lo, hi, camera: Camera, n: int, count: int, extent: float | None = Non
     scene = float(np.max(hi - lo)) or 1.0
     if not EXTENT_RANGE[0] * scene <= coarsest <= EXTENT_RANGE[1] * scene:
         # Cells far below the scene's float32 precision, or the scene inside one cell.
-        raise InputError(f"cascade extent {coarsest:g} is out of range for a scene "
-                         f"{scene:.3g} across ({EXTENT_RANGE[0]:g} to {EXTENT_RANGE[1]:g} "
-                         f"times its size)")
+        raise InputError(
+            f"cascade extent {coarsest:g} is out of range for a scene "
+            f"{scene:.3g} across ({EXTENT_RANGE[0]:g} to {EXTENT_RANGE[1]:g} "
+            f"times its size)"
+        )
     grids = []
     for i in range(count):
         size = coarsest / 2 ** (count - 1 - i)

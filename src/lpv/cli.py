@@ -1,4 +1,5 @@
 """Command line: parse arguments, call the API, print. No rendering logic here."""
+
 from __future__ import annotations
 
 import argparse
@@ -28,16 +29,30 @@ def _settings(args):
     from .settings import Settings, parse_size
 
     width, height = parse_size(args.size)
-    return Settings(width=width, height=height, grid=args.grid, iterations=args.iterations,
-                    rsm=args.rsm, shadow_map=args.shadow_map, exposure=args.exposure, gi=args.gi,
-                    kernel=args.kernel,
-                    occlusion=not args.no_occlusion, damping=not args.no_damping,
-                    bounces=args.bounces, cascades=args.cascades,
-                    cascade_extent=args.cascade_extent, snap=not args.no_snap,
-                    camera_surfels=not args.no_camera_surfels, glossy=not args.no_glossy,
-                    max_lights=args.max_lights, light_cutoff=args.light_cutoff,
-                    lamp_bounce=not args.inject_lamps, ssaa=args.ssaa,
-                    shadow_cascades=args.shadow_cascades)
+    return Settings(
+        width=width,
+        height=height,
+        grid=args.grid,
+        iterations=args.iterations,
+        rsm=args.rsm,
+        shadow_map=args.shadow_map,
+        exposure=args.exposure,
+        gi=args.gi,
+        kernel=args.kernel,
+        occlusion=not args.no_occlusion,
+        damping=not args.no_damping,
+        bounces=args.bounces,
+        cascades=args.cascades,
+        cascade_extent=args.cascade_extent,
+        snap=not args.no_snap,
+        camera_surfels=not args.no_camera_surfels,
+        glossy=not args.no_glossy,
+        max_lights=args.max_lights,
+        light_cutoff=args.light_cutoff,
+        lamp_bounce=not args.inject_lamps,
+        ssaa=args.ssaa,
+        shadow_cascades=args.shadow_cascades,
+    )
 
 
 def _vector(text: str, flag: str):
@@ -68,10 +83,13 @@ def _load_view(args):
         scene.camera = scene.cameras[args.camera]
     if args.eye is not None or args.target is not None:
         eye = _vector(args.eye, "--eye") if args.eye is not None else scene.camera.position
-        target = _vector(args.target, "--target") if args.target is not None else scene.camera.target
+        target = (
+            _vector(args.target, "--target") if args.target is not None else scene.camera.target
+        )
         try:
-            scene.camera = Camera(position=eye, target=target, up=scene.camera.up,
-                                  fov=scene.camera.fov)
+            scene.camera = Camera(
+                position=eye, target=target, up=scene.camera.up, fov=scene.camera.fov
+            )
         except ValueError as exc:
             raise InputError(str(exc)) from None
     cli_lights.apply(scene, args, lights)
@@ -94,11 +112,17 @@ def _render(args) -> None:
     aov_files.save_picture(out, frame.image, frame.aovs["color"], args.exr_precision)
     if args.aovs:
         aov_files.save(args.aovs, frame.aovs, args.aov_format, args.exr_precision)
-    gi = (f"grid {settings.grid}^3, {_steps_text(settings, len(frame.grids))}"
-          if settings.gi == "lpv" else f"gi {settings.gi}"
-          + (f", {len(frame.grids)} x {settings.grid}^3" if frame.grids else ""))
-    print(f"{scene.name}: {settings.width}x{settings.height}, {gi}, {_exposure_text(frame)}, "
-          f"{frame.timings['frame']:.0f} ms -> {out}" + (f" and AOVs in {args.aovs}" if args.aovs else ""))
+    gi = (
+        f"grid {settings.grid}^3, {_steps_text(settings, len(frame.grids))}"
+        if settings.gi == "lpv"
+        else f"gi {settings.gi}"
+        + (f", {len(frame.grids)} x {settings.grid}^3" if frame.grids else "")
+    )
+    print(
+        f"{scene.name}: {settings.width}x{settings.height}, {gi}, {_exposure_text(frame)}, "
+        f"{frame.timings['frame']:.0f} ms -> {out}"
+        + (f" and AOVs in {args.aovs}" if args.aovs else "")
+    )
 
 
 def _exposure_text(frame) -> str:
@@ -141,9 +165,11 @@ def _render_animation(args) -> None:
     settings = _settings(args)
     scene = _load_view(args)
     report = render_sequence(Renderer(settings), scene, args.frames, args.fps, out, args.aovs)
-    print(f"{scene.name}: {report['frames']} frames at {settings.width}x{settings.height}, "
-          f"{args.fps:g} fps, median {report['median_ms']:.0f} ms a frame -> {out}"
-          + (f" and per-frame AOVs in {args.aovs}/NNNN" if args.aovs else ""))
+    print(
+        f"{scene.name}: {report['frames']} frames at {settings.width}x{settings.height}, "
+        f"{args.fps:g} fps, median {report['median_ms']:.0f} ms a frame -> {out}"
+        + (f" and per-frame AOVs in {args.aovs}/NNNN" if args.aovs else "")
+    )
 
 
 def _bench(args) -> None:
@@ -157,9 +183,11 @@ def _bench(args) -> None:
         from .stability import run_stability
 
         report = run_stability(scene, settings, frames=max(args.frames, 2))
-        print(f"{scene.name} {settings.width}x{settings.height}: mean |change| / mean of the "
-              f"indirect image per frame, camera moving {report['direction']} {report['step_cells']} "
-              f"finest cell a frame:")
+        print(
+            f"{scene.name} {settings.width}x{settings.height}: mean |change| / mean of the "
+            f"indirect image per frame, camera moving {report['direction']} {report['step_cells']} "
+            f"finest cell a frame:"
+        )
         for key in ("snapped", "unsnapped", "snapped_rsm_surfels", "unsnapped_rsm_surfels"):
             print(f"  {key:<22} {report[key]:.4f}")
         if args.json:
@@ -167,10 +195,12 @@ def _bench(args) -> None:
         return
     report = run_bench(scene, settings, args.frames)
     width = max(len(k) for k in report["median_ms"])
-    print(f"{scene.name} {settings.width}x{settings.height} grid {settings.grid}^3 "
-          f"{_steps_text(settings, report['settings']['cascades'])}, rsm {settings.rsm}^2, "
-          f"{args.frames} frames, "
-          f"{report['renderer']} ({report['timing_method']}); median ms:")
+    print(
+        f"{scene.name} {settings.width}x{settings.height} grid {settings.grid}^3 "
+        f"{_steps_text(settings, report['settings']['cascades'])}, rsm {settings.rsm}^2, "
+        f"{args.frames} frames, "
+        f"{report['renderer']} ({report['timing_method']}); median ms:"
+    )
     for name, ms in report["median_ms"].items():
         print(f"  {name:<{width}}  {ms:8.2f}")
     if args.json:
@@ -193,12 +223,14 @@ def _reference(args) -> None:
 
     width, height = parse_size(args.size)
     if args.spp < 2 or args.spp % 2 or args.bounces < 0:
-        raise InputError("--spp must be even and at least 2 (two halves of spp/2) and "
-                         "--bounces at least 0")
+        raise InputError(
+            "--spp must be even and at least 2 (two halves of spp/2) and --bounces at least 0"
+        )
     aov_files.check_picture(args.output)
     scene = _load_view(args)
-    pair = reference_halves(scene, scene.camera, width, height, args.spp, bounces=args.bounces,
-                            seed=args.seed)
+    pair = reference_halves(
+        scene, scene.camera, width, height, args.spp, bounces=args.bounces, seed=args.seed
+    )
     # The mean under the AOV names `lpv render` writes; the independent halves in a/ and b/.
     aov_files.save(args.aovs, pair.mean, args.aov_format, args.exr_precision)
     for half, aovs in (("a", pair.a), ("b", pair.b)):
@@ -207,8 +239,10 @@ def _reference(args) -> None:
         color = pair.mean["color"]
         exposure = scene.exposure if scene.exposure is not None else auto_exposure(color)
         aov_files.save_picture(args.output, tonemap(color, exposure), color, args.exr_precision)
-    print(f"{scene.name}: Mitsuba {width}x{height}, {args.spp} spp (two halves), "
-          f"{args.bounces} bounce(s) -> AOVs in {args.aovs} (halves in {args.aovs}/a, /b)")
+    print(
+        f"{scene.name}: Mitsuba {width}x{height}, {args.spp} spp (two halves), "
+        f"{args.bounces} bounce(s) -> AOVs in {args.aovs} (halves in {args.aovs}/a, /b)"
+    )
 
 
 def _compare(args) -> None:
@@ -224,8 +258,9 @@ def _compare(args) -> None:
     settings = _settings(args)
     scene = _load_view(args)
     reference = _saved_reference(args.reference, settings) if args.reference else None
-    report, images = run_compare(scene, settings, args.spp, bounces=settings.bounces,
-                                 seed=args.seed, reference=reference)
+    report, images = run_compare(
+        scene, settings, args.spp, bounces=settings.bounces, seed=args.seed, reference=reference
+    )
     if args.aovs:
         for name, aovs in images.items():
             aov_files.save(Path(args.aovs) / name, aovs, args.aov_format, args.exr_precision)
@@ -247,15 +282,19 @@ def _saved_reference(path, settings):
     for half in ("a", "b"):
         folder = Path(path) / half
         if not folder.is_dir():
-            raise InputError(f"--reference {path} has no {half}/: give a folder that "
-                             f"`lpv reference` wrote (its two halves measure its noise)")
+            raise InputError(
+                f"--reference {path} has no {half}/: give a folder that "
+                f"`lpv reference` wrote (its two halves measure its noise)"
+            )
         aovs = aov_files.load(folder)
         missing = [n for n in REFERENCE_AOVS if n not in aovs]
         if missing:
             raise InputError(f"--reference {folder} lacks the AOVs {', '.join(missing)}")
         if {a.shape for a in aovs.values()} != {(settings.height, settings.width, 3)}:
-            raise InputError(f"--reference {path} is not {settings.width}x{settings.height} "
-                             f"(give the --size it was rendered at)")
+            raise InputError(
+                f"--reference {path} is not {settings.width}x{settings.height} "
+                f"(give the --size it was rendered at)"
+            )
         halves.append({n: aovs[n] for n in REFERENCE_AOVS})
     return ReferencePair(*halves, spp=0)
 
@@ -264,19 +303,29 @@ def _sweep(args) -> None:
     from .sweep import run_sweep
 
     try:
-        result = run_sweep(args.spec, args.out, address=args.address, num_cpus=args.num_cpus,
-                           workers=args.workers, cpus_per_worker=args.cpus_per_worker,
-                           memory_gb=args.memory)
+        result = run_sweep(
+            args.spec,
+            args.out,
+            address=args.address,
+            num_cpus=args.num_cpus,
+            workers=args.workers,
+            cpus_per_worker=args.cpus_per_worker,
+            memory_gb=args.memory,
+        )
     except KeyboardInterrupt:  # before any job ran (while the jobs were keyed)
         print("interrupted: no job was started", file=sys.stderr)
         raise SystemExit(130) from None
     for record in result["failed"]:
-        view = " ".join([Path(record["scene"]).name]
-                        + ([record["camera"]] if record["camera"] != "default" else [])
-                        + ([f"frame {record['frame']}"] if record["frame"] is not None else []))
+        view = " ".join(
+            [Path(record["scene"]).name]
+            + ([record["camera"]] if record["camera"] != "default" else [])
+            + ([f"frame {record['frame']}"] if record["frame"] is not None else [])
+        )
         print(f"failed: {view} ({record['label']}): {record['error']}", file=sys.stderr)
-    print(f"{result['jobs']} jobs: {result['ran']} run, {result['skipped']} already done, "
-          f"{len(result['failed'])} failed, {result['wall_s']:.1f} s -> {args.out}/summary.md")
+    print(
+        f"{result['jobs']} jobs: {result['ran']} run, {result['skipped']} already done, "
+        f"{len(result['failed'])} failed, {result['wall_s']:.1f} s -> {args.out}/summary.md"
+    )
     if result["interrupted"]:
         print("interrupted: what finished is kept; run again to go on", file=sys.stderr)
         raise SystemExit(130)
@@ -302,13 +351,22 @@ def _view(args) -> None:
         raise InputError("lpv view does not supersample: --ssaa is for render, bench and compare")
     settings = _settings(args)
     scene = _load_view(args)
-    script = Script(args.frames, args.orbit_light, args.orbit_camera, args.light_elevation,
-                    args.screenshot, args.aovs)
-    viewer = run_view(scene, settings, args.backend, not args.no_vsync, args.view,
-                      args.animate, script)
+    script = Script(
+        args.frames,
+        args.orbit_light,
+        args.orbit_camera,
+        args.light_elevation,
+        args.screenshot,
+        args.aovs,
+    )
+    viewer = run_view(
+        scene, settings, args.backend, not args.no_vsync, args.view, args.animate, script
+    )
     if args.frames is not None:
-        print(f"{scene.name}: {viewer.frames} frames at {settings.width}x{settings.height}, "
-              f"{viewer.mean_fps:.1f} fps" + (f" -> {args.screenshot}" if args.screenshot else ""))
+        print(
+            f"{scene.name}: {viewer.frames} frames at {settings.width}x{settings.height}, "
+            f"{viewer.mean_fps:.1f} fps" + (f" -> {args.screenshot}" if args.screenshot else "")
+        )
 
 
 def _info(args) -> None:
@@ -324,62 +382,118 @@ def _scenes(args) -> None:
     from .scene import BUILTIN
 
     for name, make in sorted(BUILTIN.items()):
-        line = (make.__doc__ or '').strip().splitlines()[0]
+        line = (make.__doc__ or "").strip().splitlines()[0]
         presets = sorted(make().cameras)
         print(f"{name:10s} {line}" + (f" Cameras: {', '.join(presets)}." if presets else ""))
 
 
 def _common(p, size_default="640x360"):
-    p.add_argument("scene", nargs="?", default=DEFAULT_SCENE,
-                   help="built-in scene name (see `lpv scenes`) or .obj/.gltf/.glb file")
+    p.add_argument(
+        "scene",
+        nargs="?",
+        default=DEFAULT_SCENE,
+        help="built-in scene name (see `lpv scenes`) or .obj/.gltf/.glb file",
+    )
     p.add_argument("--size", default=size_default, help="WIDTHxHEIGHT (default %(default)s)")
     p.add_argument("--grid", type=int, default=32, help="cells per side of the volume (32)")
-    p.add_argument("--iterations", type=int, default=None,
-                   help="propagation steps (default: the grid size)")
+    p.add_argument(
+        "--iterations", type=int, default=None, help="propagation steps (default: the grid size)"
+    )
     p.add_argument("--rsm", type=int, default=256, help="RSM side in texels (256)")
     p.add_argument("--shadow-map", type=int, default=1024, help="shadow map side (1024)")
-    p.add_argument("--shadow-cascades", type=int, default=SHADOW_CASCADES,
-                   help="shadow maps of shadow-map^2 per sun, fitted to the view; 0: one "
-                        "over the whole scene (%(default)s)")
+    p.add_argument(
+        "--shadow-cascades",
+        type=int,
+        default=SHADOW_CASCADES,
+        help="shadow maps of shadow-map^2 per sun, fitted to the view; 0: one "
+        "over the whole scene (%(default)s)",
+    )
     p.add_argument("--exposure", type=float, default=None, help="tone-mapping exposure")
-    p.add_argument("--gi", default="lpv", help="indirect light: lpv (default, propagated), "
-                                               "gathered (cells gather from the VPLs), "
-                                               "rsm-gather (per pixel, slow), none")
-    p.add_argument("--kernel", default="beam",
-                   help="propagation kernel: beam (default) or paper (cosine lobe about each "
-                        "face's normal, as the I3D paper)")
-    p.add_argument("--no-occlusion", action="store_true",
-                   help="propagate through free space (no geometry volume)")
-    p.add_argument("--no-damping", action="store_true",
-                   help="no damping of light from behind in the lookup")
-    p.add_argument("--bounces", type=int, default=1,
-                   help="indirect bounces: 1 (default) or more (reflects occluded light, "
-                        "bounce by bounce; compare: also the reference's)")
-    p.add_argument("--cascades", type=int, default=None,
-                   help="nested camera-centred volumes (default: 4 with the camera inside the "
-                        "scene's bounds, else 2); 0: one volume fitted to the scene")
-    p.add_argument("--cascade-extent", type=float, default=None,
-                   help="side of the coarsest cascade [scene units] (default: twice the scene)")
-    p.add_argument("--no-glossy", action="store_true",
-                   help="no glossy reflections from the volume (glossy materials keep their "
-                        "diffuse indirect light and their direct highlights)")
-    p.add_argument("--no-camera-surfels", action="store_true",
-                   help="build the geometry volume from the RSMs alone, not the camera's view")
-    p.add_argument("--max-lights", type=int, default=4096,
-                   help="most unshadowed point lights per frame, brightest first (4096)")
-    p.add_argument("--light-cutoff", type=float, default=1e-3,
-                   help="displayed value below which an unshadowed point light's direct light "
-                        "is cut off (1e-3); 0: unbounded 1/d^2, as a path tracer")
-    p.add_argument("--inject-lamps", action="store_true",
-                   help="inject the unshadowed lamps themselves into the volume (the slides' "
-                        "massive lighting; their light then also counts as indirect), not their "
-                        "first bounce off the visible surfaces")
-    p.add_argument("--ssaa", type=int, default=1, metavar="N",
-                   help="supersample: render at N x N the size and box-filter every AOV down (1)")
+    p.add_argument(
+        "--gi",
+        default="lpv",
+        help="indirect light: lpv (default, propagated), "
+        "gathered (cells gather from the VPLs), "
+        "rsm-gather (per pixel, slow), none",
+    )
+    p.add_argument(
+        "--kernel",
+        default="beam",
+        help="propagation kernel: beam (default) or paper (cosine lobe about each "
+        "face's normal, as the I3D paper)",
+    )
+    p.add_argument(
+        "--no-occlusion",
+        action="store_true",
+        help="propagate through free space (no geometry volume)",
+    )
+    p.add_argument(
+        "--no-damping", action="store_true", help="no damping of light from behind in the lookup"
+    )
+    p.add_argument(
+        "--bounces",
+        type=int,
+        default=1,
+        help="indirect bounces: 1 (default) or more (reflects occluded light, "
+        "bounce by bounce; compare: also the reference's)",
+    )
+    p.add_argument(
+        "--cascades",
+        type=int,
+        default=None,
+        help="nested camera-centred volumes (default: 4 with the camera inside the "
+        "scene's bounds, else 2); 0: one volume fitted to the scene",
+    )
+    p.add_argument(
+        "--cascade-extent",
+        type=float,
+        default=None,
+        help="side of the coarsest cascade [scene units] (default: twice the scene)",
+    )
+    p.add_argument(
+        "--no-glossy",
+        action="store_true",
+        help="no glossy reflections from the volume (glossy materials keep their "
+        "diffuse indirect light and their direct highlights)",
+    )
+    p.add_argument(
+        "--no-camera-surfels",
+        action="store_true",
+        help="build the geometry volume from the RSMs alone, not the camera's view",
+    )
+    p.add_argument(
+        "--max-lights",
+        type=int,
+        default=4096,
+        help="most unshadowed point lights per frame, brightest first (4096)",
+    )
+    p.add_argument(
+        "--light-cutoff",
+        type=float,
+        default=1e-3,
+        help="displayed value below which an unshadowed point light's direct light "
+        "is cut off (1e-3); 0: unbounded 1/d^2, as a path tracer",
+    )
+    p.add_argument(
+        "--inject-lamps",
+        action="store_true",
+        help="inject the unshadowed lamps themselves into the volume (the slides' "
+        "massive lighting; their light then also counts as indirect), not their "
+        "first bounce off the visible surfaces",
+    )
+    p.add_argument(
+        "--ssaa",
+        type=int,
+        default=1,
+        metavar="N",
+        help="supersample: render at N x N the size and box-filter every AOV down (1)",
+    )
     _view_arguments(p)
-    p.add_argument("--no-snap", action="store_true",
-                   help="let the cascades move by fractions of a cell (shows the flicker "
-                        "snapping prevents)")
+    p.add_argument(
+        "--no-snap",
+        action="store_true",
+        help="let the cascades move by fractions of a cell (shows the flicker snapping prevents)",
+    )
 
 
 def _view_arguments(p) -> None:
@@ -395,11 +509,17 @@ def _view_arguments(p) -> None:
 
 def _file_arguments(p) -> None:
     """--lenient, --allow-outside-paths (how scene files are read)."""
-    p.add_argument("--lenient", action="store_true",
-                   help="a scene's texture that cannot be decoded is left out with a warning "
-                        "(default: an error)")
-    p.add_argument("--allow-outside-paths", action="store_true",
-                   help="let a scene file refer to files outside its folder (default: refused)")
+    p.add_argument(
+        "--lenient",
+        action="store_true",
+        help="a scene's texture that cannot be decoded is left out with a warning "
+        "(default: an error)",
+    )
+    p.add_argument(
+        "--allow-outside-paths",
+        action="store_true",
+        help="let a scene file refer to files outside its folder (default: refused)",
+    )
 
 
 def _aov_arguments(p) -> None:
@@ -414,96 +534,174 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     r = sub.add_parser("render", help="render a scene to PNG (and linear AOVs)")
     _common(r)
-    r.add_argument("-o", "--output", default=None,
-                   help="PNG file (default out.png) or EXR (linear colour); with --frames: "
-                        ".mp4, .gif or numbered PNGs "
-                        "such as frames/%%04d.png (default anim.mp4)")
-    r.add_argument("--aovs", default=None, help="directory for color/direct/indirect/albedo/normal "
-                                                ".npy (or aovs.exr); with --frames, one folder "
-                                                "per frame in it")
+    r.add_argument(
+        "-o",
+        "--output",
+        default=None,
+        help="PNG file (default out.png) or EXR (linear colour); with --frames: "
+        ".mp4, .gif or numbered PNGs "
+        "such as frames/%%04d.png (default anim.mp4)",
+    )
+    r.add_argument(
+        "--aovs",
+        default=None,
+        help="directory for color/direct/indirect/albedo/normal "
+        ".npy (or aovs.exr); with --frames, one folder "
+        "per frame in it",
+    )
     _aov_arguments(r)
-    r.add_argument("--frames", type=int, default=None,
-                   help="with --animate: render N frames of the scene's animation")
-    r.add_argument("--animate", action="store_true",
-                   help="play the scene's animation (cornell: the tall box slides)")
-    r.add_argument("--fps", type=float, default=24.0,
-                   help="animation frames per second of scene time and of the movie (24)")
+    r.add_argument(
+        "--frames",
+        type=int,
+        default=None,
+        help="with --animate: render N frames of the scene's animation",
+    )
+    r.add_argument(
+        "--animate",
+        action="store_true",
+        help="play the scene's animation (cornell: the tall box slides)",
+    )
+    r.add_argument(
+        "--fps",
+        type=float,
+        default=24.0,
+        help="animation frames per second of scene time and of the movie (24)",
+    )
     r.set_defaults(run=_render)
     b = sub.add_parser("bench", help="median per-pass and frame times")
     _common(b)
     b.add_argument("--frames", type=int, default=10, help="timed frames (default %(default)s)")
     b.add_argument("--json", default=None, help="write the report as JSON")
-    b.add_argument("--stability", action="store_true",
-                   help="frame-to-frame change of the indirect light on a sub-cell camera "
-                        "path, snapped vs unsnapped cascades (lpv.stability)")
+    b.add_argument(
+        "--stability",
+        action="store_true",
+        help="frame-to-frame change of the indirect light on a sub-cell camera "
+        "path, snapped vs unsnapped cascades (lpv.stability)",
+    )
     b.set_defaults(run=_bench)
     ref = sub.add_parser("reference", help="path-trace the scene with Mitsuba 3 (same AOVs)")
     ref.add_argument("scene", nargs="?", default=DEFAULT_SCENE)
     ref.add_argument("--size", default="256x256", help="WIDTHxHEIGHT (default %(default)s)")
-    ref.add_argument("--spp", type=int, default=256,
-                     help="samples per pixel, even: two independent halves (%(default)s)")
+    ref.add_argument(
+        "--spp",
+        type=int,
+        default=256,
+        help="samples per pixel, even: two independent halves (%(default)s)",
+    )
     ref.add_argument("--bounces", type=int, default=1, help="indirect bounces (%(default)s)")
     ref.add_argument("--seed", type=int, default=0)
-    ref.add_argument("--aovs", required=True,
-                     help="directory for the AOVs (.npy or aovs.exr: the mean; the halves in "
-                          "a/ and b/)")
-    ref.add_argument("-o", "--output", default=None,
-                     help="also a tone-mapped PNG, or an EXR of the linear colour")
+    ref.add_argument(
+        "--aovs",
+        required=True,
+        help="directory for the AOVs (.npy or aovs.exr: the mean; the halves in a/ and b/)",
+    )
+    ref.add_argument(
+        "-o",
+        "--output",
+        default=None,
+        help="also a tone-mapped PNG, or an EXR of the linear colour",
+    )
     _aov_arguments(ref)
     _view_arguments(ref)
     ref.set_defaults(run=_reference)
     c = sub.add_parser("compare", help="LPV against the Mitsuba reference, with metrics")
     _common(c, size_default="256x256")
-    c.add_argument("--spp", type=int, default=256,
-                   help="reference samples per pixel, even: two halves (%(default)s)")
+    c.add_argument(
+        "--spp",
+        type=int,
+        default=256,
+        help="reference samples per pixel, even: two halves (%(default)s)",
+    )
     c.add_argument("--seed", type=int, default=0)
     c.add_argument("--json", default=None, help="write the report as JSON")
     c.add_argument("--figure", default=None, help="write the comparison figure (PNG)")
-    c.add_argument("--reference", default=None,
-                   help="compare with the reference `lpv reference --aovs DIR` saved (DIR, with "
-                        "its halves in a/ and b/) instead of rendering it (the scene, view and "
-                        "--size must be the same)")
-    c.add_argument("--aovs", default=None,
-                   help="directory: each method's AOVs in a folder of its own")
+    c.add_argument(
+        "--reference",
+        default=None,
+        help="compare with the reference `lpv reference --aovs DIR` saved (DIR, with "
+        "its halves in a/ and b/) instead of rendering it (the scene, view and "
+        "--size must be the same)",
+    )
+    c.add_argument(
+        "--aovs", default=None, help="directory: each method's AOVs in a folder of its own"
+    )
     _aov_arguments(c)
     c.set_defaults(run=_compare)
     v = sub.add_parser("view", help="interactive window (F1: keys); scripted with --frames")
     _common(v, size_default="960x540")
     v.add_argument("--backend", default="glfw", help="glfw (default), pyglet or headless (EGL)")
     v.add_argument("--no-vsync", action="store_true", help="do not wait for the display")
-    v.add_argument("--view", default="final", help="view mode to start in (final, direct, "
-                                                   "indirect, albedo, normal, rsm-*, *-slice, vpls)")
-    v.add_argument("--animate", action="store_true",
-                   help="start animated: the scene's own animation where it has one (cornell's "
-                        "sliding box), else a box circling through it")
+    v.add_argument(
+        "--view",
+        default="final",
+        help="view mode to start in (final, direct, "
+        "indirect, albedo, normal, rsm-*, *-slice, vpls)",
+    )
+    v.add_argument(
+        "--animate",
+        action="store_true",
+        help="start animated: the scene's own animation where it has one (cornell's "
+        "sliding box), else a box circling through it",
+    )
     v.add_argument("--frames", type=int, default=None, help="exit after N frames")
     v.add_argument("--screenshot", default=None, help="PNG of the last frame's view")
     v.add_argument("--aovs", default=None, help="with --screenshot: the last frame's AOVs (.npy)")
-    v.add_argument("--orbit-light", type=float, default=0.0, metavar="DEG",
-                   help="turn the light's azimuth by DEG per frame")
-    v.add_argument("--light-elevation", type=float, default=None, metavar="DEG",
-                   help="start with the light's direction DEG above the horizon (the cornell "
-                        "spot points straight down, -90: try -55 with --orbit-light)")
-    v.add_argument("--orbit-camera", type=float, default=0.0, metavar="DEG",
-                   help="orbit the camera about the scene's vertical axis by DEG per frame")
+    v.add_argument(
+        "--orbit-light",
+        type=float,
+        default=0.0,
+        metavar="DEG",
+        help="turn the light's azimuth by DEG per frame",
+    )
+    v.add_argument(
+        "--light-elevation",
+        type=float,
+        default=None,
+        metavar="DEG",
+        help="start with the light's direction DEG above the horizon (the cornell "
+        "spot points straight down, -90: try -55 with --orbit-light)",
+    )
+    v.add_argument(
+        "--orbit-camera",
+        type=float,
+        default=0.0,
+        metavar="DEG",
+        help="orbit the camera about the scene's vertical axis by DEG per frame",
+    )
     v.set_defaults(run=_view)
     i = sub.add_parser("info", help="list a scene's meshes, materials, lights, cameras, bounds")
     i.add_argument("scene", help="built-in scene name or .obj/.gltf/.glb file")
     i.set_defaults(run=_info)
     w = sub.add_parser("sweep", help="render a TOML spec's scenes x settings on Ray, resumable")
     w.add_argument("spec", help="sweep spec (.toml, see lpv/sweep/spec.py)")
-    w.add_argument("--out", default="out/sweep", help="results folder, seen by every worker "
-                                                  "(default %(default)s)")
-    w.add_argument("--address", default=None, help="Ray cluster to join (default: $RAY_ADDRESS, "
-                                                   "else a local runtime)")
-    w.add_argument("--num-cpus", type=int, default=None, help="CPUs of the local runtime "
-                                                             "(default: all)")
-    w.add_argument("--workers", type=int, default=None,
-                   help="render actors, at most what the cluster can place (default: one "
-                        "per GPU, else per --cpus-per-worker CPUs)")
+    w.add_argument(
+        "--out",
+        default="out/sweep",
+        help="results folder, seen by every worker (default %(default)s)",
+    )
+    w.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster to join (default: $RAY_ADDRESS, else a local runtime)",
+    )
+    w.add_argument(
+        "--num-cpus", type=int, default=None, help="CPUs of the local runtime (default: all)"
+    )
+    w.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="render actors, at most what the cluster can place (default: one "
+        "per GPU, else per --cpus-per-worker CPUs)",
+    )
     w.add_argument("--cpus-per-worker", type=int, default=1, help="CPUs each actor claims (1)")
-    w.add_argument("--memory", type=float, default=None, metavar="GIB",
-                   help="memory each actor and reference task claims from Ray")
+    w.add_argument(
+        "--memory",
+        type=float,
+        default=None,
+        metavar="GIB",
+        help="memory each actor and reference task claims from Ray",
+    )
     w.set_defaults(run=_sweep, staged=False)
     s = sub.add_parser("scenes", help="list the built-in scenes")
     s.set_defaults(run=_scenes)

@@ -14,6 +14,7 @@
 They add to the scene's lights; --no-file-lights drops the scene's own first. A scene left
 with no light and no emissive surface gets scene/first_view's light.
 """
+
 from __future__ import annotations
 
 import math
@@ -28,17 +29,34 @@ DEFAULT_CUTOFF = 30.0
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--sun", action="append", default=[], metavar="AZIMUTH,ELEVATION[,IRRADIANCE]",
-                   help="add a sun: compass azimuth (0: from -z, 90: from +x) and elevation in "
-                        "degrees, irradiance W/m^2 (3); repeatable")
-    p.add_argument("--light", action="append", default=[], metavar="SPEC",
-                   help="add a light: point:X,Y,Z:INTENSITY or "
-                        "spot:X,Y,Z:TX,TY,TZ:INTENSITY[:CUTOFF[,BEAM]] (W/sr, degrees); "
-                        "repeatable")
-    p.add_argument("--no-file-lights", action="store_true",
-                   help="drop the scene's own lights (keep --sun/--light ones)")
-    p.add_argument("--fov", type=float, default=None,
-                   help="vertical field of view in degrees (default: the camera's)")
+    p.add_argument(
+        "--sun",
+        action="append",
+        default=[],
+        metavar="AZIMUTH,ELEVATION[,IRRADIANCE]",
+        help="add a sun: compass azimuth (0: from -z, 90: from +x) and elevation in "
+        "degrees, irradiance W/m^2 (3); repeatable",
+    )
+    p.add_argument(
+        "--light",
+        action="append",
+        default=[],
+        metavar="SPEC",
+        help="add a light: point:X,Y,Z:INTENSITY or "
+        "spot:X,Y,Z:TX,TY,TZ:INTENSITY[:CUTOFF[,BEAM]] (W/sr, degrees); "
+        "repeatable",
+    )
+    p.add_argument(
+        "--no-file-lights",
+        action="store_true",
+        help="drop the scene's own lights (keep --sun/--light ones)",
+    )
+    p.add_argument(
+        "--fov",
+        type=float,
+        default=None,
+        help="vertical field of view in degrees (default: the camera's)",
+    )
 
 
 def _numbers(text: str, what: str, counts: tuple) -> list[float]:
@@ -67,10 +85,12 @@ def parse_sun(text: str) -> DirectionalLight:
         raise InputError(f"--sun {text!r}: elevation must be in (0, 90] degrees")
     if irradiance < 0:
         raise InputError(f"--sun {text!r}: irradiance must not be negative")
-    towards_sun = (math.sin(azimuth) * math.cos(elevation), math.sin(elevation),
-                   -math.cos(azimuth) * math.cos(elevation))
-    return DirectionalLight(direction=tuple(-v for v in towards_sun),
-                            irradiance=(irradiance,) * 3)
+    towards_sun = (
+        math.sin(azimuth) * math.cos(elevation),
+        math.sin(elevation),
+        -math.cos(azimuth) * math.cos(elevation),
+    )
+    return DirectionalLight(direction=tuple(-v for v in towards_sun), irradiance=(irradiance,) * 3)
 
 
 def parse_light(text: str):
@@ -83,27 +103,35 @@ def parse_light(text: str):
         return PointLight(position=position, intensity=_intensity(parts[1], "--light point"))
     if kind == "spot":
         if len(parts) not in (3, 4):
-            raise InputError(f"--light {text!r} is not "
-                             f"spot:X,Y,Z:TX,TY,TZ:INTENSITY[:CUTOFF[,BEAM]]")
+            raise InputError(
+                f"--light {text!r} is not spot:X,Y,Z:TX,TY,TZ:INTENSITY[:CUTOFF[,BEAM]]"
+            )
         position = np.array(_numbers(parts[0], "--light spot position", (3,)))
         target = np.array(_numbers(parts[1], "--light spot target", (3,)))
         intensity = _intensity(parts[2], "--light spot")
-        cone = ([DEFAULT_CUTOFF] if len(parts) == 3
-                else _numbers(parts[3], "--light spot cone", (1, 2)))
+        cone = (
+            [DEFAULT_CUTOFF] if len(parts) == 3 else _numbers(parts[3], "--light spot cone", (1, 2))
+        )
         if np.allclose(position, target):
             raise InputError(f"--light {text!r}: the spot's target is its position")
         beam = cone[1] if len(cone) == 2 else 0.75 * cone[0]
         if not (0 < cone[0] < 90 and 0 <= beam <= cone[0]):
             raise InputError(f"--light {text!r}: needs 0 < CUTOFF < 90 and 0 <= BEAM <= CUTOFF")
-        return SpotLight(position=position, direction=target - position, intensity=intensity,
-                         cutoff_angle=cone[0], beam_width=beam)
+        return SpotLight(
+            position=position,
+            direction=target - position,
+            intensity=intensity,
+            cutoff_angle=cone[0],
+            beam_width=beam,
+        )
     raise InputError(f"--light {text!r}: the kind must be point or spot (point:..., spot:...)")
 
 
 def parsed(args) -> list:
     """The --sun and --light lights (parsed before anything is loaded or rendered)."""
-    return ([parse_sun(t) for t in getattr(args, "sun", None) or []]
-            + [parse_light(t) for t in getattr(args, "light", None) or []])
+    return [parse_sun(t) for t in getattr(args, "sun", None) or []] + [
+        parse_light(t) for t in getattr(args, "light", None) or []
+    ]
 
 
 def apply(scene, args, lights: list) -> None:

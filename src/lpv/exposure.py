@@ -9,6 +9,7 @@ curve of the tone mapper (gpu/shaders/tonemap_curve.glsl) shows at about 90% of 
 sRGB. The histogram is built on the GPU (gpu/passes/exposure.py) with BINS bins of log2
 luminance; `histogram` builds the same from an image in memory (the Mitsuba reference).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -16,9 +17,9 @@ import numpy as np
 PERCENTILE = 0.9
 KEY = 0.6
 LOG_MIN, LOG_MAX = -24.0, 16.0  # log2 luminance range of the bins [log2 W/(m^2 sr)]
-BINS = 160                      # a quarter stop per bin
+BINS = 160  # a quarter stop per bin
 SHADER_DEFINES = {"BINS": BINS, "LOG_MIN": f"{LOG_MIN:.1f}", "LOG_MAX": f"{LOG_MAX:.1f}"}
-FALLBACK = 1.0                  # for a frame with no lit surface at all
+FALLBACK = 1.0  # for a frame with no lit surface at all
 
 
 def luminance(color: np.ndarray) -> np.ndarray:
@@ -45,7 +46,7 @@ def percentile_luminance(counts: np.ndarray, q: float = PERCENTILE) -> float | N
     below = cumulative[b] - counts[b]
     inside = (q * total - below) / counts[b] if counts[b] > 0 else 0.5
     log_y = LOG_MIN + (b + inside) * (LOG_MAX - LOG_MIN) / BINS
-    return float(2.0 ** log_y)
+    return float(2.0**log_y)
 
 
 def from_histogram(counts: np.ndarray) -> float:

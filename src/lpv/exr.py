@@ -1,6 +1,7 @@
 """OpenEXR files through the OpenEXR package: linear colour (R, G, B) and multi-layer AOV
 files (channels NAME.R, NAME.G, NAME.B per AOV, as Nuke, Blender and oiiotool read layers),
 in half or full float, ZIP-compressed. Written to a temporary name and renamed."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -60,5 +61,8 @@ def read(path: str | Path) -> dict:
     for name, pixels in channels.items():
         layer, _, channel = name.rpartition(".")
         layers.setdefault(layer or "color", {})[channel] = pixels
-    return {name: np.stack([c[k] for k in "RGB"], axis=2).astype(np.float32)
-            for name, c in layers.items() if all(k in c for k in "RGB")}
+    return {
+        name: np.stack([c[k] for k in "RGB"], axis=2).astype(np.float32)
+        for name, c in layers.items()
+        if all(k in c for k in "RGB")
+    }

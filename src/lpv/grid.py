@@ -1,4 +1,5 @@
 """Placement of a light propagation volume in the world."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -10,12 +11,13 @@ import numpy as np
 class Grid:
     """An n^3 grid of cubic cells of side `cell_size`; cell (i, j, k) spans
     origin + [i, i+1) x [j, j+1) x [k, k+1) cells, its centre at origin + (ijk + 0.5) h."""
+
     origin: tuple
     cell_size: float
     n: int
 
     @classmethod
-    def fit(cls, lo, hi, n: int) -> "Grid":
+    def fit(cls, lo, hi, n: int) -> Grid:
         """Cubic grid around the box [lo, hi] with one spare cell on each side, so that VPLs
         offset by half a cell along their normal still land inside."""
         lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)

@@ -9,7 +9,8 @@ Range (the culling radius of the tiled direct pass). Mitsuba's point light reach
 distance with 1/d^2; ours stops at the distance beyond which its light cannot show in the
 picture: where a white surface facing it would get a displayed (exposure-scaled, linear)
 value below CUTOFF_DISPLAY,
-    exposure * (1 / pi) * I_max / d^2 < CUTOFF_DISPLAY  <=>  d > sqrt(exposure I_max / (pi CUTOFF_DISPLAY)),
+    exposure * (1 / pi) * I_max / d^2 < CUTOFF_DISPLAY
+    <=>  d > sqrt(exposure I_max / (pi CUTOFF_DISPLAY)),
 I_max the largest channel (Settings.light_cutoff is CUTOFF_DISPLAY; 0 means no cut-off).
 The bias against the unbounded 1/d^2 is a loss: each lamp beyond its range leaves out less
 than CUTOFF_DISPLAY / exposure of radiance at a point, but these tails add up over many
@@ -18,6 +19,7 @@ lamps (1/d^2 summed over lamps spread on a plane grows like the log of the dista
 unbounded on the frame's G-buffer: 544 lamps -9.6% at 64x64, -12.9% at 96x54; 1000 lamps
 -7.8% at 160x90), and a 10x coarser one (1e-2) 46% (benchmarks/README.md).
 """
+
 from __future__ import annotations
 
 import math
@@ -43,7 +45,9 @@ def split(scene: Scene) -> tuple[Scene, list]:
     lamps = [light for light in scene.lights if is_unshadowed(light)]
     if not lamps:
         return scene, []
-    return replace(scene, lights=[light for light in scene.lights if not is_unshadowed(light)]), lamps
+    return replace(
+        scene, lights=[light for light in scene.lights if not is_unshadowed(light)]
+    ), lamps
 
 
 @dataclass
@@ -53,6 +57,7 @@ class LampSet:
     PointLight, intensity I in every direction), else the unit normal of an emissive
     triangle, whose intensity is I max(0, axis.w) (a Lambertian emitter; see emissive()),
     and soft (N,) [m^2], added to d^2 in the falloff (0 for a point light: exact 1/d^2)."""
+
     positions: np.ndarray
     intensities: np.ndarray
     ranges: np.ndarray
@@ -77,8 +82,9 @@ class LampSet:
         return out
 
 
-def cutoff_range(intensities: np.ndarray, exposure: float,
-                 cutoff: float = CUTOFF_DISPLAY) -> np.ndarray:
+def cutoff_range(
+    intensities: np.ndarray, exposure: float, cutoff: float = CUTOFF_DISPLAY
+) -> np.ndarray:
     """Culling radius [m] of lamps of intensities (N, 3) [W/sr] (derived above)."""
     i_max = np.max(np.asarray(intensities, np.float64), axis=-1)
     if cutoff == 0:
@@ -99,9 +105,11 @@ def emissive(scene: Scene) -> tuple:
     positions, intensities, axes = [np.zeros((0, 3))], [np.zeros((0, 3))], [np.zeros((0, 3))]
     soft = [np.zeros(0)]
     for mesh in scene.meshes:
-        ranges = [(start, stop, np.asarray(scene.materials[m].emission))
-                  for start, stop, m in mesh.ranges
-                  if stop > start and any(scene.materials[m].emission)]  # emission >= 0
+        ranges = [
+            (start, stop, np.asarray(scene.materials[m].emission))
+            for start, stop, m in mesh.ranges
+            if stop > start and any(scene.materials[m].emission)
+        ]  # emission >= 0
         if not ranges:
             continue
         world_p, world_n = world_vertices(mesh)  # where the mesh's transform puts it
@@ -117,8 +125,9 @@ def emissive(scene: Scene) -> tuple:
     return np.vstack(positions), np.vstack(intensities), np.vstack(axes), np.concatenate(soft)
 
 
-def select(lamps: list, max_lights: int, exposure: float,
-           cutoff: float = CUTOFF_DISPLAY, extra=None) -> LampSet:
+def select(
+    lamps: list, max_lights: int, exposure: float, cutoff: float = CUTOFF_DISPLAY, extra=None
+) -> LampSet:
     """The `max_lights` brightest of the PointLights `lamps` and the (positions,
     intensities, axes, soft) of `extra` (emissive()), by their largest channel; ties
     keep their order. The objects' arrays are gathered with C-level map/stack, no Python
@@ -138,5 +147,10 @@ def select(lamps: list, max_lights: int, exposure: float,
         return LampSet(positions, intensities, np.zeros(0), axes, soft)
     order = np.argsort(-intensities.max(axis=1), kind="stable")[:max_lights]
     positions, intensities = positions[order], intensities[order]
-    return LampSet(positions, intensities, cutoff_range(intensities, exposure, cutoff),
-                   axes[order], soft[order])
+    return LampSet(
+        positions,
+        intensities,
+        cutoff_range(intensities, exposure, cutoff),
+        axes[order],
+        soft[order],
+    )

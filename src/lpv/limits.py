@@ -4,6 +4,7 @@ largest size; the volumes against GL_MAX_3D_TEXTURE_SIZE; the GPU memory a frame
 (an estimate from the settings) against what the driver says is free
 (GL_NVX_gpu_memory_info, GL_ATI_meminfo) or, on a CPU rasteriser, the host's available
 memory. Each failure is one InputError line saying which limit and what to use instead."""
+
 from __future__ import annotations
 
 import ctypes
@@ -25,10 +26,12 @@ _PER_SHADOW_TEXEL = 4
 def driver_limits(ctx) -> dict:
     info = ctx.info
     viewport = info.get("GL_MAX_VIEWPORT_DIMS") or (16384, 16384)
-    return {"texture": int(info.get("GL_MAX_TEXTURE_SIZE") or 16384),
-            "renderbuffer": int(info.get("GL_MAX_RENDERBUFFER_SIZE") or 16384),
-            "viewport": (int(viewport[0]), int(viewport[1])),
-            "texture3d": int(info.get("GL_MAX_3D_TEXTURE_SIZE") or 2048)}
+    return {
+        "texture": int(info.get("GL_MAX_TEXTURE_SIZE") or 16384),
+        "renderbuffer": int(info.get("GL_MAX_RENDERBUFFER_SIZE") or 16384),
+        "viewport": (int(viewport[0]), int(viewport[1])),
+        "texture3d": int(info.get("GL_MAX_3D_TEXTURE_SIZE") or 2048),
+    }
 
 
 def frame_bytes(settings, views: int = 1, cascades: int = 4) -> int:
@@ -36,10 +39,10 @@ def frame_bytes(settings, views: int = 1, cascades: int = 4) -> int:
     targets, one RSM and shadow map per light view (and RSMs per cascade), the volumes."""
     s = settings
     total = _PER_PIXEL * s.width * s.height
-    total += views * (_PER_SHADOW_TEXEL * s.shadow_map ** 2 + cascades * _PER_RSM_TEXEL * s.rsm ** 2)
+    total += views * (_PER_SHADOW_TEXEL * s.shadow_map**2 + cascades * _PER_RSM_TEXEL * s.rsm**2)
     if s.gi == "lpv":
         n = s.grid
-        total += 48 * n ** 3 * 6 + 3 * 16 * n ** 3 * cascades * 3 + 40 * (n + 1) ** 3 * cascades
+        total += 48 * n**3 * 6 + 3 * 16 * n**3 * cascades * 3 + 40 * (n + 1) ** 3 * cascades
     return int(total)
 
 
@@ -48,22 +51,30 @@ def check_settings(ctx, settings, views: int = 1, cascades: int = 4) -> None:
     side = min(lim["texture"], lim["renderbuffer"])
     width_max, height_max = min(side, lim["viewport"][0]), min(side, lim["viewport"][1])
     if s.width > width_max or s.height > height_max:
-        raise InputError(f"size {s.width}x{s.height} is larger than this OpenGL allows "
-                         f"({width_max}x{height_max}: GL_MAX_TEXTURE_SIZE, "
-                         f"GL_MAX_RENDERBUFFER_SIZE, GL_MAX_VIEWPORT_DIMS)")
+        raise InputError(
+            f"size {s.width}x{s.height} is larger than this OpenGL allows "
+            f"({width_max}x{height_max}: GL_MAX_TEXTURE_SIZE, "
+            f"GL_MAX_RENDERBUFFER_SIZE, GL_MAX_VIEWPORT_DIMS)"
+        )
     for name, value in (("rsm", s.rsm), ("shadow map", s.shadow_map)):
         if value > side:
-            raise InputError(f"{name} {value} is larger than this OpenGL's largest texture "
-                             f"({side}, GL_MAX_TEXTURE_SIZE)")
+            raise InputError(
+                f"{name} {value} is larger than this OpenGL's largest texture "
+                f"({side}, GL_MAX_TEXTURE_SIZE)"
+            )
     if s.gi == "lpv" and s.grid * max(cascades, 1) > lim["texture3d"]:
-        raise InputError(f"grid {s.grid} with {cascades} cascades needs 3D textures "
-                         f"{s.grid * cascades} deep, this OpenGL allows {lim['texture3d']} "
-                         f"(GL_MAX_3D_TEXTURE_SIZE): use a smaller --grid or --cascades")
+        raise InputError(
+            f"grid {s.grid} with {cascades} cascades needs 3D textures "
+            f"{s.grid * cascades} deep, this OpenGL allows {lim['texture3d']} "
+            f"(GL_MAX_3D_TEXTURE_SIZE): use a smaller --grid or --cascades"
+        )
     need, free = frame_bytes(s, views, cascades), free_memory(ctx)
     if free is not None and need > free:
-        raise InputError(f"these settings need about {need / 2**30:.1f} GiB of GPU memory, "
-                         f"{free / 2**30:.1f} GiB is free: use a smaller --size, --grid, "
-                         f"--rsm or --shadow-map")
+        raise InputError(
+            f"these settings need about {need / 2**30:.1f} GiB of GPU memory, "
+            f"{free / 2**30:.1f} GiB is free: use a smaller --size, --grid, "
+            f"--rsm or --shadow-map"
+        )
 
 
 def free_memory(ctx) -> int | None:
@@ -81,8 +92,13 @@ def free_memory(ctx) -> int | None:
             return None
         return None
     extensions = ctx.extensions
-    query = (0x9049 if "GL_NVX_gpu_memory_info" in extensions  # CURRENT_AVAILABLE_VIDMEM
-             else 0x87FB if "GL_ATI_meminfo" in extensions else None)  # VBO_FREE_MEMORY
+    query = (
+        0x9049
+        if "GL_NVX_gpu_memory_info" in extensions  # CURRENT_AVAILABLE_VIDMEM
+        else 0x87FB
+        if "GL_ATI_meminfo" in extensions
+        else None
+    )  # VBO_FREE_MEMORY
     if query is None:
         return None
     try:
@@ -101,6 +117,9 @@ def fit_texture(image: np.ndarray, max_side: int, label: str) -> np.ndarray:
     if max(h, w) <= max_side:
         return image
     k = -(-max(h, w) // max_side)
-    warn(f"texture {label} is {w}x{h}, larger than this OpenGL's {max_side} "
-         f"(GL_MAX_TEXTURE_SIZE): downscaled by {k}", cause=("texture size", label))
+    warn(
+        f"texture {label} is {w}x{h}, larger than this OpenGL's {max_side} "
+        f"(GL_MAX_TEXTURE_SIZE): downscaled by {k}",
+        cause=("texture size", label),
+    )
     return np.ascontiguousarray(image[::k, ::k])

@@ -4,6 +4,7 @@ warn() prints a message once per `cause` (the message itself where none is given
 one_line_warnings() (every CLI run), Python warnings from the libraries lpv uses (numpy,
 PIL, trimesh) go the same way: their first line, once per category and text, never the
 multi-line form with a source line."""
+
 from __future__ import annotations
 
 import sys

@@ -1,6 +1,7 @@
 """Writing frames to disk: each file is written to a temporary name and renamed, so an
 interrupted run leaves no half-written file. Within lpv.staging.outputs() (every CLI run),
 the renames wait until all of the run's files are written."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -36,7 +37,8 @@ def save_aovs(directory: str | Path, aovs: dict) -> list[Path]:
     written = []
     for name, array in aovs.items():
         path = Path(directory) / f"{name}.npy"
-        write_atomically(path, lambda tmp, a=array: np.save(tmp, np.asarray(a, np.float32),
-                                                   allow_pickle=False))
+        write_atomically(
+            path, lambda tmp, a=array: np.save(tmp, np.asarray(a, np.float32), allow_pickle=False)
+        )
         written.append(path)
     return written

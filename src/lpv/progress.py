@@ -1,4 +1,5 @@
 """A one-line progress bar on stderr, for long runs (references, animations, sweeps)."""
+
 from __future__ import annotations
 
 import sys

@@ -1,4 +1,5 @@
 """The renderer: owns the GPU resources, runs the passes in order, returns a Frame."""
+
 from __future__ import annotations
 
 import math
@@ -9,8 +10,9 @@ from dataclasses import dataclass, field
 import moderngl
 import numpy as np
 
-from . import exposure as auto_exposure, lamps as lamp_lights, limits
-from . import supersample, transforms
+from . import exposure as auto_exposure
+from . import lamps as lamp_lights
+from . import limits, supersample, transforms
 from .errors import InputError
 from .gi import METHODS, FrameInputs
 from .gpu import context as glctx
@@ -48,6 +50,7 @@ class Frame:
     the tone-mapped sRGB picture (H, W, 3) uint8; timings are milliseconds per pass (summed
     over the cascades); `grids` are the light volumes' placements, finest first (none
     without the LPV)."""
+
     image: np.ndarray | None
     aovs: dict
     timings: dict
@@ -79,11 +82,11 @@ class Renderer:
         self.lamp_buffer = LampBuffer(self.ctx)  # unshadowed point lights, one upload a frame
         self.point_light_pass = PointLightPass(self.ctx, self.programs)
         self.tiled_direct_pass = TiledDirectPass(self.ctx, self.programs)
-        self._methods: dict = {}   # Settings.gi -> its GI method, made on first use
-        self._final = None         # the last frame's final pass (for textures())
-        self._light = None         # and its gi.VolumeLight (for cascades())
+        self._methods: dict = {}  # Settings.gi -> its GI method, made on first use
+        self._final = None  # the last frame's final pass (for textures())
+        self._light = None  # and its gi.VolumeLight (for cascades())
         self._vpl_maps: list = []  # the RSMs that see the whole scene (for vpl_flux)
-        self._grids: list = []     # the last frame's cascades (for cascades())
+        self._grids: list = []  # the last frame's cascades (for cascades())
         self._metered = auto_exposure.FALLBACK  # the last automatic exposure
         self._checked = None  # the settings last checked against the driver (limits.py)
         # Holds neither self nor a scene: the scene's meshes may outlive the renderer.
@@ -105,22 +108,28 @@ class Renderer:
                 old[1].release()
             try:
                 self._sized[kind] = (key, make())
-            except moderngl.Error as exc:  # limits.py's estimate let through what the driver refused
+            except (
+                moderngl.Error
+            ) as exc:  # limits.py's estimate let through what the driver refused
                 self._sized.pop(kind, None)
                 detail = str(exc).strip().splitlines()[0] if str(exc).strip() else "no reason given"
-                raise InputError(f"the OpenGL driver could not allocate the {kind} resources for "
-                                 f"these settings ({detail}): try a smaller size or grid") from None
+                raise InputError(
+                    f"the OpenGL driver could not allocate the {kind} resources for "
+                    f"these settings ({detail}): try a smaller size or grid"
+                ) from None
         return self._sized[kind][1]
 
     def check_grid(self, n: int, occlusion: bool):
         """The driver caps one storage buffer: a light volume is 48 n^3 bytes, the geometry
         volume's sums 32 (n + 1)^3."""
-        limit = int(self.ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 2 ** 24)
-        need = max(48 * n ** 3, 32 * (n + 1) ** 3 if occlusion else 0)
+        limit = int(self.ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 2**24)
+        need = max(48 * n**3, 32 * (n + 1) ** 3 if occlusion else 0)
         if need > limit:
             largest = int((limit / 48) ** (1 / 3))
-            raise InputError(f"grid {n} needs {need / 2**20:.0f} MiB storage buffers, this OpenGL "
-                             f"allows {limit / 2**20:.0f} MiB: use --grid {largest} or less")
+            raise InputError(
+                f"grid {n} needs {need / 2**20:.0f} MiB storage buffers, this OpenGL "
+                f"allows {limit / 2**20:.0f} MiB: use --grid {largest} or less"
+            )
 
     def make_shade(self) -> ShadePass:
         return ShadePass(self.ctx, self.programs, self.settings.size)
@@ -136,8 +145,13 @@ class Renderer:
             out["cascades"] = v.textures.layers
             out["light_volume"] = v.a.nbytes
             out["accumulated_per_cascade"] = v.textures.layer_nbytes
-            out["volumes_total"] = (v.a.nbytes + v.b.nbytes + v.acc.nbytes + v.textures.nbytes
-                                    + self.propagate_pass.nbytes)  # its first step's light, snapshot
+            out["volumes_total"] = (
+                v.a.nbytes
+                + v.b.nbytes
+                + v.acc.nbytes
+                + v.textures.nbytes
+                + self.propagate_pass.nbytes
+            )  # its first step's light, snapshot
             if v.reflected_volume is not None:  # the next bounce's light (bounces > 1)
                 out["volumes_total"] += v.reflected_volume.nbytes
             if v.fars is not None:  # each cascade's light after its first far_from(near) steps
@@ -156,8 +170,12 @@ class Renderer:
         if "glossy_early" in self._sized:  # the glossy march's earlier accumulation
             out["glossy_early_total"] = self._sized["glossy_early"][1].nbytes
         if self.settings.occlusion and "geometry" in self._sized:
-            out.update({f"geometry_{k}_per_cascade": b
-                        for k, b in self._sized["geometry"][1][0].nbytes.items()})
+            out.update(
+                {
+                    f"geometry_{k}_per_cascade": b
+                    for k, b in self._sized["geometry"][1][0].nbytes.items()
+                }
+            )
             out["face_blocking"] = self._sized["faces"][1].buffer.size
         return out
 
@@ -177,15 +195,18 @@ class Renderer:
             g_hi = np.minimum(np.asarray(grid.origin) + grid.cell_size * grid.n, hi)
             focus = ((g_lo + g_hi) / 2, min(math.sqrt(3) / 2 * grid.cell_size * grid.n, radius))
             for light, light_own in zip(scene.lights, own):
-                cascade_views = (light_views(light, lo, hi, focus=focus,
-                                             texels=s.rsm if s.snap else None)
-                                 if follows_focus(light) else light_own)
+                cascade_views = (
+                    light_views(light, lo, hi, focus=focus, texels=s.rsm if s.snap else None)
+                    if follows_focus(light)
+                    else light_own
+                )
                 views += cascade_views
                 min_sizes += [grid.cell_size if c > 0 else 0.0] * len(cascade_views)
         return views, min_sizes
 
-    def render(self, scene: Scene, camera: Camera | None = None, aovs=AOVS,
-               image: bool = True) -> Frame:
+    def render(
+        self, scene: Scene, camera: Camera | None = None, aovs=AOVS, image: bool = True
+    ) -> Frame:
         """Render `scene` from `camera` (default: the scene's). Reads back only the AOVs
         named in `aovs` and the tone-mapped image if `image`."""
         if self.settings.ssaa > 1:  # renders at ssaa times the size and filters down
@@ -204,38 +225,63 @@ class Renderer:
         # Unshadowed point lights skip the shadow maps and RSMs: injected and lit directly.
         # Emissive surfaces light the scene the same way (lamps.emissive).
         scene, lamps = lamp_lights.split(scene)
-        lamps = lamp_lights.select(lamps, s.max_lights, self._set_exposure(scene) or self._metered,
-                                   s.light_cutoff, extra=lamp_lights.emissive(scene))
+        lamps = lamp_lights.select(
+            lamps,
+            s.max_lights,
+            self._set_exposure(scene) or self._metered,
+            s.light_cutoff,
+            extra=lamp_lights.emissive(scene),
+        )
         lo, hi = scene.bounds()
         # Direct light: a view per shadow map (a shadowed point light has six; one without
         # shadows has none here).
         own = [light_views(light, lo, hi) for light in scene.lights]
         views = [v for light_own in own for v in light_own]
         # Shadow maps: a sun's fitted to what the camera sees (its cascades), the rest as own.
-        shadowed = [v for light, light_own in zip(scene.lights, own)
-                    for v in shadow_views(light, light_own, lo, hi, camera, s.width / s.height,
-                                          s.shadow_cascades, s.shadow_map)]
+        shadowed = [
+            v
+            for light, light_own in zip(scene.lights, own)
+            for v in shadow_views(
+                light,
+                light_own,
+                lo,
+                hi,
+                camera,
+                s.width / s.height,
+                s.shadow_cascades,
+                s.shadow_map,
+            )
+        ]
         grids = method.place(lo, hi, camera, s) if method.volume else []
         if self._checked != (s, len(grids), len(views)):  # the driver's limits, once per change
             limits.check_settings(ctx, s, len(views), max(len(grids), 1))
             self._checked = (s, len(grids), len(views))
         self._grids = grids
         # Without camera-centred cascades the RSMs see the whole scene, as the shadow maps do.
-        rsm_views, rsm_min_sizes = (self._cascade_rsm_views(scene, lo, hi, grids, own)
-                                    if grids and s.cascades != 0 else (views, None))
-        far = float(np.max(np.linalg.norm(transforms.box_corners(lo, hi) - camera.position,
-                                          axis=1))) * 1.01
+        rsm_views, rsm_min_sizes = (
+            self._cascade_rsm_views(scene, lo, hi, grids, own)
+            if grids and s.cascades != 0
+            else (views, None)
+        )
+        far = (
+            float(np.max(np.linalg.norm(transforms.box_corners(lo, hi) - camera.position, axis=1)))
+            * 1.01
+        )
         near = far * 1e-3
 
         gbuffer = self.resource("gbuffer", s.size, lambda: GBufferPass(ctx, self.programs, s.size))
-        shadow = self.resource("shadow", s.shadow_map,
-                               lambda: ShadowPass(ctx, self.programs, s.shadow_map))
+        shadow = self.resource(
+            "shadow", s.shadow_map, lambda: ShadowPass(ctx, self.programs, s.shadow_map)
+        )
         rsm = self.resource("rsm", s.rsm, lambda: RSMPass(ctx, self.programs, s.rsm))
         direct = self.resource("direct", s.size, lambda: DirectPass(ctx, self.programs, s.size))
         tonemap = self.resource("tonemap", s.size, lambda: TonemapPass(ctx, self.programs, s.size))
         # Glossy materials: the BRDF table (and with a volume the glossy march).
-        table = (self.resource("brdf_table", 0, lambda: make_brdf_table(ctx))
-                 if any(not m.diffuse for m in scene.materials) else None)
+        table = (
+            self.resource("brdf_table", 0, lambda: make_brdf_table(ctx))
+            if any(not m.diffuse for m in scene.materials)
+            else None
+        )
 
         timer = self.timer
         timer.start_frame()
@@ -251,13 +297,23 @@ class Renderer:
         lights = len(views)  # RSMs per cascade
         self._vpl_maps = rsms[-lights:] if lights else []  # the coarsest sees the whole scene
         with timer("direct"):
-            direct.run(gbuffer, shadow_maps, shadowed, s.shadow_map, camera.position, table,
-                       camera=camera)
-        bounce = self._lamps_and_emission(scene, lamps, gbuffer, direct, camera,
-                                          method.lamp_bounce)
-        inputs = FrameInputs(scene, grids, rsms, rsm_views, lights, gbuffer, direct, (lo, hi),
-                             max_coefficient_sum(lamps.intensities), bounce,
-                             tuple(camera.position))
+            direct.run(
+                gbuffer, shadow_maps, shadowed, s.shadow_map, camera.position, table, camera=camera
+            )
+        bounce = self._lamps_and_emission(scene, lamps, gbuffer, direct, camera, method.lamp_bounce)
+        inputs = FrameInputs(
+            scene,
+            grids,
+            rsms,
+            rsm_views,
+            lights,
+            gbuffer,
+            direct,
+            (lo, hi),
+            max_coefficient_sum(lamps.intensities),
+            bounce,
+            tuple(camera.position),
+        )
         light = self._light = method.indirect(inputs, glossy=table is not None and s.glossy)
         final = self._final = method.shade(inputs, light, table, camera.position)
         exposure = self._set_exposure(scene)
@@ -267,22 +323,37 @@ class Renderer:
         with timer("tonemap"):
             tonemap.run(final.color, exposure)
         with timer("readback"):
-            sources = {"color": final.color, "direct": direct.radiance,
-                       "indirect": final.indirect, "albedo": gbuffer.albedo,
-                       "normal": gbuffer.normal, "position": gbuffer.position,
-                       "glossy": getattr(final, "glossy", None)}  # the RSM gather has none
-            out = {name: _read_rgb(sources[name], s.size) if sources[name] is not None
-                   else np.zeros((s.height, s.width, 3), np.float32) for name in aovs}
+            sources = {
+                "color": final.color,
+                "direct": direct.radiance,
+                "indirect": final.indirect,
+                "albedo": gbuffer.albedo,
+                "normal": gbuffer.normal,
+                "position": gbuffer.position,
+                "glossy": getattr(final, "glossy", None),
+            }  # the RSM gather has none
+            out = {
+                name: _read_rgb(sources[name], s.size)
+                if sources[name] is not None
+                else np.zeros((s.height, s.width, 3), np.float32)
+                for name in aovs
+            }
             picture = tonemap.read() if image else None
         ctx.finish()
         timings = timer.results_ms()
         timings["frame"] = (time.perf_counter() - t0) * 1e3
         glctx.check_error(ctx, "render")
-        info = {"renderer": glctx.renderer_name(ctx), "timing": timer.method,
-                "programs_compiled": self.programs.compiled, "uploads": self.buffers.uploads,
-                "lights": len(views), "rsm_maps": len({id(m) for m in rsms}),
-                "point_lights": len(lamps), "exposure": exposure,
-                "exposure_auto": self._set_exposure(scene) is None}
+        info = {
+            "renderer": glctx.renderer_name(ctx),
+            "timing": timer.method,
+            "programs_compiled": self.programs.compiled,
+            "uploads": self.buffers.uploads,
+            "lights": len(views),
+            "rsm_maps": len({id(m) for m in rsms}),
+            "point_lights": len(lamps),
+            "exposure": exposure,
+            "exposure_auto": self._set_exposure(scene) is None,
+        }
         return Frame(picture, out, timings, grids, s, info)
 
     def _method(self):
@@ -303,22 +374,28 @@ class Renderer:
         self._metered = auto_exposure.from_histogram(counts.run(color))
         return self._metered
 
-    def _lamps_and_emission(self, scene: Scene, lamps, gbuffer, direct, camera: Camera,
-                            lamp_bounce: bool):
+    def _lamps_and_emission(
+        self, scene: Scene, lamps, gbuffer, direct, camera: Camera, lamp_bounce: bool
+    ):
         """The unshadowed lamps' direct light (tiled) and the emissive surfaces' radiance,
         added to the direct light. Returns the G-buffer patches whose reflected lamp light
         goes into the volume as VPLs (lamp_bounce), or None (the lamps themselves go in,
         or there are none)."""
         s, ctx, timer = self.settings, self.ctx, self.timer
-        bounce = (self.resource("lamp_bounce", s.size, lambda: _Surfels(ctx, gbuffer))
-                  if s.lamp_bounce and lamp_bounce and len(lamps) else None)
+        bounce = (
+            self.resource("lamp_bounce", s.size, lambda: _Surfels(ctx, gbuffer))
+            if s.lamp_bounce and lamp_bounce and len(lamps)
+            else None
+        )
         if len(lamps):
             with timer("direct_lamps"):
-                self.tiled_direct_pass.run(gbuffer, direct.radiance, self.lamp_buffer,
-                                           bounce.flux if bounce else None)
+                self.tiled_direct_pass.run(
+                    gbuffer, direct.radiance, self.lamp_buffer, bounce.flux if bounce else None
+                )
         if any(any(m.emission) for m in scene.materials):
-            emission = self.resource("emission", direct, lambda: EmissionPass(
-                ctx, self.programs, direct.radiance))
+            emission = self.resource(
+                "emission", direct, lambda: EmissionPass(ctx, self.programs, direct.radiance)
+            )
             with timer("emission"):
                 emission.run(self.buffers, scene, gbuffer, camera.position)
         return bounce
@@ -345,12 +422,18 @@ class Renderer:
         +z, -z)."""
         sized, final = self._sized, self._final
         gbuffer, direct = sized["gbuffer"][1], sized["direct"][1]
-        return {"color": final.color, "direct": direct.radiance, "indirect": final.indirect,
-                "glossy": getattr(final, "glossy", None),
-                "image": sized["tonemap"][1].output, "albedo": gbuffer.albedo,
-                "normal": gbuffer.normal, "position": gbuffer.position,
-                "material": gbuffer.material,
-                "rsm": sized["rsm"][1].maps}
+        return {
+            "color": final.color,
+            "direct": direct.radiance,
+            "indirect": final.indirect,
+            "glossy": getattr(final, "glossy", None),
+            "image": sized["tonemap"][1].output,
+            "albedo": gbuffer.albedo,
+            "normal": gbuffer.normal,
+            "position": gbuffer.position,
+            "material": gbuffer.material,
+            "rsm": sized["rsm"][1].maps,
+        }
 
     def cascades(self) -> list[dict]:
         """The volumes of the frame just rendered, one dict per cascade, finest first:
@@ -365,9 +448,15 @@ class Renderer:
             return []
         occlusion = s.occlusion and self._method().uses_occlusion
         geometry = sized["geometry"][1] if occlusion and "geometry" in sized else None
-        return [{"grid": grid, "light": self._light.textures, "layer": c,
-                 "geometry": geometry[c].occluders if geometry else None}
-                for c, grid in enumerate(self._grids)]
+        return [
+            {
+                "grid": grid,
+                "light": self._light.textures,
+                "layer": c,
+                "geometry": geometry[c].occluders if geometry else None,
+            }
+            for c, grid in enumerate(self._grids)
+        ]
 
     def release(self):
         """Free every GL object this renderer made, and its context if it made that;

@@ -1,6 +1,7 @@
 """Rendering an animation: frame i is the scene posed at t = i / fps (Scene.pose), and every
 pass (G-buffer, shadow maps, RSMs, geometry volume, injection, propagation, shading) is run
 again on it. Meshes keep their GPU copies; only their transforms change."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -14,8 +15,9 @@ from .renderer import AOVS
 from .video import check_target, write_sequence
 
 
-def render_sequence(renderer, scene, frames: int, fps: float, out, aovs_dir=None,
-                    progress: bool = True) -> dict:
+def render_sequence(
+    renderer, scene, frames: int, fps: float, out, aovs_dir=None, progress: bool = True
+) -> dict:
     """Render `frames` frames of `scene`'s animation with `renderer` into `out` (.mp4, .gif
     or a numbered-PNG pattern, lpv.video); with `aovs_dir`, frame i's AOVs also go to
     aovs_dir/0000.../color.npy etc. (lpv.output.save_aovs). A bar on stderr shows progress.
@@ -49,5 +51,9 @@ def render_sequence(renderer, scene, frames: int, fps: float, out, aovs_dir=None
         written = write_sequence(out, fps, images())
     finally:
         bar.close()
-    return {"frames": written, "frame_ms": frame_ms, "median_ms": float(np.median(frame_ms)),
-            "uploads": uploads}
+    return {
+        "frames": written,
+        "frame_ms": frame_ms,
+        "median_ms": float(np.median(frame_ms)),
+        "uploads": uploads,
+    }

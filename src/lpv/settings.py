@@ -1,4 +1,5 @@
 """All renderer knobs in one validated dataclass."""
+
 from __future__ import annotations
 
 import re
@@ -31,13 +32,13 @@ def parse_size(text: str) -> tuple[int, int]:
 class Settings:
     width: int = 640
     height: int = 360
-    grid: int = 32            # cells per side of the light volume
+    grid: int = 32  # cells per side of the light volume
     # Propagation steps; light moves at most one cell per step. None: as many as the grid
     # has cells per side, so that light can cross the whole volume. (CryEngine's 8 steps carry light
     # only 8 cells: in a 32^3 grid fitted to the Cornell box the ceiling then gets none.)
     iterations: int | None = None
-    rsm: int = 256            # reflective shadow map side: rsm^2 VPLs per light
-    shadow_map: int = 1024    # shadow map side for direct light
+    rsm: int = 256  # reflective shadow map side: rsm^2 VPLs per light
+    shadow_map: int = 1024  # shadow map side for direct light
     # A sun's shadow maps (each shadow_map^2): cascades fitted to slices of the camera's
     # view (lpv/shadow_cascades.py), or 0: one map over the whole scene.
     shadow_cascades: int = SHADOW_CASCADES
@@ -106,56 +107,111 @@ class Settings:
             if not ok:
                 raise InputError(message)
 
-        for name in ("width", "height", "grid", "iterations", "rsm", "shadow_map", "bounces",
-                     "cascades", "max_lights", "ssaa", "shadow_cascades"):
+        for name in (
+            "width",
+            "height",
+            "grid",
+            "iterations",
+            "rsm",
+            "shadow_map",
+            "bounces",
+            "cascades",
+            "max_lights",
+            "ssaa",
+            "shadow_cascades",
+        ):
             value = getattr(self, name)
-            check(value is None and name in ("iterations", "cascades")
-                  or isinstance(value, int) and not isinstance(value, bool),
-                  f"{name} must be an integer, got {value!r}")
-        check(1 <= self.width <= MAX_IMAGE_SIDE and 1 <= self.height <= MAX_IMAGE_SIDE,
-              f"image size {self.width}x{self.height} must be between 1 and {MAX_IMAGE_SIDE} per side")
+            check(
+                value is None
+                and name in ("iterations", "cascades")
+                or isinstance(value, int)
+                and not isinstance(value, bool),
+                f"{name} must be an integer, got {value!r}",
+            )
+        check(
+            1 <= self.width <= MAX_IMAGE_SIDE and 1 <= self.height <= MAX_IMAGE_SIDE,
+            f"image size {self.width}x{self.height} must be between 1 and {MAX_IMAGE_SIDE} "
+            "per side",
+        )
         check(self.grid >= 2, f"grid {self.grid} is too small: at least 2 cells per side")
-        check(self.grid <= MAX_GRID, f"grid {self.grid} is too large: at most {MAX_GRID} cells per side")
-        check(self.iterations is None or self.iterations >= 0,
-              f"iterations must be >= 0, got {self.iterations}")
+        check(
+            self.grid <= MAX_GRID,
+            f"grid {self.grid} is too large: at most {MAX_GRID} cells per side",
+        )
+        check(
+            self.iterations is None or self.iterations >= 0,
+            f"iterations must be >= 0, got {self.iterations}",
+        )
         # Light moves a cell a step: past 4 x the grid it has crossed the volume 4 times over.
-        check(self.iterations is None or self.iterations <= MAX_STEPS_PER_CELL * self.grid,
-              f"iterations {self.iterations} is more than {MAX_STEPS_PER_CELL} x the grid "
-              f"({MAX_STEPS_PER_CELL * self.grid})")
+        check(
+            self.iterations is None or self.iterations <= MAX_STEPS_PER_CELL * self.grid,
+            f"iterations {self.iterations} is more than {MAX_STEPS_PER_CELL} x the grid "
+            f"({MAX_STEPS_PER_CELL * self.grid})",
+        )
         check(1 <= self.rsm <= MAX_MAP, f"rsm {self.rsm} must be between 1 and {MAX_MAP}")
-        check(1 <= self.shadow_map <= MAX_MAP,
-              f"shadow map {self.shadow_map} must be between 1 and {MAX_MAP}")
-        check(self.exposure is None or 0 < self.exposure < float("inf"),
-              f"exposure must be a positive finite number, got {self.exposure!r}")
-        check(isinstance(self.occlusion, bool) and isinstance(self.damping, bool),
-              "occlusion and damping must be True or False")
+        check(
+            1 <= self.shadow_map <= MAX_MAP,
+            f"shadow map {self.shadow_map} must be between 1 and {MAX_MAP}",
+        )
+        check(
+            self.exposure is None or 0 < self.exposure < float("inf"),
+            f"exposure must be a positive finite number, got {self.exposure!r}",
+        )
+        check(
+            isinstance(self.occlusion, bool) and isinstance(self.damping, bool),
+            "occlusion and damping must be True or False",
+        )
         check(self.bounces >= 1, f"bounces must be at least 1, got {self.bounces}")
-        check(self.bounces == 1 or self.occlusion,
-              "bounces above 1 need occlusion: light is reflected where the geometry volume blocks it")
-        check(self.cascades is None or 0 <= self.cascades <= MAX_CASCADES,
-              f"cascades must be between 0 and {MAX_CASCADES}, got {self.cascades}")
-        check(0 <= self.shadow_cascades <= MAX_CASCADES,
-              f"shadow cascades must be between 0 and {MAX_CASCADES}, got {self.shadow_cascades}")
-        check(self.cascade_extent is None or (isinstance(self.cascade_extent, (int, float))
-                                              and 0 < self.cascade_extent < float("inf")),
-              f"cascade extent must be a positive length, got {self.cascade_extent!r}")
-        check(isinstance(self.snap, bool) and isinstance(self.camera_surfels, bool)
-              and isinstance(self.lamp_bounce, bool),
-              "snap, camera_surfels and lamp_bounce must be True or False")
+        check(
+            self.bounces == 1 or self.occlusion,
+            "bounces above 1 need occlusion: light is reflected where the geometry volume "
+            "blocks it",
+        )
+        check(
+            self.cascades is None or 0 <= self.cascades <= MAX_CASCADES,
+            f"cascades must be between 0 and {MAX_CASCADES}, got {self.cascades}",
+        )
+        check(
+            0 <= self.shadow_cascades <= MAX_CASCADES,
+            f"shadow cascades must be between 0 and {MAX_CASCADES}, got {self.shadow_cascades}",
+        )
+        check(
+            self.cascade_extent is None
+            or (
+                isinstance(self.cascade_extent, (int, float))
+                and 0 < self.cascade_extent < float("inf")
+            ),
+            f"cascade extent must be a positive length, got {self.cascade_extent!r}",
+        )
+        check(
+            isinstance(self.snap, bool)
+            and isinstance(self.camera_surfels, bool)
+            and isinstance(self.lamp_bounce, bool),
+            "snap, camera_surfels and lamp_bounce must be True or False",
+        )
         check(isinstance(self.glossy, bool), "glossy must be True or False")
-        check(0 <= self.max_lights <= MAX_LIGHTS,
-              f"max lights must be between 0 and {MAX_LIGHTS}, got {self.max_lights}")
-        check(isinstance(self.light_cutoff, (int, float)) and not isinstance(self.light_cutoff, bool)
-              and 0 <= self.light_cutoff < float("inf"),
-              f"light cutoff must be a non-negative number, got {self.light_cutoff!r}")
+        check(
+            0 <= self.max_lights <= MAX_LIGHTS,
+            f"max lights must be between 0 and {MAX_LIGHTS}, got {self.max_lights}",
+        )
+        check(
+            isinstance(self.light_cutoff, (int, float))
+            and not isinstance(self.light_cutoff, bool)
+            and 0 <= self.light_cutoff < float("inf"),
+            f"light cutoff must be a non-negative number, got {self.light_cutoff!r}",
+        )
         check(self.ssaa >= 1, f"ssaa must be at least 1, got {self.ssaa}")
-        check(max(self.width, self.height) * self.ssaa <= MAX_IMAGE_SIDE,
-              f"ssaa {self.ssaa} at {self.width}x{self.height} renders more than "
-              f"{MAX_IMAGE_SIDE} pixels per side")
+        check(
+            max(self.width, self.height) * self.ssaa <= MAX_IMAGE_SIDE,
+            f"ssaa {self.ssaa} at {self.width}x{self.height} renders more than "
+            f"{MAX_IMAGE_SIDE} pixels per side",
+        )
         check(self.gi in GI_MODES, f"gi {self.gi!r} is not one of {', '.join(GI_MODES)}")
         check(self.kernel in KERNELS, f"kernel {self.kernel!r} is not one of {', '.join(KERNELS)}")
-        check(isinstance(self.gather_vpls, int) and self.gather_vpls >= 1,
-              f"gather_vpls must be a positive integer, got {self.gather_vpls!r}")
+        check(
+            isinstance(self.gather_vpls, int) and self.gather_vpls >= 1,
+            f"gather_vpls must be a positive integer, got {self.gather_vpls!r}",
+        )
 
     @property
     def steps(self) -> int:

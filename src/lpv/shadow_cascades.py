@@ -11,6 +11,7 @@ steps, which a sub-texel move almost never makes it do.
 
 Numpy only: gpu/lights.py makes the LightViews of these fits.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -28,7 +29,7 @@ BLEND = 0.5
 NEAR_FRACTION = 0.01
 # The side of a cascade's square is a whole power of this step (2^(1/8): up to 9% looser
 # than the tightest fit), so that small camera moves leave it, and the texel grid, as it is.
-LADDER = 2.0 ** 0.125
+LADDER = 2.0**0.125
 # Texels of margin on every side of the fitted slice, for the direct pass's 2 x 2 taps
 # (1.5 texels reach), its offset of the lookup point and the centre's snap (half a texel).
 MARGIN_TEXELS = 4
@@ -66,8 +67,12 @@ def slice_corners(camera, aspect: float, d0: float, d1: float) -> np.ndarray:
     k = np.arange(8)
     sx, sy = np.where(k & 1, 1.0, -1.0), np.where(k & 2, 1.0, -1.0)
     d = np.where(k & 4, d1, d0)
-    return (np.asarray(camera.position, np.float64) + d[:, None] * f
-            + (sx * d * tx)[:, None] * r + (sy * d * ty)[:, None] * u)
+    return (
+        np.asarray(camera.position, np.float64)
+        + d[:, None] * f
+        + (sx * d * tx)[:, None] * r
+        + (sy * d * ty)[:, None] * u
+    )
 
 
 def _slice_planes(camera, aspect: float, d0: float, d1: float):
@@ -80,15 +85,16 @@ def _slice_planes(camera, aspect: float, d0: float, d1: float):
 
 def _box_planes(lo, hi):
     eye = np.eye(3)
-    return np.concatenate([eye, -eye]), np.concatenate([np.asarray(hi, np.float64),
-                                                        -np.asarray(lo, np.float64)])
+    return np.concatenate([eye, -eye]), np.concatenate(
+        [np.asarray(hi, np.float64), -np.asarray(lo, np.float64)]
+    )
 
 
 def _edge_hits(corners, normals, offsets) -> np.ndarray:
     """Where the 12 edges of a hexahedron with these corners cross the planes (every
     crossing, inside the other solid or not)."""
     p0, p1 = corners[_EDGES[:, 0]], corners[_EDGES[:, 1]]  # (12, 3)
-    a = p0 @ normals.T - offsets                            # (12, 6) signed, at each end
+    a = p0 @ normals.T - offsets  # (12, 6) signed, at each end
     b = p1 @ normals.T - offsets
     crossing = a * b < 0  # the ends on either side: a - b is not 0
     t = np.where(crossing, a, 0.0) / np.where(crossing, a - b, 1.0)
@@ -96,8 +102,9 @@ def _edge_hits(corners, normals, offsets) -> np.ndarray:
     return points[crossing]
 
 
-def clip_to_box(corners: np.ndarray, camera, aspect: float, d0: float, d1: float,
-                lo, hi) -> np.ndarray:
+def clip_to_box(
+    corners: np.ndarray, camera, aspect: float, d0: float, d1: float, lo, hi
+) -> np.ndarray:
     """The vertices (M, 3) of the frustum slice [d0, d1] intersected with the box [lo, hi]
     (M = 0 where they do not meet): the slice's corners inside the box, the box's inside the
     slice, and where each solid's edges cross the other's faces. Their bounds are the
@@ -105,12 +112,14 @@ def clip_to_box(corners: np.ndarray, camera, aspect: float, d0: float, d1: float
     sn, so = _slice_planes(camera, aspect, d0, d1)
     bn, bo = _box_planes(lo, hi)
     box = transforms.box_corners(lo, hi)
-    candidates = np.concatenate([corners, box, _edge_hits(corners, bn, bo),
-                                 _edge_hits(box, sn, so)])
+    candidates = np.concatenate(
+        [corners, box, _edge_hits(corners, bn, bo), _edge_hits(box, sn, so)]
+    )
     scale = max(float(np.max(np.abs(candidates))), 1.0)
     tol = 1e-9 * scale
-    inside = (np.all(candidates @ sn.T - so <= tol * (1 + np.abs(sn).sum(1)), axis=1)
-              & np.all(candidates @ bn.T - bo <= tol, axis=1))
+    inside = np.all(candidates @ sn.T - so <= tol * (1 + np.abs(sn).sum(1)), axis=1) & np.all(
+        candidates @ bn.T - bo <= tol, axis=1
+    )
     return candidates[inside]
 
 
@@ -134,8 +143,9 @@ def fit_square(points: np.ndarray, direction, texels: int) -> tuple[np.ndarray, 
     return centre, half
 
 
-def cascade_fits(camera, aspect: float, lo, hi, direction, count: int, texels: int,
-                 blend: float = BLEND) -> list[tuple[np.ndarray, float]]:
+def cascade_fits(
+    camera, aspect: float, lo, hi, direction, count: int, texels: int, blend: float = BLEND
+) -> list[tuple[np.ndarray, float]]:
     """The (centre across the light, half side) of each of `count` cascades, nearest first,
     for a sun travelling along `direction` and a camera seeing the box [lo, hi]: the slices
     of split_distances from NEAR_FRACTION of the far side of the box to it, the first from
@@ -154,11 +164,11 @@ def cascade_fits(camera, aspect: float, lo, hi, direction, count: int, texels: i
     # split's near distance is seen too.
     splits[0] = max(float(depth.min()), 0.0)
     for d0, d1 in itertools.pairwise(splits):
-        points = clip_to_box(slice_corners(camera, aspect, d0, d1), camera, aspect, d0, d1,
-                             lo, hi)
+        points = clip_to_box(slice_corners(camera, aspect, d0, d1), camera, aspect, d0, d1, lo, hi)
         if len(points):
             fits.append(fit_square(points, direction, texels))
         else:
-            fits.append(fits[-1] if fits else
-                        fit_square(transforms.box_corners(lo, hi), direction, texels))
+            fits.append(
+                fits[-1] if fits else fit_square(transforms.box_corners(lo, hi), direction, texels)
+            )
     return fits

@@ -4,6 +4,7 @@ target and is renamed into place only when the whole block succeeded. A run that
 leaves every existing output as it was and no new file or folder behind.
 
 OS errors on output paths become one InputError line naming the path and the reason."""
+
 from __future__ import annotations
 
 import os
@@ -66,8 +67,9 @@ class Stage:
         check_target(path)
         try:
             self._make_folder(path.parent)
-            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".lpv-",
-                                       suffix=path.suffix[:16])  # np.save wants its .npy
+            fd, tmp = tempfile.mkstemp(
+                dir=path.parent, prefix=".lpv-", suffix=path.suffix[:16]
+            )  # np.save wants its .npy
         except OSError as exc:
             raise cannot_write(path, exc) from None
         os.close(fd)

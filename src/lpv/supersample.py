@@ -4,6 +4,7 @@ every AOV down to the asked size and tone-map the filtered colour.
 A pixel's value is then the mean of N^2 samples on a regular grid inside it, as a path
 tracer's box-filtered film averages its random ones: edges and shadow boundaries are
 compared like for like."""
+
 from __future__ import annotations
 
 import time
@@ -41,5 +42,11 @@ def render(renderer, scene, camera, aovs, image: bool):
     timings = dict(frame.timings)
     timings["downsample"] = (time.perf_counter() - t0) * 1e3
     timings["frame"] += timings["downsample"]
-    return replace(frame, image=picture, aovs={name: filtered[name] for name in aovs},
-                   timings=timings, settings=s, info={**frame.info, "ssaa": n})
+    return replace(
+        frame,
+        image=picture,
+        aovs={name: filtered[name] for name in aovs},
+        timings=timings,
+        settings=s,
+        info={**frame.info, "ssaa": n},
+    )

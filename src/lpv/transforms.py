@@ -1,4 +1,5 @@
 """4x4 matrices (numpy, row-major, column vectors: p' = M @ p) in OpenGL's clip conventions."""
+
 from __future__ import annotations
 
 import math
@@ -25,8 +26,9 @@ def look_at(eye, target, up) -> np.ndarray:
 def cross3(a, b) -> np.ndarray:
     """a x b of two 3-vectors: np.cross's axis handling costs ten times this per call, and
     the renderer builds several views a frame."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
@@ -53,8 +55,9 @@ def gl_bytes(m: np.ndarray) -> bytes:
 def box_corners(lo, hi) -> np.ndarray:
     """The 8 corners (8, 3) of the axis-aligned box [lo, hi]."""
     lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
-    return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                     for z in (lo[2], hi[2])])
+    return np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
 
 
 def normal_matrix(linear: np.ndarray) -> np.ndarray:
@@ -62,8 +65,13 @@ def normal_matrix(linear: np.ndarray) -> np.ndarray:
     inverse transpose, as the cofactor matrix (it exists for singular matrices too) with the
     sign of the determinant, so that a mirroring transform keeps normals on the side of the
     surface they were on, and a non-uniform scale keeps them perpendicular to it."""
-    cofactor = np.stack([np.cross(linear[1], linear[2]), np.cross(linear[2], linear[0]),
-                         np.cross(linear[0], linear[1])])
+    cofactor = np.stack(
+        [
+            np.cross(linear[1], linear[2]),
+            np.cross(linear[2], linear[0]),
+            np.cross(linear[0], linear[1]),
+        ]
+    )
     return cofactor * (-1.0 if np.linalg.det(linear) < 0 else 1.0)
 
 

@@ -6,6 +6,7 @@
 they come and never held together. MP4 and GIF go to a temporary name, renamed once the last
 frame is in (an interrupted run leaves no half-written file); numbered PNGs one by one.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -28,8 +29,10 @@ def check_target(path) -> str:
             names = set()
         if len(names) == 2:
             return "png"
-    raise InputError(f"an animation goes to a .mp4 or .gif file or to numbered PNGs such as "
-                     f"frames/%04d.png, not {path}")
+    raise InputError(
+        f"an animation goes to a .mp4 or .gif file or to numbered PNGs such as "
+        f"frames/%04d.png, not {path}"
+    )
 
 
 def write_sequence(path, fps: float, images) -> int:
@@ -38,7 +41,7 @@ def write_sequence(path, fps: float, images) -> int:
     kind = check_target(path)
     if kind == "png":
         count = 0
-        for count, image in enumerate(images, 1):
+        for count, image in enumerate(images, 1):  # noqa: B007 (returned)
             output.save_png(str(path) % (count - 1), image)
         return count
     counted = []
@@ -52,14 +55,15 @@ def _movie(target: str, kind: str, fps: float, images) -> int:
     if kind == "mp4":
         # H.264 through imageio-ffmpeg's own ffmpeg. Its yuv420p wants even sides: odd ones
         # are padded up to a multiple of macro_block_size.
-        writer = imageio.get_writer(target, format="FFMPEG", fps=fps, codec="libx264",
-                                    quality=8, macro_block_size=2)
+        writer = imageio.get_writer(
+            target, format="FFMPEG", fps=fps, codec="libx264", quality=8, macro_block_size=2
+        )
     else:
         # Pillow's GIF: duration per frame in ms (stored in 1/100 s); loop 0 repeats for ever.
         writer = imageio.get_writer(target, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
     count = 0
     try:
-        for count, image in enumerate(images, 1):
+        for count, image in enumerate(images, 1):  # noqa: B007 (returned)
             writer.append_data(image)
     finally:
         writer.close()

@@ -1,6 +1,7 @@
 """Ground-truth tests: references go to a cache of the test session's own, so that they
 neither read nor litter the user's .lpv-cache; one cache for the whole session, so that a
 reference that several modules use (cornell at 64x64, 2 x 512 spp) is rendered once."""
+
 import pytest
 
 # The quality gates' numbers were measured with this variant; another one (scalar_rgb, the

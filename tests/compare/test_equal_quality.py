@@ -1,4 +1,5 @@
 """The equal-error point of a path tracer's spp sweep (benchmarks/run_equal_quality.py)."""
+
 import math
 
 import pytest

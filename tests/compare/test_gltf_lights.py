@@ -1,5 +1,6 @@
 """glTF lights in the Mitsuba reference: the file's photometric intensities converted once
 (683 lm/W, scene/gltf_extras.py), so that ours and Mitsuba's direct light agree."""
+
 import importlib.util
 import sys
 from pathlib import Path
@@ -20,19 +21,30 @@ if importlib.util.find_spec("mitsuba") is None:
 SIZE, SPP = 64, 16
 
 
-@pytest.mark.parametrize("light", [
-    {"type": "spot", "intensity": 683.0 * 3, "color": [1.0, 0.8, 0.6],
-     "spot": {"innerConeAngle": 0.3, "outerConeAngle": 0.6}},
-    {"type": "point", "intensity": 683.0 * 2},
-], ids=["spot", "point"])
+@pytest.mark.parametrize(
+    "light",
+    [
+        {
+            "type": "spot",
+            "intensity": 683.0 * 3,
+            "color": [1.0, 0.8, 0.6],
+            "spot": {"innerConeAngle": 0.3, "outerConeAngle": 0.6},
+        },
+        {"type": "point", "intensity": 683.0 * 2},
+    ],
+    ids=["spot", "point"],
+)
 def test_gltf_light_agrees_with_the_reference(tmp_path, ctx, light):
-    path = add_nodes(floor_glb(tmp_path / "f.glb", side=6.0),
-                     lights=[(light, (0.4, 1.2, -0.3), x_rotation(-80))],
-                     cameras=[("top", 1.0, (0, 4, 0.01), x_rotation(-90))])
+    path = add_nodes(
+        floor_glb(tmp_path / "f.glb", side=6.0),
+        lights=[(light, (0.4, 1.2, -0.3), x_rotation(-80))],
+        cameras=[("top", 1.0, (0, 4, 0.01), x_rotation(-90))],
+    )
     scene = lpv.load_scene(path)
     emitter = lm.to_mitsuba(scene, scene.camera, SIZE, SIZE, SPP, 2)["light0"]
     assert emitter["intensity"]["value"] == pytest.approx(
-        list(np.asarray(light.get("color", [1, 1, 1])) * light["intensity"] / 683.0))
+        list(np.asarray(light.get("color", [1, 1, 1])) * light["intensity"] / 683.0)
+    )
     renderer = lpv.Renderer(lpv.Settings(width=SIZE, height=SIZE), ctx=ctx)
     mine = renderer.render(scene, aovs=("direct",), image=False).aovs["direct"]
     ref = lm.reference_aovs(scene, scene.camera, SIZE, SIZE, SPP, progress=False)["direct"]

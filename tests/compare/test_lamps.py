@@ -1,5 +1,6 @@
 """Unshadowed point lights against Mitsuba's `point` emitters: on a plane that no lamp can
 shadow, our tiled direct light without a cut-off is the path tracer's direct light."""
+
 import importlib.util
 import sys
 from pathlib import Path
@@ -31,8 +32,9 @@ def test_lamps_over_a_plane_match_the_path_tracer(ctx):
     from lpv.compare.mitsuba import reference_aovs
 
     scene = _plane_with_lamps(300, 2)
-    renderer = lpv.Renderer(lpv.Settings(width=SIZE, height=SIZE, gi="none", light_cutoff=0.0),
-                            ctx=ctx)
+    renderer = lpv.Renderer(
+        lpv.Settings(width=SIZE, height=SIZE, gi="none", light_cutoff=0.0), ctx=ctx
+    )
     mine = renderer.render(scene, aovs=("direct",), image=False).aovs["direct"]
     renderer.release()
     ref = reference_aovs(scene, scene.camera, SIZE, SIZE, SPP, progress=False)["direct"]
@@ -45,12 +47,14 @@ def test_lamps_over_a_plane_match_the_path_tracer(ctx):
 # (measured with reference seeds 0, 1: -0.5%, -0.7%; a 0.8 m panel, at 1 m no longer small:
 # -5.1%, -5.5%). Seen from below (its front) the panel shows its radiance in both.
 def test_emissive_panel_against_the_area_emitter(ctx):
-    from lpv.compare.mitsuba import reference_aovs
     from test_emission import PANEL, panel_scene
 
+    from lpv.compare.mitsuba import reference_aovs
+
     scene = panel_scene(panel_half=0.15)
-    renderer = lpv.Renderer(lpv.Settings(width=SIZE, height=SIZE, gi="none", light_cutoff=0.0),
-                            ctx=ctx)
+    renderer = lpv.Renderer(
+        lpv.Settings(width=SIZE, height=SIZE, gi="none", light_cutoff=0.0), ctx=ctx
+    )
     mine = renderer.render(scene, aovs=("direct", "position"), image=False).aovs
     ref = reference_aovs(scene, scene.camera, SIZE, SIZE, SPP, progress=False)["direct"]
     floor = np.isclose(mine["position"][..., 1], 0.0, atol=1e-4) & mine["position"].any(axis=-1)

@@ -5,6 +5,7 @@ Mitsuba antialiases (16 random samples per pixel, box filter) and our rasteriser
 pixel centres, so pixels on an edge or a shadow boundary blend surfaces in Mitsuba only:
 the G-buffer checks are made on interior pixels, and the direct-light bounds are measured.
 """
+
 import importlib.util
 import os
 import sys
@@ -52,8 +53,9 @@ def interior(*images) -> np.ndarray:
     same[1:-1, 1:-1] = True
     for img in images:
         window = sliding_window_view(img, (3, 3), axis=(0, 1))
-        same[1:-1, 1:-1] &= np.all(np.abs(window - img[1:-1, 1:-1, :, None, None]).max(axis=2)
-                                   < 1e-3, axis=(-2, -1))
+        same[1:-1, 1:-1] &= np.all(
+            np.abs(window - img[1:-1, 1:-1, :, None, None]).max(axis=2) < 1e-3, axis=(-2, -1)
+        )
     return same
 
 
@@ -94,12 +96,36 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
     name, _, mine, ref = builtin
     inside = interior(mine["albedo"], mine["normal"])
     agree = np.abs(mine[aov] - ref[aov]).max(axis=-1) < AGREE
-    assert inside.mean() > {"cornell": 0.65, "sunroom": 0.78, "leak": 0.65, "atrium": 0.15,
-                            "lamp": 0.78, "glossy": 0.80, "lamps": 0.62}[name]
-    assert agree[inside].mean() >= (0.97 if name == "atrium" else 0.995), (name, aov, agree[inside].mean())
+    assert (
+        inside.mean()
+        > {
+            "cornell": 0.65,
+            "sunroom": 0.78,
+            "leak": 0.65,
+            "atrium": 0.15,
+            "lamp": 0.78,
+            "glossy": 0.80,
+            "lamps": 0.62,
+        }[name]
+    )
+    assert agree[inside].mean() >= (0.97 if name == "atrium" else 0.995), (
+        name,
+        aov,
+        agree[inside].mean(),
+    )
     # Over all pixels the edges count too: bounds 0.02 below the lower measured fraction.
-    assert agree.mean() >= {"cornell": 0.85, "sunroom": 0.92, "leak": 0.86, "atrium": 0.75,
-                            "lamp": 0.92, "glossy": 0.92, "lamps": 0.85}[name], (name, aov, agree.mean())
+    assert (
+        agree.mean()
+        >= {
+            "cornell": 0.85,
+            "sunroom": 0.92,
+            "leak": 0.86,
+            "atrium": 0.75,
+            "lamp": 0.92,
+            "glossy": 0.92,
+            "lamps": 0.85,
+        }[name]
+    ), (name, aov, agree.mean())
 
 
 # NRMSE of our direct AOV against Mitsuba's at 64x64, 16 spp, measured 0.342 (cornell) and
@@ -126,11 +152,23 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
 # light_cutoff 0).
 def test_direct_light_agrees(builtin):
     name, _, mine, ref = builtin
-    assert nrmse(mine["direct"], ref["direct"]) < {"cornell": 0.40, "sunroom": 0.27, "leak": 1.25,
-                                                   "atrium": 2.9, "lamp": 0.12, "glossy": 0.15,
-                                                   "lamps": 3.0}[name]
-    assert abs(mine["direct"].mean() / ref["direct"].mean() - 1) < {"leak": 0.03, "atrium": 0.05,
-                                                                    "lamps": 0.06}.get(name, 0.02)
+    assert (
+        nrmse(mine["direct"], ref["direct"])
+        < {
+            "cornell": 0.40,
+            "sunroom": 0.27,
+            "leak": 1.25,
+            "atrium": 2.9,
+            "lamp": 0.12,
+            "glossy": 0.15,
+            "lamps": 3.0,
+        }[name]
+    )
+    assert abs(mine["direct"].mean() / ref["direct"].mean() - 1) < {
+        "leak": 0.03,
+        "atrium": 0.05,
+        "lamps": 0.06,
+    }.get(name, 0.02)
 
 
 def test_indirect_is_color_minus_direct_and_non_negative(builtin):
@@ -152,8 +190,13 @@ def _lit_plane(light) -> Scene:
     b = _Builder()
     floor = b.material("floor", (0.7, 0.6, 0.5))
     b.quad(floor, [(-2, 0, -2), (2, 0, -2), (2, 0, 2), (-2, 0, 2)], (0, 1, 0))
-    return Scene([b.mesh("plane")], b.materials, [light],
-                 Camera(position=(0, 5, 0), target=(0, 0, 0), up=(0, 0, -1), fov=40), "plane")
+    return Scene(
+        [b.mesh("plane")],
+        b.materials,
+        [light],
+        Camera(position=(0, 5, 0), target=(0, 0, 0), up=(0, 0, -1), fov=40),
+        "plane",
+    )
 
 
 # A plane that fills the view under one light: no edges or shadows, so this checks the
@@ -162,11 +205,18 @@ def _lit_plane(light) -> Scene:
 # faces add up to the light once). The spot's is antialiasing where the falloff has kinks
 # (beam_width and cutoff_angle) plus sampling noise: against the falloff averaged over
 # each pixel, Mitsuba's band 38-42 degrees is within 0.3%, ours at pixel centres within 0.5%.
-@pytest.mark.parametrize("light, bound", [
-    (SpotLight((0.3, 1, 0), (0, -1, 0.2), (2.0, 1.5, 1.0), cutoff_angle=40, beam_width=25), 0.05),
-    (DirectionalLight((0.5, -1, 0.3), (0.3, 0.3, 0.4)), 0.002),
-    (PointLight((0.3, 1, -0.2), (2.0, 1.5, 1.0)), 0.012),
-], ids=["spot", "sun", "point"])
+@pytest.mark.parametrize(
+    "light, bound",
+    [
+        (
+            SpotLight((0.3, 1, 0), (0, -1, 0.2), (2.0, 1.5, 1.0), cutoff_angle=40, beam_width=25),
+            0.05,
+        ),
+        (DirectionalLight((0.5, -1, 0.3), (0.3, 0.3, 0.4)), 0.002),
+        (PointLight((0.3, 1, -0.2), (2.0, 1.5, 1.0)), 0.012),
+    ],
+    ids=["spot", "sun", "point"],
+)
 def test_light_units_and_spot_falloff_on_a_plane(small, light, bound):
     scene = _lit_plane(light)
     mine, ref = ours(small, scene, ("direct",)), reference(scene)
@@ -184,8 +234,13 @@ def _textured_quad() -> Scene:
     b = _Builder()
     b.materials.append(Material("quadrants", albedo=(0.9, 0.8, 0.7), texture=texture))
     b.quad(0, [(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)], (0, 0, 1))
-    return Scene([b.mesh("quad")], b.materials, [DirectionalLight((0, 0, -1), (1, 1, 1))],
-                 Camera(position=(0, 0, 2.5), target=(0, 0, 0), fov=40), "textured_quad")
+    return Scene(
+        [b.mesh("quad")],
+        b.materials,
+        [DirectionalLight((0, 0, -1), (1, 1, 1))],
+        Camera(position=(0, 0, 2.5), target=(0, 0, 0), fov=40),
+        "textured_quad",
+    )
 
 
 # Both filter the texture bilinearly, but across the quadrant boundaries (one texel, 2.2

@@ -1,5 +1,6 @@
 """The ground-truth harness end to end: `lpv compare` and `lpv reference`, and the quality
 gates on cornell and sunroom, which later work may only tighten."""
+
 import importlib.util
 import json
 import subprocess
@@ -20,8 +21,9 @@ def _report(ctx, name):
     from lpv.compare.report import run_compare
 
     renderer = lpv.Renderer(lpv.Settings(width=GATE_SIZE, height=GATE_SIZE), ctx=ctx)
-    report, images = run_compare(lpv.load_scene(name), renderer.settings, spp=GATE_SPP,
-                                 renderer=renderer, progress=False)
+    report, images = run_compare(
+        lpv.load_scene(name), renderer.settings, spp=GATE_SPP, renderer=renderer, progress=False
+    )
     renderer.release()
     return report, images
 
@@ -41,8 +43,13 @@ def test_report_has_finite_scores_for_every_method(cornell_report):
     gi = {mode.replace("-", "_") for mode in lpv.settings.GI_MODES if mode != "none"}
     assert set(report["scores"]) == gi | {"direct_only", "ambient"}
     for method, score in report["scores"].items():
-        for key in ("nrmse_total", "nrmse_indirect", "nrmse_direct", "nrmse_total_uncorrected",
-                    "flip_total"):
+        for key in (
+            "nrmse_total",
+            "nrmse_indirect",
+            "nrmse_direct",
+            "nrmse_total_uncorrected",
+            "flip_total",
+        ):
             assert np.isfinite(score[key]), (method, key)
         # Taking the reference's noise out can only lower a score.
         assert score["nrmse_total"] <= score["nrmse_total_uncorrected"]
@@ -70,22 +77,25 @@ def test_report_has_finite_scores_for_every_method(cornell_report):
 # volume). Most of the LPV's error: the light stays near where it starts; of the
 # reference's indirect light the floor gets 0.34, the walls 0.38-0.43, the ceiling 0.23.
 # gathered (--gi gathered): 0.210 / 0.245 / 0.339.
-CORNELL_GATES = {"lpv": {"nrmse_total": 0.59, "nrmse_indirect": 1.31},
-                 "gathered": {"nrmse_total": 0.24, "nrmse_indirect": 0.27},
-                 "rsm_gather": {"nrmse_total": 0.26, "nrmse_indirect": 0.35},
-                 "direct_only": {"nrmse_direct": 0.38}}
+CORNELL_GATES = {
+    "lpv": {"nrmse_total": 0.59, "nrmse_indirect": 1.31},
+    "gathered": {"nrmse_total": 0.24, "nrmse_indirect": 0.27},
+    "rsm_gather": {"nrmse_total": 0.26, "nrmse_indirect": 0.35},
+    "direct_only": {"nrmse_direct": 0.38},
+}
 # sunroom measured: lpv 0.214 / 1.396 / 0.208, rsm_gather 0.195 / 0.171 / 0.208, direct
 # only 0.222, ambient 0.210; noise floor 0.020 / 0.267 / 0.011. The LPV scores no better
 # than no indirect light; its direct error is the shadow map (0.127 at --ssaa 4).
 # gathered: 0.196 / 0.342 / 0.208.
-SUNROOM_GATES = {"lpv": {"nrmse_total": 0.24, "nrmse_indirect": 1.54},
-                 "gathered": {"nrmse_total": 0.22, "nrmse_indirect": 0.38},
-                 "rsm_gather": {"nrmse_total": 0.22, "nrmse_indirect": 0.19},
-                 "direct_only": {"nrmse_direct": 0.23}}
+SUNROOM_GATES = {
+    "lpv": {"nrmse_total": 0.24, "nrmse_indirect": 1.54},
+    "gathered": {"nrmse_total": 0.22, "nrmse_indirect": 0.38},
+    "rsm_gather": {"nrmse_total": 0.22, "nrmse_indirect": 0.19},
+    "direct_only": {"nrmse_direct": 0.23},
+}
 
 
-@pytest.mark.parametrize("name, gates", [("cornell", CORNELL_GATES),
-                                         ("sunroom", SUNROOM_GATES)])
+@pytest.mark.parametrize("name, gates", [("cornell", CORNELL_GATES), ("sunroom", SUNROOM_GATES)])
 def test_quality_gates(request, name, gates):
     report = request.getfixturevalue(f"{name}_report")[0]
     s = report["scores"]
@@ -93,8 +103,11 @@ def test_quality_gates(request, name, gates):
         for key, bound in bounds.items():
             assert s[method][key] < bound, (name, method, key, s[method][key])
     # The baselines are what they are; they only check that the harness is sane.
-    assert (s["rsm_gather"]["nrmse_total"] < s["ambient"]["nrmse_total"]
-            < s["direct_only"]["nrmse_total"])
+    assert (
+        s["rsm_gather"]["nrmse_total"]
+        < s["ambient"]["nrmse_total"]
+        < s["direct_only"]["nrmse_total"]
+    )
 
 
 def test_ambient_baseline_is_derived_not_fitted(cornell_report):
@@ -109,9 +122,26 @@ def test_ambient_baseline_is_derived_not_fitted(cornell_report):
 def test_reference_cli_writes_five_aovs_and_both_halves(tmp_path, cache):
     """The mean under `lpv render`'s AOV names, the independent halves in a/ and b/."""
     out = tmp_path / "ref"
-    r = subprocess.run([sys.executable, "-m", "lpv", "reference", "cornell", "--size", "32x32",
-                        "--spp", "8", "--bounces", "1", "--aovs", str(out)],
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "lpv",
+            "reference",
+            "cornell",
+            "--size",
+            "32x32",
+            "--spp",
+            "8",
+            "--bounces",
+            "1",
+            "--aovs",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     for name in lpv.AOVS:
         mean, a, b = (np.load(folder / f"{name}.npy") for folder in (out, out / "a", out / "b"))
@@ -120,24 +150,40 @@ def test_reference_cli_writes_five_aovs_and_both_halves(tmp_path, cache):
         np.testing.assert_allclose(mean, (a + b) / 2, rtol=1e-6, atol=1e-7)
     a, b = (np.load(out / half / "color.npy") for half in ("a", "b"))
     assert np.mean(a != b) > 0.5  # other samples: noise of its own
-    odd = subprocess.run([sys.executable, "-m", "lpv", "reference", "--spp", "3", "--aovs",
-                          str(tmp_path / "x")], capture_output=True, text=True, timeout=300)
+    odd = subprocess.run(
+        [sys.executable, "-m", "lpv", "reference", "--spp", "3", "--aovs", str(tmp_path / "x")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert odd.returncode == 2 and "even" in odd.stderr and odd.stderr.count("\n") == 1
     assert not (tmp_path / "x").exists()
 
 
 def test_reference_cli_takes_the_lpv_renders_view(tmp_path, cache):
     """--eye/--target as `lpv render` reads them: the reference's G-buffer is the LPV's."""
+
     def lpv_cli(*args):
-        return subprocess.run([sys.executable, "-m", "lpv", *args], capture_output=True,
-                              text=True, timeout=300)
+        return subprocess.run(
+            [sys.executable, "-m", "lpv", *args], capture_output=True, text=True, timeout=300
+        )
 
     view = ["--eye=0.5,0.2,3.5", "--target=-0.2,-0.3,0"]
     common = ["cornell", "--size", "32x32", *view]
-    for args in (["reference", *common, "--spp", "4", "--aovs", str(tmp_path / "ref")],
-                 ["render", *common, "--aovs", str(tmp_path / "mine"), "-o", str(tmp_path / "m.png")],
-                 ["reference", "cornell", "--size", "32x32", "--spp", "4", "--aovs",
-                  str(tmp_path / "default")]):
+    for args in (
+        ["reference", *common, "--spp", "4", "--aovs", str(tmp_path / "ref")],
+        ["render", *common, "--aovs", str(tmp_path / "mine"), "-o", str(tmp_path / "m.png")],
+        [
+            "reference",
+            "cornell",
+            "--size",
+            "32x32",
+            "--spp",
+            "4",
+            "--aovs",
+            str(tmp_path / "default"),
+        ],
+    ):
         r = lpv_cli(*args)
         assert r.returncode == 0, r.stderr
     ref, mine, default = (np.load(tmp_path / d / "normal.npy") for d in ("ref", "mine", "default"))
@@ -152,9 +198,28 @@ def test_reference_cli_takes_the_lpv_renders_view(tmp_path, cache):
 
 def test_compare_cli_writes_report_and_figure(tmp_path, cache):
     report, figure = tmp_path / "r.json", tmp_path / "f.png"
-    r = subprocess.run([sys.executable, "-m", "lpv", "compare", "cornell", "--size", "32x32",
-                        "--spp", "8", "--iterations", "4", "--json", str(report),
-                        "--figure", str(figure)], capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "lpv",
+            "compare",
+            "cornell",
+            "--size",
+            "32x32",
+            "--spp",
+            "8",
+            "--iterations",
+            "4",
+            "--json",
+            str(report),
+            "--figure",
+            str(figure),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     data = json.loads(report.read_text())
     assert np.isfinite(data["scores"]["lpv"]["nrmse_total"])
@@ -173,8 +238,9 @@ def _color_scores(ctx, scene, camera, pair, variants: dict) -> dict:
     """Noise-corrected NRMSE of the colour for each name -> Settings overrides."""
     scores = {}
     for key, overrides in variants.items():
-        renderer = lpv.Renderer(lpv.Settings(width=GATE_SIZE, height=GATE_SIZE, **overrides),
-                                ctx=ctx)
+        renderer = lpv.Renderer(
+            lpv.Settings(width=GATE_SIZE, height=GATE_SIZE, **overrides), ctx=ctx
+        )
         color = renderer.render(scene, camera=camera, aovs=("color",), image=False).aovs["color"]
         renderer.release()
         scores[key] = nrmse_corrected(color, pair.a["color"], pair.b["color"])
@@ -199,8 +265,9 @@ def test_second_bounce_brings_the_image_closer_to_two_bounce_light(ctx, gate_var
     from lpv.compare.mitsuba import reference_halves
 
     scene = lpv.load_scene(name)
-    pair = reference_halves(scene, scene.camera, GATE_SIZE, GATE_SIZE, GATE_SPP, bounces=2,
-                            progress=False)
+    pair = reference_halves(
+        scene, scene.camera, GATE_SIZE, GATE_SIZE, GATE_SPP, bounces=2, progress=False
+    )
     scores = _color_scores(ctx, scene, None, pair, {1: {"bounces": 1}, 2: {"bounces": 2}})
     assert scores[2] < scores[1], scores
 
@@ -216,8 +283,9 @@ def test_damping_does_not_raise_cornells_error(ctx, gate_variant):
 
     scene = lpv.load_scene("cornell")
     pair = reference_halves(scene, scene.camera, GATE_SIZE, GATE_SIZE, GATE_SPP, progress=False)
-    scores = _color_scores(ctx, scene, None, pair, {True: {"damping": True},
-                                                    False: {"damping": False}})
+    scores = _color_scores(
+        ctx, scene, None, pair, {True: {"damping": True}, False: {"damping": False}}
+    )
     assert scores[True] <= 1.02 * scores[False], scores
     assert scores[True] != scores[False]  # it does act
 
@@ -240,12 +308,14 @@ def test_damping_reduces_the_error_in_leak(ctx, gate_variant):
     scene = lpv.load_scene("leak")
     camera = scene.cameras["dark_room"]
     pair = reference_halves(scene, camera, GATE_SIZE, GATE_SIZE, GATE_SPP, progress=False)
-    scores = _color_scores(ctx, scene, camera, pair, {False: {"damping": False},
-                                                      True: {"damping": True}})
+    scores = _color_scores(
+        ctx, scene, camera, pair, {False: {"damping": False}, True: {"damping": True}}
+    )
     wall = {}
     for damping in (False, True):
-        renderer = lpv.Renderer(lpv.Settings(width=GATE_SIZE, height=GATE_SIZE, damping=damping),
-                                ctx=ctx)
+        renderer = lpv.Renderer(
+            lpv.Settings(width=GATE_SIZE, height=GATE_SIZE, damping=damping), ctx=ctx
+        )
         f = renderer.render(scene, camera=camera, aovs=("indirect", "position"), image=False)
         renderer.release()
         masks = region_masks(f.aovs["position"], scene.regions)
@@ -265,8 +335,9 @@ def test_supersampling_halves_cornells_direct_error(ctx, gate_variant):
     pair = reference_halves(scene, scene.camera, GATE_SIZE, GATE_SIZE, GATE_SPP, progress=False)
     errors = {}
     for ssaa in (1, 4):
-        renderer = lpv.Renderer(lpv.Settings(width=GATE_SIZE, height=GATE_SIZE, gi="none",
-                                             ssaa=ssaa), ctx=ctx)
+        renderer = lpv.Renderer(
+            lpv.Settings(width=GATE_SIZE, height=GATE_SIZE, gi="none", ssaa=ssaa), ctx=ctx
+        )
         direct = renderer.render(scene, aovs=("direct",), image=False).aovs["direct"]
         renderer.release()
         errors[ssaa] = nrmse_corrected(direct, pair.a["direct"], pair.b["direct"])

@@ -1,14 +1,15 @@
 """Cascade passes against the numpy reference: inflow from the parent, and the lookup of a
 rendered frame, which takes each stretch of the light's path from one cascade."""
+
 import numpy as np
 import pytest
 
 import lpv
 from lpv import reference
-from lpv.grid import Grid
 from lpv.gpu.passes.propagate import PropagatePass
 from lpv.gpu.programs import Programs
 from lpv.gpu.volume import LightVolume, VolumeTextures
+from lpv.grid import Grid
 from lpv.scene.model import Camera
 
 N = 8
@@ -23,7 +24,8 @@ def programs(ctx):
 
 def _random_light(rng, n):
     return rng.normal(size=(n, n, n, 3, 4)) * np.array([1.0, 0.3, 0.3, 0.3]) + np.array(
-        [1.0, 0, 0, 0])
+        [1.0, 0, 0, 0]
+    )
 
 
 def test_inflow_from_the_parent_and_far_light_match_oracle(ctx, programs):
@@ -41,8 +43,9 @@ def test_inflow_from_the_parent_and_far_light_match_oracle(ctx, programs):
     first.write(own)
     acc.write(own)
     far.write(np.ones_like(own))  # cleared by the pass
-    PropagatePass(ctx, programs).run(CHILD, 3, first, spare, acc,
-                                     inflow=(textures, fars, [CHILD, PARENT], 1), far=(far, 1))
+    PropagatePass(ctx, programs).run(
+        CHILD, 3, first, spare, acc, inflow=(textures, fars, [CHILD, PARENT], 1), far=(far, 1)
+    )
     shell = reference.inflow_shell(parent_acc - parent_far, PARENT, CHILD)
     expected, _ = reference.propagate(own, 3, inflow=shell)
     after_one, _ = reference.propagate(own, 1, inflow=shell)
@@ -50,8 +53,9 @@ def test_inflow_from_the_parent_and_far_light_match_oracle(ctx, programs):
     got = acc.read()
     assert np.abs(expected - without).max() > 0.1 * np.abs(without).max()  # inflow matters
     np.testing.assert_allclose(got, expected, rtol=1e-3, atol=2e-3 * np.abs(expected).max())
-    np.testing.assert_allclose(far.read(), expected - after_one, rtol=1e-3,
-                               atol=2e-3 * np.abs(expected).max())
+    np.testing.assert_allclose(
+        far.read(), expected - after_one, rtol=1e-3, atol=2e-3 * np.abs(expected).max()
+    )
     for v in (first, spare, acc, far, textures, fars):
         v.release()
 
@@ -64,19 +68,29 @@ def test_cascaded_shading_matches_oracle_lookup(ctx):
     its border, and the coarser ones' light beyond their first far_from(near_steps) steps."""
     renderer = lpv.Renderer(lpv.Settings(width=96, height=96, grid=16), ctx=ctx)
     camera = Camera(position=(-0.6, 1.2, 0.6), target=(-1.6, 0.2, -0.9), fov=60.0)
-    frame = renderer.render(lpv.load_scene("sunroom"), camera,
-                            aovs=("indirect", "albedo", "normal", "position"))
+    frame = renderer.render(
+        lpv.load_scene("sunroom"), camera, aovs=("indirect", "albedo", "normal", "position")
+    )
     assert len(frame.grids) == 4
-    n = frame.grids[0].n
     volumes = renderer._sized["volumes"][1].textures.read()
     fars = renderer._sized["volumes"][1].fars.read()
     pos = frame.aovs["position"]
     valid = np.linalg.norm(frame.aovs["normal"], axis=-1) > 0.5
-    e = reference.cascaded_irradiance(volumes, frame.grids, pos[valid], frame.aovs["normal"][valid],
-                                      damping=renderer.settings.damping, fars=fars)
-    finest_only = reference.cascaded_irradiance(volumes, frame.grids, pos[valid],
-                                                frame.aovs["normal"][valid],
-                                                damping=renderer.settings.damping)
+    e = reference.cascaded_irradiance(
+        volumes,
+        frame.grids,
+        pos[valid],
+        frame.aovs["normal"][valid],
+        damping=renderer.settings.damping,
+        fars=fars,
+    )
+    finest_only = reference.cascaded_irradiance(
+        volumes,
+        frame.grids,
+        pos[valid],
+        frame.aovs["normal"][valid],
+        damping=renderer.settings.damping,
+    )
     # The coarser cascades' farther stretches add light (measured: 0.43 of the total; 0.33
     # with 3 cascades, the coarsest the scene's size).
     assert (e - finest_only).mean() > 0.1 * e.mean()

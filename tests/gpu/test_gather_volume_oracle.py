@@ -1,5 +1,6 @@
 """The gathered volume (--gi gathered) on the GPU against reference/gather.py, and the
 paper's propagation kernel against reference.propagate(kernel="paper")."""
+
 import types
 
 import moderngl
@@ -40,8 +41,10 @@ def _textures(ctx, flux, normal, position):
     height, width = flux.shape[:2]
 
     def tex(a):
-        return ctx.texture((width, height), 4, np.ascontiguousarray(a, np.float32).tobytes(),
-                           dtype="f4")
+        return ctx.texture(
+            (width, height), 4, np.ascontiguousarray(a, np.float32).tobytes(), dtype="f4"
+        )
+
     rgba = np.concatenate([flux, np.zeros((height, width, 1), np.float32)], -1)
     return types.SimpleNamespace(flux=tex(rgba), normal=tex(normal), position=tex(position))
 
@@ -79,7 +82,8 @@ def test_sparse_gather_fills_the_cells_the_lookup_reads(ctx, programs):
     normals[..., 1] = 1.0
     gbuffer = types.SimpleNamespace(
         position=ctx.texture((side, side), 4, points.tobytes(), dtype="f4"),
-        normal=ctx.texture((side, side), 4, normals.tobytes(), dtype="f4"))
+        normal=ctx.texture((side, side), 4, normals.tobytes(), dtype="f4"),
+    )
     gather.mark(gbuffer, grids, 0.5)
     marks = np.frombuffer(gather.marks.read(), np.uint32).reshape(2, 8, 8, 8)  # [c, z, y, x]
     shares = reference.cascades.shares(grids, points[..., :3].reshape(-1, 3))
@@ -102,7 +106,8 @@ def test_sparse_gather_fills_the_cells_the_lookup_reads(ctx, programs):
 
 @pytest.mark.parametrize("open_from, bound", [(oracle.OPEN_FROM, 0.12), (0.25, 0.03)])
 def test_tree_keeps_the_flux_and_opening_matches_a_gather_of_every_texel(
-        monkeypatch, open_from, bound):
+    monkeypatch, open_from, bound
+):
     """Every level holds the map's flux; the tree's gather is close to reading every texel
     as its own VPL (a lit floor, cells above it): mean |error| of band 0 measured 0.096 at
     the default opening (0.5 to 1), 0.019 opening from 0.25 to 0.5."""
@@ -114,20 +119,24 @@ def test_tree_keeps_the_flux_and_opening_matches_a_gather_of_every_texel(
     position = np.zeros((side, side, 4))
     position[..., 0], position[..., 2], position[..., 3] = (xs + 0.5) / side, (ys + 0.5) / side, 1
     normal = np.zeros((side, side, 4))
-    normal[..., 1], normal[..., 3] = 1.0, 1.0 / side ** 2
+    normal[..., 1], normal[..., 3] = 1.0, 1.0 / side**2
     flux = rng.random((side, side, 3)) * 0.01
     levels = oracle.build_levels(flux, normal, position)
     for level in levels:
         np.testing.assert_allclose(level["flux"].sum(0), flux.reshape(-1, 3).sum(0), rtol=1e-12)
     grid = Grid((-0.25, 0.05, -0.25), 0.15, 6)
     got = oracle.gather(grid, [levels])
-    texels = {"position": position[..., :3].reshape(-1, 3), "normal": normal[..., :3].reshape(-1, 3),
-              "flux": flux.reshape(-1, 3), "area": normal[..., 3].reshape(-1)}
+    texels = {
+        "position": position[..., :3].reshape(-1, 3),
+        "normal": normal[..., :3].reshape(-1, 3),
+        "flux": flux.reshape(-1, 3),
+        "area": normal[..., 3].reshape(-1),
+    }
     idx = np.stack(np.meshgrid(*(np.arange(6),) * 3, indexing="ij"), -1).reshape(-1, 3)
     cells = np.asarray(grid.origin) + (idx + 0.5) * grid.cell_size
     every = np.broadcast_to(np.arange(side * side), (len(cells), side * side))
     e, w, _ = oracle._beam(texels, every, cells, grid.cell_size)
-    want = grid.cell_size ** 2 * np.einsum("crk,crs->cks", e, reference.lookup.sh.basis(w))
+    want = grid.cell_size**2 * np.einsum("crk,crs->cks", e, reference.lookup.sh.basis(w))
     error = np.abs(got - want.reshape(got.shape))[..., 0].mean() / np.abs(want[..., 0]).mean()
     assert error < bound
 
@@ -139,12 +148,17 @@ def test_a_cell_on_a_vpl_reads_it_at_the_cells_mean_distance():
     cube's face: quadrature on a Fibonacci sphere."""
     i = np.arange(200000) + 0.5
     z = 1.0 - 2.0 * i / len(i)
-    phi = np.pi * (1.0 + 5.0 ** 0.5) * i
+    phi = np.pi * (1.0 + 5.0**0.5) * i
     w = np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], 1)
     mean = 4.0 * np.pi * np.mean(0.5 / np.abs(w).max(1))
     assert abs(1.0 / mean - oracle.K_CELL) < 2e-4
-    level = {"position": np.zeros((1, 3)), "normal": np.array([[0.0, 0.0, 1.0]]),
-             "flux": np.ones((1, 3)), "area": np.zeros(1), "radius": np.zeros(1)}
+    level = {
+        "position": np.zeros((1, 3)),
+        "normal": np.array([[0.0, 0.0, 1.0]]),
+        "flux": np.ones((1, 3)),
+        "area": np.zeros(1),
+        "radius": np.zeros(1),
+    }
     e, _, _ = oracle._beam(level, np.zeros((1, 1), int), np.array([[0.0, 0.0, 1e-9]]), 0.1)
     np.testing.assert_allclose(e[0, 0], 1.0 / (np.pi * oracle.K_CELL * 0.01), rtol=1e-6)
 
@@ -180,8 +194,6 @@ def test_paper_kernel_matches_oracle(ctx, programs, iterations):
         v.release()
 
 
-
-
 def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, programs):
     """Random occluders in the cascade's geometry volume and the coarsest's: every top
     record's light (and its descendants') through both, as the oracle's transmittance()."""
@@ -212,8 +224,9 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, progra
     np.testing.assert_allclose(out.read(), expected, rtol=0.03, atol=2e-3 * scale)
     blocked = oracle.gather(grid, levels)[..., 0].sum() - expected[..., 0].sum()
     assert blocked > 0.05 * oracle.gather(grid, levels)[..., 0].sum()  # the occluders bite
-    np.testing.assert_allclose(free.read(), oracle.gather(grid, levels), rtol=1e-4,
-                               atol=1e-5 * scale)
+    np.testing.assert_allclose(
+        free.read(), oracle.gather(grid, levels), rtol=1e-4, atol=1e-5 * scale
+    )
     for t in textures:
         t.release()
     gather.release(), out.release(), free.release()

@@ -1,4 +1,5 @@
 """Light units through the RSM and direct passes, against closed-form answers."""
+
 import math
 
 import numpy as np
@@ -30,7 +31,9 @@ def test_rsm_flux_of_a_directional_light(renderer):
     """A plane of area A under a sun of irradiance E at angle theta reflects
     albedo * E * A * cos(theta) [W], wherever the RSM texels fall."""
     theta = math.radians(30)
-    sun = lpv.DirectionalLight(direction=(math.sin(theta), -math.cos(theta), 0), irradiance=(2, 1, 4))
+    sun = lpv.DirectionalLight(
+        direction=(math.sin(theta), -math.cos(theta), 0), irradiance=(2, 1, 4)
+    )
     scene = _plane_scene(sun, albedo=(0.5, 0.25, 1.0))
     total = _rsm_total_flux(renderer, scene)
     expected = np.array([0.5 * 2, 0.25 * 1, 1.0 * 4]) * 36.0 * math.cos(theta)
@@ -39,8 +42,13 @@ def test_rsm_flux_of_a_directional_light(renderer):
 
 def test_rsm_flux_of_a_spot_light(renderer):
     """A plane that catches the whole cone reflects albedo * integral of I(w) dw."""
-    spot = lpv.SpotLight(position=(0, 1, 0), direction=(0, -1, 0), intensity=(3, 3, 3),
-                         cutoff_angle=40, beam_width=25)
+    spot = lpv.SpotLight(
+        position=(0, 1, 0),
+        direction=(0, -1, 0),
+        intensity=(3, 3, 3),
+        cutoff_angle=40,
+        beam_width=25,
+    )
     scene = _plane_scene(spot, half=20.0)
     # The cone's flux by quadrature over the polar angle: 2 pi int falloff(theta) sin(theta).
     t = np.linspace(0, math.radians(40), 20001)
@@ -50,8 +58,9 @@ def test_rsm_flux_of_a_spot_light(renderer):
 
 
 def test_direct_radiance_under_a_spot_and_its_shadow(renderer):
-    spot = lpv.SpotLight(position=(0, 2, 0), direction=(0, -1, 0), intensity=(4, 4, 4),
-                         cutoff_angle=60)
+    spot = lpv.SpotLight(
+        position=(0, 2, 0), direction=(0, -1, 0), intensity=(4, 4, 4), cutoff_angle=60
+    )
     scene = _plane_scene(spot)
     f = renderer.render(scene, aovs=("direct",), image=False)
     centre = f.aovs["direct"][62:66, 62:66].mean(axis=(0, 1))
@@ -77,7 +86,9 @@ def test_light_view_frustum_contains_the_scene():
     scene = lpv.load_scene("sunroom")
     lo, hi = scene.bounds()
     view = light_view(scene.lights[0], lo, hi)
-    corners = np.array([[x, y, z, 1] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    corners = np.array(
+        [[x, y, z, 1] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
     clip = corners @ view.view_proj.T
     ndc = clip[:, :3] / clip[:, 3:]
     assert np.all(np.abs(ndc) <= 1.0)

@@ -1,15 +1,16 @@
 """GPU passes against the numpy reference on random inputs."""
+
 import moderngl
 import numpy as np
 import pytest
 
 from lpv import reference
-from lpv.grid import Grid
-from lpv.gpu.passes.inject import InjectPass, fixed_point_scale
 from lpv.gpu.passes.geometry import GV_RANGE, FaceBlocking
+from lpv.gpu.passes.inject import InjectPass, fixed_point_scale
 from lpv.gpu.passes.propagate import PropagatePass
 from lpv.gpu.programs import Programs
 from lpv.gpu.volume import LightVolume
+from lpv.grid import Grid
 
 
 @pytest.fixture(scope="module")
@@ -32,9 +33,10 @@ class _FakeRSM:
     def __init__(self, ctx, pos, normal, flux, side):
         def tex(values, w):
             data = np.zeros((side * side, 4), np.float32)
-            data[:len(values), :3] = values
-            data[:len(values), 3] = w
+            data[: len(values), :3] = values
+            data[: len(values), 3] = w
             return ctx.texture((side, side), 4, data.tobytes(), dtype="f4")
+
         self.flux, self.normal, self.position = tex(flux, 1.0), tex(normal, 0.0), tex(pos, 1.0)
 
     def release(self):
@@ -102,8 +104,13 @@ def test_propagation_matches_oracle(ctx, programs, iterations, keep):
     expected_acc, expected_last = reference.propagate(vol, iterations, keep=keep)
     if keep is not None:  # the cells beyond get no light: acc keeps what was injected there
         (x0, y0, z0), (x1, y1, z1) = keep
-        assert np.array_equal(expected_acc[x1 + 1:], vol[x1 + 1:]) and np.array_equal(expected_acc[:, :, :z0], vol[:, :, :z0])
-        assert not np.array_equal(expected_acc[x0:x1 + 1, y0:y1 + 1, z0:z1 + 1], vol[x0:x1 + 1, y0:y1 + 1, z0:z1 + 1])
+        assert np.array_equal(expected_acc[x1 + 1 :], vol[x1 + 1 :]) and np.array_equal(
+            expected_acc[:, :, :z0], vol[:, :, :z0]
+        )
+        assert not np.array_equal(
+            expected_acc[x0 : x1 + 1, y0 : y1 + 1, z0 : z1 + 1],
+            vol[x0 : x1 + 1, y0 : y1 + 1, z0 : z1 + 1],
+        )
     # The ping-pong volumes hold each iteration as it is sent on (propagate.glsl).
     expected_last = reference.as_sent(expected_last)
     for got, want in ((last.read(), expected_last), (acc.read(), expected_acc)):
@@ -130,8 +137,13 @@ def test_shading_matches_oracle_lookup(renderer):
     w, h = gbuffer.size
     pos = np.frombuffer(gbuffer.position.read(), np.float32).reshape(h, w, 4)[::-1]
     valid = pos[..., 3] > 0
-    e = reference.irradiance(acc, frame.grids[0], pos[valid][:, :3], frame.aovs["normal"][valid],
-                             damping=renderer.settings.damping)
+    e = reference.irradiance(
+        acc,
+        frame.grids[0],
+        pos[valid][:, :3],
+        frame.aovs["normal"][valid],
+        damping=renderer.settings.damping,
+    )
     expected = frame.aovs["albedo"][valid] / np.pi * e
     got = frame.aovs["indirect"][valid]
     # GPU trilinear filtering uses 8-bit weights: allow 1% of the local value plus a floor.
@@ -141,16 +153,16 @@ def test_shading_matches_oracle_lookup(renderer):
 
 def _random_surfels(rng, count, grid):
     pos, n, _ = _random_vpls(rng, count, grid)
-    area = rng.uniform(0.0, 1.5, size=count) * grid.cell_size ** 2  # some above the cap
+    area = rng.uniform(0.0, 1.5, size=count) * grid.cell_size**2  # some above the cap
     albedo = rng.uniform(0.0, 1.0, size=(count, 3))
     return pos, n, area, albedo
 
 
 def _surfel_textures(ctx, pos, normal, area, albedo, side):
     data = np.zeros((3, side * side, 4), np.float32)
-    data[0, :len(pos), :3], data[0, :len(pos), 3] = pos, 1.0
-    data[1, :len(pos), :3], data[1, :len(pos), 3] = normal, area
-    data[2, :len(pos), :3] = albedo
+    data[0, : len(pos), :3], data[0, : len(pos), 3] = pos, 1.0
+    data[1, : len(pos), :3], data[1, : len(pos), 3] = normal, area
+    data[2, : len(pos), :3] = albedo
     return tuple(ctx.texture((side, side), 4, d.tobytes(), dtype="f4") for d in data)
 
 
@@ -163,13 +175,19 @@ def test_geometry_volume_matches_oracle(ctx, programs):
     textures = [_surfel_textures(ctx, *a, 32), _surfel_textures(ctx, *b, 32)]
     gv = GeometryPass(ctx, programs, grid.n)
     gv.run(grid, [textures[0]], [textures[1]])
-    expected = reference.inject_geometry(grid, [(p, n, area, albedo) for p, n, area, albedo in (a, b)])
+    expected = reference.inject_geometry(
+        grid, [(p, n, area, albedo) for p, n, area, albedo in (a, b)]
+    )
     axes, albedo = gv.read()
     # The occluders are 8-bit in units of GV_RANGE, clamped there: within half a step.
     step = GV_RANGE / 255
-    np.testing.assert_allclose(axes, np.minimum(expected[0], GV_RANGE), rtol=0, atol=0.5 * step + 1e-6)
+    np.testing.assert_allclose(
+        axes, np.minimum(expected[0], GV_RANGE), rtol=0, atol=0.5 * step + 1e-6
+    )
     np.testing.assert_allclose(albedo, expected[1], rtol=1e-5, atol=1e-5)
-    assert np.any(expected[0] > 5 * step) and np.any(np.abs(np.diff(expected[0], axis=-1)) > 5 * step)
+    assert np.any(expected[0] > 5 * step) and np.any(
+        np.abs(np.diff(expected[0], axis=-1)) > 5 * step
+    )
     # Without reflections the albedo sums are skipped: same occluders, no albedo.
     gv.run(grid, [textures[0]], [textures[1]], albedo=False)
     axes_only, albedo = gv.read()
@@ -194,16 +212,25 @@ def test_occluded_propagation_matches_oracle(ctx, programs, iterations, bounces)
     grid = Grid((0.0, 0.0, 0.0), 1.0, n)
     vol = _random_light(rng, n)
     # Axis shares in the occluder texture's 8-bit steps; some cells block completely.
-    levels = rng.integers(0, 256, size=(n + 1,) * 3 + (3,)) * rng.integers(0, 2, size=(n + 1,) * 3 + (1,))
+    levels = rng.integers(0, 256, size=(n + 1,) * 3 + (3,)) * rng.integers(
+        0, 2, size=(n + 1,) * 3 + (1,)
+    )
     axes = levels * (GV_RANGE / 255)
     coverage = axes.sum(-1)
-    occluders = np.concatenate([levels, np.minimum(np.round(coverage / GV_RANGE * 255), 255)[..., None]], -1)
-    albedo = np.concatenate([coverage[..., None] * rng.uniform(0, 1, size=(n + 1,) * 3 + (3,)),
-                             coverage[..., None]], -1)
+    occluders = np.concatenate(
+        [levels, np.minimum(np.round(coverage / GV_RANGE * 255), 255)[..., None]], -1
+    )
+    albedo = np.concatenate(
+        [coverage[..., None] * rng.uniform(0, 1, size=(n + 1,) * 3 + (3,)), coverage[..., None]], -1
+    )
 
     def texture3d(v, dtype):  # [x, y, z, 4] -> a GL 3D texture
-        t = ctx.texture3d((n + 1,) * 3, 4, np.ascontiguousarray(v.transpose(2, 1, 0, 3), dtype).tobytes(),
-                          dtype={np.uint8: "f1", np.float32: "f4"}[dtype])
+        t = ctx.texture3d(
+            (n + 1,) * 3,
+            4,
+            np.ascontiguousarray(v.transpose(2, 1, 0, 3), dtype).tobytes(),
+            dtype={np.uint8: "f1", np.float32: "f4"}[dtype],
+        )
         t.filter = (moderngl.LINEAR, moderngl.LINEAR)
         t.repeat_x = t.repeat_y = t.repeat_z = False
         return t
@@ -214,11 +241,21 @@ def test_occluded_propagation_matches_oracle(ctx, programs, iterations, bounces)
     acc.write(vol)
     faces = FaceBlocking(ctx, programs, n)
     faces.run(geometry_tex)
-    PropagatePass(ctx, programs).run(grid, iterations, first, spare, acc, geometry_tex,
-                                     albedo_tex if reflect else None, faces=faces.buffer,
-                                     bounces=bounces, reflected=reflected if reflect else None)
-    expected_acc, _ = reference.propagate(vol, iterations, axes, albedo if reflect else None,
-                                          bounces=bounces)
+    PropagatePass(ctx, programs).run(
+        grid,
+        iterations,
+        first,
+        spare,
+        acc,
+        geometry_tex,
+        albedo_tex if reflect else None,
+        faces=faces.buffer,
+        bounces=bounces,
+        reflected=reflected if reflect else None,
+    )
+    expected_acc, _ = reference.propagate(
+        vol, iterations, axes, albedo if reflect else None, bounces=bounces
+    )
     free_acc, _ = reference.propagate(vol, iterations)
     assert np.abs(expected_acc - free_acc).max() > 0.05 * np.abs(free_acc).max()  # it blocks
     if reflect:  # and the bounces add light

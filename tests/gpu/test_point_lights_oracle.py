@@ -1,5 +1,6 @@
 """Unshadowed point lights on the GPU against the numpy reference: their injection into the
 volume and their tiled direct light, on random inputs."""
+
 import math
 
 import numpy as np
@@ -17,7 +18,6 @@ from lpv.lamps import LampSet
 from lpv.reference.point_lights import direct_radiance, inject_point_lights
 
 
-
 class _FakeRSM:
     """RSM textures (flux, normal, position) holding given VPLs, side x side texels."""
 
@@ -26,6 +26,7 @@ class _FakeRSM:
             data = np.zeros((side * side, 4), np.float32)
             data[:, :3], data[:, 3] = values, 1.0
             return ctx.texture((side, side), 4, data.tobytes(), dtype="f4")
+
         self.flux, self.normal, self.position = tex(flux), tex(normal), tex(pos)
 
     def release(self):
@@ -58,7 +59,9 @@ def _inject(ctx, programs, grid, lamp_buffer, intensities, rsms=(), vpl_flux=0.0
     return got, accumulated
 
 
-def test_thousand_lamps_in_free_space_inject_their_flux_over_4pi_in_band_0(ctx, programs, lamp_buffer):
+def test_thousand_lamps_in_free_space_inject_their_flux_over_4pi_in_band_0(
+    ctx, programs, lamp_buffer
+):
     rng = np.random.default_rng(3)
     grid = Grid((-2.0, -1.0, 0.5), 0.25, 16)
     extent = grid.n * grid.cell_size
@@ -76,8 +79,9 @@ def test_thousand_lamps_in_free_space_inject_their_flux_over_4pi_in_band_0(ctx, 
     inside = np.all((cells >= 0) & (cells < grid.n), axis=1)
     assert 150 < np.sum(~inside) < 350
     flux = 4 * math.pi * intensities[inside].sum(axis=0)
-    np.testing.assert_allclose(got[..., 0].sum(axis=(0, 1, 2)), flux / (4 * math.pi) * 2 * math.sqrt(math.pi),
-                               rtol=1e-5)
+    np.testing.assert_allclose(
+        got[..., 0].sum(axis=(0, 1, 2)), flux / (4 * math.pi) * 2 * math.sqrt(math.pi), rtol=1e-5
+    )
     assert np.abs(got[..., 1:]).max() == 0.0
 
 
@@ -104,8 +108,9 @@ def test_lamps_and_vpls_share_one_injection(ctx, programs, lamp_buffer):
     lamp_buffer.upload(LampSet(positions, intensities, np.full(300, np.inf), axes))
     got, _ = _inject(ctx, programs, grid, lamp_buffer, intensities, [rsm], float(flux.sum()))
     rsm.release()
-    expected = (reference.inject(grid, pos, n, flux)
-                + inject_point_lights(grid, positions, intensities, axes))
+    expected = reference.inject(grid, pos, n, flux) + inject_point_lights(
+        grid, positions, intensities, axes
+    )
     np.testing.assert_allclose(got, expected, rtol=1e-3, atol=1e-5 * np.abs(expected).max())
 
 
@@ -117,6 +122,7 @@ class _FakeGBuffer:
         def tex(values, w):
             data = np.concatenate([values, w[..., None]], axis=-1).astype(np.float32)
             return ctx.texture(points.shape[1::-1], 4, data.tobytes(), dtype="f4")
+
         ones = valid.astype(np.float32)
         self.position = tex(points * valid[..., None], ones)
         self.normal, self.albedo = tex(normals, area * ones), tex(albedo, ones)
@@ -138,8 +144,9 @@ def test_tiled_direct_light_equals_the_brute_force_sum(ctx, programs, lamp_buffe
     valid = rng.uniform(size=(h, w)) > 0.1
     valid[:16, :16] = False  # an empty tile
     count = 700  # more than two batches of 256
-    positions = np.column_stack([rng.uniform(-1, 8, count), rng.uniform(0.05, 1.5, count),
-                                 rng.uniform(-1, 5.5, count)])
+    positions = np.column_stack(
+        [rng.uniform(-1, 8, count), rng.uniform(0.05, 1.5, count), rng.uniform(-1, 5.5, count)]
+    )
     intensities = rng.uniform(0.0, 1.0, (count, 3))
     ranges = rng.uniform(0.2, 2.5, count)  # most lamps reach a few tiles only
     axes, soft = _axes(rng, count), rng.uniform(0.0, 0.01, count) * (np.arange(count) % 2)
@@ -154,13 +161,22 @@ def test_tiled_direct_light_equals_the_brute_force_sum(ctx, programs, lamp_buffe
     flux = np.frombuffer(bounce.read(), np.float32).reshape(h, w, 4)[..., :3]
     radiance.release(), bounce.release(), gbuffer.release()
     expected = base.astype(np.float64)
-    expected[..., :3][valid] += direct_radiance(points[valid], normals[valid], albedo[valid],
-                                                positions, intensities, ranges, axes, soft)
+    expected[..., :3][valid] += direct_radiance(
+        points[valid], normals[valid], albedo[valid], positions, intensities, ranges, axes, soft
+    )
     np.testing.assert_allclose(got, expected, rtol=1e-4, atol=1e-6)
     # The patches' reflected flux, albedo E A = pi L A; 0 (not the old 7) where no surface.
     lit = expected[..., :3] - base[..., :3]
     np.testing.assert_allclose(flux, np.pi * lit * (area * valid)[..., None], rtol=1e-4, atol=1e-9)
     # The ranges matter here: the sum over every lamp is a different picture.
-    unbounded = direct_radiance(points[valid], normals[valid], albedo[valid], positions,
-                                intensities, np.full(count, np.inf), axes, soft)
+    unbounded = direct_radiance(
+        points[valid],
+        normals[valid],
+        albedo[valid],
+        positions,
+        intensities,
+        np.full(count, np.inf),
+        axes,
+        soft,
+    )
     assert unbounded.mean() > 1.2 * (expected[..., :3][valid] - base[..., :3][valid]).mean()

@@ -1,12 +1,14 @@
 """Equal-quality speed-up: where a path tracer's sweep over samples per pixel reaches a
 given error, and what that costs it (benchmarks/run_equal_quality.py)."""
+
 from __future__ import annotations
 
 import math
 
 
-def equal_error_point(spp: list[int], errors: list[float], seconds: list[float],
-                      target: float) -> dict:
+def equal_error_point(
+    spp: list[int], errors: list[float], seconds: list[float], target: float
+) -> dict:
     """The path tracer's samples per pixel and time at `target` error, from a sweep with
     increasing spp and its errors and times.
 

@@ -1,4 +1,5 @@
 """Image metrics against a reference, on linear RGB images (H, W, 3)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -30,6 +31,7 @@ def nrmse(test: np.ndarray, ref: np.ndarray) -> float:
 # E[MSE(test, ref)] = MSE(test, T) + s^2 / 2, and E[MSE(a, b)] = 2 s^2. Subtracting
 # MSE(a, b) / 4 leaves the test's own error against the noiseless T.
 
+
 def nrmse_corrected(test: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     """NRMSE of `test` against the noise-free image that the halves a and b estimate:
     sqrt(max(0, MSE(test, (a + b) / 2) - MSE(a, b) / 4)) / mean((a + b) / 2)."""
@@ -52,7 +54,10 @@ def flip(test: np.ndarray, ref: np.ndarray) -> tuple[float, np.ndarray]:
 
     error_map, mean, _ = flip_evaluator.evaluate(
         np.ascontiguousarray(np.maximum(ref, 0), np.float32),
-        np.ascontiguousarray(np.maximum(test, 0), np.float32), "HDR", applyMagma=False)
+        np.ascontiguousarray(np.maximum(test, 0), np.float32),
+        "HDR",
+        applyMagma=False,
+    )
     return float(mean), np.asarray(error_map)
 
 

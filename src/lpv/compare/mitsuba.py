@@ -14,6 +14,7 @@ emitter), Mitsuba's own `directional`, `spot` and `point` emitters (whose units 
 the model copies) and a pinhole camera with our vertical field of view and our view frame.
 References are cached on disk, keyed by a hash of everything that determines them.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -44,8 +45,14 @@ _AOV_LIST = "albedo:albedo,nn:sh_normal,pp:position"
 
 # Dr.Jit's LLVM backend aborts the process (an LLVM "Cannot select" error, no exception)
 # when it compiles with Debian 12's LLVM 15; LLVM 19 (Debian's `libllvm19`) works.
-_LIBRARY_DIRS = ("/usr/lib/x86_64-linux-gnu", "/usr/lib/aarch64-linux-gnu",
-                 "/usr/lib/llvm-19/lib", "/usr/lib64", "/usr/lib", "/usr/local/lib")
+_LIBRARY_DIRS = (
+    "/usr/lib/x86_64-linux-gnu",
+    "/usr/lib/aarch64-linux-gnu",
+    "/usr/lib/llvm-19/lib",
+    "/usr/lib64",
+    "/usr/lib",
+    "/usr/local/lib",
+)
 _LLVM19_NAMES = ("libLLVM-19.so*", "libLLVM.so.19*")
 _PROBE_TIMEOUT_S = 300
 # A tiny render that goes through the kernels a reference needs: mesh, diffuse BSDF,
@@ -88,8 +95,11 @@ def _find_libllvm19() -> str | None:
 def _variant_works(variant: str) -> bool:
     """Whether `variant` renders, tried in a subprocess because its failure may be an abort."""
     try:
-        done = subprocess.run([sys.executable, "-c", _PROBE.format(variant=variant)],
-                              capture_output=True, timeout=_PROBE_TIMEOUT_S)
+        done = subprocess.run(
+            [sys.executable, "-c", _PROBE.format(variant=variant)],
+            capture_output=True,
+            timeout=_PROBE_TIMEOUT_S,
+        )
     except subprocess.TimeoutExpired:
         return False
     return done.returncode == 0
@@ -113,8 +123,11 @@ def choose_variant() -> str:
         if _variant_works(PREFERRED_VARIANT):
             _chosen_variant = PREFERRED_VARIANT
         else:
-            print(f"lpv: Mitsuba's {PREFERRED_VARIANT} does not run here (on Debian 12 install "
-                  f"libllvm19); using the slower {FALLBACK_VARIANT}", file=sys.stderr)
+            print(
+                f"lpv: Mitsuba's {PREFERRED_VARIANT} does not run here (on Debian 12 install "
+                f"libllvm19); using the slower {FALLBACK_VARIANT}",
+                file=sys.stderr,
+            )
             _chosen_variant = FALLBACK_VARIANT
     return _chosen_variant
 
@@ -128,6 +141,7 @@ def _mitsuba_with_variant():
 
 
 # ---------------------------------------------------------------------------- export
+
 
 def _to_world(mi, eye, target, up):
     """Mitsuba's frame for a camera or spot at `eye` looking at `target`: local +z forward,
@@ -149,10 +163,18 @@ def _bsdf(mi, material: Material):
         # Scaling the texels by the albedo factor commutes with bilinear filtering, so this is
         # albedo * texture(uv). raw: the texels are linear already, no sRGB decoding.
         texels = material.texture * np.asarray(material.albedo, np.float32)
-        reflectance = {"type": "bitmap", "bitmap": mi.Bitmap(texels), "raw": True,
-                       "filter_type": "bilinear", "wrap_mode": "repeat"}
-    inner = ({"type": "diffuse", "reflectance": reflectance} if material.diffuse
-             else _glossy_bsdf(material, reflectance))
+        reflectance = {
+            "type": "bitmap",
+            "bitmap": mi.Bitmap(texels),
+            "raw": True,
+            "filter_type": "bilinear",
+            "wrap_mode": "repeat",
+        }
+    inner = (
+        {"type": "diffuse", "reflectance": reflectance}
+        if material.diffuse
+        else _glossy_bsdf(material, reflectance)
+    )
     bsdf = {"type": "twosided", "bsdf": inner}
     if material.opacity is not None:
         bsdf = {"type": "mask", "opacity": _mask_opacity(mi, material), "bsdf": bsdf}
@@ -171,11 +193,22 @@ def _glossy_bsdf(material: Material, reflectance: dict) -> dict:
     A base-colour texture of a conductor is not exported (only its factor): Mitsuba's
     conductor takes eta and k as textures, which would need per-texel inversion."""
     a = float(brdf.alpha(material.roughness))
-    plastic = {"type": "roughplastic", "distribution": "ggx", "alpha": a, "int_ior": brdf.IOR,
-               "ext_ior": 1.0, "diffuse_reflectance": reflectance}
+    plastic = {
+        "type": "roughplastic",
+        "distribution": "ggx",
+        "alpha": a,
+        "int_ior": brdf.IOR,
+        "ext_ior": 1.0,
+        "diffuse_reflectance": reflectance,
+    }
     eta, k = brdf.conductor_ior(material.albedo)
-    conductor = {"type": "roughconductor", "distribution": "ggx", "alpha": a,
-                 "eta": _rgb(eta), "k": _rgb(k)}
+    conductor = {
+        "type": "roughconductor",
+        "distribution": "ggx",
+        "alpha": a,
+        "eta": _rgb(eta),
+        "k": _rgb(k),
+    }
     if material.metallic == 0.0:
         return plastic
     if material.metallic == 1.0:
@@ -193,8 +226,13 @@ def _mask_opacity(mi, material: Material) -> dict:
     not mipmap: far away, where our mipmaps average the map, holes smaller than a pixel
     close differently."""
     keep = (material.opacity >= material.alpha_cutoff).astype(np.float32)
-    return {"type": "bitmap", "bitmap": mi.Bitmap(keep[..., None]), "raw": True,
-            "filter_type": "nearest", "wrap_mode": "repeat"}
+    return {
+        "type": "bitmap",
+        "bitmap": mi.Bitmap(keep[..., None]),
+        "raw": True,
+        "filter_type": "nearest",
+        "wrap_mode": "repeat",
+    }
 
 
 def _mesh(mi, mesh: Mesh, world: tuple, start: int, stop: int, material: Material, name: str):
@@ -212,8 +250,14 @@ def _mesh(mi, mesh: Mesh, world: tuple, start: int, stop: int, material: Materia
     if any(material.emission):
         # Radiance [W/(m^2 sr)] from the front side (the normals' side), as ours.
         props["emitter"] = mi.load_dict({"type": "area", "radiance": _rgb(material.emission)})
-    shape = mi.Mesh(name, vertex_count=len(used), face_count=stop - start, props=props,
-                    has_vertex_normals=True, has_vertex_texcoords=True)
+    shape = mi.Mesh(
+        name,
+        vertex_count=len(used),
+        face_count=stop - start,
+        props=props,
+        has_vertex_normals=True,
+        has_vertex_texcoords=True,
+    )
     params = mi.traverse(shape)
     positions, normals = world
     params["vertex_positions"] = positions[used].astype(np.float32).ravel()
@@ -226,18 +270,28 @@ def _mesh(mi, mesh: Mesh, world: tuple, start: int, stop: int, material: Materia
 
 def _emitter(mi, light) -> dict:
     if isinstance(light, DirectionalLight):
-        return {"type": "directional", "direction": [float(x) for x in light.direction],
-                "irradiance": _rgb(light.irradiance)}  # W/m^2
+        return {
+            "type": "directional",
+            "direction": [float(x) for x in light.direction],
+            "irradiance": _rgb(light.irradiance),
+        }  # W/m^2
     if isinstance(light, SpotLight):
         # The cone is round, so any up will do (look_at copes with one along the axis).
-        return {"type": "spot",
-                "to_world": _to_world(mi, light.position, light.position + light.direction,
-                                      (0.0, 1.0, 0.0)),
-                "intensity": _rgb(light.intensity),  # W/sr on the axis
-                "cutoff_angle": light.cutoff_angle, "beam_width": light.beam_width}  # degrees
+        return {
+            "type": "spot",
+            "to_world": _to_world(
+                mi, light.position, light.position + light.direction, (0.0, 1.0, 0.0)
+            ),
+            "intensity": _rgb(light.intensity),  # W/sr on the axis
+            "cutoff_angle": light.cutoff_angle,
+            "beam_width": light.beam_width,
+        }  # degrees
     if isinstance(light, PointLight):
-        return {"type": "point", "position": [float(x) for x in light.position],
-                "intensity": _rgb(light.intensity)}  # W/sr
+        return {
+            "type": "point",
+            "position": [float(x) for x in light.position],
+            "intensity": _rgb(light.intensity),
+        }  # W/sr
     raise TypeError(f"no Mitsuba emitter for {type(light).__name__}")
 
 
@@ -258,8 +312,16 @@ def _integrator(kind: str, max_depth: int, masks: bool = False) -> dict:
     raise ValueError(f"integrator must be 'path' or 'aov', got {kind!r}")
 
 
-def to_mitsuba(scene: Scene, camera: Camera, width: int, height: int, spp: int,
-               max_depth: int, seed: int = 0, integrator: str = "path") -> dict:
+def to_mitsuba(
+    scene: Scene,
+    camera: Camera,
+    width: int,
+    height: int,
+    spp: int,
+    max_depth: int,
+    seed: int = 0,
+    integrator: str = "path",
+) -> dict:
     """`scene` seen from `camera` as a dict for `mi.load_dict`, in the chosen variant.
 
     One Mitsuba mesh per material range of each Mesh. `integrator`: "path" (max_depth 2 is
@@ -270,20 +332,37 @@ def to_mitsuba(scene: Scene, camera: Camera, width: int, height: int, spp: int,
     """
     mi = _mitsuba_with_variant()
     sensor = {
-        "type": "perspective", "fov": camera.fov, "fov_axis": "y",  # our fov is vertical
+        "type": "perspective",
+        "fov": camera.fov,
+        "fov_axis": "y",  # our fov is vertical
         "to_world": _to_world(mi, camera.position, camera.target, camera.up),
-        "film": {"type": "hdrfilm", "width": int(width), "height": int(height),
-                 "rfilter": {"type": "box"}, "pixel_format": "rgb"},
+        "film": {
+            "type": "hdrfilm",
+            "width": int(width),
+            "height": int(height),
+            "rfilter": {"type": "box"},
+            "pixel_format": "rgb",
+        },
         "sampler": {"type": "independent", "sample_count": int(spp), "seed": int(seed)},
     }
-    out = {"type": "scene", "integrator": _integrator(integrator, max_depth, _has_masks(scene)),
-           "sensor": sensor}
+    out = {
+        "type": "scene",
+        "integrator": _integrator(integrator, max_depth, _has_masks(scene)),
+        "sensor": sensor,
+    }
     for i, mesh in enumerate(scene.meshes):
         world = world_vertices(mesh)  # once per mesh, not per material range
         for j, (start, stop, mat) in enumerate(mesh.ranges):
             if stop > start:
-                out[f"mesh{i}_{j}"] = _mesh(mi, mesh, world, start, stop, scene.materials[mat],
-                                            f"{mesh.name}:{scene.materials[mat].name}")
+                out[f"mesh{i}_{j}"] = _mesh(
+                    mi,
+                    mesh,
+                    world,
+                    start,
+                    stop,
+                    scene.materials[mat],
+                    f"{mesh.name}:{scene.materials[mat].name}",
+                )
     for k, light in enumerate(scene.lights):
         out[f"light{k}"] = _emitter(mi, light)
     return out
@@ -291,31 +370,42 @@ def to_mitsuba(scene: Scene, camera: Camera, width: int, height: int, spp: int,
 
 # ---------------------------------------------------------------------------- rendering
 
+
 def _chunk_spp(spp: int) -> list[int]:
     n = min(CHUNKS, spp)
     base, extra = divmod(spp, n)
     return [base + (i < extra) for i in range(n)]
 
 
-def _render(scene: Scene, camera: Camera, width: int, height: int, spp: int, bounces: int,
-            seed: int, progress: bool) -> dict:
+def _render(
+    scene: Scene,
+    camera: Camera,
+    width: int,
+    height: int,
+    spp: int,
+    bounces: int,
+    seed: int,
+    progress: bool,
+) -> dict:
     mi = _mitsuba_with_variant()
     mi_scene = mi.load_dict(to_mitsuba(scene, camera, width, height, spp, 2 + bounces, seed))
     masks = _has_masks(scene)
-    integrators = {"aov": mi.load_dict(_integrator("aov", 0)),
-                   "direct": mi.load_dict(_integrator("path", 2, masks)),
-                   "color": mi.load_dict(_integrator("path", 2 + bounces, masks))}
+    integrators = {
+        "aov": mi.load_dict(_integrator("aov", 0)),
+        "direct": mi.load_dict(_integrator("path", 2, masks)),
+        "color": mi.load_dict(_integrator("path", 2 + bounces, masks)),
+    }
     chunks = _chunk_spp(spp)
-    bar = Progress(len(chunks) * len(integrators), progress,
-                   f"mitsuba {width}x{height} {spp} spp")
+    bar = Progress(len(chunks) * len(integrators), progress, f"mitsuba {width}x{height} {spp} spp")
     sums = {}
     for c, n in enumerate(chunks):
         # The same seed for `direct` and `color` within a chunk: their first two path
         # vertices then coincide, so color - direct has little noise of its own.
         chunk_seed = seed * CHUNKS + c
         for name, integrator in integrators.items():
-            image = np.asarray(mi.render(mi_scene, integrator=integrator, spp=n, seed=chunk_seed),
-                               dtype=np.float64)
+            image = np.asarray(
+                mi.render(mi_scene, integrator=integrator, spp=n, seed=chunk_seed), dtype=np.float64
+            )
             sums[name] = sums.get(name, 0.0) + n * image
             bar.step()
     bar.close()
@@ -325,12 +415,18 @@ def _render(scene: Scene, camera: Camera, width: int, height: int, spp: int, bou
     # Mitsuba's shading normal keeps the mesh's side; ours faces the camera (two-sided).
     towards_camera = np.asarray(camera.position) - position
     normal = np.where(np.sum(normal * towards_camera, axis=-1, keepdims=True) < 0, -normal, normal)
-    out = {"color": mean["color"], "direct": mean["direct"],
-           "indirect": mean["color"] - mean["direct"], "albedo": albedo, "normal": normal}
+    out = {
+        "color": mean["color"],
+        "direct": mean["direct"],
+        "indirect": mean["color"] - mean["direct"],
+        "albedo": albedo,
+        "normal": normal,
+    }
     return {name: np.ascontiguousarray(out[name], dtype=np.float32) for name in REFERENCE_AOVS}
 
 
 # ---------------------------------------------------------------------------- cache
+
 
 def _feed(h, value):
     """Hash `value` unambiguously: arrays with dtype and shape, sequences element-wise."""
@@ -351,12 +447,23 @@ def _cache_key(scene: Scene, camera: Camera, settings: tuple) -> str:
     h = hashlib.sha256()
     # A transform counts where it moves a mesh, so that still scenes keep the keys they had;
     # roughness/metallic and emission only where a material has them.
-    _feed(h, [(m.positions, m.normals, m.uvs, m.indices, m.ranges)
-              + ((m.transform,) if not np.array_equal(m.transform, np.eye(4)) else ())
-              for m in scene.meshes])
-    _feed(h, [(m.albedo, m.texture, m.opacity, m.alpha_cutoff)
-              + (() if m.diffuse else (m.roughness, m.metallic))
-              + ((m.emission,) if any(m.emission) else ()) for m in scene.materials])
+    _feed(
+        h,
+        [
+            (m.positions, m.normals, m.uvs, m.indices, m.ranges)
+            + ((m.transform,) if not np.array_equal(m.transform, np.eye(4)) else ())
+            for m in scene.meshes
+        ],
+    )
+    _feed(
+        h,
+        [
+            (m.albedo, m.texture, m.opacity, m.alpha_cutoff)
+            + (() if m.diffuse else (m.roughness, m.metallic))
+            + ((m.emission,) if any(m.emission) else ())
+            for m in scene.materials
+        ],
+    )
     _feed(h, [(type(light).__name__, sorted(vars(light).items())) for light in scene.lights])
     _feed(h, (camera.position, camera.target, camera.up, camera.fov))
     _feed(h, settings)
@@ -388,8 +495,16 @@ def _store(folder: Path, aovs: dict):
         shutil.rmtree(staging, ignore_errors=True)
 
 
-def reference_aovs(scene: Scene, camera: Camera, width: int, height: int, spp: int,
-                   bounces: int = 1, seed: int = 0, progress: bool = True) -> dict:
+def reference_aovs(
+    scene: Scene,
+    camera: Camera,
+    width: int,
+    height: int,
+    spp: int,
+    bounces: int = 1,
+    seed: int = 0,
+    progress: bool = True,
+) -> dict:
     """Mitsuba's AOVs of `scene` from `camera`: float32 (H, W, 3), row 0 at the top.
 
     color: path tracing with `bounces` indirect bounces (max_depth 2 + bounces); direct:
@@ -399,17 +514,28 @@ def reference_aovs(scene: Scene, camera: Camera, width: int, height: int, spp: i
     $LPV_CACHE (default ./.lpv-cache)/reference/<key>/.
     """
     if spp < 1 or bounces < 0 or width < 1 or height < 1:
-        raise InputError(f"reference needs spp >= 1, bounces >= 0 and a non-empty image, got "
-                         f"{width}x{height}, spp {spp}, bounces {bounces}")
+        raise InputError(
+            f"reference needs spp >= 1, bounces >= 0 and a non-empty image, got "
+            f"{width}x{height}, spp {spp}, bounces {bounces}"
+        )
     variant = choose_variant()
-    settings = (int(width), int(height), int(spp), int(bounces), int(seed), CHUNKS,
-                _mitsuba().__version__, variant)
+    settings = (
+        int(width),
+        int(height),
+        int(spp),
+        int(bounces),
+        int(seed),
+        CHUNKS,
+        _mitsuba().__version__,
+        variant,
+    )
     folder = _cache_dir(_cache_key(scene, camera, settings))
     cached = _load(folder)
     if cached is not None:
         return cached
-    aovs = _render(scene, camera, int(width), int(height), int(spp), int(bounces), int(seed),
-                   progress)
+    aovs = _render(
+        scene, camera, int(width), int(height), int(spp), int(bounces), int(seed), progress
+    )
     _store(folder, aovs)
     return aovs
 
@@ -419,26 +545,48 @@ class ReferencePair:
     """A reference rendered as two independent halves (different seeds, spp/2 each): `mean`
     is their average, the reference of record; a and b measure its noise
     (metrics.nrmse_corrected, metrics.noise_floor)."""
+
     a: dict
     b: dict
     spp: int  # both halves together
     mean: dict = field(init=False)
 
     def __post_init__(self):
-        object.__setattr__(self, "mean", {name: (self.a[name] + self.b[name]) * np.float32(0.5)
-                                          for name in REFERENCE_AOVS})
+        object.__setattr__(
+            self,
+            "mean",
+            {name: (self.a[name] + self.b[name]) * np.float32(0.5) for name in REFERENCE_AOVS},
+        )
 
 
-def reference_halves(scene: Scene, camera: Camera, width: int, height: int, spp: int,
-                     bounces: int = 1, seed: int = 0, progress: bool = True) -> ReferencePair:
+def reference_halves(
+    scene: Scene,
+    camera: Camera,
+    width: int,
+    height: int,
+    spp: int,
+    bounces: int = 1,
+    seed: int = 0,
+    progress: bool = True,
+) -> ReferencePair:
     """reference_aovs as two independent halves of spp/2 samples each (spp even, >= 2).
 
     Half a is reference_aovs(..., spp / 2, seed=2 seed), half b the same with seed
     2 seed + 1: each is cached as any reference (the key names its own seed and spp), and
     their renders' seeds (seed * CHUNKS + chunk) never coincide."""
     if spp < 2 or spp % 2:
-        raise InputError(f"a reference in two independent halves needs an even spp >= 2, "
-                         f"got {spp}")
-    a, b = (reference_aovs(scene, camera, width, height, spp // 2, bounces=bounces,
-                           seed=2 * seed + half, progress=progress) for half in (0, 1))
+        raise InputError(f"a reference in two independent halves needs an even spp >= 2, got {spp}")
+    a, b = (
+        reference_aovs(
+            scene,
+            camera,
+            width,
+            height,
+            spp // 2,
+            bounces=bounces,
+            seed=2 * seed + half,
+            progress=progress,
+        )
+        for half in (0, 1)
+    )
     return ReferencePair(a, b, spp)

@@ -5,6 +5,7 @@ gap each method closes.
 Scores are noise-corrected NRMSE (metrics.nrmse_corrected) against a reference rendered as
 two independent halves: they measure the renderer, not the reference's noise, which the
 report gives beside them (noise_floor)."""
+
 from __future__ import annotations
 
 import math
@@ -47,8 +48,9 @@ def noise_floors(pair) -> dict:
     out = {}
     for part in PARTS:
         aov = _AOV_OF[part]
-        out[part] = (metrics.noise_floor(pair.a[aov], pair.b[aov])
-                     if pair.mean[aov].mean() > 0 else None)
+        out[part] = (
+            metrics.noise_floor(pair.a[aov], pair.b[aov]) if pair.mean[aov].mean() > 0 else None
+        )
     return out
 
 
@@ -73,9 +75,16 @@ def _render_timed(renderer: Renderer, scene: Scene, settings: Settings):
     return renderer.render(scene, aovs=_FRAME_AOVS, image=False)
 
 
-def run_compare(scene: Scene, settings: Settings, spp: int, bounces: int = 1, seed: int = 0,
-                renderer: Renderer | None = None, progress: bool = True,
-                reference=None) -> tuple[dict, dict]:
+def run_compare(
+    scene: Scene,
+    settings: Settings,
+    spp: int,
+    bounces: int = 1,
+    seed: int = 0,
+    renderer: Renderer | None = None,
+    progress: bool = True,
+    reference=None,
+) -> tuple[dict, dict]:
     """Render every GI method (settings.gi's first: the report's `method`), both
     baselines and the reference (spp in two halves), or take `reference`, a
     mitsuba.ReferencePair as `lpv reference` saved it; return the JSON report and the
@@ -91,16 +100,28 @@ def run_compare(scene: Scene, settings: Settings, spp: int, bounces: int = 1, se
     glossy_scene = any(not m.diffuse for m in scene.materials)
     if glossy_scene and settings.glossy:
         frames[f"{method_key(primary)}_no_glossy"] = _render_timed(
-            renderer, scene, replace(settings, gi=primary, glossy=False))
+            renderer, scene, replace(settings, gi=primary, glossy=False)
+        )
     for gi in gi_methods():
         if gi != primary:
             frames[method_key(gi)] = _render_timed(renderer, scene, replace(settings, gi=gi))
     renderer.settings = settings
 
     t0 = time.perf_counter()
-    pair = reference if reference is not None else reference_halves(
-        scene, scene.camera, settings.width, settings.height, spp, bounces=bounces, seed=seed,
-        progress=progress)
+    pair = (
+        reference
+        if reference is not None
+        else reference_halves(
+            scene,
+            scene.camera,
+            settings.width,
+            settings.height,
+            spp,
+            bounces=bounces,
+            seed=seed,
+            progress=progress,
+        )
+    )
     ref_seconds = time.perf_counter() - t0
 
     direct = main.aovs["direct"]
@@ -111,26 +132,43 @@ def run_compare(scene: Scene, settings: Settings, spp: int, bounces: int = 1, se
     methods = list(images)
     images["reference"] = pair.mean
     masks = metrics.region_masks(main.aovs["position"], scene.regions)
-    ours, theirs = (metrics.region_means(images[k]["indirect"], masks)
-                    for k in (method_key(primary), "reference"))
+    ours, theirs = (
+        metrics.region_means(images[k]["indirect"], masks)
+        for k in (method_key(primary), "reference")
+    )
     report = {
         "scene": scene.name,
         "size": [settings.width, settings.height],
         "method": method_key(primary),
-        "lpv_settings": {**settings_record(settings, len(main.grids)),
-                         "glossy": settings.glossy and glossy_scene},
-        "reference_settings": {"spp": spp, "halves": [spp // 2, spp // 2],
-                               "seeds": [2 * seed, 2 * seed + 1], "bounces": bounces,
-                               "seed": seed, "integrator": "path", "max_depth": 2 + bounces},
-        "times": {**{f"{name}_frame_ms": frame.timings["frame"] for name, frame in frames.items()},
-                  "reference_s": ref_seconds},
+        "lpv_settings": {
+            **settings_record(settings, len(main.grids)),
+            "glossy": settings.glossy and glossy_scene,
+        },
+        "reference_settings": {
+            "spp": spp,
+            "halves": [spp // 2, spp // 2],
+            "seeds": [2 * seed, 2 * seed + 1],
+            "bounces": bounces,
+            "seed": seed,
+            "integrator": "path",
+            "max_depth": 2 + bounces,
+        },
+        "times": {
+            **{f"{name}_frame_ms": frame.timings["frame"] for name, frame in frames.items()},
+            "reference_s": ref_seconds,
+        },
         "renderer": main.info["renderer"],
         "metric": "noise-corrected NRMSE: sqrt(max(0, MSE(test, ref) - MSE(a, b) / 4)) / mean(ref)",
         "noise_floor": noise_floors(pair),
         "scores": {k: scores(images[k], pair) for k in methods},
-        "regions": {name: {"lpv": ours[name], "reference": theirs[name],
-                           "ratio": ours[name] / theirs[name] if theirs[name] > 0 else None}
-                    for name in masks},
+        "regions": {
+            name: {
+                "lpv": ours[name],
+                "reference": theirs[name],
+                "ratio": ours[name] / theirs[name] if theirs[name] > 0 else None,
+            }
+            for name in masks
+        },
         "vpl_flux_w": [float(x) for x in flux],
     }
     base = report["scores"]["direct_only"]["nrmse_total"]
@@ -142,16 +180,23 @@ def run_compare(scene: Scene, settings: Settings, spp: int, bounces: int = 1, se
 def score_lines(report: dict) -> list[str]:
     """The printed table: a line per method, corrected NRMSE per part and FLIP, and the
     reference's noise floor per part in the same columns."""
+
     def cell(value):
         return f"{value:7.4f}" if value is not None else "      -"
 
     name = report["scene"]
     lines = [f"{name} {'':16s}   total indirect  direct    flip   (noise-corrected NRMSE)"]
     for method, s in report["scores"].items():
-        lines.append(f"{name} {method:16s} " + " ".join(cell(s.get(f"nrmse_{p}")) for p in PARTS)
-                     + f" {s['flip_total']:7.4f}")
+        lines.append(
+            f"{name} {method:16s} "
+            + " ".join(cell(s.get(f"nrmse_{p}")) for p in PARTS)
+            + f" {s['flip_total']:7.4f}"
+        )
     floor = report["noise_floor"]
     spp = report["reference_settings"]["spp"]
-    lines.append(f"{name} {'noise floor':16s} " + " ".join(cell(floor[p]) for p in PARTS)
-                 + f"   (reference {spp // 2} + {spp // 2} spp)")
+    lines.append(
+        f"{name} {'noise floor':16s} "
+        + " ".join(cell(floor[p]) for p in PARTS)
+        + f"   (reference {spp // 2} + {spp // 2} spp)"
+    )
     return lines

@@ -6,6 +6,7 @@ method named by Settings.gi where its volumes go, runs it, and shades with what 
     rsm-gather  yardsticks.RSMGather: every pixel gathers from the VPLs (slow, no grid)
     none        yardsticks.NoIndirect: direct light only
 """
+
 from __future__ import annotations
 
 from .base import FrameInputs, GIMethod, VolumeLight
@@ -13,7 +14,11 @@ from .gathering import Gathering
 from .propagation import Propagation
 from .yardsticks import NoIndirect, RSMGather
 
-METHODS: dict[str, type[GIMethod]] = {"lpv": Propagation, "gathered": Gathering,
-                                      "rsm-gather": RSMGather, "none": NoIndirect}
+METHODS: dict[str, type[GIMethod]] = {
+    "lpv": Propagation,
+    "gathered": Gathering,
+    "rsm-gather": RSMGather,
+    "none": NoIndirect,
+}
 
 __all__ = ["METHODS", "FrameInputs", "GIMethod", "VolumeLight"]

@@ -1,4 +1,5 @@
 """The interface every indirect-light method implements, and what a frame hands it."""
+
 from __future__ import annotations
 
 import math
@@ -17,6 +18,7 @@ class FrameInputs:
     each), the camera's G-buffer and direct light, the scene's bounds (lo, hi), a bound on
     the lamps' largest per-cell sum [W/sr], with lamp_bounce the camera patches lit by the
     lamps, and the camera's position."""
+
     scene: object
     grids: list
     rsms: list
@@ -31,11 +33,11 @@ class FrameInputs:
 
     def cascade_rsms(self, c: int) -> list:
         """The RSMs of cascade c, one per light view."""
-        return self.rsms[c * self.lights:(c + 1) * self.lights]
+        return self.rsms[c * self.lights : (c + 1) * self.lights]
 
     def scene_rsms(self) -> list:
         """The RSMs that see the whole scene: the coarsest cascade's."""
-        return self.rsms[-self.lights:] if self.lights else []
+        return self.rsms[-self.lights :] if self.lights else []
 
 
 @dataclass(frozen=True)
@@ -44,6 +46,7 @@ class VolumeLight:
     more than one cascade of the propagation `fars` (the light beyond the first
     far_from(near) steps, lpv/cascades.py; else None), `early` for the glossy march (None:
     no glossy term), and the lookup's offset along the normal [cells]."""
+
     textures: object
     fars: object = None
     early: object = None
@@ -54,6 +57,7 @@ class GIMethod:
     """One way to light a frame indirectly. `volume`: it fills SH cascades that the shade
     pass, the glossy march, the viewer and cascades() read; else it has no grids.
     `lamp_bounce`: it takes the lamps' first bounce as the camera's lit patches."""
+
     volume = True
     lamp_bounce = True
 
@@ -68,25 +72,34 @@ class GIMethod:
 
     def place(self, lo, hi, camera, settings) -> list[Grid]:
         count = cascades.count_for(settings.cascades, lo, hi, camera)
-        return cascades.place(lo, hi, camera, settings.grid, count, settings.cascade_extent,
-                              settings.snap)
+        return cascades.place(
+            lo, hi, camera, settings.grid, count, settings.cascade_extent, settings.snap
+        )
 
     def geometry(self, count: int) -> PassList:
         """A geometry volume per cascade (gpu/passes/geometry.py), kept between frames."""
         r, n = self.renderer, self.renderer.settings.grid
-        return r.resource("geometry", (n, count), lambda: PassList(
-            GeometryPass(r.ctx, r.programs, n) for _ in range(count)))
+        return r.resource(
+            "geometry",
+            (n, count),
+            lambda: PassList(GeometryPass(r.ctx, r.programs, n) for _ in range(count)),
+        )
 
-    def build_geometry(self, geometry: GeometryPass, frame: FrameInputs, c: int,
-                       albedo: bool = False) -> None:
+    def build_geometry(
+        self, geometry: GeometryPass, frame: FrameInputs, c: int, albedo: bool = False
+    ) -> None:
         """Cascade c's geometry volume from its RSMs' surfels (those of patches larger than a
         cell go to coarser cascades; the coarsest takes all) and the camera's."""
         s, grid = self.renderer.settings, frame.grids[c]
         gbuffer = frame.gbuffer
-        max_area = grid.cell_size ** 2 if c < len(frame.grids) - 1 else math.inf
-        geometry.run(grid, [(m.position, m.normal, m.albedo) for m in frame.cascade_rsms(c)],
-                     [(gbuffer.position, gbuffer.normal, gbuffer.albedo)]
-                     if s.camera_surfels else [], albedo=albedo, max_area=max_area)
+        max_area = grid.cell_size**2 if c < len(frame.grids) - 1 else math.inf
+        geometry.run(
+            grid,
+            [(m.position, m.normal, m.albedo) for m in frame.cascade_rsms(c)],
+            [(gbuffer.position, gbuffer.normal, gbuffer.albedo)] if s.camera_surfels else [],
+            albedo=albedo,
+            max_area=max_area,
+        )
 
     def indirect(self, frame: FrameInputs, glossy: bool) -> VolumeLight | None:
         """Run the method's passes; return what the shade pass reads (None: no indirect)."""
@@ -98,8 +111,14 @@ class GIMethod:
         final = r.resource("shade", s.size, lambda: r.make_shade())
         grids = frame.grids or [Grid.fit(*frame.bounds, s.grid)]
         with r.timer("shade"):
-            final.run(frame.gbuffer, frame.direct.radiance, light, grids, s.damping,
-                      (table, eye) if table is not None else None)
+            final.run(
+                frame.gbuffer,
+                frame.direct.radiance,
+                light,
+                grids,
+                s.damping,
+                (table, eye) if table is not None else None,
+            )
         return final
 
 

@@ -2,6 +2,7 @@
 tree of VPL clusters (radiance volume gathering; Papaioannou's Radiance Hints are the
 published form). gpu/passes/gather_volume.py runs it, reference/gather.py is its oracle
 and docs/gathered_volume.md derives it and records what was measured."""
+
 from __future__ import annotations
 
 from ..errors import InputError
@@ -15,7 +16,6 @@ LOOKUP_OFFSET = 0.5
 
 
 class Gathering(GIMethod):
-
     def check(self, settings) -> None:
         super().check(settings)
         if settings.bounces > 1:
@@ -27,8 +27,11 @@ class Gathering(GIMethod):
         r, s = self.renderer, self.renderer.settings
         ctx, grids = r.ctx, frame.grids
         gather = r.resource("gathered", 0, lambda: GatheredVolumePass(ctx, r.programs))
-        volumes = r.resource("gathered_volumes", (s.grid, len(grids)),
-                             lambda: GatheredVolumes(ctx, s.grid, len(grids)))
+        volumes = r.resource(
+            "gathered_volumes",
+            (s.grid, len(grids)),
+            lambda: GatheredVolumes(ctx, s.grid, len(grids)),
+        )
         with r.timer("gather_tree"):
             gather.build(frame.scene_rsms() + ([frame.bounce] if frame.bounce else []))
             gather.mark(frame.gbuffer, grids, LOOKUP_OFFSET, frame.eye if glossy else None)
@@ -38,14 +41,18 @@ class Gathering(GIMethod):
                 for c in range(len(grids)):
                     self.build_geometry(geometry[c], frame, c)
         for c, grid in enumerate(grids):
-            occluders = (None if geometry is None else
-                         (geometry[c].occluders, geometry[-1].occluders, grids[-1]))
+            occluders = (
+                None
+                if geometry is None
+                else (geometry[c].occluders, geometry[-1].occluders, grids[-1])
+            )
             with r.timer("gather_volume"):
                 gather.gather(grid, volumes.cell_light, c, occluders)
                 volumes.textures.upload(volumes.cell_light, c)
         # The glossy march reads the same light at its far end: there are no steps here.
-        return VolumeLight(volumes.textures, None, volumes.textures if glossy else None,
-                           LOOKUP_OFFSET)
+        return VolumeLight(
+            volumes.textures, None, volumes.textures if glossy else None, LOOKUP_OFFSET
+        )
 
 
 class GatheredVolumes:

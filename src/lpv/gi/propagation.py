@@ -1,6 +1,7 @@
 """--gi lpv: the VPLs are injected into each cascade and propagate cell to cell
 (gpu/passes/inject.py, geometry.py, propagate.py); a nested cascade's light enters from
 its parent (lpv/cascades.py has the split of the light between cascades)."""
+
 from __future__ import annotations
 
 import math
@@ -24,28 +25,40 @@ class Propagation(GIMethod):
         bounds: Grid.cells_around."""
         r, s = self.renderer, self.renderer.settings
         ctx, timer, grids = r.ctx, r.timer, frame.grids
-        volumes = r.resource("volumes", (s.grid, len(grids)),
-                             lambda: PropagationVolumes(ctx, s.grid, len(grids)))
-        early = (r.resource("glossy_early", (s.grid, len(grids)),
-                            lambda: VolumeTextures(ctx, s.grid, len(grids))) if glossy else None)
+        volumes = r.resource(
+            "volumes", (s.grid, len(grids)), lambda: PropagationVolumes(ctx, s.grid, len(grids))
+        )
+        early = (
+            r.resource(
+                "glossy_early",
+                (s.grid, len(grids)),
+                lambda: VolumeTextures(ctx, s.grid, len(grids)),
+            )
+            if glossy
+            else None
+        )
         inject = r.resource("inject", s.grid, lambda: InjectPass(ctx, r.programs, s.grid))
         geometry = self.geometry(len(grids)) if s.occlusion else None
         if geometry is not None:
-            face_blocking = r.resource("faces", s.grid,
-                                       lambda: FaceBlocking(ctx, r.programs, s.grid))
+            face_blocking = r.resource(
+                "faces", s.grid, lambda: FaceBlocking(ctx, r.programs, s.grid)
+            )
         bounce = frame.bounce
         near = cascades.near_steps(s.steps)
         for c in reversed(range(len(grids))):
             grid = grids[c]
             maps = frame.cascade_rsms(c)
-            cviews = frame.rsm_views[c * frame.lights:(c + 1) * frame.lights]
+            cviews = frame.rsm_views[c * frame.lights : (c + 1) * frame.lights]
             # Patches larger than a cell go to coarser cascades; the coarsest takes all.
-            max_area = grid.cell_size ** 2 if c < len(grids) - 1 else math.inf
+            max_area = grid.cell_size**2 if c < len(grids) - 1 else math.inf
             # The sums' fixed-point scale: bounded by the VPLs, and by the lamps (injected as
             # they are, or their bounce as VPLs of the camera's patches).
             vpl_flux = sum(v.max_flux for v in cviews)
-            scale = (fixed_point_scale(vpl_flux, frame.lamp_bound) if bounce is None
-                     else fixed_point_scale(vpl_flux + bounce.max_flux(frame.lamp_bound)))
+            scale = (
+                fixed_point_scale(vpl_flux, frame.lamp_bound)
+                if bounce is None
+                else fixed_point_scale(vpl_flux + bounce.max_flux(frame.lamp_bound))
+            )
             with timer("inject"):
                 inject.add(maps + ([bounce] if bounce else []), grid, scale, max_area)
             if r.lamp_buffer.count and bounce is None:
@@ -61,19 +74,30 @@ class Propagation(GIMethod):
                     face_blocking.run(geometry[c].occluders)
                 occluders, faces = geometry[c].occluders, face_blocking.buffer
                 albedo = geometry[c].albedo if s.bounces > 1 else None
-            inflow = ((volumes.textures, volumes.fars, grids, c + 1)
-                      if c < len(grids) - 1 else None)
+            inflow = (volumes.textures, volumes.fars, grids, c + 1) if c < len(grids) - 1 else None
             steps = s.steps if c == len(grids) - 1 else near
             snapshot = None
             if early is not None:
                 snapshot = (max(steps - GLOSSY_CELLS, 0), lambda acc, c=c: early.upload(acc, c))
             far = (volumes.far, cascades.far_from(near)) if volumes.far is not None else None
             with timer("propagate"):
-                r.propagate_pass.run(grid, steps, volumes.a, volumes.b, volumes.acc,
-                                     occluders, albedo, inflow, snapshot, faces, far,
-                                     bounces=s.bounces if albedo is not None else 1,
-                                     reflected=volumes.reflected(ctx) if albedo is not None else None,
-                                     keep=grid.cells_around(*frame.bounds), kernel=s.kernel)
+                r.propagate_pass.run(
+                    grid,
+                    steps,
+                    volumes.a,
+                    volumes.b,
+                    volumes.acc,
+                    occluders,
+                    albedo,
+                    inflow,
+                    snapshot,
+                    faces,
+                    far,
+                    bounces=s.bounces if albedo is not None else 1,
+                    reflected=volumes.reflected(ctx) if albedo is not None else None,
+                    keep=grid.cells_around(*frame.bounds),
+                    kernel=s.kernel,
+                )
                 volumes.textures.upload(volumes.acc, c)
                 if far is not None:
                     volumes.fars.upload(volumes.far, c)
@@ -96,8 +120,19 @@ class PropagationVolumes:
 
     @property
     def nbytes(self) -> int:
-        return sum(v.nbytes for v in (self.a, self.b, self.acc, self.textures, self.far,
-                                      self.fars, self.reflected_volume) if v is not None)
+        return sum(
+            v.nbytes
+            for v in (
+                self.a,
+                self.b,
+                self.acc,
+                self.textures,
+                self.far,
+                self.fars,
+                self.reflected_volume,
+            )
+            if v is not None
+        )
 
     def reflected(self, ctx) -> LightVolume:
         """The next bounce's light, summed as a bounce propagates (bounces > 1)."""
@@ -106,7 +141,14 @@ class PropagationVolumes:
         return self.reflected_volume
 
     def release(self):
-        for v in (self.a, self.b, self.acc, self.textures, self.far, self.fars,
-                  self.reflected_volume):
+        for v in (
+            self.a,
+            self.b,
+            self.acc,
+            self.textures,
+            self.far,
+            self.fars,
+            self.reflected_volume,
+        ):
             if v is not None:
                 v.release()

@@ -1,4 +1,5 @@
 """The methods that compare: no indirect light, and the per-pixel RSM gather."""
+
 from __future__ import annotations
 
 from ..gpu.passes.gather import GatherPass
@@ -7,6 +8,7 @@ from .base import FrameInputs, GIMethod
 
 class NoIndirect(GIMethod):
     """Direct light only."""
+
     volume = False
     lamp_bounce = False
 
@@ -27,8 +29,9 @@ class RSMGather(NoIndirect):
     def shade(self, frame: FrameInputs, light, table, eye):
         r, s = self.renderer, self.renderer.settings
         side = min(s.gather_vpls, s.rsm)
-        final = r.resource("gather", (s.size, side),
-                           lambda: GatherPass(r.ctx, r.programs, s.size, side))
+        final = r.resource(
+            "gather", (s.size, side), lambda: GatherPass(r.ctx, r.programs, s.size, side)
+        )
         with r.timer("gather"):
             final.run(frame.gbuffer, frame.direct.radiance, frame.rsms)
         return final

@@ -1,4 +1,5 @@
 """lpv.brdf.split_sum_table as the 2D texture brdf.glsl samples (x: cos_v, y: roughness)."""
+
 from __future__ import annotations
 
 import moderngl

@@ -1,4 +1,5 @@
 """OpenGL 4.3 core context creation: headless EGL by default."""
+
 from __future__ import annotations
 
 import moderngl
@@ -8,9 +9,11 @@ from ..errors import GLContextError
 REQUIRED = 430
 _SOFTWARE = ("llvmpipe", "softpipe", "swrast", "lavapipe")
 
-_HELP = ("lpv needs an OpenGL 4.3 core context. Headless rendering goes through EGL: on "
-         "Debian/Ubuntu install Mesa's EGL and llvmpipe with 'apt-get install libegl1 "
-         "libegl-mesa0 libgl1-mesa-dri' (or a GPU driver with EGL support), then try again.")
+_HELP = (
+    "lpv needs an OpenGL 4.3 core context. Headless rendering goes through EGL: on "
+    "Debian/Ubuntu install Mesa's EGL and llvmpipe with 'apt-get install libegl1 "
+    "libegl-mesa0 libgl1-mesa-dri' (or a GPU driver with EGL support), then try again."
+)
 
 
 def create_context(backend: str | None = "egl") -> moderngl.Context:

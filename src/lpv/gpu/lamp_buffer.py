@@ -1,6 +1,7 @@
 """The frame's unshadowed point lights on the GPU: one storage buffer, written once per frame
 and read by the injection (passes/point_lights.py) and the tiled direct light
 (passes/tiled_direct.py). Layout: lamp.glsl's Lamp struct, 48 bytes a lamp."""
+
 from __future__ import annotations
 
 import moderngl

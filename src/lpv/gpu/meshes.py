@@ -1,4 +1,5 @@
 """GPU copies of meshes and material textures, made once per object and kept while it lives."""
+
 from __future__ import annotations
 
 import weakref
@@ -31,9 +32,13 @@ class MeshBuffers:
         key = mesh.transform.tobytes()
         if key != self._placed[0]:
             m = mesh.transform
-            self._placed = (key, {
-                "model": transforms.gl_bytes(m),
-                "normal_matrix": transforms.gl_bytes(transforms.normal_matrix(m[:3, :3]))})
+            self._placed = (
+                key,
+                {
+                    "model": transforms.gl_bytes(m),
+                    "normal_matrix": transforms.gl_bytes(transforms.normal_matrix(m[:3, :3])),
+                },
+            )
         return self._placed[1]
 
     def vao(self, program: moderngl.Program) -> moderngl.VertexArray:
@@ -43,7 +48,8 @@ class MeshBuffers:
             # Attributes the program does not read are skipped as padding ("3x4").
             layout = " ".join(f"{k}f" if name in used else f"{k}x4" for name, k in ATTRIBUTES)
             self._vaos[key] = self._ctx.vertex_array(
-                program, [(self.vbo, layout, *used)], index_buffer=self.ibo, index_element_size=4)
+                program, [(self.vbo, layout, *used)], index_buffer=self.ibo, index_element_size=4
+            )
         return self._vaos[key]
 
     def release(self):
@@ -99,13 +105,17 @@ class SceneBuffers:
     def _upload(self, cache, material: Material, img: np.ndarray) -> moderngl.Texture:
         tex = cache.get(material)
         if tex is None:
-            img = fit_texture(img, int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE") or 16384),
-                              repr(material.name))
+            img = fit_texture(
+                img, int(self.ctx.info.get("GL_MAX_TEXTURE_SIZE") or 16384), repr(material.name)
+            )
             components = 1 if img.ndim == 2 else img.shape[2]
             # Image row 0 is the top (v = 1); GL's row 0 is t = 0.
-            tex = self.ctx.texture((img.shape[1], img.shape[0]), components,
-                                   np.ascontiguousarray(img[::-1]).astype(np.float16).tobytes(),
-                                   dtype="f2")
+            tex = self.ctx.texture(
+                (img.shape[1], img.shape[0]),
+                components,
+                np.ascontiguousarray(img[::-1]).astype(np.float16).tobytes(),
+                dtype="f2",
+            )
             tex.build_mipmaps()
             tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
             tex.anisotropy = 8.0
@@ -168,14 +178,23 @@ class SceneBuffers:
                 if materials:
                     # roughness, metallic: read by the G-buffer alone (set_uniforms skips
                     # the names a program lacks)
-                    set_uniforms(prog, {"albedo": mat.albedo, "albedo_map": 0,
-                                        "roughness": mat.roughness, "metallic": mat.metallic,
-                                        "metal_rough_map": 2, "normal_map": 3,
-                                        "has_normal_map": mat.normal_map is not None})
+                    set_uniforms(
+                        prog,
+                        {
+                            "albedo": mat.albedo,
+                            "albedo_map": 0,
+                            "roughness": mat.roughness,
+                            "metallic": mat.metallic,
+                            "metal_rough_map": 2,
+                            "normal_map": 3,
+                            "has_normal_map": mat.normal_map is not None,
+                        },
+                    )
                     self.texture(mat).use(location=0)
                     self._maps(mat)
                 if mat.opacity is not None:
                     self.opacity(mat).use(location=1)
                     set_uniforms(prog, {"opacity_map": 1, "alpha_cutoff": mat.alpha_cutoff})
-                buf.vao(prog).render(moderngl.TRIANGLES, vertices=3 * (stop - start),
-                                     first=3 * start)
+                buf.vao(prog).render(
+                    moderngl.TRIANGLES, vertices=3 * (stop - start), first=3 * start
+                )

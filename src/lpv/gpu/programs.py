@@ -5,6 +5,7 @@ A file holds one program. Render programs keep their stages in one file behind
 `#include "name.glsl"` pulls in another file of the shaders folder, or a generated header
 (sh.glsl comes from lpv.sh, so the constants are written once).
 """
+
 from __future__ import annotations
 
 import re
@@ -65,11 +66,12 @@ class Programs:
             body, head = source(name), header(defines)
             self._cache[key] = self.ctx.program(
                 vertex_shader=head + "#define VERTEX_SHADER\n" + body,
-                fragment_shader=head + "#define FRAGMENT_SHADER\n" + body)
+                fragment_shader=head + "#define FRAGMENT_SHADER\n" + body,
+            )
             self.compiled += 1
         return self._cache[key]
 
-    def surface(self, name: str) -> "SurfaceProgram":
+    def surface(self, name: str) -> SurfaceProgram:
         """A rasterising program and its ALPHA_MASK variant (masked materials draw with it)."""
         return SurfaceProgram(self.render(name), self.render(name, {"ALPHA_MASK": 1}))
 

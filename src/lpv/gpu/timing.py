@@ -1,6 +1,7 @@
 """Per-pass times: GL timer queries on real GPUs, ctx.finish() and the wall clock on CPU
 rasterisers (whose timer queries are wrong). A pass timed more than once in a frame (once
 per cascade) reports the sum."""
+
 from __future__ import annotations
 
 import time
@@ -20,7 +21,7 @@ class PassTimer:
         self._wall.clear()
         self._uses.clear()
 
-    def __call__(self, name: str) -> "_Span":
+    def __call__(self, name: str) -> _Span:
         """`with timer(name):` times the block. A small class rather than a generator-based
         context manager: the renderer opens about 20 of these a frame, and contextlib's
         machinery costs several times the timing itself in Python."""
@@ -35,8 +36,10 @@ class PassTimer:
 
     def results_ms(self) -> dict[str, float]:
         if self.use_queries:
-            return {n: sum(self._queries[n, k].elapsed for k in range(uses)) / 1e6
-                    for n, uses in self._uses.items()}
+            return {
+                n: sum(self._queries[n, k].elapsed for k in range(uses)) / 1e6
+                for n, uses in self._uses.items()
+            }
         return {n: self._wall[n] * 1e3 for n in self._uses}
 
     @property

@@ -5,6 +5,7 @@ the end, on a context it was given as well as on one it made.
 The renderer and its passes call `ctx.texture(...)`, `ctx.buffer(...)` and so on as on a
 moderngl.Context; the objects they get are moderngl's own. Everything else (finish, info,
 error, enable, ...) goes straight to the wrapped context."""
+
 from __future__ import annotations
 
 from collections import Counter
@@ -12,11 +13,28 @@ from collections import Counter
 import moderngl
 
 # The Context methods that make a GL object the caller then owns.
-MAKERS = frozenset((
-    "buffer", "texture", "texture_array", "texture3d", "texture_cube", "depth_texture",
-    "depth_texture_cube", "renderbuffer", "depth_renderbuffer", "framebuffer",
-    "simple_framebuffer", "vertex_array", "simple_vertex_array", "program", "compute_shader",
-    "query", "sampler", "scope"))
+MAKERS = frozenset(
+    (
+        "buffer",
+        "texture",
+        "texture_array",
+        "texture3d",
+        "texture_cube",
+        "depth_texture",
+        "depth_texture_cube",
+        "renderbuffer",
+        "depth_renderbuffer",
+        "framebuffer",
+        "simple_framebuffer",
+        "vertex_array",
+        "simple_vertex_array",
+        "program",
+        "compute_shader",
+        "query",
+        "sampler",
+        "scope",
+    )
+)
 
 
 def is_live(obj) -> bool:
@@ -37,10 +55,12 @@ class TrackedContext:
     def __getattr__(self, name):
         attr = getattr(self.raw, name)
         if name in MAKERS:
+
             def make(*args, **kwargs):
                 obj = attr(*args, **kwargs)
                 self._remember(obj)
                 return obj
+
             return make
         if callable(attr) and name in _PLAIN_METHODS:
             object.__setattr__(self, name, attr)  # later look-ups skip __getattr__
@@ -74,5 +94,15 @@ class TrackedContext:
 
 
 # Methods safe to cache on the wrapper (bound methods of the context that make nothing).
-_PLAIN_METHODS = frozenset(("finish", "enable", "disable", "enable_only", "clear",
-                            "memory_barrier", "copy_buffer", "copy_framebuffer"))
+_PLAIN_METHODS = frozenset(
+    (
+        "finish",
+        "enable",
+        "disable",
+        "enable_only",
+        "clear",
+        "memory_barrier",
+        "copy_buffer",
+        "copy_framebuffer",
+    )
+)

@@ -11,6 +11,7 @@ hardware trilinear filtering; they are filled from a LightVolume by GPU-side cop
 cascades, the cascades' volumes are stacked along z in the same textures (layer c holds
 z = c n .. c n + n - 1), so that the shading needs 3 samplers however many cascades there are.
 """
+
 from __future__ import annotations
 
 import moderngl
@@ -26,10 +27,13 @@ def cascade_uniforms(grids: list[Grid]) -> dict:
     """The cascades' placement for cascades.glsl, finest first."""
     origins = np.zeros((MAX_CASCADES, 3), np.float32)
     cells = np.zeros(MAX_CASCADES, np.float32)
-    origins[:len(grids)] = [g.origin for g in grids]
-    cells[:len(grids)] = [g.cell_size for g in grids]
-    return {"cascade_count": len(grids), "cascade_origin": origins.tobytes(),
-            "cascade_cell": cells.tobytes()}
+    origins[: len(grids)] = [g.origin for g in grids]
+    cells[: len(grids)] = [g.cell_size for g in grids]
+    return {
+        "cascade_count": len(grids),
+        "cascade_origin": origins.tobytes(),
+        "cascade_cell": cells.tobytes(),
+    }
 
 
 class LightVolume:
@@ -39,7 +43,7 @@ class LightVolume:
 
     @property
     def nbytes(self) -> int:
-        return 3 * self.n ** 3 * VEC4
+        return 3 * self.n**3 * VEC4
 
     def bind(self, binding: int) -> None:
         self.buffer.bind_to_storage_buffer(binding)
@@ -67,12 +71,12 @@ class VolumeTextures:
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
             tex.repeat_x = tex.repeat_y = tex.repeat_z = False  # clamp to edge
             self.channels.append(tex)
-            self._staging.append(ctx.buffer(reserve=n ** 3 * VEC4))
+            self._staging.append(ctx.buffer(reserve=n**3 * VEC4))
 
     @property
     def layer_nbytes(self) -> int:
         """One cascade's share of the textures."""
-        return 3 * self.n ** 3 * VEC4
+        return 3 * self.n**3 * VEC4
 
     @property
     def nbytes(self) -> int:
@@ -80,7 +84,7 @@ class VolumeTextures:
         return (self.layers + 1) * self.layer_nbytes
 
     def upload(self, volume: LightVolume, layer: int = 0) -> None:
-        n, size = self.n, self.n ** 3 * VEC4
+        n, size = self.n, self.n**3 * VEC4
         for c, (tex, staging) in enumerate(zip(self.channels, self._staging)):
             self.ctx.copy_buffer(staging, volume.buffer, size, read_offset=c * size)
             tex.write(staging, viewport=(0, 0, layer * n, n, n, n))
@@ -88,9 +92,14 @@ class VolumeTextures:
     def read(self) -> list[np.ndarray]:
         """Each layer as LightVolume.read() has it, (n, n, n, 3, 4) float32 [x, y, z, rgb, sh]."""
         n = self.n
-        data = np.stack([np.frombuffer(t.read(), np.float32).reshape(self.layers * n, n, n, 4)
-                         for t in self.channels], axis=3)  # [z, y, x, rgb, sh]
-        return [data[c * n:(c + 1) * n].transpose(2, 1, 0, 3, 4) for c in range(self.layers)]
+        data = np.stack(
+            [
+                np.frombuffer(t.read(), np.float32).reshape(self.layers * n, n, n, 4)
+                for t in self.channels
+            ],
+            axis=3,
+        )  # [z, y, x, rgb, sh]
+        return [data[c * n : (c + 1) * n].transpose(2, 1, 0, 3, 4) for c in range(self.layers)]
 
     def write(self, volumes) -> None:
         """The layers from volumes (n, n, n, 3, 4) each, laid out as read() returns them."""

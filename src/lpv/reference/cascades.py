@@ -1,6 +1,7 @@
 """Cascades in numpy: the light a nested grid takes from its parent, and the lookup that
 takes each stretch of the light's path from one cascade (as propagate.glsl and shade.glsl
 do; lpv/cascades.py explains the split)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -47,8 +48,9 @@ def shares(grids, points) -> list[tuple[np.ndarray, np.ndarray]]:
     return out
 
 
-def cascaded_irradiance(volumes, grids, points, normals, damping: bool = False,
-                        fars=None) -> np.ndarray:
+def cascaded_irradiance(
+    volumes, grids, points, normals, damping: bool = False, fars=None
+) -> np.ndarray:
     """Irradiance [W/m^2] at points from the cascades (volumes, their accumulated light, and
     grids finest first), in the shares() of each; with `fars` (each cascade's light beyond
     its first far_from(NEAR_STEPS) steps) the coarser cascades' far light too, not damped

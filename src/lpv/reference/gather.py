@@ -16,6 +16,7 @@ h^2 E Y(w) [W/sr] (shade.glsl reads E back as <I, lobe(-n)> / h^2). K h^2 is the
 opens into its children where it looks large from the cell, r / max(d, h) over OPEN_FROM,
 fully from OPEN_TO on, blended in between so that nothing jumps as the scene moves.
 """
+
 from __future__ import annotations
 
 import math
@@ -55,9 +56,9 @@ def _join(position, normal, flux, area, radius, groups):
     """Records from their members: `groups` (R, M) indexes (P,) members, -1 for none."""
     valid = groups >= 0
     g = np.where(valid, groups, 0)
-    phi = np.where(valid[..., None], flux[g], 0.0)                 # (R, M, 3)
+    phi = np.where(valid[..., None], flux[g], 0.0)  # (R, M, 3)
     a = np.where(valid, area[g], 0.0)
-    weight = phi.sum(-1)                                          # flux, all colours
+    weight = phi.sum(-1)  # flux, all colours
     total = weight.sum(1)
     ok = total > 0
     safe = np.where(ok, total, 1.0)[:, None]
@@ -68,9 +69,13 @@ def _join(position, normal, flux, area, radius, groups):
     n = n_sum / np.where(n_len > 0, n_len, 1.0)[:, None]
     reach = np.linalg.norm(position[g] - p[:, None], axis=-1) + radius[g]
     r = np.max(np.where(valid & (weight > 0), reach, 0.0), axis=1)
-    return (np.where(ok[:, None], p, 0.0), np.where(ok[:, None], n, 0.0),
-            np.where(ok[:, None], phi.sum(1), 0.0), np.where(ok, a.sum(1), 0.0),
-            np.where(ok, r, 0.0))
+    return (
+        np.where(ok[:, None], p, 0.0),
+        np.where(ok[:, None], n, 0.0),
+        np.where(ok[:, None], phi.sum(1), 0.0),
+        np.where(ok, a.sum(1), 0.0),
+        np.where(ok, r, 0.0),
+    )
 
 
 def build_levels(flux, normal, position) -> list[dict]:
@@ -81,28 +86,43 @@ def build_levels(flux, normal, position) -> list[dict]:
     h, w = np.shape(flux)[:2]
     flux = np.asarray(flux, np.float64)
     valid = np.asarray(position)[..., 3] > 0
-    texel = {"position": np.asarray(position, np.float64)[..., :3].reshape(-1, 3),
-             "normal": np.asarray(normal, np.float64)[..., :3].reshape(-1, 3),
-             "flux": np.where(valid[..., None], flux, 0.0).reshape(-1, 3),
-             "area": np.where(valid, np.asarray(normal, np.float64)[..., 3], 0.0).reshape(-1)}
+    texel = {
+        "position": np.asarray(position, np.float64)[..., :3].reshape(-1, 3),
+        "normal": np.asarray(normal, np.float64)[..., :3].reshape(-1, 3),
+        "flux": np.where(valid[..., None], flux, 0.0).reshape(-1, 3),
+        "area": np.where(valid, np.asarray(normal, np.float64)[..., 3], 0.0).reshape(-1),
+    }
     texel["radius"] = np.sqrt(texel["area"] / math.pi)
     shapes = level_shapes(w, h)
     # Level 0: LEAF x LEAF texels each, in block order.
     cols, rows = shapes[2]
-    y, x = np.mgrid[0:rows * LEAF, 0:cols * LEAF]
+    y, x = np.mgrid[0 : rows * LEAF, 0 : cols * LEAF]
     inside = (y < h) & (x < w)
     owner = leaf_index(y // LEAF, x // LEAF, shapes[0][0])
     members = np.full((cols * rows, LEAF * LEAF), -1)
     slot = (y % LEAF) * LEAF + x % LEAF
     members[owner[inside], slot[inside]] = (y * w + x)[inside]
-    levels = [dict(zip(("position", "normal", "flux", "area", "radius"),
-                       _join(**_fields(texel), groups=members)))]
+    levels = [
+        dict(
+            zip(
+                ("position", "normal", "flux", "area", "radius"),
+                _join(**_fields(texel), groups=members),
+            )
+        )
+    ]
     for fan, parent_shape in ((FAN1, shapes[1]), (FAN2, shapes[0])):
         child = levels[0]
         count = parent_shape[0] * parent_shape[1]
         groups = np.arange(count * fan * fan).reshape(count, fan * fan)
-        levels.insert(0, dict(zip(("position", "normal", "flux", "area", "radius"),
-                                  _join(**_fields(child), groups=groups))))
+        levels.insert(
+            0,
+            dict(
+                zip(
+                    ("position", "normal", "flux", "area", "radius"),
+                    _join(**_fields(child), groups=groups),
+                )
+            ),
+        )
     return levels
 
 
@@ -117,8 +137,12 @@ def _beam(level: dict, idx: np.ndarray, points: np.ndarray, h: float):
     d2 = np.sum(v * v, -1)
     w = v / np.sqrt(np.maximum(d2, 1e-30))[..., None]
     cos = np.maximum(0.0, np.sum(level["normal"][idx] * w, -1))
-    e = level["flux"][idx] * (cos / (math.pi * (np.maximum(d2, K_CELL * h * h)
-                                                + level["area"][idx] / math.pi)))[..., None]
+    e = (
+        level["flux"][idx]
+        * (cos / (math.pi * (np.maximum(d2, K_CELL * h * h) + level["area"][idx] / math.pi)))[
+            ..., None
+        ]
+    )
     return e, w, np.sqrt(d2)
 
 
@@ -149,9 +173,11 @@ def transmittance(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray
         q = points[:, None, :] + (start + (k + 0.5) * dt)[..., None] * w
         cells = (q - np.asarray(grid.origin)) / h
         inside = np.all((cells >= 0) & (cells <= grid.n), axis=-1)
-        axes = np.where(inside[..., None],
-                        sample(own, geometry_grid(grid), q.reshape(-1, 3)).reshape(q.shape),
-                        sample(coarse, geometry_grid(coarse_grid), q.reshape(-1, 3)).reshape(q.shape))
+        axes = np.where(
+            inside[..., None],
+            sample(own, geometry_grid(grid), q.reshape(-1, 3)).reshape(q.shape),
+            sample(coarse, geometry_grid(coarse_grid), q.reshape(-1, 3)).reshape(q.shape),
+        )
         cell = np.where(inside, h, coarse_grid.cell_size)
         through = np.maximum(1.0 - crossing(axes, w), 0.0) ** (dt / cell)
         t = np.where(active, t * through, t)
@@ -175,15 +201,18 @@ def gather(grid: Grid, maps: list[list[dict]], occluders=None) -> np.ndarray:
         nodes2 = np.broadcast_to(np.arange(len(top["area"])), (len(points), len(top["area"])))
         _, _, d2 = _beam(top, nodes2, points, h)
         s2 = _openness(top, nodes2, d2, h) * (top["area"][nodes2] > 0)
-        seen = (np.ones(nodes2.shape) if occluders is None
-                else transmittance(grid, points, top, nodes2, occluders))
+        seen = (
+            np.ones(nodes2.shape)
+            if occluders is None
+            else transmittance(grid, points, top, nodes2, occluders)
+        )
         add(top, nodes2, (1.0 - s2) * (top["area"][nodes2] > 0) * seen)
-        nodes1 = (nodes2[..., None] * FAN2 ** 2 + np.arange(FAN2 ** 2)).reshape(len(points), -1)
-        w1 = np.repeat(s2 * seen, FAN2 ** 2, axis=1)
+        nodes1 = (nodes2[..., None] * FAN2**2 + np.arange(FAN2**2)).reshape(len(points), -1)
+        w1 = np.repeat(s2 * seen, FAN2**2, axis=1)
         _, _, d1 = _beam(middle, nodes1, points, h)
         s1 = _openness(middle, nodes1, d1, h) * (middle["area"][nodes1] > 0)
         add(middle, nodes1, w1 * (1.0 - s1) * (middle["area"][nodes1] > 0))
-        nodes0 = (nodes1[..., None] * FAN1 ** 2 + np.arange(FAN1 ** 2)).reshape(len(points), -1)
-        w0 = np.repeat(w1 * s1, FAN1 ** 2, axis=1) * (leaves["area"][nodes0] > 0)
+        nodes0 = (nodes1[..., None] * FAN1**2 + np.arange(FAN1**2)).reshape(len(points), -1)
+        w0 = np.repeat(w1 * s1, FAN1**2, axis=1) * (leaves["area"][nodes0] > 0)
         add(leaves, nodes0, w0)
     return volume.reshape((n, n, n, 3, 4))

@@ -1,6 +1,7 @@
 """The geometry volume: how much of each cell surfels cover, shared out over the axes by
 their normals (their blocking potential in any direction, see blocking()), and their mean
 albedo."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -30,10 +31,11 @@ def inject_geometry(grid: Grid, sources) -> tuple[np.ndarray, np.ndarray]:
     for positions, normals, areas, albedos in sources:
         positions = np.asarray(positions, np.float64)
         normals = np.asarray(normals, np.float64)
-        n2 = normals ** 2 / np.sum(normals ** 2, axis=1, keepdims=True)
-        coverage = np.minimum(np.asarray(areas, np.float64) / grid.cell_size ** 2, 1.0)
-        values = np.concatenate([coverage[:, None] * n2,
-                                 coverage[:, None] * np.asarray(albedos, np.float64)], 1)
+        n2 = normals**2 / np.sum(normals**2, axis=1, keepdims=True)
+        coverage = np.minimum(np.asarray(areas, np.float64) / grid.cell_size**2, 1.0)
+        values = np.concatenate(
+            [coverage[:, None] * n2, coverage[:, None] * np.asarray(albedos, np.float64)], 1
+        )
         vol = np.zeros((gv.n,) * 3 + (6,))
         # Position in geometry cells, whose centres lie at integers (grid's corners).
         f = (positions - np.asarray(grid.origin)) / grid.cell_size
@@ -43,8 +45,11 @@ def inject_geometry(grid: Grid, sources) -> tuple[np.ndarray, np.ndarray]:
             c = base + np.array(corner)
             weight = np.prod(np.where(np.array(corner) == 1, frac, 1 - frac), axis=1)
             inside = np.all((c >= 0) & (c < gv.n), axis=1) & (np.asarray(areas) > 0)
-            np.add.at(vol, (c[inside, 0], c[inside, 1], c[inside, 2]),
-                      weight[inside, None] * values[inside])
+            np.add.at(
+                vol,
+                (c[inside, 0], c[inside, 1], c[inside, 2]),
+                weight[inside, None] * values[inside],
+            )
         per_source.append(vol)
     if not per_source:
         return np.zeros((gv.n,) * 3 + (3,)), np.zeros((gv.n,) * 3 + (4,))

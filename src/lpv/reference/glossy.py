@@ -1,5 +1,6 @@
 """The glossy lookup in numpy (as glossy.glsl): the radiance arriving at surface points
 from their mirror direction, marched for through the cascades' accumulated light."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -17,7 +18,7 @@ def volume_radiance(final, early, grid, points, w_in, back) -> np.ndarray:
     now = np.einsum("pck,pk->pc", sample(final, grid, points), y)
     before = np.einsum("pck,pk->pc", sample(early, grid, points), y)
     b = np.asarray(back, np.float64)[:, None]
-    return np.maximum(0.0, (1.0 - b) * now + b * before) / grid.cell_size ** 2
+    return np.maximum(0.0, (1.0 - b) * now + b * before) / grid.cell_size**2
 
 
 def cascaded_radiance(finals, earlies, grids, points, w_in, back, fars=None) -> np.ndarray:
@@ -29,7 +30,9 @@ def cascaded_radiance(finals, earlies, grids, points, w_in, back, fars=None) -> 
         if fars is not None and np.any(far > 0):
             out += far[:, None] * volume_radiance(fars[c], fars[c], grids[c], points, w_in, back)
         if np.any(near > 0):
-            out += near[:, None] * volume_radiance(finals[c], earlies[c], grids[c], points, w_in, back)
+            out += near[:, None] * volume_radiance(
+                finals[c], earlies[c], grids[c], points, w_in, back
+            )
     return out
 
 
@@ -41,8 +44,9 @@ def march_cell(grids, points) -> np.ndarray:
     return h
 
 
-def glossy_radiance(finals, earlies, grids, points, directions, cells: int = 4,
-                    fars=None) -> np.ndarray:
+def glossy_radiance(
+    finals, earlies, grids, points, directions, cells: int = 4, fars=None
+) -> np.ndarray:
     """Radiance [W/(m^2 sr)] (P, 3) arriving at points from unit directions (P, 3): the mean
     of the lookups 1 .. `cells` cells out along each direction, the one k cells out read
     k / cells of the way back to the earlier accumulation (volumes and grids finest first;
@@ -53,6 +57,7 @@ def glossy_radiance(finals, earlies, grids, points, directions, cells: int = 4,
     total = np.zeros((len(points), 3))
     for k in range(1, cells + 1):
         q = points + (k * h)[:, None] * directions
-        total += cascaded_radiance(finals, earlies, grids, q, directions,
-                                   np.full(len(points), k / cells), fars)
+        total += cascaded_radiance(
+            finals, earlies, grids, q, directions, np.full(len(points), k / cells), fars
+        )
     return total / cells

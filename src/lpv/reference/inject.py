@@ -1,4 +1,5 @@
 """VPL injection: each VPL adds its intensity lobe to the cell it falls in."""
+
 from __future__ import annotations
 
 import math

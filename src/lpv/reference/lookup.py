@@ -1,4 +1,5 @@
 """Reading the volume at surface points: trilinear sample and irradiance."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -18,14 +19,19 @@ def sample(volume: np.ndarray, grid: Grid, points) -> np.ndarray:
         c = np.asarray(corner)
         idx = np.clip(i0 + c, 0, grid.n - 1)
         weight = np.prod(np.where(c == 1, f, 1.0 - f), axis=1)
-        out += weight.reshape((-1,) + (1,) * (volume.ndim - 3)) * volume[idx[:, 0], idx[:, 1], idx[:, 2]]
+        out += (
+            weight.reshape((-1,) + (1,) * (volume.ndim - 3))
+            * volume[idx[:, 0], idx[:, 1], idx[:, 2]]
+        )
     return out
 
 
 DAMPING_STEP = 0.2  # cells
 
 
-def irradiance(volume: np.ndarray, grid: Grid, points, normals, damping: bool = False) -> np.ndarray:
+def irradiance(
+    volume: np.ndarray, grid: Grid, points, normals, damping: bool = False
+) -> np.ndarray:
     """Irradiance [W/m^2] (P, 3) at surface points with unit normals (P, 3).
 
     A cell of side h whose light has intensity I(w) [W/sr] is, seen from inside, a radiance
@@ -42,7 +48,7 @@ def irradiance(volume: np.ndarray, grid: Grid, points, normals, damping: bool = 
 
     def at(p):
         coeffs = sample(volume, grid, p)
-        return np.maximum(0.0, np.einsum("pck,pk->pc", coeffs, lobe)) / grid.cell_size ** 2
+        return np.maximum(0.0, np.einsum("pck,pk->pc", coeffs, lobe)) / grid.cell_size**2
 
     e = at(np.asarray(points, np.float64))
     if damping:

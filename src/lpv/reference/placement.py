@@ -1,5 +1,6 @@
 """A mesh placed in the world by its transform, in numpy: what surface_vertex.glsl does per
 vertex, the oracle for it and the geometry the Mitsuba export hands over."""
+
 from __future__ import annotations
 
 import numpy as np

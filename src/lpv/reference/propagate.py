@@ -1,4 +1,5 @@
 """Cell-to-cell propagation with 6 neighbours x 5 faces (lpv.sh for the geometry)."""
+
 from __future__ import annotations
 
 import math
@@ -11,7 +12,9 @@ from .geometry import crossing, face_blocking
 from .lookup import sample
 
 
-def _from_neighbour(volume: np.ndarray, m: np.ndarray, outside: np.ndarray | None = None) -> np.ndarray:
+def _from_neighbour(
+    volume: np.ndarray, m: np.ndarray, outside: np.ndarray | None = None
+) -> np.ndarray:
     """out[d] = volume[d - m]: what each cell's neighbour on the -m side holds. Beyond the
     grid that is 0, or what `outside` (n+2)^3, the grid with a shell of one cell around
     it, holds in its shell (a parent cascade's inflow; its interior is ignored)."""
@@ -112,9 +115,14 @@ def _reflected(volume: np.ndarray, axes: np.ndarray, albedo: np.ndarray, lobes=N
     return out
 
 
-def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
-                   outside: np.ndarray | None = None, injected: bool = False,
-                   keep: tuple | None = None, kernel: str = "beam") -> np.ndarray:
+def propagate_step(
+    volume: np.ndarray,
+    axes: np.ndarray | None = None,
+    outside: np.ndarray | None = None,
+    injected: bool = False,
+    keep: tuple | None = None,
+    kernel: str = "beam",
+) -> np.ndarray:
     """One iteration: every cell gathers from its 6 neighbours.
 
     Light leaving source s towards its neighbour d = s + m crosses the 5 faces of d other
@@ -159,8 +167,11 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
         from_inside = _from_neighbour(inside, m)  # 0 where the neighbour is beyond the grid
         at_face = None if axes is None else _at_shared_faces(axes, m)
         for solid_angle, w in faces:
-            transmitted = (1.0 if axes is None
-                           else (1.0 - face_blocking(at_face, w, int(np.argmax(np.abs(m)))))[..., None])
+            transmitted = (
+                1.0
+                if axes is None
+                else (1.0 - face_blocking(at_face, w, int(np.argmax(np.abs(m)))))[..., None]
+            )
             intensity = _intensity(src, None, w)  # (n, n, n, 3)
             if src_lobes is not None:
                 intensity = np.where(from_inside > 0, _intensity(src, src_lobes, w), intensity)
@@ -177,8 +188,9 @@ def propagate_step(volume: np.ndarray, axes: np.ndarray | None = None,
     return out
 
 
-def reflected_step(volume: np.ndarray, axes: np.ndarray, albedo: np.ndarray,
-                   injected: bool = False) -> np.ndarray:
+def reflected_step(
+    volume: np.ndarray, axes: np.ndarray, albedo: np.ndarray, injected: bool = False
+) -> np.ndarray:
     """What the occluders reflect of the light propagate_step(volume, axes, injected=...)
     sends (the next bounce's light, as cosine lobes: _reflected), each cell read as that
     step reads it."""
@@ -186,10 +198,16 @@ def reflected_step(volume: np.ndarray, axes: np.ndarray, albedo: np.ndarray,
     return _reflected(sent, axes, albedo, as_lobes(volume) if injected else None)
 
 
-def propagate(volume: np.ndarray, iterations: int, axes: np.ndarray | None = None,
-              albedo: np.ndarray | None = None, inflow: np.ndarray | None = None,
-              bounces: int = 1, keep: tuple | None = None,
-              kernel: str = "beam") -> tuple[np.ndarray, np.ndarray]:
+def propagate(
+    volume: np.ndarray,
+    iterations: int,
+    axes: np.ndarray | None = None,
+    albedo: np.ndarray | None = None,
+    inflow: np.ndarray | None = None,
+    bounces: int = 1,
+    keep: tuple | None = None,
+    kernel: str = "beam",
+) -> tuple[np.ndarray, np.ndarray]:
     """(the injected volume plus the propagated light, the propagated light alone).
 
     The propagated light after k iterations, z_k, holds the light of every path of 1 to k
@@ -230,8 +248,9 @@ def propagate(volume: np.ndarray, iterations: int, axes: np.ndarray | None = Non
         if iterations > 0:
             if reflect:
                 reflected += reflected_step(seed, axes, albedo, injected=True)
-            first = propagate_step(seed, axes, inflow if bounce == 0 else None, injected=True,
-                                   keep=keep, kernel=kernel)
+            first = propagate_step(
+                seed, axes, inflow if bounce == 0 else None, injected=True, keep=keep, kernel=kernel
+            )
             z = first
             for k in range(1, iterations):
                 if reflect and k == iterations - 1:

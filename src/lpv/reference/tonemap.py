@@ -1,5 +1,6 @@
 """Display transform, as gpu/shaders/tonemap.glsl does it: exposure, Narkowicz's ACES
 filmic fit, sRGB encoding, 8 bits."""
+
 from __future__ import annotations
 
 import numpy as np

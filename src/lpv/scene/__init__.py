@@ -1,4 +1,5 @@
 """Scene model, built-in scenes and scene files."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -8,12 +9,25 @@ from .builtin import BUILTIN
 from .io import SUFFIXES, load_file
 from .model import Camera, DirectionalLight, Material, Mesh, PointLight, Scene, SpotLight
 
-__all__ = ["Camera", "DirectionalLight", "Material", "Mesh", "PointLight", "Scene", "SpotLight",
-           "BUILTIN", "load_scene"]
+__all__ = [
+    "Camera",
+    "DirectionalLight",
+    "Material",
+    "Mesh",
+    "PointLight",
+    "Scene",
+    "SpotLight",
+    "BUILTIN",
+    "load_scene",
+]
 
 
-def load_scene(name_or_path: str | Path, auto_light: bool = True, lenient: bool = False,
-               allow_outside: bool = False) -> Scene:
+def load_scene(
+    name_or_path: str | Path,
+    auto_light: bool = True,
+    lenient: bool = False,
+    allow_outside: bool = False,
+) -> Scene:
     """A built-in scene by name (see BUILTIN) or a .obj/.gltf/.glb file (one without lights
     gets first_view's, unless not `auto_light`; scene.io.load_file says what `lenient` and
     `allow_outside` allow)."""
@@ -22,5 +36,7 @@ def load_scene(name_or_path: str | Path, auto_light: bool = True, lenient: bool 
         return BUILTIN[key]()
     if Path(key).suffix.lower() in SUFFIXES:
         return load_file(key, auto_light, lenient, allow_outside)
-    raise InputError(f"unknown scene {key!r}: built-in scenes are {', '.join(sorted(BUILTIN))}, "
-                     f"or give a {'/'.join(SUFFIXES)} file")
+    raise InputError(
+        f"unknown scene {key!r}: built-in scenes are {', '.join(sorted(BUILTIN))}, "
+        f"or give a {'/'.join(SUFFIXES)} file"
+    )

@@ -1,5 +1,6 @@
 """Animations: functions of the time t [s] to {mesh name: 4x4 object -> world transform},
 kept as Scene.animation and applied by Scene.pose(t)."""
+
 from __future__ import annotations
 
 import math
@@ -14,6 +15,7 @@ from .. import transforms
 class Slide:
     """Mesh `name` slides by `offset` [m] and back once per `period_s` [s], easing in and out
     (a cosine): at rest at t = 0, so the first frame of an animation is the still scene."""
+
     name: str
     offset: tuple
     period_s: float

@@ -9,6 +9,7 @@ flags, plaster with noise, a woven pattern). The sun lights the courtyard floor 
 front of the south arcade; the galleries behind the arcades, and the north gallery, are
 lit mostly by light bounced off the sunlit floor: the kind of scene Crytek Sponza is.
 """
+
 from __future__ import annotations
 
 import math
@@ -18,13 +19,13 @@ import numpy as np
 from .builtin import _Builder
 from .model import Camera, DirectionalLight, Scene
 
-X, Z, HEIGHT = 20.0, 12.5, 16.0   # half length, half width, wall height [m]
-DEPTH = 4.0                        # gallery depth
-STOREY = 6.0                       # height of a storey
-SPAN = 4.0                         # pier spacing along x
-PIER = 0.6                         # pier side
-SPRING = 3.6                       # height above the storey's floor where an arch starts
-SLAB = 0.3                         # floor slab thickness
+X, Z, HEIGHT = 20.0, 12.5, 16.0  # half length, half width, wall height [m]
+DEPTH = 4.0  # gallery depth
+STOREY = 6.0  # height of a storey
+SPAN = 4.0  # pier spacing along x
+PIER = 0.6  # pier side
+SPRING = 3.6  # height above the storey's floor where an arch starts
+SLAB = 0.3  # floor slab thickness
 
 
 def _stone(size=256, tiles=8, seed=1) -> np.ndarray:
@@ -32,9 +33,15 @@ def _stone(size=256, tiles=8, seed=1) -> np.ndarray:
     rng = np.random.default_rng(seed)
     u = np.arange(size) / size * tiles
     fu, fv = np.meshgrid(u % 1.0, u % 1.0)
-    joint = (np.minimum(np.minimum(fu, 1 - fu), np.minimum(fv, 1 - fv)) < 0.04)
-    tone = rng.uniform(0.8, 1.1, (tiles, tiles))[np.floor(u).astype(int)][:, np.floor(u).astype(int)]
-    base = np.array([0.55, 0.5, 0.42]) * tone[..., None] * (1 + 0.06 * rng.normal(size=(size, size, 1)))
+    joint = np.minimum(np.minimum(fu, 1 - fu), np.minimum(fv, 1 - fv)) < 0.04
+    tone = rng.uniform(0.8, 1.1, (tiles, tiles))[np.floor(u).astype(int)][
+        :, np.floor(u).astype(int)
+    ]
+    base = (
+        np.array([0.55, 0.5, 0.42])
+        * tone[..., None]
+        * (1 + 0.06 * rng.normal(size=(size, size, 1)))
+    )
     return np.clip(np.where(joint[..., None], 0.25, base), 0, 1).astype(np.float32)
 
 
@@ -52,13 +59,22 @@ def _banner(size=128) -> tuple[np.ndarray, np.ndarray]:
     v, u = np.mgrid[0:size, 0:size] / size
     stripes = np.where((u * 6) % 1.0 < 0.5, 1.0, 0.75)
     texture = np.stack([0.7 * stripes, 0.08 * stripes, 0.06 * stripes], -1).astype(np.float32)
-    holes = (((u * 4) % 1.0 - 0.5) ** 2 + ((v * 8) % 1.0 - 0.5) ** 2) < 0.3 ** 2
+    holes = (((u * 4) % 1.0 - 0.5) ** 2 + ((v * 8) % 1.0 - 0.5) ** 2) < 0.3**2
     opacity = np.where(holes, 0.0, 1.0).astype(np.float32)
     return texture, opacity
 
 
-def _arch_face(b: _Builder, mat: int, x0: float, x1: float, y_spring: float, y_top: float,
-               z: float, normal, segments: int = 12):
+def _arch_face(
+    b: _Builder,
+    mat: int,
+    x0: float,
+    x1: float,
+    y_spring: float,
+    y_top: float,
+    z: float,
+    normal,
+    segments: int = 12,
+):
     """The wall above one arched opening between x0 and x1 at depth z: a strip of quads from
     the semicircle (centre at the spring line) up to y_top."""
     cx, r = (x0 + x1) / 2, (x1 - x0) / 2
@@ -66,12 +82,23 @@ def _arch_face(b: _Builder, mat: int, x0: float, x1: float, y_spring: float, y_t
     for a0, a1 in zip(angles[:-1], angles[1:]):
         p0 = (cx + r * math.cos(a0), y_spring + r * math.sin(a0))
         p1 = (cx + r * math.cos(a1), y_spring + r * math.sin(a1))
-        b.quad(mat, [(p0[0], p0[1], z), (p1[0], p1[1], z), (p1[0], y_top, z), (p0[0], y_top, z)],
-               normal)
+        b.quad(
+            mat,
+            [(p0[0], p0[1], z), (p1[0], p1[1], z), (p1[0], y_top, z), (p0[0], y_top, z)],
+            normal,
+        )
 
 
-def _arch_soffit(b: _Builder, mat: int, x0: float, x1: float, y_spring: float, z0: float,
-                 z1: float, segments: int = 12):
+def _arch_soffit(
+    b: _Builder,
+    mat: int,
+    x0: float,
+    x1: float,
+    y_spring: float,
+    z0: float,
+    z1: float,
+    segments: int = 12,
+):
     """The underside of the arch, facing its centre."""
     cx, r = (x0 + x1) / 2, (x1 - x0) / 2
     angles = np.linspace(math.pi, 0.0, segments + 1)
@@ -79,8 +106,11 @@ def _arch_soffit(b: _Builder, mat: int, x0: float, x1: float, y_spring: float, z
         am = (a0 + a1) / 2
         p0 = (cx + r * math.cos(a0), y_spring + r * math.sin(a0))
         p1 = (cx + r * math.cos(a1), y_spring + r * math.sin(a1))
-        b.quad(mat, [(p0[0], p0[1], z0), (p1[0], p1[1], z0), (p1[0], p1[1], z1), (p0[0], p0[1], z1)],
-               (-math.cos(am), -math.sin(am), 0.0))
+        b.quad(
+            mat,
+            [(p0[0], p0[1], z0), (p1[0], p1[1], z0), (p1[0], p1[1], z1), (p0[0], p0[1], z1)],
+            (-math.cos(am), -math.sin(am), 0.0),
+        )
 
 
 def atrium() -> Scene:
@@ -96,8 +126,11 @@ def atrium() -> Scene:
     # Ground, tiled: one quad per 5 m so that the 8 x 8 flags texture repeats.
     for x in np.arange(-X, X, 5.0):
         for z in np.arange(-Z, Z, 5.0):
-            b.quad(floor, [(x, 0, z), (x + 5, 0, z), (x + 5, 0, min(z + 5, Z)), (x, 0, min(z + 5, Z))],
-                   (0, 1, 0))
+            b.quad(
+                floor,
+                [(x, 0, z), (x + 5, 0, z), (x + 5, 0, min(z + 5, Z)), (x, 0, min(z + 5, Z))],
+                (0, 1, 0),
+            )
     # Outer walls, facing in.
     b.quad(wall, [(-X, 0, -Z), (X, 0, -Z), (X, HEIGHT, -Z), (-X, HEIGHT, -Z)], (0, 0, 1))
     b.quad(wall, [(-X, 0, Z), (X, 0, Z), (X, HEIGHT, Z), (-X, HEIGHT, Z)], (0, 0, -1))
@@ -122,16 +155,25 @@ def atrium() -> Scene:
                 b.box(pier, lo, hi)
             for xa, xb in zip(edges[:-1], edges[1:]):
                 xa, xb = xa + PIER / 2, xb - PIER / 2
-                for z, n in ((z_front - side * PIER / 2, inward), (z_front + side * PIER / 2, (0, 0, side))):
+                for z, n in (
+                    (z_front - side * PIER / 2, inward),
+                    (z_front + side * PIER / 2, (0, 0, side)),
+                ):
                     _arch_face(b, pier, xa, xb, y0 + SPRING, y_slab - SLAB, z, n)
-                _arch_soffit(b, pier, xa, xb, y0 + SPRING,
-                             z_front - PIER / 2, z_front + PIER / 2)
+                _arch_soffit(b, pier, xa, xb, y0 + SPRING, z_front - PIER / 2, z_front + PIER / 2)
             if level == 1:  # banners hang from the first-floor slab into the courtyard
                 for x in piers_x[1::2]:
                     zb_ = z_front - side * 0.6
-                    b.quad(banner, [(x - 1.2, STOREY - 4.5, zb_), (x + 1.2, STOREY - 4.5, zb_),
-                                    (x + 1.2, STOREY - 0.5, zb_), (x - 1.2, STOREY - 0.5, zb_)],
-                           inward)
+                    b.quad(
+                        banner,
+                        [
+                            (x - 1.2, STOREY - 4.5, zb_),
+                            (x + 1.2, STOREY - 4.5, zb_),
+                            (x + 1.2, STOREY - 0.5, zb_),
+                            (x - 1.2, STOREY - 0.5, zb_),
+                        ],
+                        inward,
+                    )
     sun = DirectionalLight(direction=(-0.3, -1.0, 0.45), irradiance=(3.2, 3.0, 2.7))
     cameras = {
         "gallery": Camera(position=(-14.0, 1.7, -10.5), target=(6.0, 2.2, -9.0), fov=60.0),
@@ -143,5 +185,13 @@ def atrium() -> Scene:
         "north_gallery": ((-X, 0.0, Z - DEPTH + PIER), (X, STOREY - SLAB, Z)),
         "courtyard_floor": ((-X, -0.01, -(Z - DEPTH)), (X, 0.01, Z - DEPTH)),
     }
-    return Scene([b.mesh("atrium")], b.materials, [sun], cameras["gallery"], "atrium",
-                 exposure=2.0, regions=regions, cameras=cameras)
+    return Scene(
+        [b.mesh("atrium")],
+        b.materials,
+        [sun],
+        cameras["gallery"],
+        "atrium",
+        exposure=2.0,
+        regions=regions,
+        cameras=cameras,
+    )

@@ -1,4 +1,5 @@
 """Built-in scenes, built in code so that they need no data files."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -86,21 +87,26 @@ def cornell() -> Scene:
     b.quad(white, [(-1, -1, -1), (1, -1, -1), (1, 1, -1), (-1, 1, -1)], (0, 0, 1))  # back
     b.quad(red, [(-1, -1, -1), (-1, 1, -1), (-1, 1, 1), (-1, -1, 1)], (1, 0, 0))
     b.quad(green, [(1, -1, -1), (1, 1, -1), (1, 1, 1), (1, -1, 1)], (-1, 0, 0))
-    b.transformed_cube(white, [[0.286891, 0, -0.0877115, 0.335],
-                               [0, 0.3, 0, -0.7],
-                               [0.0877115, 0, 0.286891, 0.38]])
+    b.transformed_cube(
+        white, [[0.286891, 0, -0.0877115, 0.335], [0, 0.3, 0, -0.7], [0.0877115, 0, 0.286891, 0.38]]
+    )
     room = b.mesh("cornell")
-    b.transformed_cube(white, [[0.28491, 0, 0.0939491, -0.33],
-                               [0, 0.61, 0, -0.4],
-                               [-0.0939491, 0, 0.28491, -0.28]])
+    b.transformed_cube(
+        white, [[0.28491, 0, 0.0939491, -0.33], [0, 0.61, 0, -0.4], [-0.0939491, 0, 0.28491, -0.28]]
+    )
     tall = b.mesh("tall box")
     # 0.9 m right stops 5 cm short of the green wall; 0.2 m back keeps it at least 5 cm
     # from the short box all the way (a straight slide would cut through its corner).
     slide = Slide("tall box", offset=(0.9, 0.0, -0.2), period_s=2.0)
     # The on-axis intensity of Mitsuba's area light, L * A = (18.387, 13.9873, 6.75357) W/m^2/sr
     # * 0.46 m * 0.38 m; this cone then emits about 1.1 x that light's power pi L A.
-    spot = SpotLight(position=(0.0, 0.95, 0.0), direction=(0, -1, 0),
-                     intensity=(3.2140476, 2.4449800, 1.1805240), cutoff_angle=60.0, beam_width=50.0)
+    spot = SpotLight(
+        position=(0.0, 0.95, 0.0),
+        direction=(0, -1, 0),
+        intensity=(3.2140476, 2.4449800, 1.1805240),
+        cutoff_angle=60.0,
+        beam_width=50.0,
+    )
     camera = Camera(position=(0, 0, 3.9), target=(0, 0, 0), up=(0, 1, 0), fov=39.3077)
     regions = {
         "floor": ((-1, -1.01, -1), (1, -0.99, 1)),
@@ -109,18 +115,33 @@ def cornell() -> Scene:
         "red_wall": ((-1.01, -1, -1), (-0.99, 1, 1)),
         "green_wall": ((0.99, -1, -1), (1.01, 1, 1)),
     }
-    return Scene([room, tall], b.materials, [spot], camera, "cornell",
-                 exposure=4.0, regions=regions, animation=slide)
+    return Scene(
+        [room, tall],
+        b.materials,
+        [spot],
+        camera,
+        "cornell",
+        exposure=4.0,
+        regions=regions,
+        animation=slide,
+    )
 
 
-def _room_materials(b: "_Builder") -> list[int]:
+def _room_materials(b: _Builder) -> list[int]:
     """The furnished room's materials (sunroom, lamp): wall, floor, ceiling, sofa, cabinet."""
-    return [b.material(name, albedo) for name, albedo in (
-        ("wall", (0.8, 0.78, 0.74)), ("floor", (0.6, 0.45, 0.3)), ("ceiling", (0.85, 0.85, 0.85)),
-        ("sofa", (0.7, 0.15, 0.1)), ("cabinet", (0.2, 0.3, 0.6)))]
+    return [
+        b.material(name, albedo)
+        for name, albedo in (
+            ("wall", (0.8, 0.78, 0.74)),
+            ("floor", (0.6, 0.45, 0.3)),
+            ("ceiling", (0.85, 0.85, 0.85)),
+            ("sofa", (0.7, 0.15, 0.1)),
+            ("cabinet", (0.2, 0.3, 0.6)),
+        )
+    ]
 
 
-def _room(b: "_Builder", floor: int, ceiling: int, wall: int, lo, hi, open_x1: bool = False):
+def _room(b: _Builder, floor: int, ceiling: int, wall: int, lo, hi, open_x1: bool = False):
     """The floor, ceiling and walls of the box room [lo, hi], facing in; with `open_x1` the
     +x wall is left for the caller (sunroom's, with its window)."""
     (x0, y0, z0), (x1, y1, z1) = lo, hi
@@ -146,13 +167,21 @@ def sunroom() -> Scene:
     x0, x1, y0, y1, z0, z1 = -2.0, 2.0, 0.0, 2.8, -2.0, 2.0
     wy0, wy1, wz0, wz1 = 1.0, 2.2, -0.8, 0.8  # the window in the +x wall
     _room(b, floor, ceiling, wall, (x0, y0, z0), (x1, y1, z1), open_x1=True)
-    for ya, yb, za, zb in ((y0, wy0, z0, z1), (wy1, y1, z0, z1),
-                           (wy0, wy1, z0, wz0), (wy0, wy1, wz1, z1)):
+    for ya, yb, za, zb in (
+        (y0, wy0, z0, z1),
+        (wy1, y1, z0, z1),
+        (wy0, wy1, z0, wz0),
+        (wy0, wy1, wz1, z1),
+    ):
         b.quad(wall, [(x1, ya, za), (x1, yb, za), (x1, yb, zb), (x1, ya, zb)], (-1, 0, 0))
     shell = _black_shell(b, (x0, y0, z0), (x1, y1, z1), skip=("+x",))
     t, e = 0.1, 1e-3
-    for ya, yb, za, zb in ((y0 - t, wy0, z0 - t, z1 + t), (wy1, y1 + t, z0 - t, z1 + t),
-                           (wy0, wy1, z0 - t, wz0), (wy0, wy1, wz1, z1 + t)):
+    for ya, yb, za, zb in (
+        (y0 - t, wy0, z0 - t, z1 + t),
+        (wy1, y1 + t, z0 - t, z1 + t),
+        (wy0, wy1, z0 - t, wz0),
+        (wy0, wy1, wz1, z1 + t),
+    ):
         b.box(shell, (x1 + e, ya, za), (x1 + t, yb, zb))
     b.box(sofa, (-1.95, 0.0, -1.6), (-1.2, 0.7, -0.2))
     b.box(cabinet, (1.2, 0.0, 1.3), (1.9, 1.8, 1.9))
@@ -165,8 +194,9 @@ def sunroom() -> Scene:
         "floor": ((x0, y0 - 0.01, z0), (x1, y0 + 0.01, z1)),
     }
     # Metered (lpv/exposure.py): the fixed 1.5 it had left all but the sun patch near black.
-    return Scene([b.mesh("sunroom")], b.materials, [sun], camera, "sunroom",
-                 exposure=None, regions=regions)
+    return Scene(
+        [b.mesh("sunroom")], b.materials, [sun], camera, "sunroom", exposure=None, regions=regions
+    )
 
 
 def _black_shell(b: _Builder, lo, hi, t: float = 0.1, e: float = 1e-3, skip=()):
@@ -180,7 +210,11 @@ def _black_shell(b: _Builder, lo, hi, t: float = 0.1, e: float = 1e-3, skip=()):
             if f"{'-+'[sign > 0]}{'xyz'[axis]}" in skip:
                 continue
             a, c = lo - t, hi + t
-            a[axis], c[axis] = (bound[axis] - t, bound[axis] - e) if sign < 0 else (bound[axis] + e, bound[axis] + t)
+            a[axis], c[axis] = (
+                (bound[axis] - t, bound[axis] - e)
+                if sign < 0
+                else (bound[axis] + e, bound[axis] + t)
+            )
             b.box(shell, a, c)
     return shell
 
@@ -205,23 +239,42 @@ def leak() -> Scene:
     b.quad(wall, [(x1, y0, z0), (x1, y1, z0), (x1, y1, z1), (x1, y0, z1)], (-1, 0, 0))
     b.quad(wall, [(xm, y0, z0), (xm, y1, z0), (xm, y1, z1), (xm, y0, z1)], (1, 0, 0))
     b.quad(wall, [(xm, y1, z0), (x1, y1, z0), (x1, y1, z1), (xm, y1, z1)], (0, -1, 0))
-    for xa, xb, za, zb in ((x0, hx0, z0, z1), (hx1, xm, z0, z1), (hx0, hx1, z0, hz0), (hx0, hx1, hz1, z1)):
+    for xa, xb, za, zb in (
+        (x0, hx0, z0, z1),
+        (hx1, xm, z0, z1),
+        (hx0, hx1, z0, hz0),
+        (hx0, hx1, hz1, z1),
+    ):
         b.quad(wall, [(xa, y1, za), (xb, y1, za), (xb, y1, zb), (xa, y1, zb)], (0, -1, 0))
     shell = _black_shell(b, (x0, y0, z0), (x1, y1, z1), skip=("+z", "+y"))
     e, t = 1e-3, 0.1
-    for xa, xb, za, zb in ((x0 - t, hx0, z0 - t, z1), (hx1, x1 + t, z0 - t, z1),
-                           (hx0, hx1, z0 - t, hz0), (hx0, hx1, hz1, z1)):
+    for xa, xb, za, zb in (
+        (x0 - t, hx0, z0 - t, z1),
+        (hx1, x1 + t, z0 - t, z1),
+        (hx0, hx1, z0 - t, hz0),
+        (hx0, hx1, hz1, z1),
+    ):
         b.box(shell, (xa, y1 + e, za), (xb, y1 + t, zb))
     sun = DirectionalLight(direction=(0.45, -1.0, 0.3), irradiance=(3.0, 2.9, 2.7))
     camera = Camera(position=(-0.9, 1.4, 5.0), target=(0.3, 1.0, 0.0), fov=55.0)
     # From the dark room's side: the shared wall's dark face, which the volume lights from
     # behind where the lookup reads the lit room's cells across it (what damping is for).
     cameras = {"dark_room": Camera(position=(2.4, 1.4, 5.0), target=(-0.4, 1.0, 0.0), fov=55.0)}
-    regions = {"lit_room": ((x0, y0, z0), (xm - 0.01, y1, z1)),
-               "dark_room": ((xm + 0.01, y0, z0), (x1, y1, z1)),
-               "shared_wall": ((xm - 0.01, y0, z0), (xm + 0.01, y1, z1))}
-    return Scene([b.mesh("leak")], b.materials, [sun], camera, "leak", exposure=4.0,
-                 regions=regions, cameras=cameras)
+    regions = {
+        "lit_room": ((x0, y0, z0), (xm - 0.01, y1, z1)),
+        "dark_room": ((xm + 0.01, y0, z0), (x1, y1, z1)),
+        "shared_wall": ((xm - 0.01, y0, z0), (xm + 0.01, y1, z1)),
+    }
+    return Scene(
+        [b.mesh("leak")],
+        b.materials,
+        [sun],
+        camera,
+        "leak",
+        exposure=4.0,
+        regions=regions,
+        cameras=cameras,
+    )
 
 
 def lamp() -> Scene:
@@ -240,9 +293,9 @@ def lamp() -> Scene:
     x0, x1, y0, y1, z0, z1 = -3.0, 3.0, 0.0, 2.6, -2.0, 2.0
     t, dz, dy = 0.05, 0.45, 2.0  # half the partition's thickness; the door's half width, height
     _room(b, floor, ceiling, wall, (x0, y0, z0), (x1, y1, z1))
-    b.box(wall, (-t, y0, z0), (t, y1, -dz))   # the partition either side of the door
+    b.box(wall, (-t, y0, z0), (t, y1, -dz))  # the partition either side of the door
     b.box(wall, (-t, y0, dz), (t, y1, z1))
-    b.box(wall, (-t, dy, -dz), (t, y1, dz))   # and above it
+    b.box(wall, (-t, dy, -dz), (t, y1, dz))  # and above it
     b.box(sofa, (-2.9, 0.0, -1.9), (-2.1, 0.7, -0.6))
     b.box(cabinet, (2.2, 0.0, -1.9), (2.9, 1.6, -1.2))
     light = PointLight(position=(-1.6, 2.1, 0.6), intensity=(3.0, 2.6, 2.0), shadows=True)
@@ -256,8 +309,16 @@ def lamp() -> Scene:
         "shadowed_floor": ((t + e, y0 - e, 1.0), (1.5, y0 + e, z1)),
         "ceiling": ((x0, y1 - e, z0), (x1, y1 + e, z1)),
     }
-    return Scene([b.mesh("lamp")], b.materials, [light], camera, "lamp", exposure=3.0,
-                 regions=regions, cameras=cameras)
+    return Scene(
+        [b.mesh("lamp")],
+        b.materials,
+        [light],
+        camera,
+        "lamp",
+        exposure=3.0,
+        regions=regions,
+        cameras=cameras,
+    )
 
 
 def atrium() -> Scene:
@@ -281,5 +342,12 @@ def lamps() -> Scene:
     return build()
 
 
-BUILTIN = {"atrium": atrium, "cornell": cornell, "glossy": glossy, "lamp": lamp, "lamps": lamps,
-           "leak": leak, "sunroom": sunroom}
+BUILTIN = {
+    "atrium": atrium,
+    "cornell": cornell,
+    "glossy": glossy,
+    "lamp": lamp,
+    "lamps": lamps,
+    "leak": leak,
+    "sunroom": sunroom,
+}

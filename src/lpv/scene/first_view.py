@@ -14,6 +14,7 @@ the middle of what the camera looks at, bright enough to give the floor below it
 sun's irradiance; any other view gets the sun from behind the camera's shoulder, 50 degrees
 up, so that what the camera sees is lit.
 """
+
 from __future__ import annotations
 
 import math
@@ -23,12 +24,12 @@ import numpy as np
 from . import occupancy
 from .model import Camera, DirectionalLight, PointLight
 
-ENCLOSED = 0.8        # share of rays that must hit an inward-facing surface: a room
-EYE_HEIGHT = 0.6      # of the way from floor to ceiling
-LIGHT_HEIGHT = 0.85   # the room's light, of the way from floor to ceiling
+ENCLOSED = 0.8  # share of rays that must hit an inward-facing surface: a room
+EYE_HEIGHT = 0.6  # of the way from floor to ceiling
+LIGHT_HEIGHT = 0.85  # the room's light, of the way from floor to ceiling
 SUN_IRRADIANCE = 3.0  # W/m^2, the default sun's
 SUN_ELEVATION = 50.0  # degrees above the horizon
-SUN_SIDE = 25.0       # degrees the sun comes from to the camera's left of straight behind it
+SUN_SIDE = 25.0  # degrees the sun comes from to the camera's left of straight behind it
 ROOM_FOV = 60.0
 RAYS = 256
 AZIMUTHS = 32
@@ -110,7 +111,7 @@ def first_light(scene, camera: Camera, grid: occupancy.Occupancy | None = None):
         floor, ceiling = _floor_ceiling(grid, middle)
         height = LIGHT_HEIGHT * (ceiling - floor)
         position = np.array([middle[0], floor + height, middle[2]])
-        return PointLight(position=position, intensity=(SUN_IRRADIANCE * height ** 2,) * 3)
+        return PointLight(position=position, intensity=(SUN_IRRADIANCE * height**2,) * 3)
     forward = camera.forward.copy()
     forward[1] = 0.0
     if np.linalg.norm(forward) < 1e-6:  # looking straight down or up

@@ -1,4 +1,5 @@
 """The `glossy` built-in scene: a room with a glossy floor next to a red wall."""
+
 from __future__ import annotations
 
 from .model import Camera, Scene, SpotLight
@@ -24,12 +25,19 @@ def glossy() -> Scene:
     b.quad(red, [(x0, y0, z0), (x0, y1, z0), (x0, y1, z1), (x0, y0, z1)], (1, 0, 0))
     b.quad(white, [(x1, y0, z0), (x1, y1, z0), (x1, y1, z1), (x1, y0, z1)], (-1, 0, 0))
     b.box(white, (0.6, 0.0, -1.2), (1.3, 0.9, -0.5))
-    spot = SpotLight(position=(1.2, 2.2, 0.3), direction=(-1.0, -0.45, -0.15),
-                     intensity=(6.0, 6.0, 6.0), cutoff_angle=40.0, beam_width=32.0)
+    spot = SpotLight(
+        position=(1.2, 2.2, 0.3),
+        direction=(-1.0, -0.45, -0.15),
+        intensity=(6.0, 6.0, 6.0),
+        cutoff_angle=40.0,
+        beam_width=32.0,
+    )
     camera = Camera(position=(1.3, 1.3, 3.6), target=(-0.9, 0.2, -0.6), fov=55.0)
-    regions = {"floor": ((x0, y0 - 0.01, z0), (x1, y0 + 0.01, z1)),
-               "red_wall": ((x0 - 0.01, y0, z0), (x0 + 0.01, y1, z1)),
-               "back": ((x0, y0, z0 - 0.01), (x1, y1, z0 + 0.01))}
-    return Scene([b.mesh("glossy")], b.materials, [spot], camera, "glossy", exposure=3.0,
-                 regions=regions)
-
+    regions = {
+        "floor": ((x0, y0 - 0.01, z0), (x1, y0 + 0.01, z1)),
+        "red_wall": ((x0 - 0.01, y0, z0), (x0 + 0.01, y1, z1)),
+        "back": ((x0, y0, z0 - 0.01), (x1, y1, z0 + 0.01)),
+    }
+    return Scene(
+        [b.mesh("glossy")], b.materials, [spot], camera, "glossy", exposure=3.0, regions=regions
+    )

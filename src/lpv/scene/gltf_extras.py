@@ -15,6 +15,7 @@ report (`lpv info`) but not applied: our lights and Mitsuba's fall off as 1/d^2 
 Spot cones: glTF's outerConeAngle is our cutoff_angle and innerConeAngle our beam_width (the
 falloff between them is linear in angle, Mitsuba's, where glTF suggests a smooth curve).
 """
+
 from __future__ import annotations
 
 import math
@@ -35,6 +36,7 @@ MAX_CUTOFF_DEG = 89.9
 class GltfExtras:
     """Lights (our model, radiometric), named perspective cameras in file order, and per
     light its glTF description for reports."""
+
     lights: list
     cameras: dict
     light_notes: list
@@ -46,12 +48,15 @@ def node_matrix(node) -> np.ndarray:
     if node.matrix is not None and len(node.matrix) == 16:
         return np.asarray(node.matrix, np.float64).reshape(4, 4).T
     t = np.asarray(node.translation if node.translation is not None else (0, 0, 0), np.float64)
-    x, y, z, w = (node.rotation if node.rotation is not None else (0, 0, 0, 1))
+    x, y, z, w = node.rotation if node.rotation is not None else (0, 0, 0, 1)
     s = np.asarray(node.scale if node.scale is not None else (1, 1, 1), np.float64)
-    rotation = np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    rotation = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
     m = np.eye(4)
     m[:3, :3] = rotation * s
     m[:3, 3] = t
@@ -118,9 +123,13 @@ def convert_light(spec: dict, world: np.ndarray, what: str):
         if not inner < outer <= math.pi / 2:
             raise ValueError(f"{what}: spot needs 0 <= innerConeAngle < outerConeAngle <= pi/2")
         cutoff = min(math.degrees(outer), MAX_CUTOFF_DEG)
-        return SpotLight(position=position, direction=_axis(world, 2, -1.0, what),
-                         intensity=radiometric, cutoff_angle=cutoff,
-                         beam_width=min(math.degrees(inner), cutoff))
+        return SpotLight(
+            position=position,
+            direction=_axis(world, 2, -1.0, what),
+            intensity=radiometric,
+            cutoff_angle=cutoff,
+            beam_width=min(math.degrees(inner), cutoff),
+        )
     raise ValueError(f"{what}: unknown type {kind!r} (directional, point or spot)")
 
 
@@ -136,8 +145,9 @@ def _camera(gltf_camera, world: np.ndarray, centre: np.ndarray, size: float, wha
     forward = _axis(world, 2, -1.0, what)
     up = _axis(world, 1, 1.0, what)
     reach = max(float(np.dot(centre - position, forward)), 0.1 * size, 1e-3)
-    return Camera(position=position, target=position + forward * reach, up=up,
-                  fov=math.degrees(yfov))
+    return Camera(
+        position=position, target=position + forward * reach, up=up, fov=math.degrees(yfov)
+    )
 
 
 def _unique(name: str, taken: dict) -> str:
@@ -173,9 +183,15 @@ def read_extras(path: Path, lo: np.ndarray, hi: np.ndarray) -> GltfExtras:
             spec = specs[ref]
             what = f"light {spec.get('name') or ref}" if isinstance(spec, dict) else f"light {ref}"
             lights.append(convert_light(spec, world, what))
-            notes.append({"name": (spec.get("name") if isinstance(spec, dict) else None)
-                          or node.name or f"light{ref}", "type": spec.get("type"),
-                          "range": spec.get("range")})
+            notes.append(
+                {
+                    "name": (spec.get("name") if isinstance(spec, dict) else None)
+                    or node.name
+                    or f"light{ref}",
+                    "type": spec.get("type"),
+                    "range": spec.get("range"),
+                }
+            )
         cam = node.camera
         if cam is not None and 0 <= cam < len(gltf.cameras or []):
             c = gltf.cameras[cam]

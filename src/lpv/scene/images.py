@@ -1,4 +1,5 @@
 """Pixels of texture images (PIL) as the float arrays the scene model holds."""
+
 from __future__ import annotations
 
 import numpy as np

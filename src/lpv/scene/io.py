@@ -3,6 +3,7 @@
 Node transforms are baked into the vertices: a mesh's object space is where the file puts
 it, its Mesh.transform starts as the identity, and Scene.set_transform(node name, M) moves
 the node from there (M is applied after the file's own transform)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -28,8 +29,9 @@ def _first_line(exc: Exception) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-def load_file(path: str | Path, auto_light: bool = True, lenient: bool = False,
-              allow_outside: bool = False) -> Scene:
+def load_file(
+    path: str | Path, auto_light: bool = True, lenient: bool = False, allow_outside: bool = False
+) -> Scene:
     """Load a scene file; anything wrong with it raises InputError with a one-line message.
 
     The file's own lights and cameras (glTF, scene/gltf_extras.py) are kept; without a camera
@@ -88,19 +90,39 @@ def _convert(loaded, path: Path, auto_light: bool = True, lenient: bool = False)
         validate.positions(path, geom_name, positions)
         normals = validate.normals(path, geom_name, normals, positions, np.asarray(geom.faces))
         uv = getattr(geom.visual, "uv", None)
-        uvs = np.asarray(uv, np.float32) if uv is not None and len(uv) == len(geom.vertices) else None
+        uvs = (
+            np.asarray(uv, np.float32) if uv is not None and len(uv) == len(geom.vertices) else None
+        )
         materials.append(convert(geom.visual, f"{geom_name}", path.parent, strengths, lenient))
         validate.emission(path, geom_name, materials[-1].emission)
-        tangents = (vertex_tangents(positions, normals, uvs, np.asarray(geom.faces))
-                    if materials[-1].normal_map is not None and uvs is not None else None)
-        meshes.append(Mesh(positions=positions, normals=normals, indices=geom.faces, uvs=uvs,
-                           ranges=[(0, len(geom.faces), len(materials) - 1)], name=str(node),
-                           tangents=tangents))
+        tangents = (
+            vertex_tangents(positions, normals, uvs, np.asarray(geom.faces))
+            if materials[-1].normal_map is not None and uvs is not None
+            else None
+        )
+        meshes.append(
+            Mesh(
+                positions=positions,
+                normals=normals,
+                indices=geom.faces,
+                uvs=uvs,
+                ranges=[(0, len(geom.faces), len(materials) - 1)],
+                name=str(node),
+                tangents=tangents,
+            )
+        )
     if not meshes:
         raise InputError(f"{path}: the file contains no triangles")
     scene_lo = np.min([m.positions.min(0) for m in meshes], axis=0).astype(np.float64)
     scene_hi = np.max([m.positions.max(0) for m in meshes], axis=0).astype(np.float64)
     extras = read_extras(path, scene_lo, scene_hi)
-    scene = Scene(meshes, materials, extras.lights, first_view.outside_camera(scene_lo, scene_hi),
-                  path.stem, exposure=None, cameras=extras.cameras)
+    scene = Scene(
+        meshes,
+        materials,
+        extras.lights,
+        first_view.outside_camera(scene_lo, scene_hi),
+        path.stem,
+        exposure=None,
+        cameras=extras.cameras,
+    )
     return first_view.complete(scene, next(iter(extras.cameras.values()), None), auto_light)

@@ -7,6 +7,7 @@ lamp is an unshadowed PointLight (the slides' "massive lighting"): no sun, no sh
 no RSMs, so the volume's light is the lamps' alone. Colours and lantern places come from a
 seeded RNG, so the scene is the same on every call.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -14,10 +15,16 @@ import numpy as np
 from .builtin import _Builder
 from .model import Camera, PointLight, Scene
 
-X, Z, HEIGHT = 12.0, 8.0, 7.0    # half length, half width, height [m]
+X, Z, HEIGHT = 12.0, 8.0, 7.0  # half length, half width, height [m]
 GARLANDS, BULBS, LANTERNS = 6, 64, 160
-STALLS = [((-7.5, -3.0), (-4.5, -1.8)), ((-1.5, -3.0), (1.5, -1.8)), ((4.5, -3.0), (7.5, -1.8)),
-          ((-7.5, 1.8), (-4.5, 3.0)), ((-1.5, 1.8), (1.5, 3.0)), ((4.5, 1.8), (7.5, 3.0))]
+STALLS = [
+    ((-7.5, -3.0), (-4.5, -1.8)),
+    ((-1.5, -3.0), (1.5, -1.8)),
+    ((4.5, -3.0), (7.5, -1.8)),
+    ((-7.5, 1.8), (-4.5, 3.0)),
+    ((-1.5, 1.8), (1.5, 3.0)),
+    ((4.5, 1.8), (7.5, 3.0)),
+]
 STALL_HEIGHT = 1.1
 PILLAR, PILLAR_X, PILLAR_Z = 0.5, (-9.0, -3.0, 3.0, 9.0), (-5.0, 5.0)
 
@@ -35,13 +42,21 @@ def _lamps(rng, lanterns: int) -> list[PointLight]:
     zs = np.linspace(-Z + 1.5, Z - 1.5, GARLANDS)
     bulbs = np.stack([np.tile(x, GARLANDS), np.tile(sag, GARLANDS), np.repeat(zs, BULBS)], 1)
     # Lanterns where there is floor: not inside a stall or a pillar.
-    cand = np.column_stack([rng.uniform(-X + 0.5, X - 0.5, 4 * lanterns),
-                            rng.uniform(0.4, 1.5, 4 * lanterns),
-                            rng.uniform(-Z + 0.5, Z - 0.5, 4 * lanterns)])
+    cand = np.column_stack(
+        [
+            rng.uniform(-X + 0.5, X - 0.5, 4 * lanterns),
+            rng.uniform(0.4, 1.5, 4 * lanterns),
+            rng.uniform(-Z + 0.5, Z - 0.5, 4 * lanterns),
+        ]
+    )
     free = np.ones(len(cand), bool)
     for (x0, z0), (x1, z1) in STALLS:
-        free &= ~((cand[:, 0] > x0 - 0.2) & (cand[:, 0] < x1 + 0.2)
-                  & (cand[:, 2] > z0 - 0.2) & (cand[:, 2] < z1 + 0.2))
+        free &= ~(
+            (cand[:, 0] > x0 - 0.2)
+            & (cand[:, 0] < x1 + 0.2)
+            & (cand[:, 2] > z0 - 0.2)
+            & (cand[:, 2] < z1 + 0.2)
+        )
     for px in PILLAR_X:
         for pz in PILLAR_Z:
             free &= (np.abs(cand[:, 0] - px) > PILLAR) | (np.abs(cand[:, 2] - pz) > PILLAR)
@@ -49,10 +64,13 @@ def _lamps(rng, lanterns: int) -> list[PointLight]:
     count = len(positions)
     colour = _hsv(rng.uniform(0.0, 1.0, count), rng.uniform(0.3, 0.9, count), np.ones(count))
     # Bulbs 0.03-0.06 W/sr, lanterns 0.1-0.2 W/sr (their largest channel).
-    strength = np.concatenate([rng.uniform(0.03, 0.06, len(bulbs)),
-                               rng.uniform(0.1, 0.2, count - len(bulbs))])
+    strength = np.concatenate(
+        [rng.uniform(0.03, 0.06, len(bulbs)), rng.uniform(0.1, 0.2, count - len(bulbs))]
+    )
     intensity = colour * strength[:, None]
-    return [PointLight(position=p, intensity=i, shadows=False) for p, i in zip(positions, intensity)]
+    return [
+        PointLight(position=p, intensity=i, shadows=False) for p, i in zip(positions, intensity)
+    ]
 
 
 def lamps(lanterns: int = LANTERNS) -> Scene:
@@ -66,7 +84,9 @@ def lamps(lanterns: int = LANTERNS) -> Scene:
     stall = b.material("stall", (0.6, 0.35, 0.2))
     pillar = b.material("pillar", (0.75, 0.75, 0.75))
     b.quad(floor, [(-X, 0, -Z), (X, 0, -Z), (X, 0, Z), (-X, 0, Z)], (0, 1, 0))
-    b.quad(ceiling, [(-X, HEIGHT, -Z), (X, HEIGHT, -Z), (X, HEIGHT, Z), (-X, HEIGHT, Z)], (0, -1, 0))
+    b.quad(
+        ceiling, [(-X, HEIGHT, -Z), (X, HEIGHT, -Z), (X, HEIGHT, Z), (-X, HEIGHT, Z)], (0, -1, 0)
+    )
     b.quad(wall, [(-X, 0, -Z), (X, 0, -Z), (X, HEIGHT, -Z), (-X, HEIGHT, -Z)], (0, 0, 1))
     b.quad(wall, [(-X, 0, Z), (X, 0, Z), (X, HEIGHT, Z), (-X, HEIGHT, Z)], (0, 0, -1))
     b.quad(wall, [(-X, 0, -Z), (-X, HEIGHT, -Z), (-X, HEIGHT, Z), (-X, 0, Z)], (1, 0, 0))
@@ -75,7 +95,11 @@ def lamps(lanterns: int = LANTERNS) -> Scene:
         b.box(stall, (x0, 0.0, z0), (x1, STALL_HEIGHT, z1))
     for px in PILLAR_X:
         for pz in PILLAR_Z:
-            b.box(pillar, (px - PILLAR / 2, 0.0, pz - PILLAR / 2), (px + PILLAR / 2, HEIGHT, pz + PILLAR / 2))
+            b.box(
+                pillar,
+                (px - PILLAR / 2, 0.0, pz - PILLAR / 2),
+                (px + PILLAR / 2, HEIGHT, pz + PILLAR / 2),
+            )
     camera = Camera(position=(-11.0, 2.2, 6.5), target=(2.0, 1.6, -2.0), fov=60.0)
     e = 0.01
     regions = {
@@ -85,5 +109,12 @@ def lamps(lanterns: int = LANTERNS) -> Scene:
         "end_wall": ((X - e, 0, -Z), (X + e, HEIGHT, Z)),
         "stall_tops": ((-X, STALL_HEIGHT - e, -Z), (X, STALL_HEIGHT + e, Z)),
     }
-    return Scene([b.mesh("lamps")], b.materials, _lamps(rng, lanterns), camera, "lamps",
-                 exposure=4.0, regions=regions)
+    return Scene(
+        [b.mesh("lamps")],
+        b.materials,
+        _lamps(rng, lanterns),
+        camera,
+        "lamps",
+        exposure=4.0,
+        regions=regions,
+    )

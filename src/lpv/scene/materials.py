@@ -1,4 +1,5 @@
 """trimesh's materials (glTF's PBRMaterial, OBJ's SimpleMaterial) as our Material."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -56,8 +57,9 @@ def _metallic_roughness(mat) -> tuple[float, float]:
     return clip(rough), clip(metal)
 
 
-def convert(visual, name: str, folder: Path, emissive_strengths: dict | None = None,
-            lenient: bool = False) -> Material:
+def convert(
+    visual, name: str, folder: Path, emissive_strengths: dict | None = None, lenient: bool = False
+) -> Material:
     """Base colour factor (linear, as glTF defines it), texture (sRGB, decoded), mask,
     roughness/metallic factors and emission (times the strength that `emissive_strengths`
     gives for the material's name). A texture that cannot be decoded is a ValueError, or
@@ -68,8 +70,11 @@ def convert(visual, name: str, folder: Path, emissive_strengths: dict | None = N
     if mat is not None and (hasattr(mat, "baseColorFactor") or hasattr(mat, "baseColorTexture")):
         roughness, metallic = _metallic_roughness(mat)
         maps = metal_rough_map(mat), normal_map(mat)
-        if (maps[0] is not None and getattr(mat, "roughnessFactor", None) is None
-                and getattr(mat, "metallicFactor", None) is None):
+        if (
+            maps[0] is not None
+            and getattr(mat, "roughnessFactor", None) is None
+            and getattr(mat, "metallicFactor", None) is None
+        ):
             roughness, metallic = 1.0, 1.0  # glTF's defaults: the map alone decides
         if getattr(mat, "baseColorFactor", None) is not None:
             f = _unit_colour(mat.baseColorFactor)
@@ -89,10 +94,18 @@ def convert(visual, name: str, folder: Path, emissive_strengths: dict | None = N
     # no hole anywhere: drawn as opaque, it costs nothing.
     if opacity is not None and opacity.min() >= cutoff:
         opacity = None
-    return Material(name=name, albedo=tuple(np.clip(factor[:3], 0.0, 1.0)), texture=texture,
-                    opacity=opacity, alpha_cutoff=cutoff, roughness=roughness, metallic=metallic,
-                    emission=_gltf_emission(mat, emissive_strengths or {}), metal_rough=maps[0],
-                    normal_map=maps[1])
+    return Material(
+        name=name,
+        albedo=tuple(np.clip(factor[:3], 0.0, 1.0)),
+        texture=texture,
+        opacity=opacity,
+        alpha_cutoff=cutoff,
+        roughness=roughness,
+        metallic=metallic,
+        emission=_gltf_emission(mat, emissive_strengths or {}),
+        metal_rough=maps[0],
+        normal_map=maps[1],
+    )
 
 
 def _decodable(image, name: str, lenient: bool):
@@ -105,8 +118,10 @@ def _decodable(image, name: str, lenient: bool):
     except Exception:  # noqa: BLE001 - PIL's decoders raise many kinds: all mean corrupt
         if lenient:
             return None
-        raise ValueError(f"material {name!r}: its base colour texture cannot be decoded "
-                         f"(--lenient renders without it)") from None
+        raise ValueError(
+            f"material {name!r}: its base colour texture cannot be decoded "
+            f"(--lenient renders without it)"
+        ) from None
     return image
 
 
@@ -132,10 +147,17 @@ def gltf_emissive_strengths(path: Path) -> dict:
     names = [m.get("name") if isinstance(m, dict) else None for m in materials]
     out = {}
     for name, m in zip(names, materials):
-        ext = ((m.get("extensions") or {}).get("KHR_materials_emissive_strength") or {}
-               if isinstance(m, dict) else {})
+        ext = (
+            (m.get("extensions") or {}).get("KHR_materials_emissive_strength") or {}
+            if isinstance(m, dict)
+            else {}
+        )
         value = ext.get("emissiveStrength") if isinstance(ext, dict) else None
-        if (isinstance(name, str) and names.count(name) == 1 and isinstance(value, (int, float))
-                and 0 <= value < float("inf")):
+        if (
+            isinstance(name, str)
+            and names.count(name) == 1
+            and isinstance(value, (int, float))
+            and 0 <= value < float("inf")
+        ):
             out[name] = float(value)
     return out

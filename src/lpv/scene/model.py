@@ -9,10 +9,11 @@ Units of the lights (the same quantities Mitsuba 3's emitters take):
   (1 inside beam_width, linear in angle down to 0 at cutoff_angle).
 - PointLight.intensity: W/sr in every direction (Mitsuba's `point`); its flux is 4 pi I.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -56,6 +57,7 @@ class Material:
     side (glTF's emissiveFactor, in these units): the renderer shows it and lights the scene
     with it as unshadowed point lights (lpv/lamps.py); Mitsuba gets an `area` emitter.
     """
+
     name: str = "material"
     albedo: tuple = (0.8, 0.8, 0.8)
     texture: np.ndarray | None = None
@@ -134,6 +136,7 @@ class Mesh:
     for as long as the object lives: the vertex data is fixed once made, and a moving
     object changes its `transform` (Scene.set_transform), which costs no upload.
     """
+
     positions: np.ndarray
     normals: np.ndarray
     indices: np.ndarray
@@ -167,8 +170,14 @@ class Mesh:
         self.transform = np.eye(4) if self.transform is None else self.transform
         # Object-space bounds, once: bounds() then costs 8 corners, not a pass over vertices.
         self._world_bounds = None
-        self._local_bounds = ((self.positions.min(axis=0).astype(np.float64),
-                               self.positions.max(axis=0).astype(np.float64)) if nv else None)
+        self._local_bounds = (
+            (
+                self.positions.min(axis=0).astype(np.float64),
+                self.positions.max(axis=0).astype(np.float64),
+            )
+            if nv
+            else None
+        )
 
     def __setattr__(self, key, value):
         if key == "transform" and value is not None:
@@ -188,7 +197,10 @@ class Mesh:
         # a frame (scene bounds, cascades' mesh sizes), and a still mesh's stays put.
         key = self.transform.tobytes()
         if self._world_bounds is None or self._world_bounds[0] != key:
-            self._world_bounds = (key, transforms.transform_box(self.transform, *self._local_bounds))
+            self._world_bounds = (
+                key,
+                transforms.transform_box(self.transform, *self._local_bounds),
+            )
         return self._world_bounds[1]
 
 
@@ -204,6 +216,7 @@ def _affine(m, name: str) -> np.ndarray:
 @dataclass(eq=False)
 class DirectionalLight:
     """Parallel light travelling along `direction`; `irradiance` in W/m^2 (RGB)."""
+
     direction: tuple = (0.0, -1.0, 0.0)
     irradiance: tuple = (1.0, 1.0, 1.0)
 
@@ -221,6 +234,7 @@ class SpotLight:
     Falloff as Mitsuba 3's `spot`: 1 for angles up to beam_width, then linear in the angle
     down to 0 at cutoff_angle (both in degrees, measured from the axis).
     """
+
     position: tuple = (0.0, 1.0, 0.0)
     direction: tuple = (0.0, -1.0, 0.0)
     intensity: tuple = (1.0, 1.0, 1.0)
@@ -237,8 +251,12 @@ class SpotLight:
             self.beam_width = 0.75 * self.cutoff_angle  # Mitsuba's default
         self.cutoff_angle = float(self.cutoff_angle)
         self.beam_width = float(self.beam_width)
-        if not (0.0 < self.cutoff_angle < 90.0) or not (0.0 <= self.beam_width <= self.cutoff_angle):
-            raise ValueError("spot light needs 0 < cutoff_angle < 90 and 0 <= beam_width <= cutoff_angle")
+        if not (0.0 < self.cutoff_angle < 90.0) or not (
+            0.0 <= self.beam_width <= self.cutoff_angle
+        ):
+            raise ValueError(
+                "spot light needs 0 < cutoff_angle < 90 and 0 <= beam_width <= cutoff_angle"
+            )
 
     def falloff(self, cos_theta):
         """Mitsuba's falloff_curve for the cosine of the angle to the axis (numpy)."""
@@ -260,6 +278,7 @@ class PointLight:
     are injected straight into the light volume and lit without shadows, as the slides'
     "massive lighting" does.
     """
+
     position: tuple = (0.0, 1.0, 0.0)
     intensity: tuple = (1.0, 1.0, 1.0)
     shadows: bool = True
@@ -280,6 +299,7 @@ class PointLight:
 @dataclass(eq=False)
 class Camera:
     """Perspective pinhole camera; `fov` is the vertical field of view in degrees."""
+
     position: tuple = (0.0, 0.0, 5.0)
     target: tuple = (0.0, 0.0, 0.0)
     up: tuple = (0.0, 1.0, 0.0)
@@ -312,6 +332,7 @@ class Scene:
     (lpv/exposure.py). `regions` maps names to axis-aligned boxes
     ((min xyz), (max xyz)) for per-region statistics; `cameras` names preset Cameras.
     """
+
     meshes: list
     materials: list
     lights: list
@@ -340,8 +361,10 @@ class Scene:
         world). Nothing is uploaded again: the next frame draws the same GPU copy moved."""
         meshes = [m for m in self.meshes if m.name == name]
         if not meshes:
-            raise ValueError(f"scene {self.name!r} has no mesh {name!r} "
-                             f"(meshes: {', '.join(sorted({m.name for m in self.meshes}))})")
+            raise ValueError(
+                f"scene {self.name!r} has no mesh {name!r} "
+                f"(meshes: {', '.join(sorted({m.name for m in self.meshes}))})"
+            )
         for m in meshes:
             m.transform = matrix
 
@@ -357,7 +380,9 @@ class Scene:
         total = 0.0
         for m in self.meshes:
             p = (m.positions.astype(np.float64) @ m.transform[:3, :3].T)[m.indices]
-            total += 0.5 * float(np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum())
+            total += 0.5 * float(
+                np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
+            )
         return total
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:

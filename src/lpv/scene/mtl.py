@@ -12,6 +12,7 @@ Choices, where MTL is loose:
   (glass, a veil), which an alpha test could only render as all there or all gone.
 - Alpha cutoff 0.5, the glTF default (MTL has no cutoff).
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -23,8 +24,20 @@ from .images import alpha, has_alpha
 
 # Options of MTL map statements and how many arguments each takes; -o, -s and -t take one
 # to three numbers.
-_OPTION_ARGS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-clamp": 1,
-                "-imfchan": 1, "-mm": 2, "-texres": 1, "-o": 3, "-s": 3, "-t": 3}
+_OPTION_ARGS = {
+    "-blendu": 1,
+    "-blendv": 1,
+    "-bm": 1,
+    "-boost": 1,
+    "-cc": 1,
+    "-clamp": 1,
+    "-imfchan": 1,
+    "-mm": 2,
+    "-texres": 1,
+    "-o": 3,
+    "-s": 3,
+    "-t": 3,
+}
 _VARIADIC = ("-o", "-s", "-t")
 
 
@@ -44,7 +57,7 @@ def map_file(tokens: list[str]) -> tuple[str, dict]:
         key = tokens[i].lower()
         count = _OPTION_ARGS[key]
         args = []
-        for token in tokens[i + 1:i + 1 + count]:
+        for token in tokens[i + 1 : i + 1 + count]:
             if key in _VARIADIC and args and not _is_number(token):
                 break
             args.append(token)

@@ -2,6 +2,7 @@
 trimesh turns an index 0 into the last vertex without a word (it does raise for indices
 beyond the vertices). numpy over the file's bytes, not a Python loop over its faces.
 """
+
 from __future__ import annotations
 
 import numpy as np

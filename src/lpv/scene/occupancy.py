@@ -1,22 +1,23 @@
 """A coarse voxel occupancy grid of a scene's surfaces, for the first-view heuristics
 (scene/first_view.py): which cells hold a surface, which way the surfaces there face, how far
 open space reaches along a ray. Built once per loaded file; numpy throughout."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
-CELLS = 64          # cells along the scene's longest side
-MAX_SPLIT = 64      # a triangle is sampled on at most a 64 x 64 barycentric lattice
+CELLS = 64  # cells along the scene's longest side
+MAX_SPLIT = 64  # a triangle is sampled on at most a 64 x 64 barycentric lattice
 
 
 @dataclass
 class Occupancy:
-    origin: np.ndarray      # world position of cell (0, 0, 0)'s low corner
-    cell: float             # cell side [scene units]
-    filled: np.ndarray      # (nx, ny, nz) bool: a surface passes through the cell
-    normal: np.ndarray      # (nx, ny, nz, 3) sum of the unit face normals of those surfaces
+    origin: np.ndarray  # world position of cell (0, 0, 0)'s low corner
+    cell: float  # cell side [scene units]
+    filled: np.ndarray  # (nx, ny, nz) bool: a surface passes through the cell
+    normal: np.ndarray  # (nx, ny, nz, 3) sum of the unit face normals of those surfaces
 
     def index(self, points: np.ndarray) -> np.ndarray:
         return np.floor((points - self.origin) / self.cell).astype(np.int64)
@@ -41,8 +42,9 @@ class Occupancy:
         any_hit = hit[np.arange(len(directions)), first]
         distance = np.where(any_hit, t[first], np.inf)
         cells = clipped[np.arange(len(directions)), first]
-        normals = np.where(any_hit[:, None],
-                           self.normal[cells[:, 0], cells[:, 1], cells[:, 2]], 0.0)
+        normals = np.where(
+            any_hit[:, None], self.normal[cells[:, 0], cells[:, 1], cells[:, 2]], 0.0
+        )
         return distance, normals
 
 
@@ -75,18 +77,20 @@ def build(scene, cells: int = CELLS) -> Occupancy:
     for k in np.unique(splits):
         a, b = np.meshgrid(np.arange(k + 1), np.arange(k + 1), indexing="ij")
         keep = a + b <= k
-        bary = np.stack([a[keep], b[keep]], axis=1) / k           # (P, 2)
+        bary = np.stack([a[keep], b[keep]], axis=1) / k  # (P, 2)
         group = tris[splits == k]
         corner = group[:, None, 0]
-        points = (corner + bary[None, :, 0, None] * (group[:, None, 1] - corner)
-                  + bary[None, :, 1, None] * (group[:, None, 2] - corner))
+        points = (
+            corner
+            + bary[None, :, 0, None] * (group[:, None, 1] - corner)
+            + bary[None, :, 1, None] * (group[:, None, 2] - corner)
+        )
         ijk = np.clip(grid.index(points.reshape(-1, 3)), 0, np.array(shape) - 1)
         flat = np.ravel_multi_index(ijk.T, shape)
         filled.reshape(-1)[flat] = True
         n = np.repeat(normals[splits == k], bary.shape[0], axis=0)
         for c in range(3):
-            normal.reshape(-1, 3)[:, c] += np.bincount(flat, weights=n[:, c],
-                                                       minlength=filled.size)
+            normal.reshape(-1, 3)[:, c] += np.bincount(flat, weights=n[:, c], minlength=filled.size)
     return grid
 
 

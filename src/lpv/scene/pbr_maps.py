@@ -2,6 +2,7 @@
 arrays Material holds. Both are linear data (not sRGB): metallicRoughness has roughness in
 G and metallic in B (R, occlusion, is not read); a normal map holds tangent-space unit
 vectors as (n + 1) / 2 in RGB (glTF: +x along u, +y along v, +z out of the surface)."""
+
 from __future__ import annotations
 
 import numpy as np

@@ -6,6 +6,7 @@ Every referenced file must lie in the scene file's folder or below it, unless th
 allows others (`--allow-outside-paths`): a scene file from elsewhere must not make lpv
 read /etc/passwd. The glTF JSON is read strictly: a duplicate key, nesting deeper than
 MAX_DEPTH or a top-level array of the wrong type is an error naming the file."""
+
 from __future__ import annotations
 
 import json
@@ -23,8 +24,21 @@ _GLB_BIN_CHUNK = 0x004E4942
 _MTLLIB = re.compile(rb"^[ \t]*mtllib[ \t]+(.+?)[ \t]*\r?$", re.MULTILINE)
 _MTL_MAPS = ("map_kd", "map_d")  # the maps we read
 MAX_DEPTH = 64  # the deepest glTF JSON nesting read (real files stay below 10)
-_ARRAYS = ("accessors", "bufferViews", "buffers", "images", "materials", "meshes", "nodes",
-           "scenes", "textures", "samplers", "cameras", "skins", "animations")
+_ARRAYS = (
+    "accessors",
+    "bufferViews",
+    "buffers",
+    "images",
+    "materials",
+    "meshes",
+    "nodes",
+    "scenes",
+    "textures",
+    "samplers",
+    "cameras",
+    "skins",
+    "animations",
+)
 
 
 def _unreadable(path: Path, what: str) -> InputError:
@@ -45,7 +59,12 @@ def _depth_ok(text: str) -> bool:
     import numpy as np
 
     raw = np.frombuffer(text.encode("utf-8", "replace"), np.uint8)
-    step = (raw == ord("[")).astype(np.int32) + (raw == ord("{")) - (raw == ord("]")) - (raw == ord("}"))
+    step = (
+        (raw == ord("[")).astype(np.int32)
+        + (raw == ord("{"))
+        - (raw == ord("]"))
+        - (raw == ord("}"))
+    )
     return not len(step) or int(np.cumsum(step).max()) <= MAX_DEPTH
 
 
@@ -60,8 +79,9 @@ def _parse_json(text: str, path: Path) -> dict:
         raise _unreadable(path, "the glTF JSON is not an object")
     for key in _ARRAYS:
         value = tree.get(key)
-        if value is not None and not (isinstance(value, list)
-                                      and all(isinstance(v, dict) for v in value)):
+        if value is not None and not (
+            isinstance(value, list) and all(isinstance(v, dict) for v in value)
+        ):
             raise _unreadable(path, f"glTF {key!r} must be an array of objects")
     return tree
 
@@ -76,11 +96,11 @@ def glb_chunks(path: Path) -> tuple[bytes, bytes | None]:
         raise _unreadable(path, "not a GLB file: too short") from None
     if magic != _GLB_MAGIC or kind != _GLB_JSON_CHUNK or 20 + length > len(data):
         raise _unreadable(path, "not a GLB file: bad header")
-    text, rest, binary = data[20:20 + length], 20 + length, None
+    text, rest, binary = data[20 : 20 + length], 20 + length, None
     if rest + 8 <= len(data):
         blen, bkind = struct.unpack_from("<II", data, rest)
         if bkind == _GLB_BIN_CHUNK:
-            binary = data[rest + 8:rest + 8 + blen]
+            binary = data[rest + 8 : rest + 8 + blen]
     return text, binary
 
 
@@ -142,8 +162,10 @@ def check_references(path: Path, allow_outside: bool = False) -> None:
     for name in names:
         file = path.parent / name
         if not allow_outside and not _inside(file, path.parent):
-            raise InputError(f"{path}: refers to {name!r}, outside the scene file's folder "
-                             f"(--allow-outside-paths reads it)")
+            raise InputError(
+                f"{path}: refers to {name!r}, outside the scene file's folder "
+                f"(--allow-outside-paths reads it)"
+            )
         try:
             present = file.is_file()
         except OSError:

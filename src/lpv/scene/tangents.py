@@ -5,17 +5,19 @@ dP = T du + B dv over two edges); a vertex sums the tangents of its triangles we
 their area, is made orthogonal to its normal (Gram-Schmidt) and gets the handedness sign
 of its bitangent in w, as glTF's TANGENT attribute: B = w * cross(N, T). Vectorised over
 triangles (np.bincount), no Python loop."""
+
 from __future__ import annotations
 
 import numpy as np
 
 
-def vertex_tangents(positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray,
-                    indices: np.ndarray) -> np.ndarray:
+def vertex_tangents(
+    positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray, indices: np.ndarray
+) -> np.ndarray:
     """(V, 4) float32 unit tangents with handedness; (0, 0, 0, 1) where the UVs are
     degenerate (no direction of u on any of the vertex's triangles)."""
-    p = positions.astype(np.float64)[indices]            # (T, 3, 3)
-    t = uvs.astype(np.float64)[indices]                   # (T, 3, 2)
+    p = positions.astype(np.float64)[indices]  # (T, 3, 3)
+    t = uvs.astype(np.float64)[indices]  # (T, 3, 2)
     e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
     d1, d2 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
     det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
@@ -30,8 +32,7 @@ def vertex_tangents(positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray,
     bsums = np.zeros((n_vertices, 3))
     for c in range(3):
         sums[:, c] = np.bincount(flat, weights=np.repeat(tangent[:, c], 3), minlength=n_vertices)
-        bsums[:, c] = np.bincount(flat, weights=np.repeat(bitangent[:, c], 3),
-                                  minlength=n_vertices)
+        bsums[:, c] = np.bincount(flat, weights=np.repeat(bitangent[:, c], 3), minlength=n_vertices)
     n = normals.astype(np.float64)
     sums -= n * np.einsum("ij,ij->i", n, sums)[:, None]
     length = np.linalg.norm(sums, axis=1)

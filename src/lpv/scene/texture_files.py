@@ -8,6 +8,7 @@ Policy (README, "Scene files"):
   `lenient` (--lenient) one warning line instead, and the material goes untextured.
 - Wider or taller than the driver's GL_MAX_TEXTURE_SIZE: downscaled when uploaded, with
   one warning (gpu/meshes.py)."""
+
 from __future__ import annotations
 
 import base64
@@ -44,23 +45,29 @@ def pixel_cap():
 def check_image(source, label: str, scene: Path, lenient: bool) -> None:
     """Open `source` (a path or bytes), check its size from the header, decode it."""
     try:
-        with pixel_cap(), Image.open(io.BytesIO(source) if isinstance(source, bytes)
-                                     else source) as image:
+        with (
+            pixel_cap(),
+            Image.open(io.BytesIO(source) if isinstance(source, bytes) else source) as image,
+        ):
             width, height = image.size
             image.load()
     except (Image.DecompressionBombError, Image.DecompressionBombWarning):
-        raise InputError(f"{scene}: image {label} has more than {MAX_TEXTURE_PIXELS} pixels "
-                         f"(the most lpv reads)") from None
+        raise InputError(
+            f"{scene}: image {label} has more than {MAX_TEXTURE_PIXELS} pixels (the most lpv reads)"
+        ) from None
     except Exception as exc:  # noqa: BLE001 - PIL's decoders raise many kinds: all mean corrupt
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         if not lenient:
-            raise InputError(f"{scene}: image {label} cannot be decoded ({reason}; --lenient "
-                             f"renders without it)") from None
+            raise InputError(
+                f"{scene}: image {label} cannot be decoded ({reason}; --lenient renders without it)"
+            ) from None
         warn(f"{scene}: image {label} cannot be decoded ({reason}): left out (--lenient)")
         return
     if width * height > MAX_TEXTURE_PIXELS:
-        raise InputError(f"{scene}: image {label} is {width}x{height}, more than "
-                         f"{MAX_TEXTURE_PIXELS} pixels (the most lpv reads)")
+        raise InputError(
+            f"{scene}: image {label} is {width}x{height}, more than "
+            f"{MAX_TEXTURE_PIXELS} pixels (the most lpv reads)"
+        )
 
 
 def check_images(path: Path, lenient: bool = False, allow_outside: bool = False) -> None:
@@ -99,8 +106,9 @@ def _view_bytes(tree: dict, index: int, binary: bytes | None, path: Path) -> byt
         return None
     view = views[index]
     buf, offset, length = view.get("buffer"), view.get("byteOffset", 0), view.get("byteLength")
-    if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 0
-               for v in (buf, offset, length)) or buf >= len(buffers):
+    if not all(
+        isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in (buf, offset, length)
+    ) or buf >= len(buffers):
         return None
     uri = buffers[buf].get("uri")
     if uri is None:
@@ -119,4 +127,4 @@ def _view_bytes(tree: dict, index: int, binary: bytes | None, path: Path) -> byt
         return None
     if data is None or offset + length > len(data):
         return None
-    return data[offset:offset + length]
+    return data[offset : offset + length]

@@ -7,6 +7,7 @@ million metres across, or a surface a million times brighter than a 1 W/(m^2 sr)
 is almost surely an error (a unit mix-up, a corrupt file); the numbers of one that is not
 would overflow float32 sums on the GPU (1e38 coordinates gave a black image, emission
 1e300 NaN)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -24,8 +25,10 @@ def faces(path, name: str, faces: np.ndarray, vertices: int) -> None:
     if f.ndim != 2 or f.shape[1] != 3:
         raise InputError(f"{path}: mesh {name!r}: faces are not triangles")
     if f.size and (f.min() < 0 or f.max() >= vertices):
-        raise InputError(f"{path}: mesh {name!r}: a face refers to vertex {int(f.max())}, "
-                         f"beyond its {vertices} vertices")
+        raise InputError(
+            f"{path}: mesh {name!r}: a face refers to vertex {int(f.max())}, "
+            f"beyond its {vertices} vertices"
+        )
 
 
 def positions(path, name: str, p: np.ndarray) -> None:
@@ -35,8 +38,10 @@ def positions(path, name: str, p: np.ndarray) -> None:
     if not finite:
         raise InputError(f"{path}: mesh {name!r} has vertex coordinates that are not finite")
     if extent > MAX_COORDINATE:
-        raise InputError(f"{path}: mesh {name!r} has a vertex {extent:.3g} m from the origin "
-                         f"(at most {MAX_COORDINATE:g} m)")
+        raise InputError(
+            f"{path}: mesh {name!r} has a vertex {extent:.3g} m from the origin "
+            f"(at most {MAX_COORDINATE:g} m)"
+        )
 
 
 def normals(path, name: str, n: np.ndarray, p: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -53,8 +58,11 @@ def normals(path, name: str, n: np.ndarray, p: np.ndarray, f: np.ndarray) -> np.
                 np.add.at(summed, f[:, k], face_n)
             n = np.where(bad[:, None], summed, n)
             length = np.linalg.norm(n, axis=1)
-            warn(f"{path}: {int(bad.sum())} vertex normals of mesh {name!r} are zero or not "
-                 f"finite: recomputed from the faces", cause=(str(path), "normals"))
+            warn(
+                f"{path}: {int(bad.sum())} vertex normals of mesh {name!r} are zero or not "
+                f"finite: recomputed from the faces",
+                cause=(str(path), "normals"),
+            )
         # Vertices of no face with area keep a zero normal: +z, never NaN.
         still = ~np.isfinite(length) | (length < 1e-30)
         n = np.where(still[:, None], (0.0, 0.0, 1.0), n)
@@ -65,8 +73,9 @@ def normals(path, name: str, n: np.ndarray, p: np.ndarray, f: np.ndarray) -> np.
 def emission(path, name: str, radiance) -> None:
     e = np.asarray(radiance, np.float64)
     if not np.isfinite(e).all() or e.max() > MAX_EMISSION:
-        raise InputError(f"{path}: material {name!r} emits {e.max():.3g} W/(m^2 sr), more "
-                         f"than {MAX_EMISSION:g}")
+        raise InputError(
+            f"{path}: material {name!r} emits {e.max():.3g} W/(m^2 sr), more than {MAX_EMISSION:g}"
+        )
 
 
 MAX_VIEW_DISTANCE = 1000.0  # camera to the scene, in scene diagonals
@@ -77,16 +86,22 @@ def camera(cam, scene) -> None:
     (the view has no defined orientation), or so far that the scene is under a pixel."""
     for name, point in (("eye", cam.position), ("target", cam.target)):
         if np.abs(point).max() > MAX_COORDINATE:
-            raise InputError(f"camera {name} {tuple(float(v) for v in point)} is more than "
-                             f"{MAX_COORDINATE:g} m from the origin")
+            raise InputError(
+                f"camera {name} {tuple(float(v) for v in point)} is more than "
+                f"{MAX_COORDINATE:g} m from the origin"
+            )
     forward = cam.forward
     if np.linalg.norm(np.cross(forward, cam.up)) < 1e-6:
-        raise InputError(f"the camera looks straight along its up axis {tuple(map(float, cam.up))}: "
-                         f"its view has no orientation (move --eye off the vertical through "
-                         f"--target)")
+        raise InputError(
+            f"the camera looks straight along its up axis {tuple(map(float, cam.up))}: "
+            f"its view has no orientation (move --eye off the vertical through "
+            f"--target)"
+        )
     lo, hi = scene.bounds()
     diagonal = float(np.linalg.norm(hi - lo))
     gap = float(np.linalg.norm(np.maximum(np.maximum(lo - cam.position, cam.position - hi), 0)))
     if diagonal > 0 and gap > MAX_VIEW_DISTANCE * diagonal:
-        raise InputError(f"the camera is {gap:.3g} m from the scene, which is {diagonal:.3g} m "
-                         f"across: it would be a speck (at most {MAX_VIEW_DISTANCE:g} x its size)")
+        raise InputError(
+            f"the camera is {gap:.3g} m from the scene, which is {diagonal:.3g} m "
+            f"across: it would be a speck (at most {MAX_VIEW_DISTANCE:g} x its size)"
+        )

@@ -4,6 +4,7 @@
     from lpv.sweep import load_spec, run_sweep
     run_sweep("benchmarks/sweeps/ablation.toml", "out/ablation")
 """
+
 from .runner import run_sweep
 from .spec import Job, load_spec
 

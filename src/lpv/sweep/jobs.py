@@ -5,6 +5,7 @@ with result.json in it, so a folder that exists is a finished job (resuming skip
 an interrupted job leaves nothing that looks done. A failed job leaves OUT/failed/<key>.json
 with its one-line error, and is tried again by the next run.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -54,8 +55,12 @@ def load_view(job: Job, cache: dict | None = None):
     scene = _scene(job.scene, cache)
     cam = job.camera
     if cam.eye is not None:
-        scene.camera = Camera(position=cam.eye, target=cam.target, up=scene.camera.up,
-                              fov=cam.fov if cam.fov is not None else scene.camera.fov)
+        scene.camera = Camera(
+            position=cam.eye,
+            target=cam.target,
+            up=scene.camera.up,
+            fov=cam.fov if cam.fov is not None else scene.camera.fov,
+        )
     elif cam.name != DEFAULT:
         if cam.name not in scene.cameras:
             names = ", ".join(sorted(scene.cameras)) or "none"
@@ -87,9 +92,15 @@ def fallback_key(job: Job) -> str:
 
 def describe(job: Job, key: str) -> dict:
     """The job as result.json and failed/<key>.json record it."""
-    return {"key": key, "scene": job.scene, "camera": job.camera.name, "frame": job.frame,
-            "label": job.label, "settings": job.settings,
-            "reference": dataclasses.asdict(job.reference) if job.reference else None}
+    return {
+        "key": key,
+        "scene": job.scene,
+        "camera": job.camera.name,
+        "frame": job.frame,
+        "label": job.label,
+        "settings": job.settings,
+        "reference": dataclasses.asdict(job.reference) if job.reference else None,
+    }
 
 
 def is_done(out: Path, key: str) -> bool:
@@ -114,8 +125,16 @@ def render_reference(job: Job) -> None:
 
     scene = load_view(job)
     s = job.make_settings()
-    reference_halves(scene, scene.camera, s.width, s.height, job.reference.spp,
-                     bounces=job.reference.bounces, seed=job.reference.seed, progress=False)
+    reference_halves(
+        scene,
+        scene.camera,
+        s.width,
+        s.height,
+        job.reference.spp,
+        bounces=job.reference.bounces,
+        seed=job.reference.seed,
+        progress=False,
+    )
 
 
 def run_job(renderer, job: Job, key: str, out: Path, scenes: dict | None = None) -> dict:
@@ -130,18 +149,33 @@ def run_job(renderer, job: Job, key: str, out: Path, scenes: dict | None = None)
     renderer.settings = settings
     t0 = time.perf_counter()
     frame = renderer.render(scene, aovs=AOVS)
-    record = {**describe(job, key), "status": "done", "scene_name": scene.name,
-              "frame_ms": frame.timings["frame"], "render_s": time.perf_counter() - t0,
-              "worker": f"{socket.gethostname()}:{os.getpid()}", "renderer": frame.info["renderer"]}
+    record = {
+        **describe(job, key),
+        "status": "done",
+        "scene_name": scene.name,
+        "frame_ms": frame.timings["frame"],
+        "render_s": time.perf_counter() - t0,
+        "worker": f"{socket.gethostname()}:{os.getpid()}",
+        "renderer": frame.info["renderer"],
+    }
     report = None
     if job.reference is not None:
         ref = job.reference
-        report, _ = run_compare(scene, settings, ref.spp, bounces=ref.bounces, seed=ref.seed,
-                                renderer=renderer, progress=False)
+        report, _ = run_compare(
+            scene,
+            settings,
+            ref.spp,
+            bounces=ref.bounces,
+            seed=ref.seed,
+            renderer=renderer,
+            progress=False,
+        )
         method = report["method"]  # the job's own GI method
-        record.update(scores=report["scores"][method],
-                      timed_frame_ms=report["times"][f"{method}_frame_ms"],
-                      regions={k: v["ratio"] for k, v in report["regions"].items()})
+        record.update(
+            scores=report["scores"][method],
+            timed_frame_ms=report["times"][f"{method}_frame_ms"],
+            regions={k: v["ratio"] for k, v in report["regions"].items()},
+        )
     jobs = out / "jobs"
     jobs.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{key}-", dir=jobs))

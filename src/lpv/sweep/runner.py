@@ -7,6 +7,7 @@ one job at a time, so a worker's memory is one job's. Everything goes to OUT, wh
 worker must see (a shared folder on a cluster). Ctrl-C cancels what is running; finished
 jobs stay finished and the next run skips them.
 """
+
 from __future__ import annotations
 
 import logging
@@ -30,7 +31,9 @@ def _ray():
     try:
         import ray
     except ImportError:
-        raise InputError("lpv sweep needs Ray: pip install 'lpv[cluster]' (or pip install ray)") from None
+        raise InputError(
+            "lpv sweep needs Ray: pip install 'lpv[cluster]' (or pip install ray)"
+        ) from None
     return ray
 
 
@@ -81,11 +84,17 @@ def _connect(ray, address: str | None, num_cpus: int | None) -> bool:
         try:
             ray.init(address=address, logging_level=logging.WARNING)
         except (ConnectionError, TimeoutError, RuntimeError) as exc:
-            raise InputError(f"cannot join the Ray cluster at {address}: {J.one_line(exc)}") from None
+            raise InputError(
+                f"cannot join the Ray cluster at {address}: {J.one_line(exc)}"
+            ) from None
     else:
         # "local": a new runtime of our own, even where `ray start` left one running.
-        ray.init(address="local", num_cpus=num_cpus or os.cpu_count(), include_dashboard=False,
-                 logging_level=logging.WARNING)
+        ray.init(
+            address="local",
+            num_cpus=num_cpus or os.cpu_count(),
+            include_dashboard=False,
+            logging_level=logging.WARNING,
+        )
     return True
 
 
@@ -98,8 +107,10 @@ def _check_reachable(address: str) -> None:
     try:
         socket.create_connection((host, int(port)), timeout=5).close()
     except OSError as exc:
-        raise InputError(f"cannot reach the Ray head at {address} ({exc.strerror or exc}): is "
-                         "`ray start --head` running there?") from None
+        raise InputError(
+            f"cannot reach the Ray head at {address} ({exc.strerror or exc}): is "
+            "`ray start --head` running there?"
+        ) from None
 
 
 def _key_jobs(jobs, out: Path):
@@ -120,8 +131,17 @@ def _key_jobs(jobs, out: Path):
 
 def _view_of(job) -> tuple:
     ref, s = job.reference, job.settings
-    return (job.scene, job.camera, job.frame, job.fps, s["width"], s["height"],
-            ref.spp, ref.bounces, ref.seed)
+    return (
+        job.scene,
+        job.camera,
+        job.frame,
+        job.fps,
+        s["width"],
+        s["height"],
+        ref.spp,
+        ref.bounces,
+        ref.seed,
+    )
 
 
 class _Loop:
@@ -130,7 +150,7 @@ class _Loop:
     def __init__(self, ray, total: int, progress: bool):
         self.ray, self.bar = ray, Progress(total, progress, "sweep")
         self.pending: dict = {}  # ObjectRef -> what it is
-        self.actors: list = []   # every render actor made (Ctrl-C kills them)
+        self.actors: list = []  # every render actor made (Ctrl-C kills them)
         self.failed = 0
 
     def next(self, status: str):
@@ -158,9 +178,16 @@ class _Loop:
         self.pending.clear()
 
 
-def run_sweep(spec_path, out, address: str | None = None, num_cpus: int | None = None,
-              workers: int | None = None, cpus_per_worker: int = 1,
-              memory_gb: float | None = None, progress: bool = True) -> dict:
+def run_sweep(
+    spec_path,
+    out,
+    address: str | None = None,
+    num_cpus: int | None = None,
+    workers: int | None = None,
+    cpus_per_worker: int = 1,
+    memory_gb: float | None = None,
+    progress: bool = True,
+) -> dict:
     """Run the spec's unfinished jobs into `out`; write the summary. Returns counts and the
     failures: {"jobs", "skipped", "ran", "failed": [records], "interrupted", "wall_s", and
     "jobs_s": from the runtime being up to the last job's end, the actors' start included;
@@ -170,8 +197,10 @@ def run_sweep(spec_path, out, address: str | None = None, num_cpus: int | None =
     if memory_gb is not None and not memory_gb > 0:
         raise InputError(f"--memory must be a positive number of GiB, got {memory_gb}")
     if num_cpus is not None and (num_cpus < 1 or address or os.environ.get("RAY_ADDRESS")):
-        raise InputError("--num-cpus sizes a local runtime, at least 1; a cluster's nodes "
-                         "have theirs (ray start --num-cpus N)")
+        raise InputError(
+            "--num-cpus sizes a local runtime, at least 1; a cluster's nodes "
+            "have theirs (ray start --num-cpus N)"
+        )
     address = address or os.environ.get("RAY_ADDRESS") or None
     jobs = load_spec(spec_path)
     if address:
@@ -190,8 +219,7 @@ def run_sweep(spec_path, out, address: str | None = None, num_cpus: int | None =
         started = _connect(ray, address, num_cpus)
         try:
             t_jobs = time.perf_counter()
-            _run(ray, todo, out, workers, cpus_per_worker, memory_gb, progress, len(failed),
-                 counts)
+            _run(ray, todo, out, workers, cpus_per_worker, memory_gb, progress, len(failed), counts)
         except KeyboardInterrupt:
             interrupted = True
         finally:
@@ -201,12 +229,28 @@ def run_sweep(spec_path, out, address: str | None = None, num_cpus: int | None =
     records = collect(out, keyed)
     write_summary(out, records)
     failures = [r for r in records if r["status"] == "failed"]
-    return {"jobs": len(keyed), "skipped": skipped, "ran": counts["ran"], "failed": failures,
-            "interrupted": interrupted, "wall_s": time.perf_counter() - t0, "jobs_s": t_jobs}
+    return {
+        "jobs": len(keyed),
+        "skipped": skipped,
+        "ran": counts["ran"],
+        "failed": failures,
+        "interrupted": interrupted,
+        "wall_s": time.perf_counter() - t0,
+        "jobs_s": t_jobs,
+    }
 
 
-def _run(ray, todo, out: Path, workers, cpus_per_worker, memory_gb, progress,
-         failed_before: int, counts: dict) -> None:
+def _run(
+    ray,
+    todo,
+    out: Path,
+    workers,
+    cpus_per_worker,
+    memory_gb,
+    progress,
+    failed_before: int,
+    counts: dict,
+) -> None:
     """Both phases; counts["ran"]: how many jobs were rendered (done or failed) so far."""
     resources = ray.cluster_resources()
     gpus = int(resources.get("GPU", 0))
@@ -214,17 +258,18 @@ def _run(ray, todo, out: Path, workers, cpus_per_worker, memory_gb, progress,
     # No more actors than the cluster can place now: one that waits for a GPU or CPUs
     # would hold its jobs forever.
     workers = min(workers or (gpus or slots), gpus or slots, len(todo))
-    memory = {"memory": int(memory_gb * 2 ** 30)} if memory_gb else {}
+    memory = {"memory": int(memory_gb * 2**30)} if memory_gb else {}
     views = {}
-    for job, key in todo:
+    for job, _key in todo:
         if job.reference is not None:
             views.setdefault(_view_of(job), job)
     loop = _Loop(ray, len(views) + len(todo), progress)
     loop.failed = failed_before
     try:
         ref_errors = _references(ray, loop, views, out, memory, slots)
-        actor = ray.remote(RenderWorker).options(num_cpus=cpus_per_worker, num_gpus=1 if gpus else 0,
-                                                 max_restarts=0, **memory)
+        actor = ray.remote(RenderWorker).options(
+            num_cpus=cpus_per_worker, num_gpus=1 if gpus else 0, max_restarts=0, **memory
+        )
         queue = []
         for job, key in todo:
             error = ref_errors.get(_view_of(job)) if job.reference is not None else None
@@ -241,7 +286,8 @@ def _run(ray, todo, out: Path, workers, cpus_per_worker, memory_gb, progress,
                 worker, (job, key) = idle.pop(), queue.pop(0)
                 loop.pending[worker.run.remote(job, key)] = (worker, job, key)
             _, (worker, job, key), record = loop.next(
-                f"renders running {len(loop.pending)}, failed {loop.failed}")
+                f"renders running {len(loop.pending)}, failed {loop.failed}"
+            )
             if isinstance(record, Exception):
                 record = J.record_failure(out, job, key, f"worker died: {J.one_line(record)}")
                 ray.kill(worker)

@@ -22,6 +22,7 @@ A field that is not a Settings field is an error of the spec (exit 2); a value t
 Settings refuses (grid = 1) fails only the jobs that have it. "default" as a value leaves
 a field at the Settings default (TOML has no null: iterations, cascades, exposure).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -40,8 +41,17 @@ else:  # pragma: no cover - Python 3.10
 
 SETTINGS_FIELDS = tuple(f.name for f in dataclasses.fields(Settings))
 _FIELD_DEFAULTS = {f.name: f.default for f in dataclasses.fields(Settings)}
-TOP_KEYS = {"size", "scenes", "cameras", "frames", "fps", "settings", "grid", "variants",
-            "reference"}
+TOP_KEYS = {
+    "size",
+    "scenes",
+    "cameras",
+    "frames",
+    "fps",
+    "settings",
+    "grid",
+    "variants",
+    "reference",
+}
 REFERENCE_KEYS = {"spp", "seed", "bounces"}
 ROW_KEYS = set(SETTINGS_FIELDS) | {"reference_bounces"}
 DEFAULT = "default"
@@ -51,6 +61,7 @@ DEFAULT = "default"
 class CameraSpec:
     """A preset of the scene (`eye` None; "default" is the scene's own camera) or an
     explicit eye and target."""
+
     name: str = DEFAULT
     eye: tuple | None = None
     target: tuple | None = None
@@ -70,6 +81,7 @@ class Job:
     still scene), with Settings fields `settings` (validated when the job is keyed) and an
     optional reference to compare with. `swept` are the fields that vary across the rows,
     for the summary's labels."""
+
     scene: str
     camera: CameraSpec
     frame: int | None
@@ -89,8 +101,9 @@ class Job:
     def swept_values(self) -> dict:
         """The swept Settings fields' values ("default" where that is None: the renderer
         chooses, e.g. iterations = the grid size)."""
-        values = {k: self.settings.get(k, _FIELD_DEFAULTS[k]) for k in self.swept
-                  if k in SETTINGS_FIELDS}
+        values = {
+            k: self.settings.get(k, _FIELD_DEFAULTS[k]) for k in self.swept if k in SETTINGS_FIELDS
+        }
         return {k: DEFAULT if v is None else v for k, v in values.items()}
 
     def make_settings(self) -> Settings:
@@ -110,19 +123,26 @@ def _rows(path: Path, spec: dict) -> tuple[list[dict], tuple]:
     if not isinstance(variants, list) or not all(isinstance(v, dict) for v in variants):
         _fail(path, "[[variants]] must be a list of tables")
     for where, table in [("[settings]", base), ("[grid]", axes)] + [
-            (f"[[variants]] {i + 1}", v) for i, v in enumerate(variants)]:
+        (f"[[variants]] {i + 1}", v) for i, v in enumerate(variants)
+    ]:
         unknown = sorted(set(table) - ROW_KEYS)
         if unknown:
-            _fail(path, f"{where}: {', '.join(unknown)} is not a Settings field "
-                        f"(fields: {', '.join(SETTINGS_FIELDS)})")
+            _fail(
+                path,
+                f"{where}: {', '.join(unknown)} is not a Settings field "
+                f"(fields: {', '.join(SETTINGS_FIELDS)})",
+            )
     for name, values in axes.items():
         if not isinstance(values, list) or not values:
             _fail(path, f"[grid] {name} must be a non-empty list of values")
     names = list(axes)
     combos = [dict(zip(names, values)) for values in itertools.product(*axes.values())]
     rows = [{**base, **variant, **combo} for variant in variants for combo in combos]
-    swept = tuple(k for k in dict.fromkeys(itertools.chain(*rows))
-                  if len({repr(r.get(k, DEFAULT)) for r in rows}) > 1)
+    swept = tuple(
+        k
+        for k in dict.fromkeys(itertools.chain(*rows))
+        if len({repr(r.get(k, DEFAULT)) for r in rows}) > 1
+    )
     return rows, swept
 
 
@@ -138,16 +158,29 @@ def _cameras(path: Path, spec: dict) -> list[CameraSpec]:
     for item in spec.get("cameras", [DEFAULT]):
         if isinstance(item, str):
             out.append(CameraSpec(item))
-        elif isinstance(item, dict) and {"eye", "target"} <= set(item) <= {"name", "eye",
-                                                                          "target", "fov"}:
+        elif isinstance(item, dict) and {"eye", "target"} <= set(item) <= {
+            "name",
+            "eye",
+            "target",
+            "fov",
+        }:
             vectors = [item["eye"], item["target"]]
             if not all(isinstance(v, list) and len(v) == 3 for v in vectors):
                 _fail(path, f"camera {item}: eye and target must be [x, y, z]")
-            out.append(CameraSpec(str(item.get("name", f"eye{item['eye']}")),
-                                  tuple(item["eye"]), tuple(item["target"]), item.get("fov")))
+            out.append(
+                CameraSpec(
+                    str(item.get("name", f"eye{item['eye']}")),
+                    tuple(item["eye"]),
+                    tuple(item["target"]),
+                    item.get("fov"),
+                )
+            )
         else:
-            _fail(path, f"camera {item!r} is neither a preset name nor a table with eye and "
-                        "target (and optional name, fov)")
+            _fail(
+                path,
+                f"camera {item!r} is neither a preset name nor a table with eye and "
+                "target (and optional name, fov)",
+            )
     return out
 
 
@@ -159,8 +192,11 @@ def _frames(path: Path, spec: dict) -> tuple[list, float]:
         return [None], float(fps)
     if isinstance(frames, int) and not isinstance(frames, bool) and frames >= 1:
         return list(range(frames)), float(fps)
-    if isinstance(frames, list) and frames and all(
-            isinstance(f, int) and not isinstance(f, bool) and f >= 0 for f in frames):
+    if (
+        isinstance(frames, list)
+        and frames
+        and all(isinstance(f, int) and not isinstance(f, bool) and f >= 0 for f in frames)
+    ):
         return list(frames), float(fps)
     _fail(path, f"frames must be a count >= 1 or a list of frame indices, got {frames!r}")
 
@@ -185,13 +221,17 @@ def _reference(path: Path, spec: dict) -> dict | None:
     for name in ref:
         value = ref[name]
         if not isinstance(value, int) or isinstance(value, bool) or value < (name == "spp"):
-            _fail(path, f"[reference] {name} must be an integer >= {int(name == 'spp')}, "
-                        f"got {value!r}")
+            _fail(
+                path,
+                f"[reference] {name} must be an integer >= {int(name == 'spp')}, got {value!r}",
+            )
     if "spp" not in ref:
         _fail(path, "[reference] needs spp")
     if ref["spp"] < 2 or ref["spp"] % 2:
-        _fail(path, f"[reference] spp must be even and at least 2 (two halves of spp/2), "
-                    f"got {ref['spp']}")
+        _fail(
+            path,
+            f"[reference] spp must be even and at least 2 (two halves of spp/2), got {ref['spp']}",
+        )
     return ref
 
 
@@ -218,8 +258,9 @@ def load_spec(path: str | Path) -> list[Job]:
     ref = _reference(path, spec)
     frames, fps = _frames(path, spec)
     jobs = []
-    for scene, camera, frame, row in itertools.product(_scenes(path, spec), _cameras(path, spec),
-                                                       frames, rows):
+    for scene, camera, frame, row in itertools.product(
+        _scenes(path, spec), _cameras(path, spec), frames, rows
+    ):
         settings = _job_settings(width, height, row)
         reference = None
         if ref is not None:

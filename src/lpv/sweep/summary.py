@@ -1,5 +1,6 @@
 """The sweep's summary: every job's row as CSV and Markdown, and a figure of error against
 frame time per method (Settings.gi), one panel per scene."""
+
 from __future__ import annotations
 
 import csv
@@ -34,21 +35,31 @@ def collect(out: Path, keyed) -> list[dict]:
 def _rows(records: list[dict]) -> tuple[list[str], list[dict]]:
     swept = list(dict.fromkeys(k for r in records for k in r["swept"]))
     with_ref = any(r.get("reference") for r in records)
-    columns = (["scene", "camera", "frame"] + swept + (["reference_bounces"] if with_ref else [])
-               + ["status", "frame_ms"]
-               + (["timed_frame_ms", *SCORES, "regions"] if with_ref else [])
-               + ["error", "key"])
+    columns = (
+        ["scene", "camera", "frame"]
+        + swept
+        + (["reference_bounces"] if with_ref else [])
+        + ["status", "frame_ms"]
+        + (["timed_frame_ms", *SCORES, "regions"] if with_ref else [])
+        + ["error", "key"]
+    )
     rows = []
     for r in records:
         scores = r.get("scores") or {}
-        row = {"scene": r.get("scene_name") or Path(r["scene"]).name, "camera": r["camera"],
-               "frame": "" if r["frame"] is None else r["frame"], **r["swept"],
-               "reference_bounces": (r.get("reference") or {}).get("bounces", ""),
-               "status": r["status"], "frame_ms": _num(r.get("frame_ms")),
-               "timed_frame_ms": _num(r.get("timed_frame_ms")),
-               **{k: _num(scores.get(k), 4) for k in SCORES},
-               "regions": _regions(r.get("regions") or {}),
-               "error": r.get("error", ""), "key": r["key"]}
+        row = {
+            "scene": r.get("scene_name") or Path(r["scene"]).name,
+            "camera": r["camera"],
+            "frame": "" if r["frame"] is None else r["frame"],
+            **r["swept"],
+            "reference_bounces": (r.get("reference") or {}).get("bounces", ""),
+            "status": r["status"],
+            "frame_ms": _num(r.get("frame_ms")),
+            "timed_frame_ms": _num(r.get("timed_frame_ms")),
+            **{k: _num(scores.get(k), 4) for k in SCORES},
+            "regions": _regions(r.get("regions") or {}),
+            "error": r.get("error", ""),
+            "key": r["key"],
+        }
         rows.append({c: row.get(c, "") for c in columns})
     return columns, rows
 
@@ -72,9 +83,12 @@ def write_summary(out: Path, records: list[dict]) -> None:
     writer.writerows(rows)
     output.write_atomically(out / "summary.csv", lambda tmp: Path(tmp).write_text(text.getvalue()))
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
-    lines += ["| " + " | ".join(str(row[c]).replace("|", "\\|") for c in columns) + " |"
-              for row in rows]
-    output.write_atomically(out / "summary.md", lambda tmp: Path(tmp).write_text("\n".join(lines) + "\n"))
+    lines += [
+        "| " + " | ".join(str(row[c]).replace("|", "\\|") for c in columns) + " |" for row in rows
+    ]
+    output.write_atomically(
+        out / "summary.md", lambda tmp: Path(tmp).write_text("\n".join(lines) + "\n")
+    )
     scored = [r for r in records if r.get("scores")]
     if scored:
         try:
@@ -99,23 +113,33 @@ def _figure(path, records: list[dict]) -> None:
     cols = min(3, len(scenes))
     rows = -(-len(scenes) // cols)
     legend_in = 0.25 + 0.17 * -(-(len(labels) + len(methods)) // 2)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows + legend_in),
-                             squeeze=False)
+    fig, axes = plt.subplots(
+        rows, cols, figsize=(4.2 * cols, 3.2 * rows + legend_in), squeeze=False
+    )
     for ax, scene in zip(axes.flat, scenes):
         for r in (r for r in records if r.get("scene_name", r["scene"]) == scene):
-            ax.scatter(r.get("timed_frame_ms", r["frame_ms"]), r["scores"]["nrmse_total"],
-                       color=colour[r["label"]], marker=marker[r["settings"].get("gi", "lpv")],
-                       edgecolors="black", linewidths=0.4)
+            ax.scatter(
+                r.get("timed_frame_ms", r["frame_ms"]),
+                r["scores"]["nrmse_total"],
+                color=colour[r["label"]],
+                marker=marker[r["settings"].get("gi", "lpv")],
+                edgecolors="black",
+                linewidths=0.4,
+            )
         ax.set_title(scene, fontsize=10)
         ax.set_xlabel("frame time [ms]", fontsize=8)
         ax.set_ylabel("NRMSE total vs reference", fontsize=8)
         ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[len(scenes):]:
+    for ax in list(axes.flat)[len(scenes) :]:
         ax.set_visible(False)
-    handles = [plt.Line2D([], [], color=colour[label], marker="o", linestyle="", label=label)
-               for label in labels]
-    handles += [plt.Line2D([], [], color="grey", marker=marker[m], linestyle="", label=f"gi {m}")
-                for m in methods]
+    handles = [
+        plt.Line2D([], [], color=colour[label], marker="o", linestyle="", label=label)
+        for label in labels
+    ]
+    handles += [
+        plt.Line2D([], [], color="grey", marker=marker[m], linestyle="", label=f"gi {m}")
+        for m in methods
+    ]
     fig.legend(handles=handles, loc="lower center", ncol=2, fontsize=7, frameon=False)
     fig.tight_layout(rect=(0, legend_in / fig.get_figheight(), 1, 1))
     fig.savefig(path, format="png", dpi=130)

@@ -4,11 +4,19 @@ renders on, debug views of its GPU textures, a Dear ImGui panel, scripted runs f
 Modules: window (context), app (the frame loop and input), display (view modes), panel
 (settings and controls), imgui_gl (Dear ImGui through moderngl), camera, lights, animate.
 """
+
 from __future__ import annotations
 
 
-def run_view(scene, settings, backend: str = "glfw", vsync: bool = True, view: str = "final",
-             animate: bool = False, script=None):
+def run_view(
+    scene,
+    settings,
+    backend: str = "glfw",
+    vsync: bool = True,
+    view: str = "final",
+    animate: bool = False,
+    script=None,
+):
     """Open the window, run until it closes or the script's frames are done, return the
     Viewer (closed) for its counters."""
     from .app import Viewer

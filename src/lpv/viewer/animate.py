@@ -2,6 +2,7 @@
 moving geometry and moving colour bleeding. It is one Mesh of 12 triangles in object space
 that moves by its transform (Mesh.transform), so a frame makes no upload and no new GL
 objects: the renderer draws the same vertex buffer with another matrix."""
+
 from __future__ import annotations
 
 import math
@@ -41,9 +42,14 @@ class MovingBox:
         self.half = 0.08 * float(np.min(extent))
         self.period = period_s
         positions, normals, faces = _unit_cube()
-        self.mesh = Mesh(positions * self.half, normals, faces,
-                         ranges=[(0, len(faces), material_index)], name="moving box",
-                         transform=self._pose(0.0))
+        self.mesh = Mesh(
+            positions * self.half,
+            normals,
+            faces,
+            ranges=[(0, len(faces), material_index)],
+            name="moving box",
+            transform=self._pose(0.0),
+        )
         self.material = Material("moving box", ALBEDO)
 
     def _pose(self, t: float) -> np.ndarray:

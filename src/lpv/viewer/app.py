@@ -4,6 +4,7 @@ Each frame: input and scripted motion move the camera, the light and the box; th
 renders without reading anything back; the chosen view of its textures is drawn into the
 window, then the panel. Screenshots are the only readback.
 """
+
 from __future__ import annotations
 
 import time
@@ -29,6 +30,7 @@ SCRIPT_DT = 1.0 / 30.0  # scripted runs advance the animation by a fixed step pe
 @dataclass
 class Script:
     """What a scripted run does per frame (degrees), and what it saves at the end."""
+
     frames: int | None = None
     orbit_light: float = 0.0
     orbit_camera: float = 0.0
@@ -38,15 +40,29 @@ class Script:
 
 
 class Viewer:
-    def __init__(self, window, scene: Scene, settings, view: str = "final",
-                 animate: bool = False, script: Script | None = None):
+    def __init__(
+        self,
+        window,
+        scene: Scene,
+        settings,
+        view: str = "final",
+        animate: bool = False,
+        script: Script | None = None,
+    ):
         self.wnd, self.ctx = window, window.ctx
         self.script = script or Script()
         self.renderer = Renderer(settings, ctx=self.ctx)
         # Our own copy of the scene's lists: the viewer swaps the light and adds the box.
-        self.scene = Scene(list(scene.meshes), list(scene.materials), list(scene.lights),
-                           scene.camera, scene.name, scene.exposure, dict(scene.regions),
-                           animation=scene.animation)
+        self.scene = Scene(
+            list(scene.meshes),
+            list(scene.materials),
+            list(scene.lights),
+            scene.camera,
+            scene.name,
+            scene.exposure,
+            dict(scene.regions),
+            animation=scene.animation,
+        )
         self._static_meshes = list(scene.meshes)
         # Animation: the scene's own where it has one (Scene.animation, as `lpv render
         # --animate` plays it), else a box the viewer adds that circles through the scene.
@@ -57,8 +73,11 @@ class Viewer:
         self.centre = (lo + hi) / 2
         self.fly = FlyCamera(scene.camera, speed=0.5 * float(np.max(hi - lo)))
         # The first light is steered if it has a direction (a sun or a spot; not a lamp).
-        self.rig = (LightRig(scene.lights[0])
-                    if scene.lights and LightRig.can_steer(scene.lights[0]) else None)
+        self.rig = (
+            LightRig(scene.lights[0])
+            if scene.lights and LightRig.can_steer(scene.lights[0])
+            else None
+        )
         if self.rig is not None and self.script.light_elevation is not None:
             self.rig.turn(0.0, self.script.light_elevation - self.rig.elevation)
         self.view = ViewState(mode=view)
@@ -95,7 +114,9 @@ class Viewer:
         """The framebuffer is now width x height: render at that size (reallocates the
         renderer's screen-sized targets on the next frame)."""
         if width > 0 and height > 0:
-            self.panel.message = apply_edits(self.renderer, {"width": int(width), "height": int(height)})
+            self.panel.message = apply_edits(
+                self.renderer, {"width": int(width), "height": int(height)}
+            )
 
     @property
     def window_size(self):
@@ -103,10 +124,19 @@ class Viewer:
 
     def _imgui_key(self, key):
         k = self.wnd.keys
-        table = {k.TAB: imgui.Key.tab, k.LEFT: imgui.Key.left_arrow, k.RIGHT: imgui.Key.right_arrow,
-                 k.UP: imgui.Key.up_arrow, k.DOWN: imgui.Key.down_arrow, k.BACKSPACE: imgui.Key.backspace,
-                 k.DELETE: imgui.Key.delete, k.ENTER: imgui.Key.enter, k.HOME: imgui.Key.home,
-                 k.END: imgui.Key.end, k.ESCAPE: imgui.Key.escape}
+        table = {
+            k.TAB: imgui.Key.tab,
+            k.LEFT: imgui.Key.left_arrow,
+            k.RIGHT: imgui.Key.right_arrow,
+            k.UP: imgui.Key.up_arrow,
+            k.DOWN: imgui.Key.down_arrow,
+            k.BACKSPACE: imgui.Key.backspace,
+            k.DELETE: imgui.Key.delete,
+            k.ENTER: imgui.Key.enter,
+            k.HOME: imgui.Key.home,
+            k.END: imgui.Key.end,
+            k.ESCAPE: imgui.Key.escape,
+        }
         return table.get(key)
 
     def _key(self, key, action, modifiers):
@@ -145,7 +175,9 @@ class Viewer:
     def _mouse_button(self, x, y, button, down):
         io = imgui.get_io()
         io.add_mouse_pos_event(x, y)
-        index = {self.wnd.mouse.left: 0, self.wnd.mouse.right: 1, self.wnd.mouse.middle: 2}.get(button)
+        index = {self.wnd.mouse.left: 0, self.wnd.mouse.right: 1, self.wnd.mouse.middle: 2}.get(
+            button
+        )
         if index is not None:
             io.add_mouse_button_event(index, down)
 
@@ -153,7 +185,7 @@ class Viewer:
         io = imgui.get_io()
         io.add_mouse_wheel_event(dx, dy)
         if not io.want_capture_mouse:
-            self.speed_factor = float(np.clip(self.speed_factor * 1.25 ** dy, 0.01, 100.0))
+            self.speed_factor = float(np.clip(self.speed_factor * 1.25**dy, 0.01, 100.0))
 
     def request_screenshot(self):
         self._shot_wanted = True
@@ -196,8 +228,11 @@ class Viewer:
         dt = SCRIPT_DT if self.script.frames is not None else min(now - self._last, 0.25)
         self._last = now
         self._advance(dt)
-        shot = self._shot_wanted or (self.script.frames is not None and self.script.screenshot
-                                     and self.frames + 1 == self.script.frames)
+        shot = self._shot_wanted or (
+            self.script.frames is not None
+            and self.script.screenshot
+            and self.frames + 1 == self.script.frames
+        )
         camera = self.fly.camera()
         frame = self.renderer.render(self.scene, camera, aovs=AOVS if shot else (), image=False)
         self.last_frame = frame
@@ -218,8 +253,10 @@ class Viewer:
     def _draw_panel(self, size):
         io = imgui.get_io()
         io.display_size = self.wnd.size
-        io.display_framebuffer_scale = (size[0] / max(self.wnd.size[0], 1),
-                                        size[1] / max(self.wnd.size[1], 1))
+        io.display_framebuffer_scale = (
+            size[0] / max(self.wnd.size[0], 1),
+            size[1] / max(self.wnd.size[1], 1),
+        )
         io.delta_time = max(self.frame_ms / 1e3, 1e-4)
         imgui.new_frame()
         self.panel.draw(self)
@@ -246,8 +283,9 @@ class Viewer:
 
     def run(self) -> None:
         start, first = time.perf_counter(), self.frames
-        while not self.wnd.is_closing and (self.script.frames is None
-                                           or self.frames < self.script.frames):
+        while not self.wnd.is_closing and (
+            self.script.frames is None or self.frames < self.script.frames
+        ):
             self.step()
         self.mean_fps = (self.frames - first) / max(time.perf_counter() - start, 1e-9)
 

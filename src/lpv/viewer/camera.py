@@ -1,4 +1,5 @@
 """Fly camera: position, yaw and pitch, moved by keys and mouse; gives an lpv Camera."""
+
 from __future__ import annotations
 
 import math

@@ -1,5 +1,6 @@
 """The view modes: what the window shows of the last frame, drawn from the renderer's GPU
 textures (Renderer.textures(), Renderer.cascades()) without reading anything back."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -12,26 +13,44 @@ from ..gpu.lights import light_views
 from ..gpu.passes.geometry import GV_RANGE
 from .programs import render_program
 
-VIEWS = ("final", "direct", "indirect", "albedo", "normal", "rsm-flux", "rsm-normal",
-         "rsm-depth", "lpv-slice", "gv-slice", "vpls")
+VIEWS = (
+    "final",
+    "direct",
+    "indirect",
+    "albedo",
+    "normal",
+    "rsm-flux",
+    "rsm-normal",
+    "rsm-depth",
+    "lpv-slice",
+    "gv-slice",
+    "vpls",
+)
 VOLUME_VIEWS = ("lpv-slice", "gv-slice")
 # display.glsl's modes, per 2D view: (texture name, mode)
 SRGB, HDR, LINEAR, NORMAL, DISTANCE = range(5)
-_IMAGE_VIEWS = {"final": ("image", SRGB), "direct": ("direct", HDR),
-                "indirect": ("indirect", HDR), "albedo": ("albedo", LINEAR),
-                "normal": ("normal", NORMAL), "rsm-flux": ("flux", HDR),
-                "rsm-normal": ("normal", NORMAL), "rsm-depth": ("position", DISTANCE)}
+_IMAGE_VIEWS = {
+    "final": ("image", SRGB),
+    "direct": ("direct", HDR),
+    "indirect": ("indirect", HDR),
+    "albedo": ("albedo", LINEAR),
+    "normal": ("normal", NORMAL),
+    "rsm-flux": ("flux", HDR),
+    "rsm-normal": ("normal", NORMAL),
+    "rsm-depth": ("position", DISTANCE),
+}
 DIM = 0.35  # the picture behind the VPL points
 
 
 @dataclass
 class ViewState:
     """What to show; edited by the panel and the command line."""
+
     mode: str = "final"
     cascade: int = 0
-    axis: int = 2          # volume slices: perpendicular to x, y, z
-    slice: float = 0.5     # position of the slice along the axis, 0..1
-    gain: float = 1.0      # extra exposure for the debug views
+    axis: int = 2  # volume slices: perpendicular to x, y, z
+    slice: float = 0.5  # position of the slice along the axis, 0..1
+    gain: float = 1.0  # extra exposure for the debug views
 
 
 def fit_square(size) -> tuple[int, int, int, int]:
@@ -75,14 +94,19 @@ class Display:
         if mode.startswith("rsm"):
             rsm = textures["rsm"][0]
             gain = view.gain * _texel_flux_scale(scene, rsm.flux.size[0]) if kind == HDR else 1.0
-            self._image(getattr(rsm, name), kind, fit_square(size), gain,
-                        light_pos=_light_eye(scene), max_distance=_scene_reach(scene))
+            self._image(
+                getattr(rsm, name),
+                kind,
+                fit_square(size),
+                gain,
+                light_pos=_light_eye(scene),
+                max_distance=_scene_reach(scene),
+            )
         else:
             gain = exposure * (view.gain if mode != "final" else 1.0)
             self._image(textures[name], kind, (0, 0, *size), gain)
 
-    def _image(self, texture, kind, rect, exposure, light_pos=(0, 0, 0), max_distance=1.0,
-               dim=1.0):
+    def _image(self, texture, kind, rect, exposure, light_pos=(0, 0, 0), max_distance=1.0, dim=1.0):
         p = self.image
         texture.use(0)
         p["source"].value = 0
@@ -102,11 +126,19 @@ class Display:
         for unit, tex in enumerate(channels):
             tex.use(unit)
         n = channels[0].size[0]
-        values = {"vol_r": 0, "vol_g": 1, "vol_b": 2, "kind": 0 if light else 1,
-                  "axis": int(view.axis), "slice": min(int(view.slice * n), n - 1), "layer": layer,
-                  "cell": float(cell), "exposure": float(exposure * view.gain if light else view.gain),
-                  "geometry_range": GV_RANGE,
-                  "rect": tuple(float(v) for v in fit_square(size))}
+        values = {
+            "vol_r": 0,
+            "vol_g": 1,
+            "vol_b": 2,
+            "kind": 0 if light else 1,
+            "axis": int(view.axis),
+            "slice": min(int(view.slice * n), n - 1),
+            "layer": layer,
+            "cell": float(cell),
+            "exposure": float(exposure * view.gain if light else view.gain),
+            "geometry_range": GV_RANGE,
+            "rect": tuple(float(v) for v in fit_square(size)),
+        }
         for k, v in values.items():
             if k in p:
                 p[k].value = v
@@ -118,13 +150,20 @@ class Display:
         p = self.vpls
         rsm.position.use(0), rsm.flux.use(1), textures["position"].use(2)
         lo, hi = scene.bounds()
-        far = float(np.linalg.norm(hi - lo)) + float(np.linalg.norm(camera.position - (lo + hi) / 2))
-        vp = transforms.perspective(camera.fov, size[0] / size[1], far * 1e-4, far) @ \
-            transforms.look_at(camera.position, camera.target, camera.up)
+        far = float(np.linalg.norm(hi - lo)) + float(
+            np.linalg.norm(camera.position - (lo + hi) / 2)
+        )
+        vp = transforms.perspective(
+            camera.fov, size[0] / size[1], far * 1e-4, far
+        ) @ transforms.look_at(camera.position, camera.target, camera.up)
         p["view_proj"].write(transforms.gl_bytes(vp))
-        for k, v in {"rsm_position": 0, "rsm_flux": 1, "g_position": 2,
-                     "flux_scale": view.gain * _texel_flux_scale(scene, side),
-                     "eye": tuple(float(x) for x in camera.position)}.items():
+        for k, v in {
+            "rsm_position": 0,
+            "rsm_flux": 1,
+            "g_position": 2,
+            "flux_scale": view.gain * _texel_flux_scale(scene, side),
+            "eye": tuple(float(x) for x in camera.position),
+        }.items():
             p[k].value = v
         self._vaos[2].render(moderngl.POINTS, vertices=side * side)
 

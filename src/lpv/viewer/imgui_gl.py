@@ -6,6 +6,7 @@ now arrive through the texture protocol, ImGuiBackendFlags_RendererHasTextures).
 renderer speaks that protocol: Dear ImGui asks for textures to be created, updated in
 rectangles and destroyed, and every draw command names its texture by our id.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -25,9 +26,12 @@ class ImGuiRenderer:
         self.vbo = ctx.buffer(reserve=imgui.VERTEX_SIZE * 4096, dynamic=True)
         self.ibo = ctx.buffer(reserve=imgui.INDEX_SIZE * 8192, dynamic=True)
         # ImDrawVert: pos (2 floats), uv (2 floats), col (4 unsigned bytes, normalised).
-        self.vao = ctx.vertex_array(self.program, [(self.vbo, "2f 2f 4f1", "in_position",
-                                                    "in_uv", "in_color")],
-                                    index_buffer=self.ibo, index_element_size=imgui.INDEX_SIZE)
+        self.vao = ctx.vertex_array(
+            self.program,
+            [(self.vbo, "2f 2f 4f1", "in_position", "in_uv", "in_color")],
+            index_buffer=self.ibo,
+            index_element_size=imgui.INDEX_SIZE,
+        )
         self.textures: dict[int, moderngl.Texture] = {}
         self._next_id = 1
         io = imgui.get_io()
@@ -50,7 +54,7 @@ class ImGuiRenderer:
             gl_tex = self.textures[tex.tex_id]
             pixels = np.asarray(tex.get_pixels_array(), np.uint8).reshape(tex.height, tex.width, 4)
             for r in tex.updates:  # a few rectangles of the atlas, not pixels
-                block = np.ascontiguousarray(pixels[r.y:r.y + r.h, r.x:r.x + r.w])
+                block = np.ascontiguousarray(pixels[r.y : r.y + r.h, r.x : r.x + r.w])
                 gl_tex.write(block.tobytes(), viewport=(r.x, r.y, r.w, r.h))
             tex.status = status.ok
         elif tex.status == status.want_destroy:
@@ -78,8 +82,12 @@ class ImGuiRenderer:
                 self.vbo.orphan(2 * vtx_bytes)
             if idx_bytes > self.ibo.size:
                 self.ibo.orphan(2 * idx_bytes)
-            self.vbo.write((ctypes.c_byte * vtx_bytes).from_address(commands.vtx_buffer.data_address()))
-            self.ibo.write((ctypes.c_byte * idx_bytes).from_address(commands.idx_buffer.data_address()))
+            self.vbo.write(
+                (ctypes.c_byte * vtx_bytes).from_address(commands.vtx_buffer.data_address())
+            )
+            self.ibo.write(
+                (ctypes.c_byte * idx_bytes).from_address(commands.idx_buffer.data_address())
+            )
             for cmd in commands.cmd_buffer:
                 self.textures[cmd.tex_ref.get_tex_id()].use(0)
                 x0, y0, x1, y1 = cmd.clip_rect

@@ -1,5 +1,6 @@
 """Light control: the scene's first light turned by an azimuth and an elevation offset (and
 a spot light moved), made anew each frame from the original, so that nothing drifts."""
+
 from __future__ import annotations
 
 import math
@@ -14,8 +15,10 @@ MAX_ELEVATION = 89.9  # degrees; at +-90 the azimuth is undefined
 
 def _angles(d: np.ndarray) -> tuple[float, float]:
     """Azimuth (degrees, about +y, 0 along +x) and elevation (degrees above the horizon)."""
-    return (math.degrees(math.atan2(-d[2], d[0])),
-            math.degrees(math.asin(float(np.clip(d[1], -1.0, 1.0)))))
+    return (
+        math.degrees(math.atan2(-d[2], d[0])),
+        math.degrees(math.asin(float(np.clip(d[1], -1.0, 1.0)))),
+    )
 
 
 def _direction(azimuth: float, elevation: float) -> np.ndarray:
@@ -51,5 +54,7 @@ class LightRig:
         """The light as it stands now (a new object: lights are plain data)."""
         d = _direction(self.azimuth, self.elevation)
         if self.is_spot:
-            return replace(self.original, direction=d, position=self.original.position + self.offset)
+            return replace(
+                self.original, direction=d, position=self.original.position + self.offset
+            )
         return replace(self.original, direction=d)

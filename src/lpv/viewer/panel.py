@@ -1,6 +1,7 @@
 """The on-screen panel (Dear ImGui): settings that apply live, view modes, light and
 animation controls, per-pass timings. Settings changes go through apply_edits(), the one
 path from the panel to the renderer."""
+
 from __future__ import annotations
 
 from dataclasses import replace
@@ -57,14 +58,18 @@ class Panel:
         imgui.set_next_window_size((330, 0), imgui.Cond_.first_use_ever)
         imgui.begin("lpv")
         frame = viewer.last_frame
-        imgui.text(f"{viewer.fps:5.1f} fps   frame {viewer.frame_ms:6.1f} ms   {s.width}x{s.height}")
+        imgui.text(
+            f"{viewer.fps:5.1f} fps   frame {viewer.frame_ms:6.1f} ms   {s.width}x{s.height}"
+        )
         if imgui.collapsing_header("Settings", imgui.TreeNodeFlags_.default_open):
             self._settings(viewer, s, edits)
         if imgui.collapsing_header("View", imgui.TreeNodeFlags_.default_open):
             self._view(viewer)
         if imgui.collapsing_header("Light and motion", imgui.TreeNodeFlags_.default_open):
             self._motion(viewer)
-        if frame is not None and imgui.collapsing_header("Timings (ms)", imgui.TreeNodeFlags_.default_open):
+        if frame is not None and imgui.collapsing_header(
+            "Timings (ms)", imgui.TreeNodeFlags_.default_open
+        ):
             imgui.text_disabled(frame.info.get("timing", ""))
             for name, ms in frame.timings.items():
                 imgui.text(f"{name:<10} {ms:8.2f}")
@@ -109,10 +114,14 @@ class Panel:
         changed, rsm = _choice("RSM", s.rsm, MAPS, lambda n: f"{n}^2")
         if changed:
             edits["rsm"] = rsm
-        exposure = s.exposure if s.exposure is not None else (
-            viewer.last_frame.info["exposure"] if viewer.last_frame else 1.0)
-        changed, exposure = imgui.slider_float("exposure", exposure, 0.05, 32.0, "%.2f",
-                                               imgui.SliderFlags_.logarithmic)
+        exposure = (
+            s.exposure
+            if s.exposure is not None
+            else (viewer.last_frame.info["exposure"] if viewer.last_frame else 1.0)
+        )
+        changed, exposure = imgui.slider_float(
+            "exposure", exposure, 0.05, 32.0, "%.2f", imgui.SliderFlags_.logarithmic
+        )
         if changed:
             edits["exposure"] = max(exposure, 1e-3)
 
@@ -129,8 +138,9 @@ class Panel:
             imgui.text("axis")
             _, v.slice = imgui.slider_float("slice", v.slice, 0.0, 1.0)
         if v.mode != "final":
-            _, v.gain = imgui.slider_float("gain", v.gain, 0.01, 100.0, "%.2f",
-                                           imgui.SliderFlags_.logarithmic)
+            _, v.gain = imgui.slider_float(
+                "gain", v.gain, 0.01, 100.0, "%.2f", imgui.SliderFlags_.logarithmic
+            )
 
     def _motion(self, viewer) -> None:
         rig = viewer.rig
@@ -157,6 +167,8 @@ class Panel:
         w, h = viewer.window_size
         imgui.set_next_window_pos((w / 2, h / 2), imgui.Cond_.always, (0.5, 0.5))
         imgui.set_next_window_focus()
-        imgui.begin("help", None, imgui.WindowFlags_.always_auto_resize | imgui.WindowFlags_.no_collapse)
+        imgui.begin(
+            "help", None, imgui.WindowFlags_.always_auto_resize | imgui.WindowFlags_.no_collapse
+        )
         imgui.text(HELP)
         imgui.end()

@@ -1,6 +1,7 @@
 """The viewer's GLSL programs: files in viewer/shaders, whose #include may also name a file
 of the renderer's shaders (gpu/shaders), so that shared code such as the tone curve exists
 once. Stage guards as in lpv.gpu.programs: VERTEX_SHADER / FRAGMENT_SHADER in one file."""
+
 from __future__ import annotations
 
 from importlib import resources
@@ -14,5 +15,7 @@ FOLDERS = (resources.files("lpv.viewer").joinpath("shaders"), gpu_programs.SHADE
 
 def render_program(ctx: moderngl.Context, name: str) -> moderngl.Program:
     body, head = gpu_programs.source(name, FOLDERS), gpu_programs.header()
-    return ctx.program(vertex_shader=head + "#define VERTEX_SHADER\n" + body,
-                       fragment_shader=head + "#define FRAGMENT_SHADER\n" + body)
+    return ctx.program(
+        vertex_shader=head + "#define VERTEX_SHADER\n" + body,
+        fragment_shader=head + "#define FRAGMENT_SHADER\n" + body,
+    )

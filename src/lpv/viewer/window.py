@@ -1,4 +1,5 @@
 """The window and its OpenGL 4.3 core context, through moderngl-window."""
+
 from __future__ import annotations
 
 import warnings
@@ -17,8 +18,13 @@ def open_window(backend: str, size: tuple[int, int], vsync: bool = True, title: 
         import moderngl_window
     except ImportError:
         raise InputError("lpv view needs the viewer extra: pip install 'lpv[viewer]'") from None
-    kwargs = dict(title=title, gl_version=(REQUIRED // 100, REQUIRED % 100 // 10), size=size,
-                  vsync=vsync, resizable=True)
+    kwargs = dict(
+        title=title,
+        gl_version=(REQUIRED // 100, REQUIRED % 100 // 10),
+        size=size,
+        vsync=vsync,
+        resizable=True,
+    )
     if backend == "headless":
         kwargs["backend"] = "egl"  # the default (GLX) needs a display
     try:
@@ -27,10 +33,14 @@ def open_window(backend: str, size: tuple[int, int], vsync: bool = True, title: 
             window = moderngl_window.get_local_window_cls(backend)(**kwargs)
     except Exception as exc:
         detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        hint = (" (no display? run under xvfb-run, or use --backend headless)"
-                if backend != "headless" else "")
-        raise GLContextError(f"cannot open a {backend} window with OpenGL 4.3 core: "
-                             f"{detail}{hint}") from None
+        hint = (
+            " (no display? run under xvfb-run, or use --backend headless)"
+            if backend != "headless"
+            else ""
+        )
+        raise GLContextError(
+            f"cannot open a {backend} window with OpenGL 4.3 core: {detail}{hint}"
+        ) from None
     if window.ctx.version_code < REQUIRED:
         version = window.ctx.info.get("GL_VERSION", "?")
         window.destroy()

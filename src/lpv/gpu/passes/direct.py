@@ -1,5 +1,6 @@
 """Shadow-mapped direct light of every light, summed into one radiance target; glossy
 materials through the microfacet BRDF (brdf.glsl) where a BRDF table is given."""
+
 from __future__ import annotations
 
 import math
@@ -33,18 +34,24 @@ class DirectPass:
         self.vaos: dict[tuple[bool, str, bool], moderngl.VertexArray] = {}
 
     def _variant(self, glossy: bool, atlas: str, footprint: bool):
-        defines = {"POINT_FACES": int(atlas == "point"), "CASCADES": int(atlas == "cascades"),
-                   "MAX_SHADOW_CASCADES": MAX_CASCADES, "FOOTPRINT": int(footprint),
-                   "FOOTPRINT_TEXELS": FOOTPRINT_TEXELS, "FOOTPRINT_TAPS": FOOTPRINT_TAPS,
-                   **({"G_MATERIAL": 1} if glossy else {})}
+        defines = {
+            "POINT_FACES": int(atlas == "point"),
+            "CASCADES": int(atlas == "cascades"),
+            "MAX_SHADOW_CASCADES": MAX_CASCADES,
+            "FOOTPRINT": int(footprint),
+            "FOOTPRINT_TEXELS": FOOTPRINT_TEXELS,
+            "FOOTPRINT_TAPS": FOOTPRINT_TAPS,
+            **({"G_MATERIAL": 1} if glossy else {}),
+        }
         program = self.programs.render("direct.glsl", defines)
         key = (glossy, atlas, footprint)
         if key not in self.vaos:
             self.vaos[key] = self.ctx.vertex_array(program, [])
         return program, self.vaos[key]
 
-    def run(self, gbuffer, shadow_maps, views, shadow_size: int, eye=None, brdf_table=None,
-            camera=None):
+    def run(
+        self, gbuffer, shadow_maps, views, shadow_size: int, eye=None, brdf_table=None, camera=None
+    ):
         """`brdf_table` (a scene with glossy materials; `eye` the camera's position): read
         the G-buffer's roughness/metallic and shade those pixels with the microfacet BRDF.
         None: every surface is Lambertian, as before glossy materials. `camera` (the
@@ -56,8 +63,14 @@ class DirectPass:
         self.ctx.enable(moderngl.BLEND)
         self.ctx.blend_func = moderngl.ONE, moderngl.ONE
         gbuffer.position.use(0), gbuffer.normal.use(1), gbuffer.albedo.use(2)
-        common = {"g_position": 0, "g_normal": 1, "g_albedo": 2, "shadow_size": shadow_size,
-                  "shadow_map": 3, "shadow_atlas": 3}
+        common = {
+            "g_position": 0,
+            "g_normal": 1,
+            "g_albedo": 2,
+            "shadow_size": shadow_size,
+            "shadow_map": 3,
+            "shadow_atlas": 3,
+        }
         if glossy:
             gbuffer.material.use(4), brdf_table.use(5)
             common.update({"g_material": 4, "brdf_table": 5, "eye": eye})
@@ -68,25 +81,38 @@ class DirectPass:
         i = 0  # the group's first view: shadow_maps has an entry per view
         for group in view_groups(views):
             view = group[0]
-            atlas = ("point" if view.kind == POINT else
-                     "cascades" if "light_cascades" in view.uniforms else "")
+            atlas = (
+                "point"
+                if view.kind == POINT
+                else "cascades"
+                if "light_cascades" in view.uniforms
+                else ""
+            )
             # A point light's faces keep the tent: a footprint's taps would leave the face.
             program, vao = self._variant(glossy, atlas, footprint and atlas != "point")
             shadow_maps[i].use(3)  # a point light's or a sun's cascades': their atlas
-            uniforms = {**common, **view.uniforms,
-                        "atlas_tiles": group_tiles(group, shadow_size, max_side)}
+            uniforms = {
+                **common,
+                **view.uniforms,
+                "atlas_tiles": group_tiles(group, shadow_size, max_side),
+            }
             if atlas == "point":
-                uniforms["face_view_proj"] = b"".join(transforms.gl_bytes(v.view_proj)
-                                                      for v in group)
+                uniforms["face_view_proj"] = b"".join(
+                    transforms.gl_bytes(v.view_proj) for v in group
+                )
             elif atlas == "cascades":
                 # Each cascade's texel [m], for the lookup's offset (its side / map side).
                 # The arrays are MAX_CASCADES long: the unused entries are zeros.
                 texels = np.zeros(MAX_CASCADES, np.float32)
-                texels[:len(group)] = [2 * v.uniforms["light_half_extent"] / shadow_size
-                                       for v in group]
+                texels[: len(group)] = [
+                    2 * v.uniforms["light_half_extent"] / shadow_size for v in group
+                ]
                 matrices = b"".join(transforms.gl_bytes(v.view_proj) for v in group)
-                uniforms.update(cascade_view_proj=matrices.ljust(64 * MAX_CASCADES, b"\0"),
-                                cascade_texel=texels.tobytes(), cascade_count=len(group))
+                uniforms.update(
+                    cascade_view_proj=matrices.ljust(64 * MAX_CASCADES, b"\0"),
+                    cascade_texel=texels.tobytes(),
+                    cascade_count=len(group),
+                )
             else:
                 uniforms["light_view_proj"] = transforms.gl_bytes(view.view_proj)
             set_uniforms(program, uniforms)
@@ -106,5 +132,10 @@ def _camera_uniforms(camera, size) -> dict:
     r /= np.linalg.norm(r)
     u = transforms.cross3(r, f)
     t = math.tan(math.radians(camera.fov) / 2)
-    return {"eye": camera.position, "cam_forward": f, "cam_right": r * t * size[0] / size[1],
-            "cam_up": u * t, "viewport": size}
+    return {
+        "eye": camera.position,
+        "cam_forward": f,
+        "cam_right": r * t * size[0] / size[1],
+        "cam_up": u * t,
+        "viewport": size,
+    }

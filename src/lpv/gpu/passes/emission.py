@@ -1,4 +1,5 @@
 """Emitted radiance of the emissive surfaces the camera sees, added to the direct light."""
+
 from __future__ import annotations
 
 import moderngl
@@ -16,8 +17,12 @@ class EmissionPass:
 
     def run(self, buffers, scene, gbuffer, eye) -> None:
         """Draw the ranges of emissive materials (none: nothing is drawn)."""
-        emissive = [(mesh, r) for mesh in scene.meshes for r in mesh.ranges
-                    if np.any(np.asarray(scene.materials[r[2]].emission) > 0)]
+        emissive = [
+            (mesh, r)
+            for mesh in scene.meshes
+            for r in mesh.ranges
+            if np.any(np.asarray(scene.materials[r[2]].emission) > 0)
+        ]
         if not emissive:
             return
         self.fbo.use()
@@ -26,8 +31,9 @@ class EmissionPass:
         ctx.enable(moderngl.BLEND)
         ctx.blend_func = moderngl.ONE, moderngl.ONE
         gbuffer.position.use(0)
-        self.program.set({"view_proj": transforms.gl_bytes(gbuffer.view_proj), "eye": eye,
-                          "g_position": 0})
+        self.program.set(
+            {"view_proj": transforms.gl_bytes(gbuffer.view_proj), "eye": eye, "g_position": 0}
+        )
         for mesh, (start, stop, m) in emissive:
             self.program.set(buffers.mesh(mesh).placement(mesh))  # where its transform puts it
             mat = scene.materials[m]
@@ -36,8 +42,9 @@ class EmissionPass:
             if mat.opacity is not None:
                 buffers.opacity(mat).use(location=1)
                 set_uniforms(prog, {"opacity_map": 1, "alpha_cutoff": mat.alpha_cutoff})
-            buffers.mesh(mesh).vao(prog).render(moderngl.TRIANGLES, vertices=3 * (stop - start),
-                                                first=3 * start)
+            buffers.mesh(mesh).vao(prog).render(
+                moderngl.TRIANGLES, vertices=3 * (stop - start), first=3 * start
+            )
         ctx.disable(moderngl.BLEND)
 
     def release(self):

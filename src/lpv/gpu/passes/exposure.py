@@ -1,5 +1,6 @@
 """The luminance histogram of a frame's linear colour, on the GPU: BINS counts come back,
 not the image (lpv/exposure.py turns them into an exposure)."""
+
 from __future__ import annotations
 
 import moderngl

@@ -1,6 +1,7 @@
 """The gathered light volume (--gi gathered): the VPL maps become a tree of records
 (gather_records.glsl), and every cell of every cascade gathers from it (gather_volume.glsl).
 The numpy oracle is reference/gather.py; docs/gathered_volume.md derives the method."""
+
 from __future__ import annotations
 
 import math
@@ -17,19 +18,28 @@ from .inject import grid_uniforms
 from .shade import GLOSSY_CELLS
 
 RECORD_BYTES = 3 * 16  # (centroid, area), (normal, radius), (flux, 0)
-DEFINES = {"LEAF": oracle.LEAF, "FAN1": oracle.FAN1, "FAN2": oracle.FAN2,
-           "K_CELL": oracle.K_CELL, "OPEN_FROM": oracle.OPEN_FROM, "OPEN_TO": oracle.OPEN_TO,
-           "VIS_SAMPLES": oracle.VIS_SAMPLES, "VIS_MARGIN": oracle.VIS_MARGIN}
+DEFINES = {
+    "LEAF": oracle.LEAF,
+    "FAN1": oracle.FAN1,
+    "FAN2": oracle.FAN2,
+    "K_CELL": oracle.K_CELL,
+    "OPEN_FROM": oracle.OPEN_FROM,
+    "OPEN_TO": oracle.OPEN_TO,
+    "VIS_SAMPLES": oracle.VIS_SAMPLES,
+    "VIS_MARGIN": oracle.VIS_MARGIN,
+}
 
 
 class GatheredVolumePass:
     def __init__(self, ctx: moderngl.Context, programs: Programs):
         self.ctx = ctx
         self.leaves_program = programs.compute("gather_records.glsl", {**DEFINES, "LEVEL": 0})
-        self.middle_program = programs.compute("gather_records.glsl",
-                                               {**DEFINES, "LEVEL": 1, "FAN": oracle.FAN1})
-        self.top_program = programs.compute("gather_records.glsl",
-                                            {**DEFINES, "LEVEL": 2, "FAN": oracle.FAN2})
+        self.middle_program = programs.compute(
+            "gather_records.glsl", {**DEFINES, "LEVEL": 1, "FAN": oracle.FAN1}
+        )
+        self.top_program = programs.compute(
+            "gather_records.glsl", {**DEFINES, "LEVEL": 2, "FAN": oracle.FAN2}
+        )
         self.programs = programs
         self.levels: list[moderngl.Buffer] = []  # top, middle, leaves
         self.top_count = 0
@@ -40,7 +50,7 @@ class GatheredVolumePass:
         return sum(b.size for b in self.levels) + (self.marks.size if self.marks else 0)
 
     def _reserve(self, top: int) -> None:
-        counts = (top, top * oracle.FAN2 ** 2, top * (oracle.FAN2 * oracle.FAN1) ** 2)
+        counts = (top, top * oracle.FAN2**2, top * (oracle.FAN2 * oracle.FAN1) ** 2)
         if self.levels and self.levels[0].size >= max(top, 1) * RECORD_BYTES:
             return
         for b in self.levels:
@@ -60,17 +70,27 @@ class GatheredVolumePass:
         for m, shape, count in zip(maps, shapes, tops):
             m.flux.use(0), m.normal.use(1), m.position.use(2)
             cols, rows = shape[2]
-            set_uniforms(self.leaves_program, {
-                "map_flux": 0, "map_normal": 1, "map_position": 2,
-                "map_width": m.flux.size[0], "map_height": m.flux.size[1],
-                "leaf_columns": cols, "top_columns": shape[0][0],
-                "first": first * (oracle.FAN2 * oracle.FAN1) ** 2, "count": cols * rows})
+            set_uniforms(
+                self.leaves_program,
+                {
+                    "map_flux": 0,
+                    "map_normal": 1,
+                    "map_position": 2,
+                    "map_width": m.flux.size[0],
+                    "map_height": m.flux.size[1],
+                    "leaf_columns": cols,
+                    "top_columns": shape[0][0],
+                    "first": first * (oracle.FAN2 * oracle.FAN1) ** 2,
+                    "count": cols * rows,
+                },
+            )
             self.leaves_program.run(math.ceil(cols * rows / 64))
             first += count
         self.ctx.memory_barrier()
         for program, parents, children, count in (
-                (self.middle_program, middle, leaves, self.top_count * oracle.FAN2 ** 2),
-                (self.top_program, top, middle, self.top_count)):
+            (self.middle_program, middle, leaves, self.top_count * oracle.FAN2**2),
+            (self.top_program, top, middle, self.top_count),
+        ):
             parents.bind_to_storage_buffer(0)
             children.bind_to_storage_buffer(1)
             set_uniforms(program, {"count": count})
@@ -89,19 +109,32 @@ class GatheredVolumePass:
         self.marks.clear()
         self.marks.bind_to_storage_buffer(0)
         gbuffer.position.use(0), gbuffer.normal.use(1)
-        program = self.programs.compute("gather_marks.glsl", {
-            "MAX_CASCADES": MAX_CASCADES, **({} if eye is None else {"GLOSSY_CELLS": GLOSSY_CELLS})})
+        program = self.programs.compute(
+            "gather_marks.glsl",
+            {
+                "MAX_CASCADES": MAX_CASCADES,
+                **({} if eye is None else {"GLOSSY_CELLS": GLOSSY_CELLS}),
+            },
+        )
         if eye is not None:
             set_uniforms(program, {"eye": eye})
-        set_uniforms(program, {**grid_uniforms(grids[0]), **cascade_uniforms(grids),
-                                         "g_position": 0, "g_normal": 1,
-                                         "lookup_offset": lookup_offset})
+        set_uniforms(
+            program,
+            {
+                **grid_uniforms(grids[0]),
+                **cascade_uniforms(grids),
+                "g_position": 0,
+                "g_normal": 1,
+                "lookup_offset": lookup_offset,
+            },
+        )
         w, h = gbuffer.position.size
         program.run(math.ceil(w / 8), math.ceil(h / 8))
         self.ctx.memory_barrier()
 
-    def gather(self, grid: Grid, out: LightVolume, layer: int | None = None,
-               occluders=None) -> None:
+    def gather(
+        self, grid: Grid, out: LightVolume, layer: int | None = None, occluders=None
+    ) -> None:
         """The cells of `grid` gather from the tree built last, into `out`: every cell, or
         with `layer` those that mark() marked in that cascade (the others get none). With
         `occluders` (own, coarse, coarse_grid): through the geometry volume textures of
@@ -109,18 +142,30 @@ class GatheredVolumePass:
         for binding, level in enumerate(self.levels):
             level.bind_to_storage_buffer(binding)
         out.bind(3)
-        program = self.programs.compute("gather_volume.glsl", {
-            **DEFINES, **GEOMETRY_DEFINES, "SPARSE": int(layer is not None),
-            "VISIBILITY": int(occluders is not None)})
+        program = self.programs.compute(
+            "gather_volume.glsl",
+            {
+                **DEFINES,
+                **GEOMETRY_DEFINES,
+                "SPARSE": int(layer is not None),
+                "VISIBILITY": int(occluders is not None),
+            },
+        )
         if layer is not None:
             self.marks.bind_to_storage_buffer(4)
             set_uniforms(program, {"layer": layer})
         if occluders is not None:
             own, coarse, coarse_grid = occluders
             own.use(0), coarse.use(1)
-            set_uniforms(program, {"occluders": 0, "coarse_occluders": 1,
-                                   "coarse_origin": coarse_grid.origin,
-                                   "coarse_cell": coarse_grid.cell_size})
+            set_uniforms(
+                program,
+                {
+                    "occluders": 0,
+                    "coarse_occluders": 1,
+                    "coarse_origin": coarse_grid.origin,
+                    "coarse_cell": coarse_grid.cell_size,
+                },
+            )
         set_uniforms(program, {**grid_uniforms(grid), "top_count": self.top_count})
         groups = math.ceil(grid.n / 4)
         program.run(groups, groups, groups)

@@ -1,4 +1,5 @@
 """Camera G-buffer: world position, normal (facing the camera), albedo, roughness/metallic."""
+
 from __future__ import annotations
 
 import math
@@ -18,8 +19,9 @@ class GBufferPass:
         self.albedo = ctx.texture(size, 4, dtype="f2")
         self.material = ctx.texture(size, 2, dtype="f1")  # roughness, metallic
         self.depth = ctx.depth_texture(size)
-        self.fbo = ctx.framebuffer([self.position, self.normal, self.albedo, self.material],
-                                   self.depth)
+        self.fbo = ctx.framebuffer(
+            [self.position, self.normal, self.albedo, self.material], self.depth
+        )
         self.program = programs.surface("gbuffer.glsl")
 
     def run(self, buffers, scene, camera, near: float, far: float):
@@ -31,9 +33,14 @@ class GBufferPass:
         self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        self.program.set({"view_proj": transforms.gl_bytes(self.view_proj), "eye": camera.position,
-                          "tan_half_fov": math.tan(math.radians(camera.fov) / 2),
-                          "image_size": (w, h)})
+        self.program.set(
+            {
+                "view_proj": transforms.gl_bytes(self.view_proj),
+                "eye": camera.position,
+                "tan_half_fov": math.tan(math.radians(camera.fov) / 2),
+                "image_size": (w, h),
+            }
+        )
         buffers.draw(scene, self.program)
 
     def release(self):

@@ -2,6 +2,7 @@
 coverage is shared out over the axes (from which propagation evaluates their blocking
 potential in any direction, see geometry_volume.glsl), and their mean albedo, from the RSM
 surfels and the camera's G-buffer surfels, rebuilt every frame."""
+
 from __future__ import annotations
 
 import math
@@ -15,7 +16,7 @@ from .inject import grid_uniforms
 
 # Fixed-point units per unit of coverage; per-surfel values are at most 1 and a cell's sum
 # stays far below 2^31 / FIXED_SCALE = 2048 full cells' worth.
-FIXED_SCALE = float(2 ** 20)
+FIXED_SCALE = float(2**20)
 # Surfels per source are thinned to about this many, each standing for the area of the
 # texels it skips: a 256^2 RSM gives every 2nd texel per axis, a 640x360 G-buffer every
 # 4th pixel; still several surfels per geometry cell on a surface (cells are much larger).
@@ -43,8 +44,9 @@ class FaceBlocking:
         self.program = programs.compute("geometry_faces.glsl", DEFINES)
 
     def run(self, occluders: moderngl.Texture) -> None:
-        set_uniforms(self.program, {**grid_uniforms(Grid((0.0, 0.0, 0.0), 1.0, self.n)),
-                                    "occluders": 0})
+        set_uniforms(
+            self.program, {**grid_uniforms(Grid((0.0, 0.0, 0.0), 1.0, self.n)), "occluders": 0}
+        )
         occluders.use(0)
         self.buffer.bind_to_storage_buffer(0)
         m = self.n + 1
@@ -62,7 +64,7 @@ class GeometryPass:
         m = n + 1  # cells centred on the light volume's n + 1 corners per side
         # Per source and cell: the coverage's 3 axis shares, coverage * albedo (3); as in
         # geometry_sums.glsl.
-        self.sums = ctx.buffer(np.zeros(2 * 6 * m ** 3, np.int32).tobytes())
+        self.sums = ctx.buffer(np.zeros(2 * 6 * m**3, np.int32).tobytes())
         # rgb: axis shares, a: coverage, over GV_RANGE (geometry_volume.glsl).
         self.occluders = ctx.texture3d((m, m, m), 4, dtype="f1")
         self.albedo = ctx.texture3d((m, m, m), 4, dtype="f4")
@@ -86,14 +88,26 @@ class GeometryPass:
         albedo = np.frombuffer(self.albedo.read(), np.float32).reshape(m, m, m, 4)
         return axes.transpose(2, 1, 0, 3), albedo.transpose(2, 1, 0, 3)
 
-    def run(self, grid: Grid, rsm_surfels, camera_surfels, albedo: bool = True,
-            max_area: float = math.inf):
+    def run(
+        self,
+        grid: Grid,
+        rsm_surfels,
+        camera_surfels,
+        albedo: bool = True,
+        max_area: float = math.inf,
+    ):
         """Each surfel argument: a list of (position, normal, albedo) textures (normal.w =
         area); surfels larger than `max_area` [m^2] are left out. Without `albedo` (no
         reflections) the albedo volume stays zero, and costs no atomics."""
         inject = self.programs.compute("geometry_inject.glsl", {"ALBEDO": int(albedo)})
-        values = {**grid_uniforms(grid), "fixed_scale": FIXED_SCALE, "max_area": min(max_area, 3e38),
-                  "surfel_position": 0, "surfel_normal": 1, "surfel_albedo": 2}
+        values = {
+            **grid_uniforms(grid),
+            "fixed_scale": FIXED_SCALE,
+            "max_area": min(max_area, 3e38),
+            "surfel_position": 0,
+            "surfel_normal": 1,
+            "surfel_albedo": 2,
+        }
         set_uniforms(inject, values)
         self.sums.bind_to_storage_buffer(0)  # bindings as in the GLSL
         for source, surfels in enumerate((rsm_surfels, camera_surfels)):

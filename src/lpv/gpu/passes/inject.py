@@ -1,4 +1,5 @@
 """VPL injection into the light volume (compute), with exact integer sums."""
+
 from __future__ import annotations
 
 import math
@@ -20,7 +21,7 @@ def fixed_point_scale(max_total_flux: float, other_sources: float = 0.0) -> floa
     coefficient, all in one cell, plus `other_sources` [W/sr], the bound of what else
     goes into the sums: point lights) stays below 2^30, half the int32 range."""
     bound = max(MAX_COEFF_PER_FLUX * max_total_flux + other_sources, 1e-30)
-    return float(2 ** 30) / bound
+    return float(2**30) / bound
 
 
 def grid_uniforms(grid: Grid) -> dict:
@@ -32,7 +33,7 @@ class InjectPass:
         self.ctx = ctx
         self.n = n
         # 12 int32 sums per cell: SH coefficient k of channel c at (4 c + k) n^3 + cell.
-        self.sums = ctx.buffer(np.zeros(12 * n ** 3, np.int32).tobytes())
+        self.sums = ctx.buffer(np.zeros(12 * n**3, np.int32).tobytes())
         self.inject = programs.compute("inject.glsl")
         self.resolver = programs.compute("inject_resolve.glsl")
 
@@ -40,8 +41,15 @@ class InjectPass:
     def nbytes(self) -> int:
         return self.sums.size
 
-    def run(self, rsms, grid: Grid, scale: float, out: LightVolume, acc: LightVolume,
-            max_area: float = math.inf):
+    def run(
+        self,
+        rsms,
+        grid: Grid,
+        scale: float,
+        out: LightVolume,
+        acc: LightVolume,
+        max_area: float = math.inf,
+    ):
         """Inject every RSM's VPLs, those whose patch is at most `max_area` [m^2]; write the
         volume to `out` and to `acc` (the start of the accumulation). `rsms` are objects with
         flux, normal and position textures."""
@@ -50,8 +58,14 @@ class InjectPass:
 
     def add(self, rsms, grid: Grid, scale: float, max_area: float = math.inf):
         """The VPLs into the sums; other sources may add theirs before resolve()."""
-        values = {**grid_uniforms(grid), "fixed_scale": scale, "max_area": min(max_area, 3e38),
-                  "rsm_flux": 0, "rsm_normal": 1, "rsm_position": 2}
+        values = {
+            **grid_uniforms(grid),
+            "fixed_scale": scale,
+            "max_area": min(max_area, 3e38),
+            "rsm_flux": 0,
+            "rsm_normal": 1,
+            "rsm_position": 2,
+        }
         set_uniforms(self.inject, values)
         self.sums.bind_to_storage_buffer(0)  # bindings as in the GLSL
         for rsm in rsms:

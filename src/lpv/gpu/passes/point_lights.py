@@ -1,4 +1,5 @@
 """Unshadowed point lights injected into the light volume (compute), one invocation a lamp."""
+
 from __future__ import annotations
 
 import math
@@ -29,16 +30,18 @@ def max_coefficient_sum(intensities: np.ndarray) -> float:
 class PointLightPass:
     def __init__(self, ctx: moderngl.Context, programs: Programs):
         self.ctx = ctx
-        self.program = programs.compute("point_lights.glsl",
-                                        {"ISOTROPIC_BAND0": repr(ISOTROPIC_BAND0)})
+        self.program = programs.compute(
+            "point_lights.glsl", {"ISOTROPIC_BAND0": repr(ISOTROPIC_BAND0)}
+        )
 
     def run(self, lamps: LampBuffer, grid: Grid, scale: float, sums: moderngl.Buffer):
         """Add every lamp inside `grid` to the injection sums `sums` (InjectPass.sums, at
         `scale` fixed-point units per W/sr), before InjectPass.resolve."""
         if lamps.count == 0:
             return
-        set_uniforms(self.program, {**grid_uniforms(grid), "fixed_scale": scale,
-                                    "lamp_count": lamps.count})
+        set_uniforms(
+            self.program, {**grid_uniforms(grid), "fixed_scale": scale, "lamp_count": lamps.count}
+        )
         sums.bind_to_storage_buffer(0)
         lamps.bind()
         self.program.run(math.ceil(lamps.count / 64))

@@ -1,4 +1,5 @@
 """Light propagation: K iterations ping-ponging between two volumes, summed into a third."""
+
 from __future__ import annotations
 
 import math
@@ -29,12 +30,24 @@ class PropagatePass:
     def nbytes(self) -> int:
         return sum(v.nbytes for pair in self._scratch.values() for v in pair)
 
-    def run(self, grid: Grid, iterations: int, first: LightVolume, spare: LightVolume,
-            acc: LightVolume, geometry: moderngl.Texture | None = None,
-            albedo: moderngl.Texture | None = None, inflow=None, snapshot=None,
-            faces: moderngl.Buffer | None = None, far: tuple[LightVolume, int] | None = None,
-            bounces: int = 1, reflected: LightVolume | None = None,
-            keep: tuple | None = None, kernel: str = "beam") -> LightVolume:
+    def run(
+        self,
+        grid: Grid,
+        iterations: int,
+        first: LightVolume,
+        spare: LightVolume,
+        acc: LightVolume,
+        geometry: moderngl.Texture | None = None,
+        albedo: moderngl.Texture | None = None,
+        inflow=None,
+        snapshot=None,
+        faces: moderngl.Buffer | None = None,
+        far: tuple[LightVolume, int] | None = None,
+        bounces: int = 1,
+        reflected: LightVolume | None = None,
+        keep: tuple | None = None,
+        kernel: str = "beam",
+    ) -> LightVolume:
         """Propagate the injected light in `first` (which the first step reads as its VPLs'
         lobes: propagate.glsl FIRST) `iterations` times and add the propagated light, the
         light of every path of 1 to `iterations` steps (reference.propagate), to `acc`,
@@ -62,7 +75,10 @@ class PropagatePass:
         Returns the volume holding the last bounce's propagated light (first or spare) as
         the next step would send it on (reference.as_sent)."""
         if bounces > 1 and (albedo is None or reflected is None or faces is None):
-            raise ValueError("bounces > 1 need the geometry, its albedo volume and a volume for the reflected light")
+            raise ValueError(
+                "bounces > 1 need the geometry, its albedo volume and a volume for the "
+                "reflected light"
+            )
         if far is not None:
             far[0].buffer.clear()
         last = first
@@ -72,31 +88,70 @@ class PropagatePass:
                 self.ctx.copy_buffer(first.buffer, reflected.buffer)
             if not final:
                 reflected.buffer.clear()
-            last = self._bounce(grid, iterations, first, spare, acc, geometry,
-                                None if final else albedo, inflow if bounce == 0 else None,
-                                snapshot if final else None, faces, far,
-                                None if final else reflected, keep, kernel)
+            last = self._bounce(
+                grid,
+                iterations,
+                first,
+                spare,
+                acc,
+                geometry,
+                None if final else albedo,
+                inflow if bounce == 0 else None,
+                snapshot if final else None,
+                faces,
+                far,
+                None if final else reflected,
+                keep,
+                kernel,
+            )
         return last
 
-    def _bounce(self, grid, iterations, first, spare, acc, geometry, albedo, inflow, snapshot,
-                faces, far, reflected, keep, kernel) -> LightVolume:
+    def _bounce(
+        self,
+        grid,
+        iterations,
+        first,
+        spare,
+        acc,
+        geometry,
+        albedo,
+        inflow,
+        snapshot,
+        faces,
+        far,
+        reflected,
+        keep,
+        kernel,
+    ) -> LightVolume:
         """The `iterations` steps of one bounce (run's arguments; with `albedo` and
         `reflected`, adding what they reflect to `reflected`)."""
         first_step, early = self._volumes(grid.n)
-        reflect = (faces is not None and geometry is not None and albedo is not None
-                   and reflected is not None)
-        features = {"OCCLUSION": int(faces is not None), "FAR": int(far is not None),
-                    "PAPER_KERNEL": int(kernel == "paper"), **GEOMETRY_DEFINES}
+        reflect = (
+            faces is not None
+            and geometry is not None
+            and albedo is not None
+            and reflected is not None
+        )
+        features = {
+            "OCCLUSION": int(faces is not None),
+            "FAR": int(far is not None),
+            "PAPER_KERNEL": int(kernel == "paper"),
+            **GEOMETRY_DEFINES,
+        }
 
         # A variant per feature set, so that what is off costs nothing; of each, one that
         # reads binding 0 and writes 1 (even iterations) and one the other way (odd ones).
         # Iteration k (from 0) gathers z_(k+1); the first reflects the injected light, the
         # last z_(K-1) (propagate.glsl REFLECTION).
         def variant(k):
-            defines = {**features, "SOURCE": k % 2, "FIRST": int(k == 0),
-                       "INFLOW": int(k == 0 and inflow is not None),
-                       "REFLECTION": int(reflect and k in (0, iterations - 1)),
-                       "EARLY": int(snapshot is not None and snapshot[0] == k + 1 < iterations)}
+            defines = {
+                **features,
+                "SOURCE": k % 2,
+                "FIRST": int(k == 0),
+                "INFLOW": int(k == 0 and inflow is not None),
+                "REFLECTION": int(reflect and k in (0, iterations - 1)),
+                "EARLY": int(snapshot is not None and snapshot[0] == k + 1 < iterations),
+            }
             if defines["INFLOW"]:
                 defines["MAX_CASCADES"] = MAX_CASCADES
             return self.programs.compute("propagate.glsl", defines)
@@ -107,14 +162,31 @@ class PropagatePass:
         far_start = far_steps - 1 if 0 < far_steps < iterations else None
         steps = [variant(k) for k in range(iterations)]
         for program in set(steps):
-            set_uniforms(program, {**grid_uniforms(grid), "geometry": 0, "geometry_albedo": 1,
-                                   "keep_first": keep[0] if keep else (0, 0, 0),
-                                   "keep_last": keep[1] if keep else (grid.n - 1,) * 3})
+            set_uniforms(
+                program,
+                {
+                    **grid_uniforms(grid),
+                    "geometry": 0,
+                    "geometry_albedo": 1,
+                    "keep_first": keep[0] if keep else (0, 0, 0),
+                    "keep_last": keep[1] if keep else (grid.n - 1,) * 3,
+                },
+            )
         if inflow is not None and steps:
             textures, fars, grids, parent = inflow
-            set_uniforms(steps[0], {**cascade_uniforms(grids), "parent": parent,
-                                    "lpv_r": 2, "lpv_g": 3, "lpv_b": 4,
-                                    "far_r": 5, "far_g": 6, "far_b": 7})
+            set_uniforms(
+                steps[0],
+                {
+                    **cascade_uniforms(grids),
+                    "parent": parent,
+                    "lpv_r": 2,
+                    "lpv_g": 3,
+                    "lpv_b": 4,
+                    "far_r": 5,
+                    "far_g": 6,
+                    "far_b": 7,
+                },
+            )
             textures.use(2)
             fars.use(5)
         if faces is not None:
@@ -139,9 +211,15 @@ class PropagatePass:
         for k, program in enumerate(steps):  # none for 0 iterations
             last = k == iterations - 1
             # Uniforms that change from step to step (set_uniforms skips unchanged ones).
-            set_uniforms(program, {"last_step": int(last),
-                                   "far_mode": 1 if k == far_start else
-                                   (2 if last and far_steps < iterations else 0)})
+            set_uniforms(
+                program,
+                {
+                    "last_step": int(last),
+                    "far_mode": 1
+                    if k == far_start
+                    else (2 if last and far_steps < iterations else 0),
+                },
+            )
             program.run(*groups)
             barrier()
             if snapshot is not None and snapshot[0] == k + 1 < iterations:

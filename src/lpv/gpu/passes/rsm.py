@@ -5,6 +5,7 @@ six RSMs of rsm^2 texels, each texel a VPL of flux albedo * I * dw (rsm.glsl) ta
 injection and the geometry volume as a spot's are. Memory per RSM: rsm^2 x 60 bytes (flux,
 normal, position rgba32f, albedo rgba16f, depth), six of them per point light; the
 cascades share a spot's or point light's RSMs unless they leave out different meshes."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -52,8 +53,10 @@ class RSMPass:
         same meshes to draw (a spot's or point light's in every cascade) is rendered once:
         its entries in the returned list are the same RSM."""
         min_sizes = min_sizes or [0.0] * len(views)
-        keys = [(id(view), tuple(world_size(m) >= size for m in scene.meshes))
-                for view, size in zip(views, min_sizes)]
+        keys = [
+            (id(view), tuple(world_size(m) >= size for m in scene.meshes))
+            for view, size in zip(views, min_sizes)
+        ]
         first: dict = {}  # key -> index of its RSM in self.maps
         for key in keys:
             first.setdefault(key, len(first))
@@ -68,8 +71,13 @@ class RSMPass:
             rsm = self.maps[first[key]]
             rsm.fbo.use()
             rsm.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-            self.program.set({"view_proj": transforms.gl_bytes(view.view_proj),
-                              **view.uniforms, "rsm_size": self.size})
+            self.program.set(
+                {
+                    "view_proj": transforms.gl_bytes(view.view_proj),
+                    **view.uniforms,
+                    "rsm_size": self.size,
+                }
+            )
             buffers.draw(scene, self.program, min_size=min_size)
         return [self.maps[first[key]] for key in keys]
 

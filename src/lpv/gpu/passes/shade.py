@@ -1,5 +1,6 @@
 """Final shading: indirect light looked up in the accumulated volume, plus direct light;
 glossy materials' specular part from a march through the volume (glossy.glsl)."""
+
 from __future__ import annotations
 
 import moderngl
@@ -25,8 +26,15 @@ class ShadePass:
         self.programs = programs
         self.vaos: dict[tuple, moderngl.VertexArray] = {}  # per variant (its defines)
 
-    def run(self, gbuffer, direct: moderngl.Texture, light, grids: list[Grid],
-            damping: bool = True, materials=None):
+    def run(
+        self,
+        gbuffer,
+        direct: moderngl.Texture,
+        light,
+        grids: list[Grid],
+        damping: bool = True,
+        materials=None,
+    ):
         """`light` None: no indirect light (direct only); else a gi.VolumeLight: the light
         of the cascades `grids` (finest first), one layer each, with the propagation's
         cascades their light beyond their first far_from(near_steps) steps (lpv/cascades.py
@@ -53,14 +61,30 @@ class ShadePass:
         key = tuple(sorted(defines.items()))
         if key not in self.vaos:
             self.vaos[key] = self.ctx.vertex_array(program, [])
-        set_uniforms(program, {"g_position": 0, "g_normal": 1, "g_albedo": 2,
-                               "direct_map": 3, "lpv_r": 4, "lpv_g": 5, "lpv_b": 6,
-                               "g_material": 7, "brdf_table": 8,
-                               "early_r": 9, "early_g": 10, "early_b": 11,
-                               "far_r": 12, "far_g": 13, "far_b": 14,
-                               "indirect_scale": 0.0 if light is None else 1.0,
-                               "lookup_offset": 0.0 if light is None else light.lookup_offset,
-                               **grid_uniforms(grids[0]), **cascade_uniforms(grids)})
+        set_uniforms(
+            program,
+            {
+                "g_position": 0,
+                "g_normal": 1,
+                "g_albedo": 2,
+                "direct_map": 3,
+                "lpv_r": 4,
+                "lpv_g": 5,
+                "lpv_b": 6,
+                "g_material": 7,
+                "brdf_table": 8,
+                "early_r": 9,
+                "early_g": 10,
+                "early_b": 11,
+                "far_r": 12,
+                "far_g": 13,
+                "far_b": 14,
+                "indirect_scale": 0.0 if light is None else 1.0,
+                "lookup_offset": 0.0 if light is None else light.lookup_offset,
+                **grid_uniforms(grids[0]),
+                **cascade_uniforms(grids),
+            },
+        )
         if materials is not None:
             set_uniforms(program, {"eye": materials[1]})
         self.vaos[key].render(moderngl.TRIANGLES, vertices=3)

@@ -11,6 +11,7 @@ which runs every case of a divergent switch). Memory: 6 x shadow_map^2 x 4 bytes
 A sun with shadow cascades (gpu/lights.py cascade_views) is drawn the same way, cascade c
 into tile (c mod cols, c div cols) of one atlas of cascade_tiles(K): K x shadow_map^2 x 4
 bytes per sun (16 MiB for 4 cascades of 1024^2)."""
+
 from __future__ import annotations
 
 import moderngl
@@ -29,9 +30,11 @@ def cascade_tiles(count: int, size: int, max_side: int) -> tuple[int, int]:
     across = max(1, min(count, max_side // size))
     up = -(-count // across)
     if up * size > max_side:
-        raise InputError(f"{count} shadow cascades of {size}^2 do not fit this OpenGL's "
-                         f"largest texture ({max_side}^2): use a smaller --shadow-map or "
-                         f"fewer --shadow-cascades")
+        raise InputError(
+            f"{count} shadow cascades of {size}^2 do not fit this OpenGL's "
+            f"largest texture ({max_side}^2): use a smaller --shadow-map or "
+            f"fewer --shadow-cascades"
+        )
     return across, up
 
 
@@ -101,7 +104,7 @@ class ShadowPass:
     @property
     def nbytes(self) -> int:
         """GPU memory of the maps made so far: 4 bytes a texel (24-bit depth, padded)."""
-        return sum(4 * self.size ** 2 * t[0] * t[1] for t in self.tiles)
+        return sum(4 * self.size**2 * t[0] * t[1] for t in self.tiles)
 
     def release(self):
         for obj in self._fbos + self.maps:

@@ -1,4 +1,5 @@
 """Linear HDR colour -> 8-bit sRGB for display and PNG files."""
+
 from __future__ import annotations
 
 import moderngl
