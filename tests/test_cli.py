@@ -114,8 +114,27 @@ def test_render_refuses_a_directory_as_output(tmp_path):
     assert r.returncode == 2 and "directory" in r.stderr
 
 
-def test_small_rsm_renders_with_every_gi_mode(tmp_path):
-    for gi in ("lpv", "rsm-gather", "none"):
+def test_small_rsm_renders_and_benches_with_every_gi_mode(tmp_path):
+    from lpv.settings import GI_MODES
+
+    for gi in GI_MODES:
+        r = run(
+            "bench",
+            "--size",
+            "16x16",
+            "--rsm",
+            "16",
+            "--grid",
+            "8",
+            "--frames",
+            "1",
+            "--gi",
+            gi,
+            "--json",
+            str(tmp_path / f"{gi}.json"),
+        )
+        assert r.returncode == 0, (gi, r.stderr)
+        assert json.loads((tmp_path / f"{gi}.json").read_text())["median_ms"]["frame"] > 0
         r = run(
             "render",
             "--size",

@@ -122,6 +122,8 @@ def test_gl_objects_stay_flat_over_frames_with_settings_changes(ctx):
         {"gi": "none"},
         {"occlusion": False},
         {"gi": "rsm-gather"},
+        {"gi": "gathered"},
+        {"gi": "gathered", "cascades": 0},
         {"bounces": 2},
         {"cascades": 0},
         {"shadow_map": 32},

@@ -176,7 +176,8 @@ class Renderer:
                     for k, b in self._sized["geometry"][1][0].nbytes.items()
                 }
             )
-            out["face_blocking"] = self._sized["faces"][1].buffer.size
+            if "faces" in self._sized:  # the propagation's (the gathered volume has none)
+                out["face_blocking"] = self._sized["faces"][1].buffer.size
         return out
 
     def _cascade_rsm_views(self, scene: Scene, lo, hi, grids: list[Grid], own: list):
