@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lpv import cli
+from lpv import cli, exr
 from lpv.errors import InputError
 from lpv.sweep import load_spec
 from lpv.sweep.jobs import job_key
@@ -231,6 +231,7 @@ def test_sweep_writes_jobs_summary_and_resumes(tmp_path, ray_runtime):
         color = np.load(folder / "color.npy")
         assert color.shape == (32, 32, 3) and color.dtype == np.float32 and color.max() > 0
         assert (folder / "image.png").stat().st_size > 0
+        np.testing.assert_array_equal(exr.read(folder / "aovs.exr")["color"], color)
         report = json.loads((folder / "compare.json").read_text())
         assert report["reference_settings"]["spp"] == 4
         assert record["scores"] == report["scores"][report["method"]] == report["scores"]["lpv"]

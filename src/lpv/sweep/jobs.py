@@ -18,7 +18,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from .. import __version__, output
+from .. import __version__, exr, output
+from ..aov_files import EXR_NAME
 from ..compare.mitsuba import _cache_key
 from ..errors import InputError
 from .spec import DEFAULT, Job
@@ -181,6 +182,7 @@ def run_job(renderer, job: Job, key: str, out: Path, scenes: dict | None = None)
     staging = Path(tempfile.mkdtemp(prefix=f".{key}-", dir=jobs))
     try:
         output.save_aovs(staging, frame.aovs)
+        exr.write_layers(staging / EXR_NAME, frame.aovs)  # the same AOVs, for image tools
         output.save_png(staging / "image.png", frame.image)
         if report is not None:
             _write_json(staging / "compare.json", report)
