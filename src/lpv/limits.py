@@ -34,13 +34,20 @@ def driver_limits(ctx) -> dict:
     }
 
 
+def _has_volumes(settings) -> bool:
+    """Whether settings.gi's method fills SH volumes (lpv.gi)."""
+    from .gi import METHODS
+
+    return METHODS[settings.gi].volume
+
+
 def frame_bytes(settings, views: int = 1, cascades: int = 4) -> int:
     """An estimate of the GPU memory a frame of `settings` needs [bytes]: the frame-sized
     targets, one RSM and shadow map per light view (and RSMs per cascade), the volumes."""
     s = settings
     total = _PER_PIXEL * s.width * s.height
     total += views * (_PER_SHADOW_TEXEL * s.shadow_map**2 + cascades * _PER_RSM_TEXEL * s.rsm**2)
-    if s.gi == "lpv":
+    if _has_volumes(s):  # the propagation's; the gathered volume needs less
         n = s.grid
         total += 48 * n**3 * 6 + 3 * 16 * n**3 * cascades * 3 + 40 * (n + 1) ** 3 * cascades
     return int(total)
@@ -62,7 +69,7 @@ def check_settings(ctx, settings, views: int = 1, cascades: int = 4) -> None:
                 f"{name} {value} is larger than this OpenGL's largest texture "
                 f"({side}, GL_MAX_TEXTURE_SIZE)"
             )
-    if s.gi == "lpv" and s.grid * max(cascades, 1) > lim["texture3d"]:
+    if _has_volumes(s) and s.grid * max(cascades, 1) > lim["texture3d"]:
         raise InputError(
             f"grid {s.grid} with {cascades} cascades needs 3D textures "
             f"{s.grid * cascades} deep, this OpenGL allows {lim['texture3d']} "
