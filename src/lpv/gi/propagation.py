@@ -118,10 +118,9 @@ class PropagationVolumes:
         self.fars = VolumeTextures(ctx, n, layers) if layers > 1 else None
         self.reflected_volume = None  # made on first use (bounces > 1)
 
-    @property
-    def nbytes(self) -> int:
-        return sum(
-            v.nbytes
+    def _made(self) -> list:
+        return [
+            v
             for v in (
                 self.a,
                 self.b,
@@ -132,7 +131,11 @@ class PropagationVolumes:
                 self.reflected_volume,
             )
             if v is not None
-        )
+        ]
+
+    @property
+    def nbytes(self) -> int:
+        return sum(v.nbytes for v in self._made())
 
     def reflected(self, ctx) -> LightVolume:
         """The next bounce's light, summed as a bounce propagates (bounces > 1)."""
@@ -141,14 +144,5 @@ class PropagationVolumes:
         return self.reflected_volume
 
     def release(self):
-        for v in (
-            self.a,
-            self.b,
-            self.acc,
-            self.textures,
-            self.far,
-            self.fars,
-            self.reflected_volume,
-        ):
-            if v is not None:
-                v.release()
+        for v in self._made():
+            v.release()
