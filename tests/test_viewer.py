@@ -232,6 +232,7 @@ def test_toggling_settings_and_resizing_does_not_grow_gpu_memory(viewer):
         {"occlusion": False},
         {"rsm": 32},
         {"gi": "rsm-gather"},
+        {"gi": "gathered"},
         {"grid": 24},
         {"gi": "lpv", "occlusion": True, "bounces": 2},
     ]
