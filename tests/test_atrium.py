@@ -70,7 +70,7 @@ def test_snapped_cascades_are_steadier_than_unsnapped_ones(ctx, atrium):
     default geometry volume: RSM and camera surfels. Before camera surfels were splatted
     trilinearly the snapped path flickered more than the unsnapped one (0.135 vs 0.036 at
     320x180): each surfel jumped between cells as the camera moved."""
-    settings = lpv.Settings(width=160, height=90, iterations=16)
+    settings = lpv.Settings(width=160, height=90, iterations=16, gi="lpv")
     path, direction = camera_path(atrium, settings, 8, 0.1, atrium.cameras["courtyard"])
     assert direction == "sideways"
     r = lpv.Renderer(settings, ctx=ctx)

@@ -37,6 +37,8 @@ def test_bench_writes_json(tmp_path):
         "2",
         "--iterations",
         "2",
+        "--gi",
+        "lpv",
         "--json",
         str(report),
     )

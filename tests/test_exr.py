@@ -129,8 +129,9 @@ def test_compare_reads_a_saved_reference(tmp_path):
         str(report),
     )
     assert r.returncode == 0, r.stderr
-    scores = json.loads(report.read_text())["scores"]
-    assert scores["lpv"]["nrmse_total"] == pytest.approx(0.0, abs=1e-6)
+    data = json.loads(report.read_text())
+    scores = data["scores"]
+    assert scores[data["method"]]["nrmse_total"] == pytest.approx(0.0, abs=1e-6)
     assert scores["direct_only"]["nrmse_total"] > 0.05
     r = run("compare", "cornell", "--size", "64x32", "--grid", "8", "--reference", str(aovs))
     assert r.returncode == 2 and "--size" in r.stderr and r.stderr.count("\n") == 1

@@ -234,7 +234,7 @@ def test_gpu_glossy_term_matches_reference_on_random_volumes(ctx, cascades):
     cascades, random light beyond their first far_from(near_steps) steps): the shading
     pass's glossy AOV equals the numpy march (reference.glossy_radiance) times the lobe's
     directional albedo from the table, at every glossy pixel."""
-    settings = lpv.Settings(width=64, height=64, grid=16, cascades=cascades)
+    settings = lpv.Settings(width=64, height=64, grid=16, cascades=cascades, gi="lpv")
     renderer = lpv.Renderer(settings, ctx=ctx)
     scene = lpv.load_scene("glossy")
     camera = Camera(position=(0.8, 1.0, 1.2), target=(-1.2, 0.3, -0.6), fov=60.0)  # inside
@@ -402,10 +402,10 @@ def test_glossy_improves_on_diffuse_only_against_mitsuba(ctx):
         lpv.load_scene("glossy"), renderer.settings, spp=64, renderer=renderer, progress=False
     )
     renderer.release()
-    s = report["scores"]
+    s, m = report["scores"], report["method"]  # the default GI method's
     assert report["lpv_settings"]["glossy"] is True
-    assert s["lpv"]["nrmse_total"] < s["lpv_no_glossy"]["nrmse_total"]
-    assert s["lpv"]["nrmse_total"] < GLOSSY_GATE
+    assert s[m]["nrmse_total"] < s[f"{m}_no_glossy"]["nrmse_total"]
+    assert s[m]["nrmse_total"] < GLOSSY_GATE
     json.dumps(report)
 
 
@@ -434,6 +434,7 @@ def test_compare_cli_reports_glossy_on_and_off(tmp_path):
     )
     assert r.returncode == 0, r.stderr
     data = json.loads(out.read_text())
+    m = data["method"]
     assert data["lpv_settings"]["glossy"] is True
-    assert {"lpv", "lpv_no_glossy"} <= set(data["scores"])
-    assert "lpv_no_glossy" in r.stdout
+    assert {m, f"{m}_no_glossy"} <= set(data["scores"])
+    assert f"{m}_no_glossy" in r.stdout

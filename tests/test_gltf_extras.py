@@ -102,7 +102,9 @@ def test_spot_lights_the_floor_where_it_stands_seen_through_the_file_camera(tmp_
     )
     scene = lpv.load_scene(path)
     width, height = 96, 64
-    frame = Renderer(Settings(width=width, height=height, grid=16), ctx=ctx).render(scene)
+    # The propagation, whose light reaches the whole floor: the picture is metered on it.
+    settings = Settings(width=width, height=height, grid=16, gi="lpv")
+    frame = Renderer(settings, ctx=ctx).render(scene)
     lum = uniform_filter(frame.aovs["color"].mean(axis=2), 5)
     row, col = np.unravel_index(np.argmax(lum), lum.shape)
     expected = project(scene.camera, (x, 0.0, z), width, height)

@@ -12,7 +12,7 @@ from lpv.scene.builtin import _Builder
 
 def _region_indirect(renderer, scene, **changes):
     base = renderer.settings
-    renderer.settings = replace(base, **changes)
+    renderer.settings = replace(base, **{"gi": "lpv", **changes})  # the propagation's
     try:
         f = renderer.render(scene, aovs=("indirect", "position"), image=False)
     finally:
@@ -89,7 +89,8 @@ def test_damping_attenuates_light_from_behind(ctx):
     out = {}
     for damping in (False, True):
         r = lpv.Renderer(
-            lpv.Settings(width=64, height=64, occlusion=False, damping=damping), ctx=ctx
+            lpv.Settings(width=64, height=64, occlusion=False, damping=damping, gi="lpv"),
+            ctx=ctx,
         )
         f = r.render(scene, aovs=("indirect",), image=False)
         out[damping] = f.aovs["indirect"][24:40, 24:40].mean()
@@ -125,7 +126,7 @@ def test_each_bounce_adds_light(renderer):
     images = {}
     for damping in (True, False):
         for bounces in (1, 2, 3):
-            renderer.settings = replace(base, bounces=bounces, damping=damping)
+            renderer.settings = replace(base, bounces=bounces, damping=damping, gi="lpv")
             images[damping, bounces] = renderer.render(scene, aovs=("indirect",), image=False).aovs[
                 "indirect"
             ]

@@ -175,7 +175,9 @@ def test_render_lamps_shows_their_indirect_light(tmp_path):
 def test_every_cascade_injects_the_lamps_into_its_own_grid(ctx):
     scene = lpv.load_scene("lamps")
     renderer = lpv.Renderer(
-        lpv.Settings(width=32, height=32, grid=8, iterations=1, cascades=3, lamp_bounce=False),
+        lpv.Settings(
+            width=32, height=32, grid=8, iterations=1, cascades=3, lamp_bounce=False, gi="lpv"
+        ),
         ctx=ctx,
     )
     seen = []
@@ -195,7 +197,14 @@ def test_lamp_bounce_injects_the_flux_the_visible_surfaces_reflect(ctx):
     scene = _plane_with_lamps(200, 3)
     renderer = lpv.Renderer(
         lpv.Settings(
-            width=32, height=32, grid=8, cascades=0, iterations=0, occlusion=False, lamp_bounce=True
+            width=32,
+            height=32,
+            grid=8,
+            cascades=0,
+            iterations=0,
+            occlusion=False,
+            lamp_bounce=True,
+            gi="lpv",
         ),
         ctx=ctx,
     )

@@ -124,7 +124,7 @@ def test_gl_objects_stay_flat_over_frames_with_settings_changes(ctx):
         {"gi": "rsm-gather"},
         {"gi": "gathered"},
         {"gi": "gathered", "cascades": 0},
-        {"bounces": 2},
+        {"bounces": 2, "gi": "lpv"},
         {"cascades": 0},
         {"shadow_map": 32},
     ]

@@ -234,7 +234,7 @@ def test_sweep_writes_jobs_summary_and_resumes(tmp_path, ray_runtime):
         np.testing.assert_array_equal(exr.read(folder / "aovs.exr")["color"], color)
         report = json.loads((folder / "compare.json").read_text())
         assert report["reference_settings"]["spp"] == 4
-        assert record["scores"] == report["scores"][report["method"]] == report["scores"]["lpv"]
+        assert record["scores"] == report["scores"][report["method"]]
     # The references went to the sweep's own cache, two halves per view (2 scenes), not per
     # job.
     assert len(list((out / "cache" / "reference").iterdir())) == 4
@@ -341,6 +341,7 @@ def test_interrupt_kills_the_running_jobs_and_keeps_the_finished(
 
 @pytest.mark.slow
 def test_ctrl_c_keeps_finished_jobs_and_the_next_run_goes_on(tmp_path):
+    JOBS = 40
     pytest.importorskip("ray")
     spec = _spec(
         tmp_path,
@@ -351,7 +352,8 @@ scenes = ["cornell"]
 rsm = 32
 shadow_map = 64
 [grid]
-grid = [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]
+grid = [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43]
 """,
     )
     out = tmp_path / "out"
@@ -375,14 +377,14 @@ grid = [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]
     assert proc.returncode == 130, err
     assert "interrupted" in err
     done = [d for d in (out / "jobs").iterdir() if not d.name.startswith(".")]
-    assert 1 <= len(done) < 12
+    assert 1 <= len(done) < JOBS  # 40 jobs: on an idle machine 12 had all ended by then
     assert all((d / "result.json").is_file() for d in done)  # nothing half-written looks done
     rows = _read_csv(out / "summary.csv")
     assert sum(r["status"] == "done" for r in rows) == len(done)
-    assert sum(r["status"] == "not run" for r in rows) == 12 - len(done)
+    assert sum(r["status"] == "not run" for r in rows) == JOBS - len(done)
     finish = subprocess.run(command, check=False, capture_output=True, text=True, timeout=300)
     assert finish.returncode == 0, finish.stderr
-    assert f"{12 - len(done)} run, {len(done)} already done" in finish.stdout
+    assert f"{JOBS - len(done)} run, {len(done)} already done" in finish.stdout
 
 
 def test_progress_status_leaves_no_tail_of_a_longer_one(capsys):

@@ -181,7 +181,8 @@ def test_resizing_reallocates_the_screen_sized_buffers(viewer):
 def test_panel_edits_reach_the_renderer(ctx):
     renderer = Renderer(Settings(**SMALL), ctx=ctx)
     scene = load_scene("cornell")
-    assert apply_edits(renderer, {"grid": 8, "iterations": 3, "damping": False}) is None
+    edits = {"grid": 8, "iterations": 3, "damping": False, "gi": "lpv"}  # the propagation
+    assert apply_edits(renderer, edits) is None
     frame = renderer.render(scene, aovs=(), image=False)
     assert (frame.settings.grid, frame.settings.steps, frame.settings.damping) == (8, 3, False)
     assert frame.grids[0].n == 8 and renderer.memory_bytes()["light_volume"] == 48 * 8**3

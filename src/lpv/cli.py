@@ -411,9 +411,9 @@ def _common(p, size_default="640x360"):
     p.add_argument("--exposure", type=float, default=None, help="tone-mapping exposure")
     p.add_argument(
         "--gi",
-        default="lpv",
-        help="indirect light: lpv (default, propagated), "
-        "gathered (cells gather from the VPLs), "
+        default="gathered",
+        help="indirect light: gathered (default: cells gather from the VPLs), "
+        "lpv (propagated cell to cell), "
         "rsm-gather (per pixel, slow), none",
     )
     p.add_argument(

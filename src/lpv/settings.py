@@ -47,7 +47,7 @@ class Settings:
     # gathers from a tree of VPL clusters), "rsm-gather" (every pixel gathers from
     # gather_vpls^2 VPLs per light, at most rsm^2, without visibility: slow, a yardstick)
     # or "none".
-    gi: str = "lpv"
+    gi: str = "gathered"
     # The propagation's kernel: "beam" (each face's flux goes on along its direction) or
     # "paper" (re-emitted as a cosine lobe about the face's normal, as the I3D paper has it).
     kernel: str = "beam"

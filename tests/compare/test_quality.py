@@ -268,7 +268,9 @@ def test_second_bounce_brings_the_image_closer_to_two_bounce_light(ctx, gate_var
     pair = reference_halves(
         scene, scene.camera, GATE_SIZE, GATE_SIZE, GATE_SPP, bounces=2, progress=False
     )
-    scores = _color_scores(ctx, scene, None, pair, {1: {"bounces": 1}, 2: {"bounces": 2}})
+    scores = _color_scores(
+        ctx, scene, None, pair, {1: {"bounces": 1, "gi": "lpv"}, 2: {"bounces": 2, "gi": "lpv"}}
+    )
     assert scores[2] < scores[1], scores
 
 
@@ -309,12 +311,16 @@ def test_damping_reduces_the_error_in_leak(ctx, gate_variant):
     camera = scene.cameras["dark_room"]
     pair = reference_halves(scene, camera, GATE_SIZE, GATE_SIZE, GATE_SPP, progress=False)
     scores = _color_scores(
-        ctx, scene, camera, pair, {False: {"damping": False}, True: {"damping": True}}
+        ctx,
+        scene,
+        camera,
+        pair,
+        {False: {"damping": False, "gi": "lpv"}, True: {"damping": True, "gi": "lpv"}},
     )
     wall = {}
     for damping in (False, True):
         renderer = lpv.Renderer(
-            lpv.Settings(width=GATE_SIZE, height=GATE_SIZE, damping=damping), ctx=ctx
+            lpv.Settings(width=GATE_SIZE, height=GATE_SIZE, damping=damping, gi="lpv"), ctx=ctx
         )
         f = renderer.render(scene, camera=camera, aovs=("indirect", "position"), image=False)
         renderer.release()

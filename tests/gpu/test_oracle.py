@@ -127,7 +127,7 @@ def test_shading_matches_oracle_lookup(renderer):
     import lpv
 
     base = renderer.settings
-    renderer.settings = replace(base, cascades=0)  # one volume
+    renderer.settings = replace(base, cascades=0, gi="lpv")  # one propagated volume
     try:
         frame = renderer.render(lpv.load_scene("cornell"), aovs=("indirect", "albedo", "normal"))
     finally:

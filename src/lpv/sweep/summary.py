@@ -9,9 +9,12 @@ import json
 from pathlib import Path
 
 from .. import output
+from ..settings import Settings
 from .jobs import RESULT, describe
 
 SCORES = ("nrmse_total", "nrmse_indirect", "flip_total")
+
+DEFAULT_GI = Settings().gi  # a spec that sets no gi renders with it
 
 
 def collect(out: Path, keyed) -> list[dict]:
@@ -108,7 +111,7 @@ def _figure(path, records: list[dict]) -> None:
     labels = list(dict.fromkeys(r["label"] for r in records))
     colours = plt.get_cmap("tab10" if len(labels) <= 10 else "tab20")
     colour = {label: colours(i % colours.N) for i, label in enumerate(labels)}
-    methods = list(dict.fromkeys(r["settings"].get("gi", "lpv") for r in records))
+    methods = list(dict.fromkeys(r["settings"].get("gi", DEFAULT_GI) for r in records))
     marker = {m: "osD^v<>p*h"[i % 10] for i, m in enumerate(methods)}
     cols = min(3, len(scenes))
     rows = -(-len(scenes) // cols)
@@ -122,7 +125,7 @@ def _figure(path, records: list[dict]) -> None:
                 r.get("timed_frame_ms", r["frame_ms"]),
                 r["scores"]["nrmse_total"],
                 color=colour[r["label"]],
-                marker=marker[r["settings"].get("gi", "lpv")],
+                marker=marker[r["settings"].get("gi", DEFAULT_GI)],
                 edgecolors="black",
                 linewidths=0.4,
             )

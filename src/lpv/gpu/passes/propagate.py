@@ -21,8 +21,10 @@ class PropagatePass:
         self._scratch: dict[int, tuple[LightVolume, LightVolume]] = {}
 
     def _volumes(self, n: int) -> tuple[LightVolume, LightVolume]:
-        """(the first step's light s, the glossy march's snapshot) for n^3 grids."""
+        """(the first step's light s, the glossy march's snapshot) for n^3 grids; those of
+        another grid size are released (a renderer whose grid changes keeps one pair)."""
         if n not in self._scratch:
+            self.release()
             self._scratch[n] = (LightVolume(self.ctx, n), LightVolume(self.ctx, n))
         return self._scratch[n]
 
