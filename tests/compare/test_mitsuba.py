@@ -128,28 +128,9 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
     ), (name, aov, agree.mean())
 
 
-# NRMSE of our direct AOV against Mitsuba's at 64x64, 16 spp, measured 0.342 (cornell) and
-# 0.241 (sunroom) with llvm_ad_rgb, 0.379 and 0.229 with scalar_rgb (other random samples):
-# almost all of it from edges and shadow boundaries, which Mitsuba antialiases (the top 5%
-# of pixels carry 98% of the squared error). The mean radiance agrees much closer:
-# measured -0.8% and -0.1% (scalar_rgb -0.6%, -0.3%). leak: NRMSE 1.184, mean +1.9% (its
-# direct light is one small sunlit patch: the mean is small and its edges weigh a lot).
-# atrium: NRMSE 2.74, mean -4.2%: its sunlit parts are thin slivers between piers at 64x64.
-# The mean gap is not understood yet: a 4096^2 shadow map makes it -6.8%, so it is not the
-# shadow map's resolution over 40 m; shadow acne at grazing sun on the walls is suspected.
-# With 2 sun shadow cascades and lookups filtered over each pixel's footprint: -2.1%
-# (against 2 x 512 spp: +0.5% at 64x64, +3.0% at 256x256, main -1.4% and +3.5%;
-# benchmarks/README.md, "Sun shadows fitted to the view").
-# lamp (a shadowed point light, six cube faces): NRMSE 0.092, mean -0.19% (llvm_ad_rgb);
-# from its dark_room camera, which sees the door's shadow edges, NRMSE 0.32, mean -0.55%.
-# glossy: NRMSE 0.129, mean +0.2%, with its floor's specular highlight through our BRDF
-# and Mitsuba's roughplastic.
-# lamps (544 unshadowed point lights): NRMSE 2.86 (seeds 1, 2 of the reference: 2.29, 2.32):
-# Mitsuba's 16 spp pick one of 544 lamps per sample, so its pixels are mostly noise. Mean
-# -3.9% (seeds 1, 2: -3.3%, +0.3%), the sum of two known biases and noise: the range
-# cut-off loses 9.6% here (lpv/lamps.py; numpy, ranges against unbounded on our G-buffer)
-# and our lamps cast no shadows where Mitsuba's pillars and stalls do (+6.3% with
-# light_cutoff 0).
+# Our direct AOV against Mitsuba's at 64x64, 16 spp: the bounds and what limits each scene
+# (edges, thin sunlit slivers, lamps' noise) are measured in benchmarks/README.md,
+# "Quality gates and the export's agreement".
 def test_direct_light_agrees(builtin):
     name, _, mine, ref = builtin
     assert (

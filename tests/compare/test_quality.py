@@ -59,34 +59,16 @@ def test_report_has_finite_scores_for_every_method(cornell_report):
     json.dumps(report)  # serialisable as it stands
 
 
-# The quality gates: noise-corrected NRMSE (metrics.nrmse_corrected) against the 1-bounce
-# path tracer, 64x64, 2 x 512 spp, default settings (32^3, 32 steps, occlusion and damping
-# on), Mitsuba llvm_ad_rgb. Bounds: the numbers measured 2026-12-16 plus 10% or more,
-# rounded up. Lower them as the methods improve; never raise them.
-#
-# cornell measured: total / indirect / direct
-#   lpv 0.530 / 1.185 / 0.339, rsm_gather 0.235 / 0.310 / 0.339, direct only 0.743,
-#   ambient 0.502; the reference's noise floor 0.052 / 0.123 / 0.015.
-# The direct error is the edges, which the path tracer's pixels antialias (0.104 at
-# --ssaa 4: test_supersampling_halves_cornells_direct_error). History of the LPV's total,
-# uncorrected against 64 spp (noise floor about 0.2 then): 0.574 (LPV; 0.636 with one volume
-# fitted to the scene, propagating wavefronts (each step from the last) and every order of
-# reflection at 2 bounces; 0.689 with each face's light re-emitted as a cosine lobe along
-# its travel direction, 0.730 about the face normals, 0.735 before the first step read the
-# VPLs' lobes, 0.768 with the 2-band blocking potential alone, 1.411 before the geometry
-# volume). Most of the LPV's error: the light stays near where it starts; of the
-# reference's indirect light the floor gets 0.34, the walls 0.38-0.43, the ceiling 0.23.
-# gathered (--gi gathered): 0.210 / 0.245 / 0.339.
+# The quality gates: noise-corrected NRMSE against the 1-bounce path tracer, 64x64,
+# 2 x 512 spp, default settings, Mitsuba llvm_ad_rgb; bounds are the numbers measured
+# 2026-12-16 plus 10% or more (benchmarks/README.md, "Quality gates and the export's
+# agreement", has them and their history). Lower them as the methods improve; never raise.
 CORNELL_GATES = {
     "lpv": {"nrmse_total": 0.59, "nrmse_indirect": 1.31},
     "gathered": {"nrmse_total": 0.24, "nrmse_indirect": 0.27},
     "rsm_gather": {"nrmse_total": 0.26, "nrmse_indirect": 0.35},
     "direct_only": {"nrmse_direct": 0.38},
 }
-# sunroom measured: lpv 0.214 / 1.396 / 0.208, rsm_gather 0.195 / 0.171 / 0.208, direct
-# only 0.222, ambient 0.210; noise floor 0.020 / 0.267 / 0.011. The LPV scores no better
-# than no indirect light; its direct error is the shadow map (0.127 at --ssaa 4).
-# gathered: 0.196 / 0.342 / 0.208.
 SUNROOM_GATES = {
     "lpv": {"nrmse_total": 0.24, "nrmse_indirect": 1.54},
     "gathered": {"nrmse_total": 0.22, "nrmse_indirect": 0.38},
