@@ -11,7 +11,7 @@ from __future__ import annotations
 from common import frame_arguments, image_size, write_report
 
 import lpv
-from lpv.bench import run_bench
+from lpv.tooling.bench import run_bench
 
 
 def main():

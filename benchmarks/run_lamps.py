@@ -17,14 +17,14 @@ import numpy as np
 from common import frame_arguments, image_size, write_report
 
 import lpv
-from lpv import lamps as lamp_lights
+from lpv import lamp_set as lamp_lights
 from lpv.gpu.lamp_buffer import LampBuffer
 from lpv.gpu.passes.inject import InjectPass, fixed_point_scale
 from lpv.gpu.passes.point_lights import PointLightPass, max_coefficient_sum
 from lpv.grid import Grid
-from lpv.lamps import LampSet
+from lpv.lamp_set import LampSet
 from lpv.reference.point_lights import direct_radiance
-from lpv.scene.lamps import lamps
+from lpv.scene.lamps_scene import lamps
 
 
 def injection_only(renderer, counts, frames):

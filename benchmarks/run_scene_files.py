@@ -25,9 +25,9 @@ from common import write_report
 from PIL import Image
 
 import lpv
-from lpv.bench import run_bench
 from lpv.gpu.context import renderer_name
 from lpv.scene.model import Scene
+from lpv.tooling.bench import run_bench
 
 
 def sheet(triangles: int) -> tuple[trimesh.Trimesh, np.ndarray]:

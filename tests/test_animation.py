@@ -11,9 +11,9 @@ import pytest
 
 import lpv
 from lpv import transforms
-from lpv.progress import Progress
 from lpv.reference import world_vertices
 from lpv.scene.model import Material, Mesh
+from lpv.tooling.progress import Progress
 
 SMALL = dict(width=64, height=64, grid=16, rsm=64, shadow_map=512)
 LPV = [sys.executable, "-m", "lpv"]

@@ -8,7 +8,7 @@ import pytest
 
 import lpv
 from lpv import reference
-from lpv.stability import camera_path, flicker
+from lpv.tooling.stability import camera_path, flicker
 
 
 @pytest.fixture(scope="module")

@@ -155,7 +155,7 @@ def test_small_rsm_renders_and_benches_with_every_gi_mode(tmp_path):
 
 def test_settings_record_gives_nested_steps_only_where_cascades_nest():
     from lpv import Settings
-    from lpv.bench import settings_record
+    from lpv.tooling.bench import settings_record
 
     settings = Settings()
     assert settings_record(settings, 3)["nested_iterations"] == 12

@@ -8,7 +8,7 @@ import pytest
 import trimesh
 
 import lpv
-from lpv import lamps
+from lpv import lamp_set as lamps
 from lpv.reference.point_lights import direct_radiance
 from lpv.scene.builtin import _Builder
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import lpv
-from lpv import lamps
+from lpv import lamp_set as lamps
 from lpv.reference.point_lights import direct_radiance
 from lpv.scene.builtin import _Builder
 

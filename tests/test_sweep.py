@@ -388,7 +388,7 @@ grid = [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23
 
 
 def test_progress_status_leaves_no_tail_of_a_longer_one(capsys):
-    from lpv.progress import Progress
+    from lpv.tooling.progress import Progress
 
     bar = Progress(4, True, "sweep")
     bar.start -= 2.0

@@ -153,7 +153,7 @@ def _steps_text(settings, cascades: int) -> str:
 def _render_animation(args) -> None:
     from .renderer import Renderer
     from .sequence import render_sequence
-    from .video import check_target
+    from .tooling.video import check_target
 
     if args.frames is None or not args.animate:
         raise InputError("an animation needs both --frames N and --animate")
@@ -173,14 +173,14 @@ def _render_animation(args) -> None:
 
 
 def _bench(args) -> None:
-    from .bench import run_bench
+    from .tooling.bench import run_bench
 
     if args.frames < 1:
         raise InputError(f"--frames must be at least 1, got {args.frames}")
     settings = _settings(args)
     scene = _load_view(args)
     if args.stability:
-        from .stability import run_stability
+        from .tooling.stability import run_stability
 
         report = run_stability(scene, settings, frames=max(args.frames, 2))
         print(
@@ -576,7 +576,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--stability",
         action="store_true",
         help="frame-to-frame change of the indirect light on a sub-cell camera "
-        "path, snapped vs unsnapped cascades (lpv.stability)",
+        "path, snapped vs unsnapped cascades (lpv.tooling.stability)",
     )
     b.set_defaults(run=_bench)
     ref = sub.add_parser("reference", help="path-trace the scene with Mitsuba 3 (same AOVs)")

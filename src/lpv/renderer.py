@@ -11,7 +11,7 @@ import moderngl
 import numpy as np
 
 from . import exposure as auto_exposure
-from . import lamps as lamp_lights
+from . import lamp_set as lamp_lights
 from . import limits, supersample, transforms
 from .errors import InputError
 from .gi import METHODS, FrameInputs

@@ -10,16 +10,16 @@ import numpy as np
 
 from . import output
 from .errors import InputError
-from .progress import Progress
 from .renderer import AOVS
-from .video import check_target, write_sequence
+from .tooling.progress import Progress
+from .tooling.video import check_target, write_sequence
 
 
 def render_sequence(
     renderer, scene, frames: int, fps: float, out, aovs_dir=None, progress: bool = True
 ) -> dict:
     """Render `frames` frames of `scene`'s animation with `renderer` into `out` (.mp4, .gif
-    or a numbered-PNG pattern, lpv.video); with `aovs_dir`, frame i's AOVs also go to
+    or a numbered-PNG pattern, lpv.tooling.video); with `aovs_dir`, frame i's AOVs also go to
     aovs_dir/0000.../color.npy etc. (lpv.output.save_aovs). A bar on stderr shows progress.
 
     Returns {"frames": n, "frame_ms": per-frame times, "median_ms", "uploads": the

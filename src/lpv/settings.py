@@ -63,7 +63,7 @@ class Settings:
     # are in, at B times the propagation's cost.
     bounces: int = 1
     # The geometry volume also from the camera's G-buffer surfels (the paper's way: geometry
-    # the light does not see is known too). Off: from the RSMs alone (lpv/stability.py
+    # the light does not see is known too). Off: from the RSMs alone (lpv/tooling/stability.py
     # measures the flicker of both; splatted, the camera's add little).
     camera_surfels: bool = True
     # Cascades: nested camera-centred volumes, finest first, each half the extent of the
@@ -82,10 +82,10 @@ class Settings:
     # specular highlight: that is the material, not the feature).
     glossy: bool = True
     # The most unshadowed point lights (PointLight(shadows=False)) a frame uses, the
-    # brightest first (lpv/lamps.py); the rest are left out of injection and direct light.
+    # brightest first (lpv/lamp_set.py); the rest are left out of injection and direct light.
     max_lights: int = 4096
     # Their direct light stops where it would add less than this to the displayed (linear,
-    # exposed) value of a white surface: the range the tiled pass culls by (lpv/lamps.py).
+    # exposed) value of a white surface: the range the tiled pass culls by (lpv/lamp_set.py).
     # 0: no cut-off, the unbounded 1/d^2 of a path tracer (every lamp in every tile).
     # 1e-3 is a third of an 8-bit sRGB step at the dark end (1 / 255 / 12.92 = 3.0e-3).
     light_cutoff: float = 1e-3

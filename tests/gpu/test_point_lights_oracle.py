@@ -14,7 +14,7 @@ from lpv.gpu.passes.tiled_direct import TiledDirectPass
 from lpv.gpu.programs import Programs
 from lpv.gpu.volume import LightVolume
 from lpv.grid import Grid
-from lpv.lamps import LampSet
+from lpv.lamp_set import LampSet
 from lpv.reference.point_lights import direct_radiance, inject_point_lights
 
 

@@ -30,9 +30,9 @@ import numpy as np
 
 from .. import brdf, transforms
 from ..errors import InputError
-from ..progress import Progress
 from ..reference.placement import world_vertices
 from ..scene.model import Camera, DirectionalLight, Material, Mesh, PointLight, Scene, SpotLight
+from ..tooling.progress import Progress
 
 PREFERRED_VARIANT = "llvm_ad_rgb"
 FALLBACK_VARIANT = "scalar_rgb"

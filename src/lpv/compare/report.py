@@ -14,10 +14,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..bench import settings_record
 from ..renderer import Renderer
 from ..scene.model import Scene
 from ..settings import GI_MODES, Settings
+from ..tooling.bench import settings_record
 from . import metrics
 
 PARTS = ("total", "indirect", "direct")

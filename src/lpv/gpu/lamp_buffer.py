@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import moderngl
 
-from ..lamps import LampSet
+from ..lamp_set import LampSet
 
 LAMP_BYTES = 48
 BINDING = 3  # the storage-buffer binding point lamp.glsl reads from

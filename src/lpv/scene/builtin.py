@@ -323,21 +323,21 @@ def lamp() -> Scene:
 
 def atrium() -> Scene:
     """An open courtyard 40 x 16 x 25 m, two storeys of arcades, textured, with banners."""
-    from .atrium import atrium as build  # a module of its own: it is the largest scene
+    from .atrium_scene import atrium as build  # a module of its own: it is the largest scene
 
     return build()
 
 
 def glossy() -> Scene:
-    """A glossy floor next to a red wall (scene/glossy.py)."""
-    from .glossy import glossy as build
+    """A glossy floor next to a red wall (scene/glossy_scene.py)."""
+    from .glossy_scene import glossy as build
 
     return build()
 
 
 def lamps() -> Scene:
     """A market hall at night lit by 544 small coloured unshadowed point lights."""
-    from .lamps import lamps as build
+    from .lamps_scene import lamps as build
 
     return build()
 

@@ -55,7 +55,7 @@ class Material:
     glTF's alphaMode MASK). None: the material is opaque everywhere.
     `emission` is the radiance [W/(m^2 sr), linear RGB] the surface emits from its front
     side (glTF's emissiveFactor, in these units): the renderer shows it and lights the scene
-    with it as unshadowed point lights (lpv/lamps.py); Mitsuba gets an `area` emitter.
+    with it as unshadowed point lights (lpv/lamp_set.py); Mitsuba gets an `area` emitter.
     """
 
     name: str = "material"

@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
-from ..progress import Progress
+from ..tooling.progress import Progress
 from . import jobs as J
 from .spec import load_spec
 from .summary import collect, write_summary

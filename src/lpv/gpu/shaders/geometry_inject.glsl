@@ -3,7 +3,7 @@
 // covers, to the 8 geometry-volume cells around it with trilinear weights. Adding it all
 // to the one cell it lies in made the volume jump whenever a surfel crossed a cell border:
 // camera surfels slide over the surfaces as the camera moves, and a fixed (snapped) grid
-// then flickered (lpv/stability.py); splatted, a surfel's share moves with it smoothly.
+// then flickered (lpv/tooling/stability.py); splatted, a surfel's share moves with it smoothly.
 // Each surfel also adds its coverage's share along each axis, c n_k^2, from which
 // propagation evaluates the blocking potential in any direction (geometry_volume.glsl;
 // two-sided, as our surfaces are). Geometry cells are centred on the light volume's

@@ -1,8 +1,8 @@
-// Unshadowed lamps (lpv/gpu/lamp_buffer.py, lpv/lamps.py): position [m] and culling range
+// Unshadowed lamps (lpv/gpu/lamp_buffer.py, lpv/lamp_set.py): position [m] and culling range
 // [m]; radiant intensity [W/sr]; axis: zero for an isotropic point light (I in every
 // direction), else the unit normal of an emissive triangle, whose intensity in direction w
 // is I max(0, axis.w) (Lambertian); axis.w: soft [m^2], added to d^2 in the falloff (the
-// disc of a triangle's area, lpv/lamps.py; 0 for a point light).
+// disc of a triangle's area, lpv/lamp_set.py; 0 for a point light).
 struct Lamp {
     vec4 position_range;
     vec4 intensity;  // rgb; w unused

@@ -1,6 +1,6 @@
 // Direct light of the unshadowed point lights, tiled: a work group shades a 16 x 16 pixel
 // tile. It first bounds the tile's surface points by a world-space box, then takes the
-// lamps 256 at a time: each invocation tests one lamp's sphere (its range, lpv/lamps.py)
+// lamps 256 at a time: each invocation tests one lamp's sphere (its range, lpv/lamp_set.py)
 // against the box and appends the lamps that reach it to a shared list, which every pixel
 // of the tile then sums. A lamp counts at a point only within its range, the same test the
 // numpy reference makes, so the tiling changes the cost and not the result:

@@ -14,10 +14,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from . import cascades, transforms
-from .renderer import Renderer
-from .scene.model import Camera, Scene
-from .settings import Settings
+from .. import cascades, transforms
+from ..renderer import Renderer
+from ..scene.model import Camera, Scene
+from ..settings import Settings
 
 
 def _moves(scene: Scene, settings: Settings, path: list[Camera]) -> float:

@@ -5,10 +5,10 @@ from __future__ import annotations
 import platform
 import statistics
 
-from .cascades import nested_steps
-from .renderer import Renderer
-from .scene.model import Scene
-from .settings import Settings
+from ..cascades import nested_steps
+from ..renderer import Renderer
+from ..scene.model import Scene
+from ..settings import Settings
 
 
 def settings_record(settings: Settings, cascades: int) -> dict:

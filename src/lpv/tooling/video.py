@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import output
-from .errors import InputError
+from .. import output
+from ..errors import InputError
 
 
 def check_target(path) -> str:
