@@ -229,7 +229,7 @@ class Renderer:
         lamps = lamp_lights.select(
             lamps,
             s.max_lights,
-            self._set_exposure(scene) or self._metered,
+            s.exposure_for(scene) or self._metered,
             s.light_cutoff,
             extra=lamp_lights.emissive(scene),
         )
@@ -317,7 +317,7 @@ class Renderer:
         )
         light = self._light = method.indirect(inputs, glossy=table is not None and s.glossy)
         final = self._final = method.shade(inputs, light, table, camera.position)
-        exposure = self._set_exposure(scene)
+        exposure = s.exposure_for(scene)
         if exposure is None:  # automatic (lpv/exposure.py): metered on the GPU
             with timer("exposure"):
                 exposure = self._meter(final.color)
@@ -353,7 +353,7 @@ class Renderer:
             "rsm_maps": len({id(m) for m in rsms}),
             "point_lights": len(lamps),
             "exposure": exposure,
-            "exposure_auto": self._set_exposure(scene) is None,
+            "exposure_auto": s.exposure_for(scene) is None,
         }
         return Frame(picture, out, timings, grids, s, info)
 
@@ -363,10 +363,6 @@ class Renderer:
         if name not in self._methods:
             self._methods[name] = METHODS[name](self)
         return self._methods[name]
-
-    def _set_exposure(self, scene: Scene) -> float | None:
-        """--exposure, else the scene's; None: automatic."""
-        return self.settings.exposure if self.settings.exposure is not None else scene.exposure
 
     def _meter(self, color) -> float:
         """Automatic exposure of this frame's linear colour; kept for the next frame's lamp

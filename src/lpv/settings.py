@@ -221,3 +221,8 @@ class Settings:
     @property
     def size(self) -> tuple[int, int]:
         return self.width, self.height
+
+    def exposure_for(self, scene) -> float | None:
+        """The exposure this frame uses: --exposure, else the scene's own; None: automatic
+        (metered from the frame, lpv/exposure.py)."""
+        return self.exposure if self.exposure is not None else scene.exposure
