@@ -190,6 +190,11 @@ def _bench(args) -> None:
         )
         for key in ("snapped", "unsnapped", "snapped_rsm_surfels", "unsnapped_rsm_surfels"):
             print(f"  {key:<22} {report[key]:.4f}")
+        matched = report["world_matched"]
+        print(
+            f"  at the same surface points, moving {matched['step_m'] * 100:g} cm a frame: "
+            f"{matched['change']:.4f} ({matched['matched']:.0%} of the pixels matched)"
+        )
         if args.json:
             _write_json(args.json, report)
         return
