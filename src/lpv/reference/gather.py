@@ -188,14 +188,22 @@ def gather(grid: Grid, maps: list[list[dict]], occluders=None) -> np.ndarray:
     """The volume (n, n, n, 3, 4) [W/sr] that every cell centre of `grid` gathers from the
     records of `maps` (build_levels of each); with `occluders` (transmittance()'s) each
     top record's light, and its descendants', through the geometry volumes."""
-    n, h = grid.n, grid.cell_size
-    idx = np.stack(np.meshgrid(*(np.arange(n),) * 3, indexing="ij"), -1).reshape(-1, 3)
-    points = np.asarray(grid.origin) + (idx + 0.5) * h
-    volume = np.zeros((len(points), 3, 4))
+    n = grid.n
+    cells = np.stack(np.meshgrid(*(np.arange(n),) * 3, indexing="ij"), -1).reshape(-1, 3)
+    return gather_cells(grid, cells, maps, occluders).reshape((n, n, n, 3, 4))
+
+
+def gather_cells(grid: Grid, cells, maps, occluders=None, basis=sh.basis) -> np.ndarray:
+    """gather() for the cells (C, 3) of `grid` (integer indices) alone: (C, 3, K), K the
+    coefficients of `basis` (sh.basis: 4; a 3-band basis for the prototype in
+    benchmarks/prototype_sh_bands.py)."""
+    h = grid.cell_size
+    points = np.asarray(grid.origin) + (np.asarray(cells) + 0.5) * h
+    volume = np.zeros((len(points), 3, basis(np.zeros((1, 3))).shape[-1]))
 
     def add(level, nodes, weight):
         e, w, _ = _beam(level, nodes, points, h)
-        volume[:] += h * h * np.einsum("cr,crk,crs->cks", weight, e, sh.basis(w))
+        volume[:] += h * h * np.einsum("cr,crk,crs->cks", weight, e, basis(w))
 
     for top, middle, leaves in maps:
         nodes2 = np.broadcast_to(np.arange(len(top["area"])), (len(points), len(top["area"])))
@@ -215,4 +223,4 @@ def gather(grid: Grid, maps: list[list[dict]], occluders=None) -> np.ndarray:
         nodes0 = (nodes1[..., None] * FAN1**2 + np.arange(FAN1**2)).reshape(len(points), -1)
         w0 = np.repeat(w1 * s1, FAN1**2, axis=1) * (leaves["area"][nodes0] > 0)
         add(leaves, nodes0, w0)
-    return volume.reshape((n, n, n, 3, 4))
+    return volume

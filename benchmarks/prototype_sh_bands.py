@@ -1,0 +1,155 @@
+"""Would 3-band SH (9 coefficients) pay in the gathered volume? A numpy prototype.
+
+    python benchmarks/prototype_sh_bands.py [SCENE ...] [--size 256] [--rsm 64] [--spp 1024]
+
+For each scene: one GPU frame (`--gi gathered`, one volume fitted to the scene) gives the
+G-buffer, the RSM and the geometry volume. reference/gather.py then gathers the cells the
+lookup reads from that RSM's record tree, through that geometry volume, once with the
+2-band basis the renderer uses and once with 3 bands; both are read as shade.glsl reads
+them (half a cell along the normal, damped, the clamped-cosine lobe of as many bands) and
+scored against the Mitsuba reference (noise-corrected, both halves from LPV_CACHE). The
+GPU's own indirect image at the same settings is scored beside them: the 2-band prototype
+must agree with it, or the comparison says nothing. Results: benchmarks/JOURNAL.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+import lpv
+from lpv import sh
+from lpv.compare.metrics import nrmse_corrected
+from lpv.compare.mitsuba import reference_halves
+from lpv.gi.gathering import LOOKUP_OFFSET
+from lpv.gpu.passes.geometry import GV_RANGE
+from lpv.reference import gather as oracle
+from lpv.reference.lookup import DAMPING_STEP, sample
+
+# Band 2 of the real orthonormal SH basis (x, y, z a unit direction).
+C2, C20 = 0.5 * math.sqrt(15 / math.pi), 0.25 * math.sqrt(5 / math.pi)
+COSINE_BAND2 = math.pi / 4  # the clamped cosine's band-2 factor (Ramamoorthi & Hanrahan)
+
+
+def basis3(w: np.ndarray) -> np.ndarray:
+    """(..., 9): sh.basis (the renderer's 4 coefficients, unchanged) and band 2."""
+    x, y, z = w[..., 0], w[..., 1], w[..., 2]
+    band2 = np.stack(
+        [C2 * x * y, C2 * y * z, C20 * (3 * z * z - 1), C2 * x * z, C2 / 2 * (x * x - y * y)], -1
+    )
+    return np.concatenate([sh.basis(w), band2], -1)
+
+
+def cosine_lobe(n: np.ndarray, bands: int) -> np.ndarray:
+    lobe = sh.cosine_lobe(n)
+    if bands == 2:
+        return lobe
+    return np.concatenate([lobe, COSINE_BAND2 * basis3(n)[..., 4:]], -1)
+
+
+def _read(texture, channels=4) -> np.ndarray:
+    dtype = {"f4": np.float32, "f2": np.float16, "f1": np.uint8}[texture.dtype]
+    w, h = texture.size[:2]
+    return np.frombuffer(texture.read(), dtype).reshape(h, w, channels).astype(np.float64)
+
+
+def _lookup_cells(grid, points, normals, offset=LOOKUP_OFFSET) -> np.ndarray:
+    """Every cell the trilinear lookups (and the damping's second lookup) touch."""
+    h = grid.cell_size
+    p = points + offset * h * normals
+    cells = []
+    for q in (p, p + DAMPING_STEP * h * normals):
+        t = np.floor(grid.to_texture(q) * grid.n - 0.5).astype(int)
+        for corner in np.ndindex(2, 2, 2):
+            cells.append(np.clip(t + np.asarray(corner), 0, grid.n - 1))
+    return np.unique(np.concatenate(cells), axis=0)
+
+
+def _irradiance(volume, grid, points, normals, bands, offset, damping) -> np.ndarray:
+    """shade.glsl's damped_irradiance for one cascade, with `bands` bands."""
+    lobe = cosine_lobe(-normals, bands)
+    h = grid.cell_size
+
+    def at(q):
+        return np.maximum(0, np.einsum("pck,pk->pc", sample(volume, grid, q), lobe)) / h**2
+
+    p = points + offset * h * normals
+    e = at(p)
+    if not damping:
+        return e
+    ahead = at(p + DAMPING_STEP * h * normals)
+    return e * np.minimum(ahead / np.maximum(e, 1e-30), 1.0) ** (1.0 / DAMPING_STEP)
+
+
+def run(name: str, size: int, rsm: int, spp: int, variants) -> dict:
+    scene = lpv.load_scene(name)
+    settings = lpv.Settings(width=size, height=size, rsm=rsm, cascades=0, gi="gathered")
+    with lpv.Renderer(settings) as renderer:
+        frame = renderer.render(scene, aovs=("indirect", "albedo", "normal", "position"))
+        (cascade,) = renderer.cascades()
+        grid, maps = cascade["grid"], renderer.textures()["rsm"][: frame.info["lights"]]
+        m = grid.n + 1  # the (n+1)^3 occluder texture, stored z, y, x
+        occluder = np.frombuffer(cascade["geometry"].read(), np.uint8).reshape(m, m, m, 4)
+        axes = GV_RANGE * occluder[..., :3].transpose(2, 1, 0, 3) / 255.0
+        levels = [
+            oracle.build_levels(_read(t.flux)[..., :3], _read(t.normal), _read(t.position))
+            for t in maps
+        ]
+    aovs = frame.aovs
+    surface = np.abs(aovs["position"]).sum(-1) > 0
+    points, normals = aovs["position"][surface], aovs["normal"][surface]
+    normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    cells = np.unique(
+        np.concatenate([_lookup_cells(grid, points, normals, o) for o, _ in variants]), axis=0
+    )
+    pair = reference_halves(scene, scene.camera, size, size, spp, progress=False)
+    out = {"scene": name, "cells": len(cells), "gpu": nrmse_corrected(
+        aovs["indirect"], pair.a["indirect"], pair.b["indirect"])}  # fmt: skip
+    for bands, basis in ((2, sh.basis), (3, basis3)):
+        t0 = time.perf_counter()
+        volume = np.zeros((grid.n,) * 3 + (3, bands * bands))
+        for chunk in np.array_split(cells, max(1, len(cells) // 256)):
+            gathered = oracle.gather_cells(grid, chunk, levels, (axes, axes, grid), basis)
+            volume[chunk[:, 0], chunk[:, 1], chunk[:, 2]] = gathered
+        out[f"bands{bands}_s"] = time.perf_counter() - t0
+        for offset, damping in variants:
+            image = np.zeros_like(aovs["indirect"])
+            e = _irradiance(volume, grid, points, normals, bands, offset, damping)
+            image[surface] = aovs["albedo"][surface] / math.pi * e
+            key = f"bands{bands} offset {offset:g}" + ("" if damping else " undamped")
+            out[key] = nrmse_corrected(image, pair.a["indirect"], pair.b["indirect"])
+            if (offset, damping) == (LOOKUP_OFFSET, True):  # the renderer's lookup
+                out[f"bands{bands}_gpu_diff"] = float(
+                    np.abs(image - aovs["indirect"]).mean() / aovs["indirect"].mean()
+                )
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("scenes", nargs="*", default=["cornell", "sunroom"])
+    parser.add_argument("--size", type=int, default=256)
+    parser.add_argument("--rsm", type=int, default=64)
+    parser.add_argument("--spp", type=int, default=1024)
+    parser.add_argument("--offsets", type=float, nargs="*", default=[LOOKUP_OFFSET])
+    parser.add_argument("--undamped", action="store_true", help="also score without damping")
+    args = parser.parse_args()
+    variants = [(o, d) for o in sorted({LOOKUP_OFFSET, *args.offsets}) for d in (True, False)]
+    variants = [v for v in variants if v[1] or args.undamped]
+    for name in args.scenes:
+        r = run(name, args.size, args.rsm, args.spp, variants)
+        print(
+            f"{name}: indirect NRMSE (noise-corrected) of the GPU frame {r['gpu']:.3f}; "
+            f"{r['cells']} cells gathered in numpy, 2 bands {r['bands2_s']:.0f} s, "
+            f"3 bands {r['bands3_s']:.0f} s; 2-band prototype vs GPU: mean |diff| / mean "
+            f"{r['bands2_gpu_diff']:.4f}"
+        )
+        for key in sorted(k for k in r if k.startswith("bands") and " offset" in k):
+            print(f"  {key:<32} {r[key]:.3f}")
+
+
+if __name__ == "__main__":
+    main()
