@@ -7,9 +7,9 @@ from __future__ import annotations
 import moderngl
 
 from ..lamp_set import LampSet
+from .bindings import LAMP
 
 LAMP_BYTES = 48
-BINDING = 3  # the storage-buffer binding point lamp.glsl reads from
 
 
 class LampBuffer:
@@ -27,7 +27,7 @@ class LampBuffer:
         self.count = len(lamps)
 
     def bind(self) -> None:
-        self.buffer.bind_to_storage_buffer(BINDING)
+        self.buffer.bind_to_storage_buffer(LAMP["lamps"])
 
     def release(self) -> None:
         self.buffer.release()

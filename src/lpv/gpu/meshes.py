@@ -10,6 +10,7 @@ import numpy as np
 from .. import transforms
 from ..limits import fit_texture
 from ..scene.model import Material, Mesh
+from .bindings import ALPHA_MASK, MATERIAL
 from .programs import set_uniforms
 
 # Interleaved vertex attributes and their float counts.
@@ -155,11 +156,12 @@ class SceneBuffers:
         return self._upload(self._opacities, material, material.opacity)
 
     def _maps(self, material: Material) -> None:
-        """The metallicRoughness map on unit 2 and the normal map on unit 3 (white and flat
-        where the material has none)."""
+        """The metallicRoughness map and the normal map on their units (MATERIAL), white and
+        flat where the material has none."""
         mr, nm = material.metal_rough, material.normal_map
-        (self.white if mr is None else self._upload(self._metal_rough, material, mr)).use(2)
-        (self.flat if nm is None else self._upload(self._normal_maps, material, nm)).use(3)
+        mr_tex = self.white if mr is None else self._upload(self._metal_rough, material, mr)
+        nm_tex = self.flat if nm is None else self._upload(self._normal_maps, material, nm)
+        mr_tex.use(MATERIAL["metal_rough_map"]), nm_tex.use(MATERIAL["normal_map"])
 
     def draw(self, scene, program, materials: bool = True, min_size: float = 0.0):
         """Draw every mesh of `scene` with `program` (a SurfaceProgram): ranges of masked
@@ -182,19 +184,16 @@ class SceneBuffers:
                         prog,
                         {
                             "albedo": mat.albedo,
-                            "albedo_map": 0,
                             "roughness": mat.roughness,
                             "metallic": mat.metallic,
-                            "metal_rough_map": 2,
-                            "normal_map": 3,
                             "has_normal_map": mat.normal_map is not None,
                         },
                     )
-                    self.texture(mat).use(location=0)
+                    self.texture(mat).use(MATERIAL["albedo_map"])
                     self._maps(mat)
                 if mat.opacity is not None:
-                    self.opacity(mat).use(location=1)
-                    set_uniforms(prog, {"opacity_map": 1, "alpha_cutoff": mat.alpha_cutoff})
+                    self.opacity(mat).use(ALPHA_MASK["opacity_map"])
+                    set_uniforms(prog, {"alpha_cutoff": mat.alpha_cutoff})
                 buf.vao(prog).render(
                     moderngl.TRIANGLES, vertices=3 * (stop - start), first=3 * start
                 )

@@ -3,7 +3,8 @@
 A file holds one program. Render programs keep their stages in one file behind
 `#ifdef VERTEX_SHADER` / `#ifdef FRAGMENT_SHADER`; compute programs need no guard.
 `#include "name.glsl"` pulls in another file of the shaders folder, or a generated header
-(sh.glsl comes from lpv.sh, so the constants are written once).
+(sh.glsl comes from lpv.sh, so the constants are written once). A program's binding points
+come from its pass's table (gpu/bindings.py) as #defines.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import moderngl
 import numpy as np
 
 from .. import sh
+from .bindings import Bindings
 
 VERSION = "#version 430 core\n"
 _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$', re.MULTILINE)
@@ -50,42 +52,57 @@ def header(defines: dict | None = None) -> str:
 
 
 class Programs:
-    """Compiles each (file, defines) once for the lifetime of the context."""
+    """Compiles each (file, defines, bindings) once for the lifetime of the context."""
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         self._cache: dict = {}
+        self._tables: dict = {}  # key -> the Bindings the program was compiled with
         self.compiled = 0  # how many programs were built: a second frame adds none
 
-    def _key(self, name, defines):
-        return name, tuple(sorted((defines or {}).items()))
+    def _key(self, name, defines, bindings):
+        table = bindings.defines() if bindings is not None else {}
+        return name, tuple(sorted({**(defines or {}), **table}.items()))
 
-    def render(self, name: str, defines: dict | None = None) -> moderngl.Program:
-        key = self._key(name, defines)
+    def render(
+        self, name: str, defines: dict | None = None, bindings: Bindings | None = None
+    ) -> moderngl.Program:
+        key = self._key(name, defines, bindings)
         if key not in self._cache:
-            body, head = source(name), header(defines)
+            body, head = source(name), header(dict(key[1]))
             self._cache[key] = self.ctx.program(
                 vertex_shader=head + "#define VERTEX_SHADER\n" + body,
                 fragment_shader=head + "#define FRAGMENT_SHADER\n" + body,
             )
+            self._tables[key] = bindings
             self.compiled += 1
         return self._cache[key]
 
-    def surface(self, name: str) -> SurfaceProgram:
+    def surface(self, name: str, bindings: Bindings | None = None) -> SurfaceProgram:
         """A rasterising program and its ALPHA_MASK variant (masked materials draw with it)."""
-        return SurfaceProgram(self.render(name), self.render(name, {"ALPHA_MASK": 1}))
+        return SurfaceProgram(
+            self.render(name, bindings=bindings), self.render(name, {"ALPHA_MASK": 1}, bindings)
+        )
 
-    def compute(self, name: str, defines: dict | None = None) -> moderngl.ComputeShader:
-        key = self._key(name, defines)
+    def compute(
+        self, name: str, defines: dict | None = None, bindings: Bindings | None = None
+    ) -> moderngl.ComputeShader:
+        key = self._key(name, defines, bindings)
         if key not in self._cache:
-            self._cache[key] = self.ctx.compute_shader(header(defines) + source(name))
+            self._cache[key] = self.ctx.compute_shader(header(dict(key[1])) + source(name))
+            self._tables[key] = bindings
             self.compiled += 1
         return self._cache[key]
+
+    def built(self) -> list[tuple[str, moderngl.Program | moderngl.ComputeShader, Bindings]]:
+        """(file, program, its Bindings or None) of every program compiled so far."""
+        return [(key[0], prog, self._tables[key]) for key, prog in self._cache.items()]
 
     def release(self):
         for prog in self._cache.values():
             prog.release()
         self._cache.clear()
+        self._tables.clear()
 
 
 class SurfaceProgram:

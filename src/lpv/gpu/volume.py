@@ -107,10 +107,10 @@ class VolumeTextures:
         for c, tex in enumerate(self.channels):
             tex.write(np.ascontiguousarray(data[:, :, :, c, :], np.float32).tobytes())
 
-    def use(self, first_location: int) -> None:
-        """R, G, B to texture units first_location, +1, +2."""
-        for i, tex in enumerate(self.channels):
-            tex.use(location=first_location + i)
+    def use(self, units: tuple[int, int, int]) -> None:
+        """R, G, B to texture units `units` (a table's Bindings.rgb)."""
+        for tex, unit in zip(self.channels, units, strict=True):
+            tex.use(location=unit)
 
     def release(self) -> None:
         for obj in self.channels + self._staging:

@@ -10,6 +10,7 @@ import numpy as np
 
 from ... import transforms
 from ...settings import MAX_CASCADES
+from ..bindings import BRDF, GBUFFER_READ, Bindings
 from ..lights import POINT, view_groups
 from ..programs import Programs, set_uniforms
 from .shadow import group_tiles
@@ -20,6 +21,9 @@ from .shadow import group_tiles
 FOOTPRINT = True
 FOOTPRINT_TEXELS = 12.0
 FOOTPRINT_TAPS = 6.0
+
+# shadow_atlas: a point light's faces or a sun's cascades (direct.glsl POINT_FACES, CASCADES).
+BINDINGS = GBUFFER_READ | BRDF | Bindings(textures={"shadow_map": 6, "shadow_atlas": 7})
 
 
 class DirectPass:
@@ -43,7 +47,7 @@ class DirectPass:
             "FOOTPRINT_TAPS": FOOTPRINT_TAPS,
             **({"G_MATERIAL": 1} if glossy else {}),
         }
-        program = self.programs.render("direct.glsl", defines)
+        program = self.programs.render("direct.glsl", defines, BINDINGS)
         key = (glossy, atlas, footprint)
         if key not in self.vaos:
             self.vaos[key] = self.ctx.vertex_array(program, [])
@@ -62,18 +66,13 @@ class DirectPass:
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         self.ctx.enable(moderngl.BLEND)
         self.ctx.blend_func = moderngl.ONE, moderngl.ONE
-        gbuffer.position.use(0), gbuffer.normal.use(1), gbuffer.albedo.use(2)
-        common = {
-            "g_position": 0,
-            "g_normal": 1,
-            "g_albedo": 2,
-            "shadow_size": shadow_size,
-            "shadow_map": 3,
-            "shadow_atlas": 3,
-        }
+        b = BINDINGS
+        gbuffer.position.use(b["g_position"]), gbuffer.normal.use(b["g_normal"])
+        gbuffer.albedo.use(b["g_albedo"])
+        common = {"shadow_size": shadow_size}
         if glossy:
-            gbuffer.material.use(4), brdf_table.use(5)
-            common.update({"g_material": 4, "brdf_table": 5, "eye": eye})
+            gbuffer.material.use(b["g_material"]), brdf_table.use(b["brdf_table"])
+            common["eye"] = eye
         footprint = FOOTPRINT and camera is not None
         if footprint:
             common.update(_camera_uniforms(camera, gbuffer.size))
@@ -90,7 +89,7 @@ class DirectPass:
             )
             # A point light's faces keep the tent: a footprint's taps would leave the face.
             program, vao = self._variant(glossy, atlas, footprint and atlas != "point")
-            shadow_maps[i].use(3)  # a point light's or a sun's cascades': their atlas
+            shadow_maps[i].use(b["shadow_atlas" if atlas else "shadow_map"])
             uniforms = {
                 **common,
                 **view.uniforms,

@@ -6,13 +6,16 @@ import moderngl
 import numpy as np
 
 from ... import transforms
+from ..bindings import ALPHA_MASK, Bindings
 from ..programs import Programs, set_uniforms
+
+BINDINGS = ALPHA_MASK | Bindings(textures={"g_position": 0})
 
 
 class EmissionPass:
     def __init__(self, ctx: moderngl.Context, programs: Programs, radiance: moderngl.Texture):
         self.ctx = ctx
-        self.program = programs.surface("emission.glsl")
+        self.program = programs.surface("emission.glsl", BINDINGS)
         self.fbo = ctx.framebuffer([radiance])
 
     def run(self, buffers, scene, gbuffer, eye) -> None:
@@ -30,18 +33,16 @@ class EmissionPass:
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.enable(moderngl.BLEND)
         ctx.blend_func = moderngl.ONE, moderngl.ONE
-        gbuffer.position.use(0)
-        self.program.set(
-            {"view_proj": transforms.gl_bytes(gbuffer.view_proj), "eye": eye, "g_position": 0}
-        )
+        gbuffer.position.use(BINDINGS["g_position"])
+        self.program.set({"view_proj": transforms.gl_bytes(gbuffer.view_proj), "eye": eye})
         for mesh, (start, stop, m) in emissive:
             self.program.set(buffers.mesh(mesh).placement(mesh))  # where its transform puts it
             mat = scene.materials[m]
             prog = self.program.opaque if mat.opacity is None else self.program.masked
             set_uniforms(prog, {"emission": mat.emission})
             if mat.opacity is not None:
-                buffers.opacity(mat).use(location=1)
-                set_uniforms(prog, {"opacity_map": 1, "alpha_cutoff": mat.alpha_cutoff})
+                buffers.opacity(mat).use(BINDINGS["opacity_map"])
+                set_uniforms(prog, {"alpha_cutoff": mat.alpha_cutoff})
             buffers.mesh(mesh).vao(prog).render(
                 moderngl.TRIANGLES, vertices=3 * (stop - start), first=3 * start
             )

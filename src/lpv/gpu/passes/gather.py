@@ -8,17 +8,22 @@ import math
 
 import moderngl
 
+from ..bindings import INDIRECT_OUTPUT, Bindings
 from ..programs import Programs, set_uniforms
 
 VPL_BYTES = 3 * 16  # position, normal, flux (vec4 each)
+# gather_vpls.glsl reduces the RSMs to VPLs, gather.glsl gathers them for each pixel.
+BINDINGS = INDIRECT_OUTPUT | Bindings(
+    textures={"rsm_flux": 5, "rsm_normal": 6, "rsm_position": 7}, buffers={"vpls": 0}
+)
 
 
 class GatherPass:
     def __init__(self, ctx: moderngl.Context, programs: Programs, size: tuple[int, int], side: int):
         self.ctx = ctx
         self.side = side  # VPLs per side of each light's subset
-        self.reduce = programs.compute("gather_vpls.glsl")
-        self.program = programs.render("gather.glsl")
+        self.reduce = programs.compute("gather_vpls.glsl", bindings=BINDINGS)
+        self.program = programs.render("gather.glsl", bindings=BINDINGS)
         self.vao = ctx.vertex_array(self.program, [])
         self.color = ctx.texture(size, 4, dtype="f4")
         self.indirect = ctx.texture(size, 4, dtype="f4")
@@ -32,16 +37,15 @@ class GatherPass:
             if self.vpls is not None:
                 self.vpls.release()
             self.vpls = self.ctx.buffer(reserve=size)
-        self.vpls.bind_to_storage_buffer(0)
+        b = BINDINGS
+        self.vpls.bind_to_storage_buffer(b["vpls"])
         for i, rsm in enumerate(rsms):
-            rsm.flux.use(0), rsm.normal.use(1), rsm.position.use(2)
+            rsm.flux.use(b["rsm_flux"]), rsm.normal.use(b["rsm_normal"])
+            rsm.position.use(b["rsm_position"])
             block = max(1, rsm.flux.size[0] // self.side)
             set_uniforms(
                 self.reduce,
                 {
-                    "rsm_flux": 0,
-                    "rsm_normal": 1,
-                    "rsm_position": 2,
                     "block": block,
                     "side": self.side,
                     "first": i * self.side**2,
@@ -56,12 +60,11 @@ class GatherPass:
         count = self._reduce(rsms)
         self.fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
-        gbuffer.position.use(0), gbuffer.normal.use(1), gbuffer.albedo.use(2), direct.use(3)
-        self.vpls.bind_to_storage_buffer(0)
-        set_uniforms(
-            self.program,
-            {"g_position": 0, "g_normal": 1, "g_albedo": 2, "direct_map": 3, "vpl_count": count},
-        )
+        b = BINDINGS
+        gbuffer.position.use(b["g_position"]), gbuffer.normal.use(b["g_normal"])
+        gbuffer.albedo.use(b["g_albedo"]), direct.use(b["direct_map"])
+        self.vpls.bind_to_storage_buffer(b["vpls"])
+        set_uniforms(self.program, {"vpl_count": count})
         self.vao.render(moderngl.TRIANGLES, vertices=3)
 
     def release(self):

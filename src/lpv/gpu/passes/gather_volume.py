@@ -11,6 +11,7 @@ import moderngl
 from ...grid import Grid
 from ...reference import gather as oracle
 from ...settings import MAX_CASCADES
+from ..bindings import Bindings
 from ..programs import Programs, set_uniforms
 from ..volume import LightVolume, cascade_uniforms
 from .geometry import DEFINES as GEOMETRY_DEFINES
@@ -28,17 +29,41 @@ DEFINES = {
     "VIS_SAMPLES": oracle.VIS_SAMPLES,
     "VIS_MARGIN": oracle.VIS_MARGIN,
 }
+# gather_records.glsl builds a level (parents) from the one below (children, or the maps);
+# gather_marks.glsl marks cells; gather_volume.glsl gathers from the levels top to leaves.
+BINDINGS = Bindings(
+    textures={
+        "map_flux": 0,
+        "map_normal": 1,
+        "map_position": 2,
+        "g_position": 3,
+        "g_normal": 4,
+        "occluders": 5,
+        "coarse_occluders": 6,
+    },
+    buffers={
+        "parents": 0,
+        "children": 1,
+        "top": 2,
+        "middle": 3,
+        "leaves": 4,
+        "volume": 5,
+        "marks": 6,
+    },
+)
 
 
 class GatheredVolumePass:
     def __init__(self, ctx: moderngl.Context, programs: Programs):
         self.ctx = ctx
-        self.leaves_program = programs.compute("gather_records.glsl", {**DEFINES, "LEVEL": 0})
+        self.leaves_program = programs.compute(
+            "gather_records.glsl", {**DEFINES, "LEVEL": 0}, BINDINGS
+        )
         self.middle_program = programs.compute(
-            "gather_records.glsl", {**DEFINES, "LEVEL": 1, "FAN": oracle.FAN1}
+            "gather_records.glsl", {**DEFINES, "LEVEL": 1, "FAN": oracle.FAN1}, BINDINGS
         )
         self.top_program = programs.compute(
-            "gather_records.glsl", {**DEFINES, "LEVEL": 2, "FAN": oracle.FAN2}
+            "gather_records.glsl", {**DEFINES, "LEVEL": 2, "FAN": oracle.FAN2}, BINDINGS
         )
         self.programs = programs
         self.levels: list[moderngl.Buffer] = []  # top, middle, leaves
@@ -65,17 +90,16 @@ class GatheredVolumePass:
         self.top_count = sum(tops)
         self._reserve(self.top_count)
         top, middle, leaves = self.levels
-        leaves.bind_to_storage_buffer(0)
+        b = BINDINGS
+        leaves.bind_to_storage_buffer(b["parents"])
         first = 0
         for m, shape, count in zip(maps, shapes, tops):
-            m.flux.use(0), m.normal.use(1), m.position.use(2)
+            m.flux.use(b["map_flux"]), m.normal.use(b["map_normal"])
+            m.position.use(b["map_position"])
             cols, rows = shape[2]
             set_uniforms(
                 self.leaves_program,
                 {
-                    "map_flux": 0,
-                    "map_normal": 1,
-                    "map_position": 2,
                     "map_width": m.flux.size[0],
                     "map_height": m.flux.size[1],
                     "leaf_columns": cols,
@@ -91,8 +115,8 @@ class GatheredVolumePass:
             (self.middle_program, middle, leaves, self.top_count * oracle.FAN2**2),
             (self.top_program, top, middle, self.top_count),
         ):
-            parents.bind_to_storage_buffer(0)
-            children.bind_to_storage_buffer(1)
+            parents.bind_to_storage_buffer(b["parents"])
+            children.bind_to_storage_buffer(b["children"])
             set_uniforms(program, {"count": count})
             program.run(max(1, math.ceil(count / 64)))
             self.ctx.memory_barrier()
@@ -107,14 +131,15 @@ class GatheredVolumePass:
                 self.marks.release()
             self.marks = self.ctx.buffer(reserve=size)
         self.marks.clear()
-        self.marks.bind_to_storage_buffer(0)
-        gbuffer.position.use(0), gbuffer.normal.use(1)
+        self.marks.bind_to_storage_buffer(BINDINGS["marks"])
+        gbuffer.position.use(BINDINGS["g_position"]), gbuffer.normal.use(BINDINGS["g_normal"])
         program = self.programs.compute(
             "gather_marks.glsl",
             {
                 "MAX_CASCADES": MAX_CASCADES,
                 **({} if eye is None else {"GLOSSY_CELLS": GLOSSY_CELLS}),
             },
+            BINDINGS,
         )
         if eye is not None:
             set_uniforms(program, {"eye": eye})
@@ -123,8 +148,6 @@ class GatheredVolumePass:
             {
                 **grid_uniforms(grids[0]),
                 **cascade_uniforms(grids),
-                "g_position": 0,
-                "g_normal": 1,
                 "lookup_offset": lookup_offset,
             },
         )
@@ -139,9 +162,10 @@ class GatheredVolumePass:
         with `layer` those that mark() marked in that cascade (the others get none). With
         `occluders` (own, coarse, coarse_grid): through the geometry volume textures of
         this cascade and of the coarsest, `coarse_grid`'s (GeometryPass.occluders)."""
-        for binding, level in enumerate(self.levels):
-            level.bind_to_storage_buffer(binding)
-        out.bind(3)
+        b = BINDINGS
+        for name, level in zip(("top", "middle", "leaves"), self.levels, strict=True):
+            level.bind_to_storage_buffer(b[name])
+        out.bind(b["volume"])
         program = self.programs.compute(
             "gather_volume.glsl",
             {
@@ -150,18 +174,17 @@ class GatheredVolumePass:
                 "SPARSE": int(layer is not None),
                 "VISIBILITY": int(occluders is not None),
             },
+            BINDINGS,
         )
         if layer is not None:
-            self.marks.bind_to_storage_buffer(4)
+            self.marks.bind_to_storage_buffer(b["marks"])
             set_uniforms(program, {"layer": layer})
         if occluders is not None:
             own, coarse, coarse_grid = occluders
-            own.use(0), coarse.use(1)
+            own.use(b["occluders"]), coarse.use(b["coarse_occluders"])
             set_uniforms(
                 program,
                 {
-                    "occluders": 0,
-                    "coarse_occluders": 1,
                     "coarse_origin": coarse_grid.origin,
                     "coarse_cell": coarse_grid.cell_size,
                 },

@@ -7,6 +7,7 @@ import math
 import moderngl
 
 from ... import transforms
+from ..bindings import ALPHA_MASK, MATERIAL
 from ..programs import Programs
 
 
@@ -22,7 +23,7 @@ class GBufferPass:
         self.fbo = ctx.framebuffer(
             [self.position, self.normal, self.albedo, self.material], self.depth
         )
-        self.program = programs.surface("gbuffer.glsl")
+        self.program = programs.surface("gbuffer.glsl", MATERIAL | ALPHA_MASK)
 
     def run(self, buffers, scene, camera, near: float, far: float):
         w, h = self.size

@@ -11,6 +11,7 @@ import moderngl
 import numpy as np
 
 from ...grid import Grid
+from ..bindings import Bindings
 from ..programs import Programs, set_uniforms
 from .inject import grid_uniforms
 
@@ -26,6 +27,13 @@ MAX_SURFELS = 128 * 128
 # already blocked completely.
 GV_RANGE = 2.0
 DEFINES = {"GV_RANGE": f"{GV_RANGE:.1f}"}
+# geometry_inject.glsl adds the surfels to the sums, geometry_resolve.glsl turns the sums into
+# the volume's two textures, geometry_faces.glsl the occluder texture into faces' blocking.
+BINDINGS = Bindings(
+    textures={"surfel_position": 0, "surfel_normal": 1, "surfel_albedo": 2, "occluders": 3},
+    images={"coverage_volume": 0, "albedo_volume": 1},
+    buffers={"geometry_sums": 0, "faces": 1},
+)
 
 
 def surfel_stride(width: int, height: int) -> int:
@@ -41,14 +49,12 @@ class FaceBlocking:
     def __init__(self, ctx: moderngl.Context, programs: Programs, n: int):
         self.n = n
         self.buffer = ctx.buffer(reserve=3 * (n + 1) ** 3 * 16)  # vec4 per face and axis
-        self.program = programs.compute("geometry_faces.glsl", DEFINES)
+        self.program = programs.compute("geometry_faces.glsl", DEFINES, BINDINGS)
 
     def run(self, occluders: moderngl.Texture) -> None:
-        set_uniforms(
-            self.program, {**grid_uniforms(Grid((0.0, 0.0, 0.0), 1.0, self.n)), "occluders": 0}
-        )
-        occluders.use(0)
-        self.buffer.bind_to_storage_buffer(0)
+        set_uniforms(self.program, grid_uniforms(Grid((0.0, 0.0, 0.0), 1.0, self.n)))
+        occluders.use(BINDINGS["occluders"])
+        self.buffer.bind_to_storage_buffer(BINDINGS["faces"])
         m = self.n + 1
         self.program.run(math.ceil(m / 8), math.ceil(m / 8), m)
         self.program.ctx.memory_barrier()
@@ -72,7 +78,7 @@ class GeometryPass:
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
             tex.repeat_x = tex.repeat_y = tex.repeat_z = False
         self.programs = programs
-        self.resolve = programs.compute("geometry_resolve.glsl", DEFINES)
+        self.resolve = programs.compute("geometry_resolve.glsl", DEFINES, BINDINGS)
 
     @property
     def nbytes(self) -> dict:
@@ -99,29 +105,28 @@ class GeometryPass:
         """Each surfel argument: a list of (position, normal, albedo) textures (normal.w =
         area); surfels larger than `max_area` [m^2] are left out. Without `albedo` (no
         reflections) the albedo volume stays zero, and costs no atomics."""
-        inject = self.programs.compute("geometry_inject.glsl", {"ALBEDO": int(albedo)})
+        inject = self.programs.compute("geometry_inject.glsl", {"ALBEDO": int(albedo)}, BINDINGS)
         values = {
             **grid_uniforms(grid),
             "fixed_scale": FIXED_SCALE,
             "max_area": min(max_area, 3e38),
-            "surfel_position": 0,
-            "surfel_normal": 1,
-            "surfel_albedo": 2,
         }
         set_uniforms(inject, values)
-        self.sums.bind_to_storage_buffer(0)  # bindings as in the GLSL
+        b = BINDINGS
+        self.sums.bind_to_storage_buffer(b["geometry_sums"])
         for source, surfels in enumerate((rsm_surfels, camera_surfels)):
             set_uniforms(inject, {"source": source})
             for position, normal, surface_albedo in surfels:
-                position.use(0), normal.use(1), surface_albedo.use(2)
+                position.use(b["surfel_position"]), normal.use(b["surfel_normal"])
+                surface_albedo.use(b["surfel_albedo"])
                 w, h = position.size
                 stride = surfel_stride(w, h)
                 set_uniforms(inject, {"stride": stride})
                 inject.run(math.ceil(w / stride / 8), math.ceil(h / stride / 8), 1)
         self.ctx.memory_barrier()
         set_uniforms(self.resolve, values)
-        self.occluders.bind_to_image(0, read=False, write=True)  # units as in the GLSL
-        self.albedo.bind_to_image(1, read=False, write=True)
+        self.occluders.bind_to_image(b["coverage_volume"], read=False, write=True)
+        self.albedo.bind_to_image(b["albedo_volume"], read=False, write=True)
         m = self.n + 1
         self.resolve.run(math.ceil(m / 8), math.ceil(m / 8), m)
         self.ctx.memory_barrier()

@@ -9,11 +9,19 @@ import numpy as np
 
 from ... import sh
 from ...grid import Grid
+from ..bindings import Bindings
 from ..programs import Programs, set_uniforms
 from ..volume import LightVolume
 
 # The largest |SH coefficient| a VPL of flux Phi injects is Phi * (2 pi/3) * Y1 / pi.
 MAX_COEFF_PER_FLUX = sh.COSINE_BAND[1] * sh.Y1 / math.pi
+
+SUMS = Bindings(buffers={"sums": 0})  # the fixed-point sums, which point lights add to too
+# inject.glsl adds the RSMs' VPLs to the sums, inject_resolve.glsl writes them out.
+BINDINGS = SUMS | Bindings(
+    textures={"rsm_flux": 0, "rsm_normal": 1, "rsm_position": 2},
+    buffers={"injected": 1, "accumulated": 2},
+)
 
 
 def fixed_point_scale(max_total_flux: float, other_sources: float = 0.0) -> float:
@@ -34,8 +42,8 @@ class InjectPass:
         self.n = n
         # 12 int32 sums per cell: SH coefficient k of channel c at (4 c + k) n^3 + cell.
         self.sums = ctx.buffer(np.zeros(12 * n**3, np.int32).tobytes())
-        self.inject = programs.compute("inject.glsl")
-        self.resolver = programs.compute("inject_resolve.glsl")
+        self.inject = programs.compute("inject.glsl", bindings=BINDINGS)
+        self.resolver = programs.compute("inject_resolve.glsl", bindings=BINDINGS)
 
     @property
     def nbytes(self) -> int:
@@ -62,14 +70,13 @@ class InjectPass:
             **grid_uniforms(grid),
             "fixed_scale": scale,
             "max_area": min(max_area, 3e38),
-            "rsm_flux": 0,
-            "rsm_normal": 1,
-            "rsm_position": 2,
         }
         set_uniforms(self.inject, values)
-        self.sums.bind_to_storage_buffer(0)  # bindings as in the GLSL
+        b = BINDINGS
+        self.sums.bind_to_storage_buffer(b["sums"])
         for rsm in rsms:
-            rsm.flux.use(0), rsm.normal.use(1), rsm.position.use(2)
+            rsm.flux.use(b["rsm_flux"]), rsm.normal.use(b["rsm_normal"])
+            rsm.position.use(b["rsm_position"])
             w, h = rsm.flux.size
             self.inject.run(math.ceil(w / 8), math.ceil(h / 8), 1)
         self.ctx.memory_barrier()
@@ -77,9 +84,9 @@ class InjectPass:
     def resolve(self, grid: Grid, scale: float, out: LightVolume, acc: LightVolume):
         """The sums into `out` and `acc`; the sums are zeroed for the next frame."""
         set_uniforms(self.resolver, {**grid_uniforms(grid), "fixed_scale": scale})
-        self.sums.bind_to_storage_buffer(0)
-        out.bind(1)
-        acc.bind(2)
+        self.sums.bind_to_storage_buffer(BINDINGS["sums"])
+        out.bind(BINDINGS["injected"])
+        acc.bind(BINDINGS["accumulated"])
         self.resolver.run(math.ceil(self.n / 8), math.ceil(self.n / 8), self.n)
         self.ctx.memory_barrier()
 

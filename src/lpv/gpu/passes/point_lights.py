@@ -9,12 +9,14 @@ import numpy as np
 
 from ... import sh
 from ...grid import Grid
+from ..bindings import LAMP
 from ..lamp_buffer import LampBuffer
 from ..programs import Programs, set_uniforms
-from .inject import grid_uniforms
+from .inject import SUMS, grid_uniforms
 
 # Band 0 of a constant function I on the sphere: I * integral of Y00 = I * 4 pi Y00 = 2 sqrt(pi) I.
 ISOTROPIC_BAND0 = 4.0 * math.pi * sh.Y00
+BINDINGS = SUMS | LAMP
 
 
 def max_coefficient_sum(intensities: np.ndarray) -> float:
@@ -31,7 +33,7 @@ class PointLightPass:
     def __init__(self, ctx: moderngl.Context, programs: Programs):
         self.ctx = ctx
         self.program = programs.compute(
-            "point_lights.glsl", {"ISOTROPIC_BAND0": repr(ISOTROPIC_BAND0)}
+            "point_lights.glsl", {"ISOTROPIC_BAND0": repr(ISOTROPIC_BAND0)}, BINDINGS
         )
 
     def run(self, lamps: LampBuffer, grid: Grid, scale: float, sums: moderngl.Buffer):
@@ -42,7 +44,7 @@ class PointLightPass:
         set_uniforms(
             self.program, {**grid_uniforms(grid), "fixed_scale": scale, "lamp_count": lamps.count}
         )
-        sums.bind_to_storage_buffer(0)
+        sums.bind_to_storage_buffer(BINDINGS["sums"])
         lamps.bind()
         self.program.run(math.ceil(lamps.count / 64))
         self.ctx.memory_barrier()

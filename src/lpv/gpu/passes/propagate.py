@@ -8,10 +8,35 @@ import moderngl
 
 from ...grid import Grid
 from ...settings import MAX_CASCADES
+from ..bindings import Bindings
 from ..programs import Programs, set_uniforms
 from ..volume import LightVolume, cascade_uniforms
 from .geometry import DEFINES as GEOMETRY_DEFINES
 from .inject import grid_uniforms
+
+# Buffers named for propagate.glsl's blocks: first and spare the ping-pong pair.
+BINDINGS = Bindings(
+    textures={
+        "geometry": 0,
+        "geometry_albedo": 1,
+        "lpv_r": 2,
+        "lpv_g": 3,
+        "lpv_b": 4,
+        "far_r": 5,
+        "far_g": 6,
+        "far_b": 7,
+    },
+    buffers={
+        "first": 0,
+        "spare": 1,
+        "accumulated": 2,
+        "faces": 3,
+        "far": 4,
+        "reflected": 5,
+        "first_step": 6,
+        "early": 7,
+    },
+)
 
 
 class PropagatePass:
@@ -142,7 +167,7 @@ class PropagatePass:
         }
 
         # A variant per feature set, so that what is off costs nothing; of each, one that
-        # reads binding 0 and writes 1 (even iterations) and one the other way (odd ones).
+        # reads `first` and writes `spare` (even iterations) and one the other way (odd ones).
         # Iteration k (from 0) gathers z_(k+1); the first reflects the injected light, the
         # last z_(K-1) (propagate.glsl REFLECTION).
         def variant(k):
@@ -156,7 +181,7 @@ class PropagatePass:
             }
             if defines["INFLOW"]:
                 defines["MAX_CASCADES"] = MAX_CASCADES
-            return self.programs.compute("propagate.glsl", defines)
+            return self.programs.compute("propagate.glsl", defines, BINDINGS)
 
         # far_acc gets the light beyond the first k steps: z_K - z_k (far_mode 1 at
         # iteration k - 1, 2 at the last; nothing where k >= iterations).
@@ -168,12 +193,11 @@ class PropagatePass:
                 program,
                 {
                     **grid_uniforms(grid),
-                    "geometry": 0,
-                    "geometry_albedo": 1,
                     "keep_first": keep[0] if keep else (0, 0, 0),
                     "keep_last": keep[1] if keep else (grid.n - 1,) * 3,
                 },
             )
+        b = BINDINGS
         if inflow is not None and steps:
             textures, fars, grids, parent = inflow
             set_uniforms(
@@ -181,31 +205,25 @@ class PropagatePass:
                 {
                     **cascade_uniforms(grids),
                     "parent": parent,
-                    "lpv_r": 2,
-                    "lpv_g": 3,
-                    "lpv_b": 4,
-                    "far_r": 5,
-                    "far_g": 6,
-                    "far_b": 7,
                 },
             )
-            textures.use(2)
-            fars.use(5)
+            textures.use(b.rgb("lpv"))
+            fars.use(b.rgb("far"))
         if faces is not None:
-            faces.bind_to_storage_buffer(3)  # bindings as in the GLSL
+            faces.bind_to_storage_buffer(b["faces"])
         if geometry is not None:
-            geometry.use(0)
+            geometry.use(b["geometry"])
         if albedo is not None:
-            albedo.use(1)
-        first.bind(0)  # bindings as in the GLSL
-        spare.bind(1)
-        acc.bind(2)
+            albedo.use(b["geometry_albedo"])
+        first.bind(b["first"])
+        spare.bind(b["spare"])
+        acc.bind(b["accumulated"])
         if far is not None:
-            far[0].bind(4)
+            far[0].bind(b["far"])
         if reflected is not None:
-            reflected.bind(5)
-        first_step.bind(6)
-        early.bind(7)
+            reflected.bind(b["reflected"])
+        first_step.bind(b["first_step"])
+        early.bind(b["early"])
         groups = (math.ceil(grid.n / 8), math.ceil(grid.n / 8), grid.n)  # 8 x 8 x 1 cells each
         barrier = self.ctx.memory_barrier
         if snapshot is not None and snapshot[0] <= 0 < iterations:  # (else once, below)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import moderngl
 
 from ... import transforms
+from ..bindings import ALPHA_MASK, MATERIAL
 from ..meshes import world_size
 from ..programs import Programs
 
@@ -35,7 +36,7 @@ class RSMPass:
     def __init__(self, ctx: moderngl.Context, programs: Programs, size: int):
         self.ctx = ctx
         self.size = size
-        self.program = programs.surface("rsm.glsl")
+        self.program = programs.surface("rsm.glsl", MATERIAL | ALPHA_MASK)
         self.maps: list[RSM] = []
 
     def _ensure(self, count: int):

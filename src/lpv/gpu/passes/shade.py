@@ -7,6 +7,7 @@ import moderngl
 
 from ...grid import Grid
 from ...settings import MAX_CASCADES
+from ..bindings import BRDF, INDIRECT_OUTPUT, Bindings
 from ..programs import Programs, set_uniforms
 from ..volume import cascade_uniforms
 from .inject import grid_uniforms
@@ -14,6 +15,24 @@ from .inject import grid_uniforms
 # The glossy march's length in cells, and how many propagation steps earlier the
 # accumulation it reads at its far end is (glossy.glsl): the slides' 4.
 GLOSSY_CELLS = 4
+
+BINDINGS = (
+    INDIRECT_OUTPUT
+    | BRDF
+    | Bindings(
+        textures={
+            "lpv_r": 6,
+            "lpv_g": 7,
+            "lpv_b": 8,
+            "early_r": 9,
+            "early_g": 10,
+            "early_b": 11,
+            "far_r": 12,
+            "far_g": 13,
+            "far_b": 14,
+        }
+    )
+)
 
 
 class ShadePass:
@@ -43,42 +62,29 @@ class ShadePass:
         (brdf_table, eye): the BRDF table texture and the camera's position."""
         self.fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
-        gbuffer.position.use(0), gbuffer.normal.use(1), gbuffer.albedo.use(2), direct.use(3)
+        b = BINDINGS
+        gbuffer.position.use(b["g_position"]), gbuffer.normal.use(b["g_normal"])
+        gbuffer.albedo.use(b["g_albedo"]), direct.use(b["direct_map"])
         fars = light is not None and light.fars is not None
         if light is not None:
-            light.textures.use(4)
+            light.textures.use(b.rgb("lpv"))
             if fars:
-                light.fars.use(12)
+                light.fars.use(b.rgb("far"))
         defines = {"DAMPING": int(damping), "MAX_CASCADES": MAX_CASCADES, "FARS": int(fars)}
         if materials is not None:
             table, eye = materials
             glossy = light is not None and light.early is not None
             defines.update({"G_MATERIAL": 1, "GLOSSY": int(glossy), "GLOSSY_CELLS": GLOSSY_CELLS})
-            gbuffer.material.use(7), table.use(8)
+            gbuffer.material.use(b["g_material"]), table.use(b["brdf_table"])
             if glossy:
-                light.early.use(9)
-        program = self.programs.render("shade.glsl", defines)
+                light.early.use(b.rgb("early"))
+        program = self.programs.render("shade.glsl", defines, BINDINGS)
         key = tuple(sorted(defines.items()))
         if key not in self.vaos:
             self.vaos[key] = self.ctx.vertex_array(program, [])
         set_uniforms(
             program,
             {
-                "g_position": 0,
-                "g_normal": 1,
-                "g_albedo": 2,
-                "direct_map": 3,
-                "lpv_r": 4,
-                "lpv_g": 5,
-                "lpv_b": 6,
-                "g_material": 7,
-                "brdf_table": 8,
-                "early_r": 9,
-                "early_g": 10,
-                "early_b": 11,
-                "far_r": 12,
-                "far_g": 13,
-                "far_b": 14,
                 "indirect_scale": 0.0 if light is None else 1.0,
                 "lookup_offset": 0.0 if light is None else light.lookup_offset,
                 **grid_uniforms(grids[0]),

@@ -18,6 +18,7 @@ import moderngl
 
 from ... import transforms
 from ...errors import InputError
+from ..bindings import ALPHA_MASK
 from ..lights import POINT, view_groups
 from ..programs import Programs
 
@@ -58,7 +59,7 @@ class ShadowPass:
         self.ctx = ctx
         self.size = size
         self.max_side = int(ctx.info.get("GL_MAX_TEXTURE_SIZE") or 16384)
-        self.program = programs.surface("shadow.glsl")
+        self.program = programs.surface("shadow.glsl", ALPHA_MASK)
         # One depth map per light, of tiles_by_light's tiles: a spot's or uncascaded sun's
         # one view, a point light's six faces, a sun's cascades.
         self.maps: list[moderngl.Texture] = []

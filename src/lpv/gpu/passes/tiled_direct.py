@@ -7,10 +7,12 @@ import math
 
 import moderngl
 
+from ..bindings import GBUFFER_READ, LAMP, Bindings
 from ..lamp_buffer import LampBuffer
 from ..programs import Programs, set_uniforms
 
 TILE = 16  # pixels per side of a tile: the shader's work-group size
+BINDINGS = GBUFFER_READ | LAMP | Bindings(images={"radiance": 0, "bounce_flux": 1})
 
 
 class TiledDirectPass:
@@ -32,16 +34,16 @@ class TiledDirectPass:
         if lamps.count == 0:
             return
         program = self.programs.compute(
-            "tiled_direct.glsl", {"BOUNCE": int(bounce_flux is not None)}
+            "tiled_direct.glsl", {"BOUNCE": int(bounce_flux is not None)}, BINDINGS
         )
         self.ctx.memory_barrier()  # the direct pass's fragments are in `radiance`
-        gbuffer.position.use(0), gbuffer.normal.use(1), gbuffer.albedo.use(2)
-        set_uniforms(
-            program, {"g_position": 0, "g_normal": 1, "g_albedo": 2, "lamp_count": lamps.count}
-        )
-        radiance.bind_to_image(0, read=True, write=True)
+        b = BINDINGS
+        gbuffer.position.use(b["g_position"]), gbuffer.normal.use(b["g_normal"])
+        gbuffer.albedo.use(b["g_albedo"])
+        set_uniforms(program, {"lamp_count": lamps.count})
+        radiance.bind_to_image(b["radiance"], read=True, write=True)
         if bounce_flux is not None:
-            bounce_flux.bind_to_image(1, read=False, write=True)
+            bounce_flux.bind_to_image(b["bounce_flux"], read=False, write=True)
         lamps.bind()
         w, h = radiance.size
         program.run(math.ceil(w / TILE), math.ceil(h / TILE))

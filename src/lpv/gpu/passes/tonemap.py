@@ -5,7 +5,10 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
+from ..bindings import Bindings
 from ..programs import Programs, set_uniforms
+
+BINDINGS = Bindings(textures={"color_map": 0})
 
 
 class TonemapPass:
@@ -14,14 +17,14 @@ class TonemapPass:
         self.size = size
         self.output = ctx.texture(size, 4, dtype="f1")
         self.fbo = ctx.framebuffer([self.output])
-        self.program = programs.render("tonemap.glsl")
+        self.program = programs.render("tonemap.glsl", bindings=BINDINGS)
         self.vao = ctx.vertex_array(self.program, [])
 
     def run(self, color: moderngl.Texture, exposure: float):
         self.fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
-        color.use(0)
-        set_uniforms(self.program, {"color_map": 0, "exposure": float(exposure)})
+        color.use(BINDINGS["color_map"])
+        set_uniforms(self.program, {"exposure": float(exposure)})
         self.vao.render(moderngl.TRIANGLES, vertices=3)
 
     def read(self) -> np.ndarray:

@@ -4,7 +4,7 @@
 // opaque materials are drawn by the variant without the fetch and without a discard (which
 // would cost them early depth testing).
 #ifdef ALPHA_MASK
-uniform sampler2D opacity_map;
+layout(binding = BINDING_OPACITY_MAP) uniform sampler2D opacity_map;
 uniform float alpha_cutoff;
 
 void alpha_test(vec2 uv) {

@@ -4,7 +4,7 @@
 // metallic blends the two. Roughness 1 with metallic 0 is the plain Lambertian albedo/pi.
 // brdf_table (lpv.brdf.split_sum_table): x = cos_v, y = roughness, texel centres at
 // i / (N - 1); rgba = A, B (split-sum scale and bias), R_int, E_mean.
-uniform sampler2D brdf_table;
+layout(binding = BINDING_BRDF_TABLE) uniform sampler2D brdf_table;
 const float F0_DIELECTRIC = 0.04;
 const float IOR = 1.5;
 const float ALPHA_MIN = 2e-3;

@@ -24,7 +24,7 @@ uniform int shadow_size;  // one map's (a face's, a cascade's) side [texels]
 #if POINT_FACES || CASCADES
 // The maps of the light's views in one atlas of atlas_tiles tiles, view f in tile
 // (f mod across, f div across) (gpu/passes/shadow.py).
-uniform sampler2DShadow shadow_atlas;
+layout(binding = BINDING_SHADOW_ATLAS) uniform sampler2DShadow shadow_atlas;
 uniform vec2 atlas_tiles;
 // Within its tile, uv stays a texel from the border, so that the 2 x 2 taps half a texel
 // either side, each filtered over 2 x 2 texels, read this view alone.
@@ -36,7 +36,7 @@ float shadow_test(int face, vec3 uvz) {
     return texture(shadow_atlas, vec3(uv, uvz.z));
 }
 #else
-uniform sampler2DShadow shadow_map;
+layout(binding = BINDING_SHADOW_MAP) uniform sampler2DShadow shadow_map;
 float shadow_test(int face, vec3 uvz) { return texture(shadow_map, uvz); }
 #endif
 #if POINT_FACES

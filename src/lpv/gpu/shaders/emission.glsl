@@ -10,7 +10,7 @@
 
 #ifdef FRAGMENT_SHADER
 #include "alpha_mask.glsl"
-uniform sampler2D g_position;
+layout(binding = BINDING_G_POSITION) uniform sampler2D g_position;
 uniform vec3 eye;
 uniform vec3 emission;
 in vec3 v_position;

@@ -12,7 +12,7 @@
 #include "sh.glsl"
 #include "indirect_output.glsl"
 uniform int vpl_count;
-layout(std430, binding = 0) readonly buffer VPLs { vec4 vpls[]; };
+layout(std430, binding = BINDING_VPLS) readonly buffer Vpls { vec4 vpls[]; };
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);

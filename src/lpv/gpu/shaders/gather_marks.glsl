@@ -8,11 +8,11 @@
 layout(local_size_x = 8, local_size_y = 8) in;
 #include "volume.glsl"
 #include "cascades.glsl"
-uniform sampler2D g_position;
-uniform sampler2D g_normal;
+layout(binding = BINDING_G_POSITION) uniform sampler2D g_position;
+layout(binding = BINDING_G_NORMAL) uniform sampler2D g_normal;
 uniform float lookup_offset;  // cells along the normal
 uniform vec3 eye;             // the camera's position (GLOSSY_CELLS)
-layout(std430, binding = 0) writeonly buffer Marks { uint marks[]; };
+layout(std430, binding = BINDING_MARKS) writeonly buffer Marks { uint marks[]; };
 
 void mark_around(vec3 p, int c) {
     vec3 t = cascade_local(p, c) * float(grid_n) - 0.5;

@@ -5,11 +5,11 @@
 // Centroid and normal are flux-weighted; the radius bounds the members' spheres.
 layout(local_size_x = 64) in;
 #include "gather_common.glsl"
-layout(std430, binding = 0) writeonly buffer Parents { vec4 parents[]; };
+layout(std430, binding = BINDING_PARENTS) writeonly buffer Parents { vec4 parents[]; };
 #if LEVEL == 0
-uniform sampler2D map_flux;
-uniform sampler2D map_normal;
-uniform sampler2D map_position;
+layout(binding = BINDING_MAP_FLUX) uniform sampler2D map_flux;
+layout(binding = BINDING_MAP_NORMAL) uniform sampler2D map_normal;
+layout(binding = BINDING_MAP_POSITION) uniform sampler2D map_position;
 uniform int map_width;       // texels
 uniform int map_height;
 uniform int leaf_columns;    // level-0 records per row of this map
@@ -18,7 +18,7 @@ uniform int first;           // this map's first level-0 record
 uniform int count;           // its level-0 records
 const int MEMBERS = LEAF * LEAF;
 #else
-layout(std430, binding = 1) readonly buffer Children { vec4 children[]; };
+layout(std430, binding = BINDING_CHILDREN) readonly buffer Children { vec4 children[]; };
 uniform int count;           // records of this level, every map's
 const int MEMBERS = FAN * FAN;
 #endif

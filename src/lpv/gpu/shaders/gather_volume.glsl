@@ -10,19 +10,22 @@
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 #include "gather_common.glsl"
 #include "volume.glsl"
-layout(std430, binding = 0) readonly buffer Top { vec4 top[]; };
-layout(std430, binding = 1) readonly buffer Middle { vec4 middle[]; };
-layout(std430, binding = 2) readonly buffer Leaves { vec4 leaves[]; };
-layout(std430, binding = 3) writeonly buffer Volume { vec4 volume[]; };
+layout(std430, binding = BINDING_TOP) readonly buffer Top { vec4 top[]; };
+layout(std430, binding = BINDING_MIDDLE) readonly buffer Middle { vec4 middle[]; };
+layout(std430, binding = BINDING_LEAVES) readonly buffer Leaves { vec4 leaves[]; };
+layout(std430, binding = BINDING_VOLUME) writeonly buffer Volume { vec4 volume[]; };
 #if SPARSE
-layout(std430, binding = 4) readonly buffer Marks { uint marks[]; };  // gather_marks.glsl
+// gather_marks.glsl
+layout(std430, binding = BINDING_MARKS) readonly buffer Marks { uint marks[]; };
 uniform int layer;  // this cascade's
 #endif
 uniform int top_count;
 #if VISIBILITY
 #include "geometry_volume.glsl"
-uniform sampler3D occluders;         // this cascade's geometry volume
-uniform sampler3D coarse_occluders;  // the coarsest cascade's, beyond this one
+// this cascade's geometry volume
+layout(binding = BINDING_OCCLUDERS) uniform sampler3D occluders;
+// the coarsest cascade's, beyond this one
+layout(binding = BINDING_COARSE_OCCLUDERS) uniform sampler3D coarse_occluders;
 uniform vec3 coarse_origin;
 uniform float coarse_cell;
 #endif

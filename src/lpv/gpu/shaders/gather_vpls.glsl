@@ -3,13 +3,13 @@
 // position and normal. VPL j is vpls[3 j] = position (w = 1 if valid), vpls[3 j + 1] =
 // normal, vpls[3 j + 2] = (flux, area).
 layout(local_size_x = 8, local_size_y = 8) in;
-uniform sampler2D rsm_flux;
-uniform sampler2D rsm_normal;
-uniform sampler2D rsm_position;
+layout(binding = BINDING_RSM_FLUX) uniform sampler2D rsm_flux;
+layout(binding = BINDING_RSM_NORMAL) uniform sampler2D rsm_normal;
+layout(binding = BINDING_RSM_POSITION) uniform sampler2D rsm_position;
 uniform int block;   // texels per block side
 uniform int side;    // VPLs per side of the subset
 uniform int first;   // index of this light's first VPL
-layout(std430, binding = 0) writeonly buffer VPLs { vec4 vpls[]; };
+layout(std430, binding = BINDING_VPLS) writeonly buffer Vpls { vec4 vpls[]; };
 
 void main() {
     ivec2 b = ivec2(gl_GlobalInvocationID.xy);

@@ -1,7 +1,7 @@
 // Reading the camera G-buffer in full-screen passes (one texel per pixel).
-uniform sampler2D g_position;
-uniform sampler2D g_normal;
-uniform sampler2D g_albedo;
+layout(binding = BINDING_G_POSITION) uniform sampler2D g_position;
+layout(binding = BINDING_G_NORMAL) uniform sampler2D g_normal;
+layout(binding = BINDING_G_ALBEDO) uniform sampler2D g_albedo;
 
 struct Surface {
     vec3 position;
@@ -20,7 +20,7 @@ Surface read_gbuffer(ivec2 px) {
 // The pixel's roughness and metallic (brdf.glsl's Material), in passes that shade with
 // the microfacet BRDF. RG8: 1 and 0, the Lambertian material's, are stored exactly (and a
 // roughness above 0.998 with metallic below 0.002 reads as Lambertian).
-uniform sampler2D g_material;
+layout(binding = BINDING_G_MATERIAL) uniform sampler2D g_material;
 
 Material read_material(ivec2 px) {
     vec2 rm = texelFetch(g_material, px, 0).rg;

@@ -17,8 +17,9 @@ layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "sh.glsl"
 #include "volume.glsl"
 #include "geometry_volume.glsl"
-uniform sampler3D occluders;
-layout(std430, binding = 0) writeonly buffer Faces { vec4 faces[]; };  // [k (n+1)^3 + c]
+layout(binding = BINDING_OCCLUDERS) uniform sampler3D occluders;
+// [k (n+1)^3 + c]
+layout(std430, binding = BINDING_FACES) writeonly buffer Faces { vec4 faces[]; };
 
 vec3 axes_of(ivec3 g) { return geometry_axes(texelFetch(occluders, g, 0)); }
 

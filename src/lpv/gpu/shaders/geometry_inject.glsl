@@ -16,9 +16,10 @@
 // the cells between it and the next surfel open.
 layout(local_size_x = 8, local_size_y = 8) in;
 #include "volume.glsl"
-uniform sampler2D surfel_position;  // xyz, w = 1 where there is a surface
-uniform sampler2D surfel_normal;    // xyz, w = area [m^2]
-uniform sampler2D surfel_albedo;
+// xyz, w = 1 where there is a surface
+layout(binding = BINDING_SURFEL_POSITION) uniform sampler2D surfel_position;
+layout(binding = BINDING_SURFEL_NORMAL) uniform sampler2D surfel_normal;    // xyz, w = area [m^2]
+layout(binding = BINDING_SURFEL_ALBEDO) uniform sampler2D surfel_albedo;
 uniform int source;
 uniform int stride;  // take every stride-th texel per axis; it stands for stride^2 texels
 uniform float fixed_scale;

@@ -9,8 +9,8 @@ layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 uniform float fixed_scale;
 #include "geometry_sums.glsl"
 // Image units fixed here: moderngl does not set image uniforms reliably.
-layout(rgba8, binding = 0) writeonly uniform image3D coverage_volume;
-layout(rgba32f, binding = 1) writeonly uniform image3D albedo_volume;
+layout(rgba8, binding = BINDING_COVERAGE_VOLUME) writeonly uniform image3D coverage_volume;
+layout(rgba32f, binding = BINDING_ALBEDO_VOLUME) writeonly uniform image3D albedo_volume;
 
 void main() {
     int m = grid_n + 1;

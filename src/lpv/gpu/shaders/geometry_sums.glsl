@@ -5,4 +5,4 @@
 // (GV_VALUES s + k) m^3 + i.
 const int GV_VALUES = 6;
 const int GV_AXES = 3;  // the first three values; the albedo sums follow
-layout(std430, binding = 0) buffer GeometrySums { int gv_sums[]; };
+layout(std430, binding = BINDING_GEOMETRY_SUMS) buffer GeometrySums { int gv_sums[]; };

@@ -25,9 +25,10 @@
 // and with FARS adds the coarser cascades' light beyond their first far_from(near_steps) steps
 // (read as it is); the step is a cell of the finest cascade that takes the surface point.
 // Needs shade.glsl's samplers lpv_r/g/b (and far_r/g/b with FARS) and cascade_weight().
-uniform sampler3D early_r;  // the accumulation GLOSSY_CELLS steps before the last, per cascade
-uniform sampler3D early_g;
-uniform sampler3D early_b;
+// the accumulation GLOSSY_CELLS steps before the last, per cascade
+layout(binding = BINDING_EARLY_R) uniform sampler3D early_r;
+layout(binding = BINDING_EARLY_G) uniform sampler3D early_g;
+layout(binding = BINDING_EARLY_B) uniform sampler3D early_b;
 // GLOSSY_CELLS (a define, lpv/gpu/passes/shade.py): 4, the slides' figure for moderately
 // glossy surfaces.
 

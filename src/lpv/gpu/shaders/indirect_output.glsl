@@ -1,7 +1,7 @@
 // The outputs of a pass that makes indirect light (shade.glsl, gather.glsl): indirect
 // radiance, and the frame's colour = direct + indirect.
 #include "gbuffer_read.glsl"
-uniform sampler2D direct_map;
+layout(binding = BINDING_DIRECT_MAP) uniform sampler2D direct_map;
 layout(location = 0) out vec4 out_color;
 layout(location = 1) out vec4 out_indirect;
 

@@ -7,12 +7,12 @@
 layout(local_size_x = 8, local_size_y = 8) in;
 #include "sh.glsl"
 #include "volume.glsl"
-uniform sampler2D rsm_flux;
-uniform sampler2D rsm_normal;
-uniform sampler2D rsm_position;
+layout(binding = BINDING_RSM_FLUX) uniform sampler2D rsm_flux;
+layout(binding = BINDING_RSM_NORMAL) uniform sampler2D rsm_normal;
+layout(binding = BINDING_RSM_POSITION) uniform sampler2D rsm_position;
 uniform float fixed_scale;  // fixed-point units per W/sr
 uniform float max_area;     // [m^2] the largest VPL patch this grid takes
-layout(std430, binding = 0) buffer Sums { int sums[]; };
+layout(std430, binding = BINDING_SUMS) buffer Sums { int sums[]; };
 
 void main() {
     ivec2 t = ivec2(gl_GlobalInvocationID.xy);

@@ -3,9 +3,9 @@
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "volume.glsl"
 uniform float fixed_scale;
-layout(std430, binding = 0) buffer Sums { int sums[]; };
-layout(std430, binding = 1) writeonly buffer Injected { vec4 injected[]; };
-layout(std430, binding = 2) writeonly buffer Accumulated { vec4 accumulated[]; };
+layout(std430, binding = BINDING_SUMS) buffer Sums { int sums[]; };
+layout(std430, binding = BINDING_INJECTED) writeonly buffer Injected { vec4 injected[]; };
+layout(std430, binding = BINDING_ACCUMULATED) writeonly buffer Accumulated { vec4 accumulated[]; };
 
 void main() {
     ivec3 c = ivec3(gl_GlobalInvocationID);

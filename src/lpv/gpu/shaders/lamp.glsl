@@ -8,5 +8,5 @@ struct Lamp {
     vec4 intensity;  // rgb; w unused
     vec4 axis;       // xyz; w soft
 };
-layout(std430, binding = 3) readonly buffer Lamps { Lamp lamps[]; };
+layout(std430, binding = BINDING_LAMPS) readonly buffer Lamps { Lamp lamps[]; };
 uniform int lamp_count;

@@ -2,8 +2,8 @@
 // pixel with a surface (luminance > 0) adds one to the bin of log2 of its luminance; bins
 // span [LOG_MIN, LOG_MAX) in BINS equal steps, values outside go to the end bins.
 layout(local_size_x = 16, local_size_y = 16, local_size_z = 1) in;
-uniform sampler2D color_map;
-layout(std430, binding = 0) buffer Histogram { uint counts[BINS]; };
+layout(binding = BINDING_COLOR_MAP) uniform sampler2D color_map;
+layout(std430, binding = BINDING_HISTOGRAM) buffer Histogram { uint counts[BINS]; };
 
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);

@@ -14,7 +14,7 @@ layout(local_size_x = 64) in;
 #include "volume.glsl"
 #include "lamp.glsl"
 uniform float fixed_scale;  // fixed-point units per W/sr
-layout(std430, binding = 0) buffer Sums { int sums[]; };
+layout(std430, binding = BINDING_SUMS) buffer Sums { int sums[]; };
 
 void main() {
     int l = int(gl_GlobalInvocationID.x);

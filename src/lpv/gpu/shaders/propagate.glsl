@@ -54,44 +54,50 @@ layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "sh.glsl"
 #include "volume.glsl"
 #include "geometry_volume.glsl"
-// The two ping-pong volumes stay bound at 0 and 1; the variant with SOURCE 1 reads the
-// second and writes the first, so alternate steps need no rebinding.
+// The two ping-pong volumes stay bound (First, Spare); the variant with SOURCE 1 reads the
+// spare and writes the first, so alternate steps need no rebinding.
 #if SOURCE
-layout(std430, binding = 1) readonly buffer Source { vec4 src[]; };
-layout(std430, binding = 0) writeonly buffer Destination { vec4 dst[]; };
+layout(std430, binding = BINDING_SPARE) readonly buffer Spare { vec4 src[]; };
+layout(std430, binding = BINDING_FIRST) writeonly buffer First { vec4 dst[]; };
 #else
-layout(std430, binding = 0) readonly buffer Source { vec4 src[]; };
-layout(std430, binding = 1) writeonly buffer Destination { vec4 dst[]; };
+layout(std430, binding = BINDING_FIRST) readonly buffer First { vec4 src[]; };
+layout(std430, binding = BINDING_SPARE) writeonly buffer Spare { vec4 dst[]; };
 #endif
-layout(std430, binding = 2) buffer Accumulated { vec4 acc[]; };
+layout(std430, binding = BINDING_ACCUMULATED) buffer Accumulated { vec4 acc[]; };
 #if REFLECTION
-layout(std430, binding = 5) buffer Reflected { vec4 refl[]; };  // the next bounce's light
+// the next bounce's light
+layout(std430, binding = BINDING_REFLECTED) buffer Reflected { vec4 refl[]; };
 #endif
 #if FAR
-layout(std430, binding = 4) buffer Far { vec4 far_acc[]; };
+layout(std430, binding = BINDING_FAR) buffer Far { vec4 far_acc[]; };
 #endif
 #if FIRST
-layout(std430, binding = 6) writeonly buffer FirstStep { vec4 first_step[]; };  // s = z_1
+// s = z_1
+layout(std430, binding = BINDING_FIRST_STEP) writeonly buffer FirstStep { vec4 first_step[]; };
 #else
-layout(std430, binding = 6) readonly buffer FirstStep { vec4 first_step[]; };
+layout(std430, binding = BINDING_FIRST_STEP) readonly buffer FirstStep { vec4 first_step[]; };
 #endif
 #if EARLY
-layout(std430, binding = 7) writeonly buffer Early { vec4 early[]; };
+layout(std430, binding = BINDING_EARLY) writeonly buffer Early { vec4 early[]; };
 #endif
 uniform int last_step;  // 1: acc += z (the bounce's last iteration)
 uniform int far_mode;   // FAR: 1 far_acc -= z (iteration far_from), 2 far_acc += z (the last)
 // Compiled in variants: OCCLUSION 1 attenuates by the geometry volume (else free space);
 // REFLECTION 1 reflects what it blocks (bounces > 1).
-uniform sampler3D geometry;         // (n+1)^3 cells on this grid's corners (geometry_volume.glsl)
-uniform sampler3D geometry_albedo;  // (sum of coverage * albedo, sum of coverage)
+// (n+1)^3 cells on this grid's corners (geometry_volume.glsl)
+layout(binding = BINDING_GEOMETRY) uniform sampler3D geometry;
+// (sum of coverage * albedo, sum of coverage)
+layout(binding = BINDING_GEOMETRY_ALBEDO) uniform sampler3D geometry_albedo;
 #if INFLOW
 #include "cascades.glsl"
-uniform sampler3D lpv_r;  // every cascade's accumulated light, stacked along z
-uniform sampler3D lpv_g;
-uniform sampler3D lpv_b;
-uniform sampler3D far_r;  // and its light beyond its first far_from(near_steps) steps
-uniform sampler3D far_g;
-uniform sampler3D far_b;
+// every cascade's accumulated light, stacked along z
+layout(binding = BINDING_LPV_R) uniform sampler3D lpv_r;
+layout(binding = BINDING_LPV_G) uniform sampler3D lpv_g;
+layout(binding = BINDING_LPV_B) uniform sampler3D lpv_b;
+// and its light beyond its first far_from(near_steps) steps
+layout(binding = BINDING_FAR_R) uniform sampler3D far_r;
+layout(binding = BINDING_FAR_G) uniform sampler3D far_g;
+layout(binding = BINDING_FAR_B) uniform sampler3D far_b;
 uniform int parent;       // the cascade the inflow comes from
 #endif
 
@@ -199,7 +205,7 @@ void load_inflow(ivec3 cell) {
 #endif
 #if OCCLUSION
 // Every face's blocking potential in its 3 directions (geometry_faces.glsl), once a frame.
-layout(std430, binding = 3) readonly buffer Faces { vec4 faces[]; };
+layout(std430, binding = BINDING_FACES) readonly buffer Faces { vec4 faces[]; };
 #endif
 
 vec3 axes_at(vec3 face) { return geometry_axes(texture(geometry, geometry_uvw(face))); }

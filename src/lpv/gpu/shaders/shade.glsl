@@ -33,13 +33,14 @@
 #include "cascades.glsl"
 #include "brdf.glsl"
 #include "indirect_output.glsl"
-uniform sampler3D lpv_r;  // every cascade, stacked along z
-uniform sampler3D lpv_g;
-uniform sampler3D lpv_b;
+layout(binding = BINDING_LPV_R) uniform sampler3D lpv_r;  // every cascade, stacked along z
+layout(binding = BINDING_LPV_G) uniform sampler3D lpv_g;
+layout(binding = BINDING_LPV_B) uniform sampler3D lpv_b;
 #if FARS
-uniform sampler3D far_r;  // every cascade's light beyond its first far_from(near_steps) steps
-uniform sampler3D far_g;
-uniform sampler3D far_b;
+// every cascade's light beyond its first far_from(near_steps) steps
+layout(binding = BINDING_FAR_R) uniform sampler3D far_r;
+layout(binding = BINDING_FAR_G) uniform sampler3D far_g;
+layout(binding = BINDING_FAR_B) uniform sampler3D far_b;
 #endif
 uniform float indirect_scale;  // 1, or 0 for direct light alone (--gi none)
 uniform float lookup_offset;   // cells along the normal where the lookup reads (gi method's)

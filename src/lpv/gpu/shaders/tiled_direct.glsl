@@ -11,11 +11,11 @@ layout(local_size_x = 16, local_size_y = 16) in;
 #include "sh.glsl"
 #include "gbuffer_read.glsl"
 #include "lamp.glsl"
-layout(rgba32f, binding = 0) uniform image2D radiance;  // the direct light, added to
+layout(rgba32f, binding = BINDING_RADIANCE) uniform image2D radiance;  // the direct light, added to
 #if BOUNCE
 // The flux [W] each pixel's surface patch reflects of the lamps' light, albedo * E * A (A:
 // the patch's area, the G-buffer normal's w): the lamps' first bounce, as VPLs.
-layout(rgba32f, binding = 1) writeonly uniform image2D bounce_flux;
+layout(rgba32f, binding = BINDING_BOUNCE_FLUX) writeonly uniform image2D bounce_flux;
 #endif
 const int BATCH = 256;  // = the work group's size
 

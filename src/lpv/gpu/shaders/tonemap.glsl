@@ -4,7 +4,7 @@
 #endif
 
 #ifdef FRAGMENT_SHADER
-uniform sampler2D color_map;
+layout(binding = BINDING_COLOR_MAP) uniform sampler2D color_map;
 uniform float exposure;
 out vec4 out_color;
 
