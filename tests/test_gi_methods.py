@@ -44,6 +44,7 @@ def test_gathered_volume_reports_its_memory(renderer):
         memory = renderer.memory_bytes()
     finally:
         renderer.settings = settings
-    # The VPL tree of one 256^2 RSM (and the cell marks), under 2 MiB; a cascade's light.
+    # The VPL tree of one 256^2 RSM (and the cell marks), under 2 MiB; a cascade's light:
+    # 3 SH bands, 9 coefficients per colour in 7 vec4 planes (gpu/volume.py).
     assert 0 < memory["gather_tree"] < 2 * 2**20
-    assert memory["accumulated_per_cascade"] == 3 * 32**3 * 16
+    assert memory["accumulated_per_cascade"] == 7 * 32**3 * 16

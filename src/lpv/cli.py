@@ -39,6 +39,7 @@ def _settings(args):
         exposure=args.exposure,
         gi=args.gi,
         kernel=args.kernel,
+        sh_bands=args.sh_bands,
         occlusion=not args.no_occlusion,
         damping=not args.no_damping,
         bounces=args.bounces,
@@ -426,6 +427,14 @@ def _common(p, size_default="640x360"):
         default="beam",
         help="propagation kernel: beam (default) or paper (cosine lobe about each "
         "face's normal, as the I3D paper)",
+    )
+    p.add_argument(
+        "--sh-bands",
+        type=int,
+        choices=(2, 3),
+        default=None,
+        help="SH bands of the gathered volume: 3 (default: 9 coefficients per colour) or "
+        "2 (the propagation always carries 2)",
     )
     p.add_argument(
         "--no-occlusion",

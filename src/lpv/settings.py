@@ -51,6 +51,10 @@ class Settings:
     # The propagation's kernel: "beam" (each face's flux goes on along its direction) or
     # "paper" (re-emitted as a cosine lobe about the face's normal, as the I3D paper has it).
     kernel: str = "beam"
+    # SH bands of the gathered volume: 2 (4 coefficients per colour) or 3 (9: sharper
+    # directional light, 2.3x the volume's memory; docs/gathered_volume.md). None: 3.
+    # The propagation always carries 2.
+    sh_bands: int | None = None
     gather_vpls: int = 64
     # Fuzzy occlusion: propagation through a geometry volume built from the RSM and camera
     # surfels. Damping: the lookup attenuates light whose irradiance grows towards the back
@@ -208,6 +212,7 @@ class Settings:
         )
         check(self.gi in GI_MODES, f"gi {self.gi!r} is not one of {', '.join(GI_MODES)}")
         check(self.kernel in KERNELS, f"kernel {self.kernel!r} is not one of {', '.join(KERNELS)}")
+        check(self.sh_bands in (None, 2, 3), f"sh bands must be 2 or 3, got {self.sh_bands!r}")
         check(
             isinstance(self.gather_vpls, int) and self.gather_vpls >= 1,
             f"gather_vpls must be a positive integer, got {self.gather_vpls!r}",

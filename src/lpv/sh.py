@@ -1,4 +1,5 @@
-"""Two-band real spherical harmonics and the LPV propagation constants.
+"""Real spherical harmonics (2 bands, and a third for the gathered volume) and the LPV
+propagation constants.
 
 This module is the one source of truth: the numpy reference uses these functions and the
 GLSL side gets the same constants from `glsl_header()`, which shaders include as "sh.glsl".
@@ -10,6 +11,12 @@ sum_k coeff_k Y_k(w).
 
 Clamped cosine max(0, n.w): its coefficients are A_l Y_k(n), with the band factors
 A_0 = pi and A_1 = 2 pi / 3 (the zonal coefficients sqrt(pi)/2 and sqrt(pi/3) rotated to n).
+
+Band 2 (the gathered volume's --sh-bands 3: 9 coefficients, the first 4 as above):
+    Y2-2 = c2 x y,  Y2-1 = c2 y z,  Y20 = c20 (3 z^2 - 1),  Y21 = c2 x z,
+    Y22 = c2/2 (x^2 - y^2),  c2 = sqrt(15/pi)/2,  c20 = sqrt(5/pi)/4;  A_2 = pi/4.
+Dropping band 2 leaves the 2-band projection of the same function (the bands are
+orthogonal), so whatever reads 4 coefficients reads a 9-coefficient volume's first 4.
 """
 
 from __future__ import annotations
@@ -24,6 +31,10 @@ Y1 = math.sqrt(3.0 / (4.0 * math.pi))
 # Each basis function is a constant times one coordinate of the direction (None: constant).
 BASIS = ((Y00, None), (-Y1, 1), (Y1, 2), (-Y1, 0))
 COSINE_BAND = (math.pi, 2.0 * math.pi / 3.0, 2.0 * math.pi / 3.0, 2.0 * math.pi / 3.0)
+
+C2 = math.sqrt(15.0 / math.pi) / 2.0
+C20 = math.sqrt(5.0 / math.pi) / 4.0
+COSINE_BAND2 = math.pi / 4.0
 
 # Propagation geometry for unit cells, seen from the centre of the source cell: the
 # destination cell's far face is a unit square at distance 1.5, its side faces fill the rest
@@ -47,6 +58,20 @@ def basis(w: np.ndarray) -> np.ndarray:
 def cosine_lobe(n: np.ndarray) -> np.ndarray:
     """SH coefficients of max(0, n.w) for unit normals n (..., 3) -> (..., 4)."""
     return basis(n) * np.asarray(COSINE_BAND)
+
+
+def basis3(w: np.ndarray) -> np.ndarray:
+    """The 3-band basis at unit directions w (..., 3) -> (..., 9): basis(w), then band 2."""
+    w = np.asarray(w, np.float64)
+    x, y, z = w[..., 0], w[..., 1], w[..., 2]
+    band2 = [C2 * x * y, C2 * y * z, C20 * (3 * z * z - 1), C2 * x * z, C2 / 2 * (x * x - y * y)]
+    return np.concatenate([basis(w), np.stack(band2, -1)], -1)
+
+
+def cosine_lobe3(n: np.ndarray) -> np.ndarray:
+    """The 9 coefficients of max(0, n.w) for unit normals n (..., 3)."""
+    bands = np.asarray(COSINE_BAND + (COSINE_BAND2,) * 5)
+    return basis3(n) * bands
 
 
 def beam(w: np.ndarray) -> np.ndarray:
@@ -105,6 +130,13 @@ def glsl_header() -> str:
             f"const vec4 SH_COSINE_BAND = vec4({band});",
             f"vec4 sh_basis(vec3 w) {{ return vec4({', '.join(terms)}); }}",
             "vec4 sh_cosine_lobe(vec3 n) { return SH_COSINE_BAND * sh_basis(n); }",
+            "// Band 2: coefficients 4-7 in a vec4, 8 alone (see lpv/sh.py).",
+            f"const float SH_COSINE_BAND2 = {_glsl_float(COSINE_BAND2)};",
+            f"vec4 sh_band2(vec3 w) {{ return vec4({_glsl_float(C2)} * w.x * w.y, "
+            f"{_glsl_float(C2)} * w.y * w.z, {_glsl_float(C20)} * (3.0 * w.z * w.z - 1.0), "
+            f"{_glsl_float(C2)} * w.x * w.z); }}",
+            f"float sh_band2_last(vec3 w) {{ return {_glsl_float(C2 / 2)} * "
+            "(w.x * w.x - w.y * w.y); }",
             "",
         ]
     )

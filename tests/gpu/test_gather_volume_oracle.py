@@ -230,3 +230,70 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, progra
     for t in textures:
         t.release()
     gather.release(), out.release(), free.release()
+
+
+def test_three_band_gather_matches_oracle_and_keeps_the_two_band_coefficients(ctx, programs):
+    """--sh-bands 3: every cell's 9 coefficients per colour as the oracle has them, through
+    the geometry volume; its first 4 are the 2-band gather's (the bands are orthogonal)."""
+    rng = np.random.default_rng(5)
+    maps = [_random_map(ctx, rng, 40, 48)]
+    gather = GatheredVolumePass(ctx, programs)
+    gather.build([m for m, _ in maps])
+    grid = Grid((-0.2, -0.1, -0.3), 0.2, 7)
+    three, two = LightVolume(ctx, grid.n, bands=3), LightVolume(ctx, grid.n)
+    gather.gather(grid, three)
+    gather.gather(grid, two)
+    levels = [oracle.build_levels(*arrays) for _, arrays in maps]
+    expected = oracle.gather(grid, levels, bands=3)
+    assert expected.shape == (7, 7, 7, 3, 9)
+    scale = np.abs(expected).max()
+    np.testing.assert_allclose(three.read(), expected, rtol=1e-4, atol=1e-5 * scale)
+    np.testing.assert_allclose(three.read()[..., :4], two.read(), rtol=1e-5, atol=1e-6 * scale)
+    assert np.abs(expected[..., 4:]).max() > 0.1 * scale  # band 2 carries light
+    for obj in (gather, three, two):
+        obj.release()
+
+
+def test_three_band_planes_round_trip(ctx):
+    """LightVolume and VolumeTextures keep 9 coefficients per colour in 7 vec4 planes."""
+    from lpv.gpu.volume import VolumeTextures
+
+    rng = np.random.default_rng(6)
+    volume = rng.normal(size=(5, 5, 5, 3, 9)).astype(np.float32)
+    light = LightVolume(ctx, 5, bands=3)
+    light.write(volume)
+    np.testing.assert_array_equal(light.read(), volume)
+    textures = VolumeTextures(ctx, 5, layers=2, bands=3)
+    textures.upload(light, layer=1)
+    np.testing.assert_array_equal(textures.read()[1], volume)
+    textures.write([volume[::-1], volume])
+    np.testing.assert_array_equal(textures.read()[0], volume[::-1])
+    light.release()
+    textures.release()
+
+
+def test_three_band_shading_matches_oracle_lookup(ctx):
+    """cornell with one gathered 3-band volume: the indirect AOV is albedo/pi times the
+    oracle's damped 9-coefficient irradiance from the GPU's own volume, read half a cell out
+    along the normal (gi/gathering.py LOOKUP_OFFSET)."""
+    import lpv
+    from lpv.gi.gathering import LOOKUP_OFFSET
+
+    settings = lpv.Settings(width=64, height=64, grid=16, cascades=0, sh_bands=3)
+    with lpv.Renderer(settings, ctx=ctx) as renderer:
+        frame = renderer.render(
+            lpv.load_scene("cornell"), aovs=("indirect", "albedo", "normal", "position")
+        )
+        (cascade,) = renderer.cascades()
+        volume = cascade["light"].read()[0]
+    assert volume.shape[-1] == 9
+    grid = cascade["grid"]
+    valid = np.linalg.norm(frame.aovs["normal"], axis=-1) > 0.5
+    n = frame.aovs["normal"][valid]
+    points = frame.aovs["position"][valid] + LOOKUP_OFFSET[3] * grid.cell_size * n
+    e = reference.irradiance(volume, grid, points, n, damping=True)
+    expected = frame.aovs["albedo"][valid] / np.pi * e
+    got = frame.aovs["indirect"][valid]
+    # GPU trilinear filtering uses 8-bit weights: 2% of the local value plus a floor.
+    np.testing.assert_allclose(got, expected, rtol=0.02, atol=0.01 * expected.max())
+    assert np.abs(got - expected).mean() < 0.01 * expected.mean()

@@ -10,9 +10,15 @@ from ..gpu.passes.gather_volume import GatheredVolumePass
 from ..gpu.volume import LightVolume, VolumeTextures
 from .base import FrameInputs, GIMethod, VolumeLight
 
-# The lookup reads the volume this far out along the surface normal [cells]: the cell
-# centres behind a surface hold light from the surface's own VPLs at grazing angles.
-LOOKUP_OFFSET = 0.5
+# The lookup reads the volume this far out along the surface normal [cells], by SH bands:
+# the cell centres behind a surface hold light from the surface's own VPLs at grazing
+# angles (docs/gathered_volume.md, "Lookup offset").
+LOOKUP_OFFSET = {2: 0.5, 3: 0.5}
+BANDS = 3  # Settings.sh_bands None
+
+
+def bands(settings) -> int:
+    return settings.sh_bands or BANDS
 
 
 class Gathering(GIMethod):
@@ -25,16 +31,17 @@ class Gathering(GIMethod):
         """The tree of the VPLs that see the whole scene (and of the camera patches lit by
         the lamps), then every cascade's cells from it, each into its layer."""
         r, s = self.renderer, self.renderer.settings
-        ctx, grids = r.ctx, frame.grids
+        ctx, grids, k = r.ctx, frame.grids, bands(s)
+        offset = LOOKUP_OFFSET[k]
         gather = r.resource("gathered", 0, lambda: GatheredVolumePass(ctx, r.programs))
         volumes = r.resource(
             "gathered_volumes",
-            (s.grid, len(grids)),
-            lambda: GatheredVolumes(ctx, s.grid, len(grids)),
+            (s.grid, len(grids), k),
+            lambda: GatheredVolumes(ctx, s.grid, len(grids), k),
         )
         with r.timer("gather_tree"):
             gather.build(frame.scene_rsms() + ([frame.bounce] if frame.bounce else []))
-            gather.mark(frame.gbuffer, grids, LOOKUP_OFFSET, frame.eye if glossy else None)
+            gather.mark(frame.gbuffer, grids, offset, frame.eye if glossy else None)
         geometry = self.geometry(len(grids)) if s.occlusion else None
         if geometry is not None:
             with r.timer("geometry"):
@@ -50,17 +57,15 @@ class Gathering(GIMethod):
                 gather.gather(grid, volumes.cell_light, c, occluders)
                 volumes.textures.upload(volumes.cell_light, c)
         # The glossy march reads the same light at its far end: there are no steps here.
-        return VolumeLight(
-            volumes.textures, None, volumes.textures if glossy else None, LOOKUP_OFFSET
-        )
+        return VolumeLight(volumes.textures, None, volumes.textures if glossy else None, offset)
 
 
 class GatheredVolumes:
     """One cascade's gathered light, and every cascade's as lookup textures."""
 
-    def __init__(self, ctx, n: int, layers: int):
-        self.cell_light = LightVolume(ctx, n)
-        self.textures = VolumeTextures(ctx, n, layers)
+    def __init__(self, ctx, n: int, layers: int, bands: int = BANDS):
+        self.cell_light = LightVolume(ctx, n, bands)
+        self.textures = VolumeTextures(ctx, n, layers, bands)
 
     @property
     def nbytes(self) -> int:

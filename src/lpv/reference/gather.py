@@ -184,19 +184,19 @@ def transmittance(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray
     return t
 
 
-def gather(grid: Grid, maps: list[list[dict]], occluders=None) -> np.ndarray:
-    """The volume (n, n, n, 3, 4) [W/sr] that every cell centre of `grid` gathers from the
-    records of `maps` (build_levels of each); with `occluders` (transmittance()'s) each
-    top record's light, and its descendants', through the geometry volumes."""
+def gather(grid: Grid, maps: list[list[dict]], occluders=None, bands: int = 2) -> np.ndarray:
+    """The volume (n, n, n, 3, bands^2) [W/sr] that every cell centre of `grid` gathers
+    from the records of `maps` (build_levels of each); with `occluders` (transmittance()'s)
+    each top record's light, and its descendants', through the geometry volumes."""
     n = grid.n
     cells = np.stack(np.meshgrid(*(np.arange(n),) * 3, indexing="ij"), -1).reshape(-1, 3)
-    return gather_cells(grid, cells, maps, occluders).reshape((n, n, n, 3, 4))
+    basis = sh.basis if bands == 2 else sh.basis3
+    return gather_cells(grid, cells, maps, occluders, basis).reshape((n, n, n, 3, bands**2))
 
 
 def gather_cells(grid: Grid, cells, maps, occluders=None, basis=sh.basis) -> np.ndarray:
     """gather() for the cells (C, 3) of `grid` (integer indices) alone: (C, 3, K), K the
-    coefficients of `basis` (sh.basis: 4; a 3-band basis for the prototype in
-    benchmarks/prototype_sh_bands.py)."""
+    coefficients of `basis` (sh.basis: 4, sh.basis3: 9)."""
     h = grid.cell_size
     points = np.asarray(grid.origin) + (np.asarray(cells) + 0.5) * h
     volume = np.zeros((len(points), 3, basis(np.zeros((1, 3))).shape[-1]))

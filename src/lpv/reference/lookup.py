@@ -37,14 +37,15 @@ def irradiance(
     A cell of side h whose light has intensity I(w) [W/sr] is, seen from inside, a radiance
     field L(w) = I(w) / h^2 (intensity per unit of the cell's cross-section). Light arriving
     from direction -w travels along w, so E = int L(w) max(0, -n.w) dw
-    = <I, lobe(-n)> / h^2, clamped at 0 since 2-band SH can go negative.
+    = <I, lobe(-n)> / h^2, clamped at 0 since truncated SH can go negative. The volume's
+    last axis holds 4 coefficients (2 bands) or 9 (3 bands).
 
     Damping: light reaching the surface from its front does not shrink as one moves out
     along n towards where it comes from; light from behind (or the surface's own light
     piled up beside it) does. E is multiplied by min(E(p + d n) / E(p), 1)^(1/d) with
     d = 0.2 cells: its relative loss over one cell."""
     normals = np.asarray(normals, np.float64)
-    lobe = sh.cosine_lobe(-normals)
+    lobe = (sh.cosine_lobe if volume.shape[-1] == 4 else sh.cosine_lobe3)(-normals)
 
     def at(p):
         coeffs = sample(volume, grid, p)

@@ -173,6 +173,7 @@ class GatheredVolumePass:
                 **GEOMETRY_DEFINES,
                 "SPARSE": int(layer is not None),
                 "VISIBILITY": int(occluders is not None),
+                "SH_BANDS": out.bands,
             },
             BINDINGS,
         )

@@ -30,6 +30,10 @@ BINDINGS = (
             "far_r": 12,
             "far_g": 13,
             "far_b": 14,
+            "band2_r": 15,
+            "band2_g": 16,
+            "band2_b": 17,
+            "band2_last": 18,
         }
     )
 )
@@ -66,11 +70,15 @@ class ShadePass:
         gbuffer.position.use(b["g_position"]), gbuffer.normal.use(b["g_normal"])
         gbuffer.albedo.use(b["g_albedo"]), direct.use(b["direct_map"])
         fars = light is not None and light.fars is not None
+        bands = 2 if light is None else light.textures.bands
         if light is not None:
-            light.textures.use(b.rgb("lpv"))
+            band2 = (b["band2_r"], b["band2_g"], b["band2_b"], b["band2_last"])
+            light.textures.use(b.rgb("lpv") + (band2 if bands == 3 else ()))
             if fars:
                 light.fars.use(b.rgb("far"))
         defines = {"DAMPING": int(damping), "MAX_CASCADES": MAX_CASCADES, "FARS": int(fars)}
+        if bands == 3:
+            defines["SH_BANDS"] = 3
         if materials is not None:
             table, eye = materials
             glossy = light is not None and light.early is not None

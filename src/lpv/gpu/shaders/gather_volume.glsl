@@ -6,7 +6,8 @@
 // With SPARSE, only the cells gather_marks.glsl marked (the others hold no light); with
 // VISIBILITY, each top record's light, and its descendants', through the geometry volumes.
 // Each record read is a beam of irradiance E = Phi max(0, n.w) / (pi (max(d^2, K h^2) + A/pi))
-// along w, stored as the intensity h^2 E Y(w) [W/sr] that shade.glsl reads.
+// along w, stored as the intensity h^2 E Y(w) [W/sr] that shade.glsl reads; SH_BANDS 2 or 3
+// (the volume's planes, gpu/volume.py).
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 #include "gather_common.glsl"
 #include "volume.glsl"
@@ -33,6 +34,10 @@ uniform float coarse_cell;
 vec3 x;          // the cell's centre
 float h;         // its side
 vec4 sh_r, sh_g, sh_b;
+#if SH_BANDS == 3
+vec4 b2_r, b2_g, b2_b;  // coefficients 4-7
+vec3 b2_last;           // coefficient 8 of R, G, B
+#endif
 
 #if VISIBILITY
 // The share of light that the geometry volumes let through from a record at p (radius r)
@@ -85,9 +90,20 @@ float transmittance(vec3 p, float r) {
             vec4 y = (h * h * e) * sh_basis(w);                                        \
             vec3 flux = records[3 * j + 2].rgb;                                        \
             sh_r += flux.r * y, sh_g += flux.g * y, sh_b += flux.b * y;                \
+            ADD_BAND2(h * h * e, w, flux)                                              \
         }                                                                              \
         return opening;                                                                \
     }
+#if SH_BANDS == 3
+#define ADD_BAND2(scale, w, flux)                                                      \
+    {                                                                                  \
+        vec4 y2 = (scale) * sh_band2(w);                                               \
+        b2_r += flux.r * y2, b2_g += flux.g * y2, b2_b += flux.b * y2;                 \
+        b2_last += (scale) * sh_band2_last(w) * flux;                                  \
+    }
+#else
+#define ADD_BAND2(scale, w, flux)
+#endif
 #if VISIBILITY
 #define SEEN(p, r) transmittance(p, r)
 #else
@@ -105,6 +121,10 @@ void main() {
     h = grid_cell;
     x = grid_origin + (vec3(c) + 0.5) * h;
     sh_r = sh_g = sh_b = vec4(0.0);
+#if SH_BANDS == 3
+    b2_r = b2_g = b2_b = vec4(0.0);
+    b2_last = vec3(0.0);
+#endif
     int i_cell = cell_index(c), n3 = cell_count();
 #if SPARSE
     bool needed = marks[layer * n3 + i_cell] != 0u;
@@ -125,4 +145,10 @@ void main() {
     volume[i_cell] = sh_r;
     volume[n3 + i_cell] = sh_g;
     volume[2 * n3 + i_cell] = sh_b;
+#if SH_BANDS == 3
+    volume[3 * n3 + i_cell] = b2_r;
+    volume[4 * n3 + i_cell] = b2_g;
+    volume[5 * n3 + i_cell] = b2_b;
+    volume[6 * n3 + i_cell] = vec4(b2_last, 0.0);
+#endif
 }

@@ -36,6 +36,13 @@
 layout(binding = BINDING_LPV_R) uniform sampler3D lpv_r;  // every cascade, stacked along z
 layout(binding = BINDING_LPV_G) uniform sampler3D lpv_g;
 layout(binding = BINDING_LPV_B) uniform sampler3D lpv_b;
+#if SH_BANDS == 3
+// band 2 (gpu/volume.py): R, G, B coefficients 4-7, then coefficient 8 of R, G, B
+layout(binding = BINDING_BAND2_R) uniform sampler3D band2_r;
+layout(binding = BINDING_BAND2_G) uniform sampler3D band2_g;
+layout(binding = BINDING_BAND2_B) uniform sampler3D band2_b;
+layout(binding = BINDING_BAND2_LAST) uniform sampler3D band2_last;
+#endif
 #if FARS
 // every cascade's light beyond its first far_from(near_steps) steps
 layout(binding = BINDING_FAR_R) uniform sampler3D far_r;
@@ -63,7 +70,16 @@ vec3 irradiance(vec3 p, vec3 n, int c, bool far) {
     }
     vec4 lobe = sh_cosine_lobe(-n);
     float h = cascade_cell[c];
-    return max(vec3(0.0), vec3(dot(r, lobe), dot(g, lobe), dot(b, lobe))) / (h * h);
+    vec3 e = vec3(dot(r, lobe), dot(g, lobe), dot(b, lobe));
+#if SH_BANDS == 3
+    if (!far) {
+        vec4 lobe2 = SH_COSINE_BAND2 * sh_band2(-n);
+        e += vec3(dot(texture(band2_r, uvw), lobe2), dot(texture(band2_g, uvw), lobe2),
+                  dot(texture(band2_b, uvw), lobe2))
+             + SH_COSINE_BAND2 * sh_band2_last(-n) * texture(band2_last, uvw).rgb;
+    }
+#endif
+    return max(vec3(0.0), e) / (h * h);
 }
 
 vec3 damped_irradiance(vec3 p, vec3 n, int c) {
