@@ -9,7 +9,6 @@ from contextlib import nullcontext
 from pathlib import Path
 
 from .errors import GLContextError, InputError
-from .settings import SHADOW_CASCADES
 
 DEFAULT_SCENE = "cornell"
 
@@ -26,33 +25,9 @@ def _require_suffix(path, suffix: str) -> None:
 
 
 def _settings(args):
-    from .settings import Settings, parse_size
+    from .settings_cli import settings_from_args
 
-    width, height = parse_size(args.size)
-    return Settings(
-        width=width,
-        height=height,
-        grid=args.grid,
-        iterations=args.iterations,
-        rsm=args.rsm,
-        shadow_map=args.shadow_map,
-        exposure=args.exposure,
-        gi=args.gi,
-        kernel=args.kernel,
-        occlusion=not args.no_occlusion,
-        damping=not args.no_damping,
-        bounces=args.bounces,
-        cascades=args.cascades,
-        cascade_extent=args.cascade_extent,
-        snap=not args.no_snap,
-        camera_surfels=not args.no_camera_surfels,
-        glossy=not args.no_glossy,
-        max_lights=args.max_lights,
-        light_cutoff=args.light_cutoff,
-        lamp_bounce=not args.inject_lamps,
-        ssaa=args.ssaa,
-        shadow_cascades=args.shadow_cascades,
-    )
+    return settings_from_args(args)
 
 
 def _vector(text: str, flag: str):
@@ -114,7 +89,7 @@ def _render(args) -> None:
         aov_files.save(args.aovs, frame.aovs, args.aov_format, args.exr_precision)
     gi = (
         f"grid {settings.grid}^3, {_steps_text(settings, len(frame.grids))}"
-        if settings.gi == "lpv"
+        if settings.propagates
         else f"gi {settings.gi}"
         + (f", {len(frame.grids)} x {settings.grid}^3" if frame.grids else "")
     )
@@ -388,112 +363,17 @@ def _scenes(args) -> None:
 
 
 def _common(p, size_default="640x360"):
+    """The scene, every renderer setting (lpv/settings_cli.py) and the view's flags."""
+    from . import settings_cli
+
     p.add_argument(
         "scene",
         nargs="?",
         default=DEFAULT_SCENE,
         help="built-in scene name (see `lpv scenes`) or .obj/.gltf/.glb file",
     )
-    p.add_argument("--size", default=size_default, help="WIDTHxHEIGHT (default %(default)s)")
-    p.add_argument("--grid", type=int, default=32, help="cells per side of the volume (32)")
-    p.add_argument(
-        "--iterations", type=int, default=None, help="propagation steps (default: the grid size)"
-    )
-    p.add_argument("--rsm", type=int, default=256, help="RSM side in texels (256)")
-    p.add_argument("--shadow-map", type=int, default=1024, help="shadow map side (1024)")
-    p.add_argument(
-        "--shadow-cascades",
-        type=int,
-        default=SHADOW_CASCADES,
-        help="shadow maps of shadow-map^2 per sun, fitted to the view; 0: one "
-        "over the whole scene (%(default)s)",
-    )
-    p.add_argument("--exposure", type=float, default=None, help="tone-mapping exposure")
-    p.add_argument(
-        "--gi",
-        default="gathered",
-        help="indirect light: gathered (default: cells gather from the VPLs), "
-        "lpv (propagated cell to cell), "
-        "rsm-gather (per pixel, slow), none",
-    )
-    p.add_argument(
-        "--kernel",
-        default="beam",
-        help="propagation kernel: beam (default) or paper (cosine lobe about each "
-        "face's normal, as the I3D paper)",
-    )
-    p.add_argument(
-        "--no-occlusion",
-        action="store_true",
-        help="propagate through free space (no geometry volume)",
-    )
-    p.add_argument(
-        "--no-damping", action="store_true", help="no damping of light from behind in the lookup"
-    )
-    p.add_argument(
-        "--bounces",
-        type=int,
-        default=1,
-        help="indirect bounces: 1 (default) or more (reflects occluded light, "
-        "bounce by bounce; compare: also the reference's)",
-    )
-    p.add_argument(
-        "--cascades",
-        type=int,
-        default=None,
-        help="nested camera-centred volumes (default: 4 with the camera inside the "
-        "scene's bounds, else 2); 0: one volume fitted to the scene",
-    )
-    p.add_argument(
-        "--cascade-extent",
-        type=float,
-        default=None,
-        help="side of the coarsest cascade [scene units] (default: twice the scene)",
-    )
-    p.add_argument(
-        "--no-glossy",
-        action="store_true",
-        help="no glossy reflections from the volume (glossy materials keep their "
-        "diffuse indirect light and their direct highlights)",
-    )
-    p.add_argument(
-        "--no-camera-surfels",
-        action="store_true",
-        help="build the geometry volume from the RSMs alone, not the camera's view",
-    )
-    p.add_argument(
-        "--max-lights",
-        type=int,
-        default=4096,
-        help="most unshadowed point lights per frame, brightest first (4096)",
-    )
-    p.add_argument(
-        "--light-cutoff",
-        type=float,
-        default=1e-3,
-        help="displayed value below which an unshadowed point light's direct light "
-        "is cut off (1e-3); 0: unbounded 1/d^2, as a path tracer",
-    )
-    p.add_argument(
-        "--inject-lamps",
-        action="store_true",
-        help="inject the unshadowed lamps themselves into the volume (the slides' "
-        "massive lighting; their light then also counts as indirect), not their "
-        "first bounce off the visible surfaces",
-    )
-    p.add_argument(
-        "--ssaa",
-        type=int,
-        default=1,
-        metavar="N",
-        help="supersample: render at N x N the size and box-filter every AOV down (1)",
-    )
+    settings_cli.add_arguments(p, size_default)
     _view_arguments(p)
-    p.add_argument(
-        "--no-snap",
-        action="store_true",
-        help="let the cascades move by fractions of a cell (shows the flicker snapping prevents)",
-    )
 
 
 def _view_arguments(p) -> None:

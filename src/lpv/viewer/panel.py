@@ -1,6 +1,7 @@
 """The on-screen panel (Dear ImGui): settings that apply live, view modes, light and
-animation controls, per-pass timings. Settings changes go through apply_edits(), the one
-path from the panel to the renderer."""
+animation controls, per-pass timings. The settings' controls are made from their fields'
+Options (lpv/settings.py: which control, its range); changes go through apply_edits(), the
+one path from the panel to the renderer."""
 
 from __future__ import annotations
 
@@ -9,11 +10,10 @@ from dataclasses import replace
 from imgui_bundle import imgui
 
 from ..errors import InputError
-from ..settings import GI_MODES, Settings
+from ..settings import Settings
+from ..settings_spec import Checkbox, Combo, kind, options
 from .display import VIEWS, VOLUME_VIEWS
 
-GRIDS = (8, 16, 24, 32, 48, 64)
-MAPS = (64, 128, 256, 512, 1024)
 HELP = """Mouse: hold the right button and move to look; left drag turns the light
 W A S D  move   Q E  down / up   Shift  4x faster   scroll  speed
 Arrows   turn the light (azimuth, elevation)
@@ -39,6 +39,60 @@ def _choice(label: str, value, choices, fmt=str):
     index = choices.index(value) if value in choices else 0
     changed, index = imgui.combo(label, index, names)
     return changed, choices[index]
+
+
+def controls() -> list:
+    """(field, Option) of each setting the panel shows: those whose Option has a panel
+    control (lpv/settings.py), in the order of the fields."""
+    return [(f, o) for f, o in options(Settings) if o.panel is not None]
+
+
+def slider_range(f, o, s: Settings) -> tuple:
+    """The slider's [low, high]: its own bounds, else its Option's (the range Settings
+    checks); a callable high is one of the settings (iterations: twice the grid)."""
+    ui = o.panel
+    low = ui.low if ui.low is not None else o.low
+    high = ui.high(s) if callable(ui.high) else ui.high if ui.high is not None else o.high
+    return low, high
+
+
+def _resolved(viewer, name: str):
+    """What an automatic (None) setting comes to in this frame: its slider starts there."""
+    if name == "iterations":
+        return viewer.renderer.settings.steps
+    if name == "cascades":
+        return len(viewer.renderer.cascades())
+    if name == "exposure":
+        return viewer.last_frame.info["exposure"] if viewer.last_frame else 1.0
+    raise KeyError(name)
+
+
+def _control(f, o, value, s: Settings, edits: dict, resolved) -> None:
+    """Draw the field's control; a change goes into `edits`. A field whose default is None
+    has an "auto" box beside its slider (ticked: None)."""
+    ui, label, name = o.panel, o.label or f.name, f.name
+    if isinstance(ui, Checkbox):
+        if ui.same_line:
+            imgui.same_line()
+        changed, value = imgui.checkbox(label, value)
+    elif isinstance(ui, Combo):
+        changed, value = _choice(label, value, ui.values or tuple(o.choices), ui.fmt.format)
+    else:
+        if f.default is None:
+            changed, auto = imgui.checkbox(f"auto##{name}", value is None)
+            if changed:
+                edits[name] = None if auto else resolved()
+            imgui.same_line()
+        low, high = slider_range(f, o, s)
+        shown = resolved() if value is None else value
+        if kind(f) == "int":
+            changed, value = imgui.slider_int(label, int(shown), int(low), int(high))
+        else:
+            flags = imgui.SliderFlags_.logarithmic if ui.log else 0
+            changed, value = imgui.slider_float(label, shown, low, high, "%.2f", flags)
+            value = max(value, low)  # a logarithmic slider can reach 0
+    if changed:
+        edits[name] = value
 
 
 class Panel:
@@ -80,50 +134,10 @@ class Panel:
             self.message = apply_edits(viewer.renderer, edits)
 
     def _settings(self, viewer, s: Settings, edits: dict) -> None:
-        changed, gi = _choice("GI", s.gi, GI_MODES)
-        if changed:
-            edits["gi"] = gi
-        changed, grid = _choice("grid", s.grid, GRIDS, lambda n: f"{n}^3")
-        if changed:
-            edits["grid"] = grid
-        auto = s.iterations is None
-        changed, auto = imgui.checkbox("iterations = grid", auto)
-        if changed:
-            edits["iterations"] = None if auto else s.grid
-        if not auto:
-            changed, k = imgui.slider_int("iterations", s.iterations, 0, 2 * s.grid)
-            if changed:
-                edits["iterations"] = k
-        # 0: one volume fitted to the scene; None (the default) picks by the camera.
-        current = s.cascades if s.cascades is not None else len(viewer.renderer.cascades())
-        changed, c = imgui.slider_int("cascades", current, 0, 4)
-        if changed:
-            edits["cascades"] = c
-        changed, b = imgui.slider_int("bounces", s.bounces, 1, 4)
-        if changed:
-            edits["bounces"] = b
-        changed, occlusion = imgui.checkbox("occlusion", s.occlusion)
-        if changed:
-            edits["occlusion"] = occlusion
-            if not occlusion:
-                edits["bounces"] = 1  # more bounces need the geometry volume
-        imgui.same_line()
-        changed, damping = imgui.checkbox("damping", s.damping)
-        if changed:
-            edits["damping"] = damping
-        changed, rsm = _choice("RSM", s.rsm, MAPS, lambda n: f"{n}^2")
-        if changed:
-            edits["rsm"] = rsm
-        exposure = (
-            s.exposure
-            if s.exposure is not None
-            else (viewer.last_frame.info["exposure"] if viewer.last_frame else 1.0)
-        )
-        changed, exposure = imgui.slider_float(
-            "exposure", exposure, 0.05, 32.0, "%.2f", imgui.SliderFlags_.logarithmic
-        )
-        if changed:
-            edits["exposure"] = max(exposure, 1e-3)
+        for f, o in controls():
+            _control(f, o, getattr(s, f.name), s, edits, lambda n=f.name: _resolved(viewer, n))
+        if edits.get("occlusion") is False:
+            edits["bounces"] = 1  # more bounces need the geometry volume
 
     def _view(self, viewer) -> None:
         v = viewer.view
