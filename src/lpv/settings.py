@@ -70,9 +70,8 @@ class Settings:
         label="RSM",
         panel=Combo((64, 128, 256, 512, 1024), "{}^2"),
     )
-    shadow_map: int = option(
-        1024, "shadow map side", low=1, high=MAX_MAP, words="shadow map"
-    )  # for direct light
+    # The shadow map side for direct light.
+    shadow_map: int = option(1024, "shadow map side", low=1, high=MAX_MAP, words="shadow map")
     # A sun's shadow maps (each shadow_map^2): cascades fitted to slices of the camera's
     # view (lpv/shadow_cascades.py), or 0: one map over the whole scene.
     shadow_cascades: int = option(
