@@ -52,6 +52,8 @@ def test_help_lists_every_setting_with_its_default(command, capsys):
 def test_no_flags_give_the_default_settings(command):
     args = cli.build_parser().parse_args([command, "--size", "640x360"])
     assert settings_from_args(args) == Settings()
+    if command in ("render", "bench"):  # their --size default is the Settings'
+        assert settings_from_args(cli.build_parser().parse_args([command])) == Settings()
 
 
 @pytest.mark.parametrize(

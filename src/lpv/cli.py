@@ -362,7 +362,7 @@ def _scenes(args) -> None:
         print(f"{name:10s} {line}" + (f" Cameras: {', '.join(presets)}." if presets else ""))
 
 
-def _common(p, size_default="640x360"):
+def _common(p, size_default=None):
     """The scene, every renderer setting (lpv/settings_cli.py) and the view's flags."""
     from . import settings_cli
 

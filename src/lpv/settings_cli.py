@@ -37,8 +37,11 @@ def _choice(value: str, what: str, default: bool) -> str:
     return f"{value} ({note})" if note else value
 
 
-def add_arguments(p, size_default: str = "640x360") -> None:
-    """Every setting's flag on parser `p`, each stored under the field's name."""
+def add_arguments(p, size_default: str | None = None) -> None:
+    """Every setting's flag on parser `p`, each stored under the field's name; --size's
+    default is `size_default`, else the Settings'."""
+    defaults = {f.name: f.default for f, _ in options(Settings)}
+    size_default = size_default or "x".join(str(defaults[n]) for n in SIZE_FIELDS)
     p.add_argument("--size", default=size_default, help="WIDTHxHEIGHT (default %(default)s)")
     for f, o in options(Settings):
         if f.name in SIZE_FIELDS:
