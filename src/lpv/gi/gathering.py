@@ -14,11 +14,6 @@ from .base import FrameInputs, GIMethod, VolumeLight
 # the cell centres behind a surface hold light from the surface's own VPLs at grazing
 # angles (docs/gathered_volume.md, "Lookup offset").
 LOOKUP_OFFSET = {2: 0.5, 3: 0.5}
-BANDS = 3  # Settings.sh_bands None
-
-
-def bands(settings) -> int:
-    return settings.sh_bands or BANDS
 
 
 class Gathering(GIMethod):
@@ -31,7 +26,7 @@ class Gathering(GIMethod):
         """The tree of the VPLs that see the whole scene (and of the camera patches lit by
         the lamps), then every cascade's cells from it, each into its layer."""
         r, s = self.renderer, self.renderer.settings
-        ctx, grids, k = r.ctx, frame.grids, bands(s)
+        ctx, grids, k = r.ctx, frame.grids, s.sh_bands
         offset = LOOKUP_OFFSET[k]
         gather = r.resource("gathered", 0, lambda: GatheredVolumePass(ctx, r.programs))
         volumes = r.resource(
@@ -63,7 +58,7 @@ class Gathering(GIMethod):
 class GatheredVolumes:
     """One cascade's gathered light, and every cascade's as lookup textures."""
 
-    def __init__(self, ctx, n: int, layers: int, bands: int = BANDS):
+    def __init__(self, ctx, n: int, layers: int, bands: int = 3):
         self.cell_light = LightVolume(ctx, n, bands)
         self.textures = VolumeTextures(ctx, n, layers, bands)
 
