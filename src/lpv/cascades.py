@@ -19,19 +19,12 @@ the light of its first NEAR_STEPS steps, each coarser one the light of its steps
 far_from(NEAR_STEPS) up to NEAR_STEPS, and the coarsest all its steps after
 far_from(NEAR_STEPS): each stretch of the light's path from one cascade, the next stretch
 from the next, whose cells are twice as large. The stretches meet where a coarser grid's
-light has got as far as the finer one's at its last step. The light's front moves a cell a
-step, most of it less (benchmarks/README.md, "Propagation kernel"): the light the k-th step
-adds above a lit floor lies 3.39, 4.90, 6.40, 7.89 cells up on average for k = 4, 8, 12, 16,
-0.37 cells a step with a start of 1.9. In the numpy oracle a grid of twice the cells then
-matches NEAR_STEPS fine steps after NEAR_STEPS / 3 of its own: after / 2 the split leaves a
-gap, after / 4 (right for light that diffuses, as the paper's kernel's does) it counts more
-light twice (tests/test_reference.py). Light reaches as far as the coarsest cascade carries
-it; one grid carries it some 12-16 of its cells (above a lit 24 x 24-cell patch, after 32
-steps, 0.97 of the exact irradiance 8 cells up, 0.87 at 12, 0.35 at 16), so a nested grid
-alone left most of the scene dark (benchmarks/README.md, "Reach").
+light has got as far as the finer one's at its last step: the bulk of the light moves about
+a third of a cell a step, so after NEAR_STEPS / 3 steps of its own (tests/test_reference.py).
 Nested cascades so need only NEAR_STEPS steps, and a nested cascade takes in, through its
 faces, its parent's light of its first far_from(NEAR_STEPS) steps (the light from outside
-it of the same stretch).
+it of the same stretch). Why these numbers (measured in the numpy oracle):
+docs/propagation.md#cascades-inflow-near-and-far-light.
 """
 
 from __future__ import annotations
@@ -50,23 +43,15 @@ SPARE_CELLS = 2
 
 DEFAULT_COUNT = 3  # CryEngine's: nested around a camera inside the scene
 # Cascades beyond the scene: the coarsest spans 2^BEYOND times the scene (and its spare
-# cells), each finer one half the next. Light moves on about a third of a cell a step
-# (benchmarks/README.md, "Propagation kernel"), so in 32 steps a grid the scene's size
-# carries it some 12-16 of its 32 cells: on sunroom (1 bounce, 128^2) its walls got 0.17
-# and 0.08 of the path tracer's indirect light and its ceiling 3e-4, cornell's ceiling
-# 0.14. A grid twice the scene's size carries the light twice as far (sunroom's walls 0.50
-# and 0.39, its ceiling 0.12, cornell's 0.24; NRMSE sunroom 0.223 -> 0.214, cornell 0.574
-# -> 0.540, and lower on every built-in scene), and the default count adds it to the grids
-# that cover the scene, whose cells stay as they were (benchmarks/README.md, "Cascades").
-# Light that leaves the scene's bounds is dropped (Grid.cells_around), so that in the
-# cells beyond them it does not wander back in.
+# cells), each finer one half the next. In 32 steps a grid carries light some 12-16 of its
+# cells; one twice the scene's size carries it twice as far, and the default count adds it
+# to the grids that cover the scene, whose cells stay as they were
+# (docs/propagation.md#why-a-cascade-beyond-the-scene-beyond--1). Light that leaves the
+# scene's bounds is dropped (Grid.cells_around), so that it does not wander back in.
 BEYOND = 1
-# Steps of a nested cascade's own stretch of path (see above). In the numpy oracle, above a
-# lit 12 x 12-cell patch, a fine grid's first N steps and a grid of twice its cells after
-# N / 3 gave at 4, 6, 8 and 10 fine cells up 0.98, 1.04, 1.22, 1.16 (N = 8), 1.02, 0.91,
-# 0.91, 1.06 (N = 12), 0.97, 0.96, 1.03, 1.08 (N = 16) of the exact irradiance (after N / 2:
-# 1.02, 0.73, 0.38, 0.51 for N = 12). 12 keeps the fine stretch within the reach where one
-# grid follows the exact value (benchmarks/README.md, "Reach").
+# Steps of a nested cascade's own stretch of path (see above): 12 keeps the fine stretch
+# within the reach where one grid follows the exact value
+# (docs/propagation.md#why-near_steps--12).
 NEAR_STEPS = 12
 
 
@@ -94,9 +79,9 @@ def default_count(lo, hi, camera: Camera) -> int:
     """Cascades when the settings leave it open: for a camera among the scene's geometry
     (inside its bounds) DEFAULT_COUNT within the scene, for a camera outside, which sees
     the whole scene from afar, one grid that covers the scene (camera-centred grids would
-    put their finest cells in front of it, outside the scene: on `cornell` three raised
-    the error against the path tracer, NRMSE 0.69 -> 0.79 at 256^2, without covering
-    more); and BEYOND cascades coarser than the scene, for reach."""
+    put their finest cells in front of it, outside the scene, and raised the error:
+    docs/propagation.md#cascade-placement-for-a-camera-outside-the-scene); and BEYOND
+    cascades coarser than the scene, for reach."""
     p = np.asarray(camera.position, np.float64)
     inside = bool(np.all(p >= np.asarray(lo)) and np.all(p <= np.asarray(hi)))
     return (DEFAULT_COUNT if inside else 1) + BEYOND

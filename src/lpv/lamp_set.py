@@ -17,7 +17,7 @@ than CUTOFF_DISPLAY / exposure of radiance at a point, but these tails add up ov
 lamps (1/d^2 summed over lamps spread on a plane grows like the log of the distance): on
 `lamps` the default cut-off loses 8-13% of the mean direct light (numpy, cut against
 unbounded on the frame's G-buffer: 544 lamps -9.6% at 64x64, -12.9% at 96x54; 1000 lamps
--7.8% at 160x90), and a 10x coarser one (1e-2) 46% (benchmarks/README.md).
+-7.8% at 160x90), and a 10x coarser one (1e-2) 46% (docs/lamps.md#range-and-what-it-costs).
 """
 
 from __future__ import annotations

@@ -17,7 +17,7 @@ MAX_STEPS_PER_CELL = 4  # iterations at most 4 x the grid
 MAX_CASCADES = 8  # also the length of the shaders' cascade arrays (gpu/volume.py)
 GI_MODES = ("lpv", "gathered", "rsm-gather", "none")  # lpv.gi.METHODS has each one's class
 KERNELS = ("beam", "paper")
-SHADOW_CASCADES = 2  # benchmarks/README.md, "Sun shadows fitted to the view"
+SHADOW_CASCADES = 2  # docs/direct_light.md#sun-shadow-cascades
 
 
 def parse_size(text: str) -> tuple[int, int]:

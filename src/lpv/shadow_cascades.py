@@ -21,8 +21,8 @@ import numpy as np
 
 from . import transforms
 
-# Split distances: d_i = BLEND * log_i + (1 - BLEND) * uniform_i (measured in
-# benchmarks/README.md, "Sun shadows fitted to the view").
+# Split distances: d_i = BLEND * log_i + (1 - BLEND) * uniform_i
+# (docs/direct_light.md#sun-shadow-cascades).
 BLEND = 0.5
 # The split's near distance, as a fraction of the far one: the logarithmic part would
 # otherwise spend its first cascades on the few centimetres in front of the lens.

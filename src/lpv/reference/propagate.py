@@ -140,7 +140,7 @@ def propagate_step(
     cosine lobe along w_f, whose band 1 is 2/3 of the beam's (sh.beam), a uniform field
     kept 2/3 of its direction a step; about the face normal, as the paper has it, 0.3686:
     light that crossed a side face 27 degrees off the main axis leaves it at 90 degrees,
-    and the light diffuses with little drift (benchmarks/README.md, "Propagation kernel").
+    and the light diffuses with little drift (docs/propagation.md#the-kernel).
     The price of beams: near a small source light runs ahead along the grid's axes.
 
     With the occluders' axis shares (n+1)^3 x 3 (geometry.inject_geometry), each face's
@@ -222,7 +222,7 @@ def propagate(
     a wavefront's light beside a lit floor, some steps on, travels nearly level, which 2
     bands read as nearly isotropic, so that the clamp sent a part of it down onto the floor,
     which lit itself (a lit plane in free space got 0.080 of its direct light from itself,
-    0.000 now: benchmarks/README.md, "The sum of the light so far"); the light that went up from
+    0.000 now: docs/propagation.md#the-sum-of-the-light-so-far); the light that went up from
     the floor before cancels it in the sum. The light also reaches farther: above a lit
     12 x 12-cell patch, 8 cells up, 0.56 of the exact irradiance as wavefronts, 0.76 so.
     `keep`: the cells that hold light (propagate_step).

@@ -5,8 +5,8 @@ into the six tiles of one depth atlas, 3 x 2 faces of shadow_map^2 texels: face 
 (f mod 3, f div 3). moderngl 5 refuses a depth cube map as a depth attachment ("invalid
 depth attachment") and cannot attach one layer of an array; and one texture, unlike six,
 lets the direct pass look every pixel up in its own face without a branch per face (six
-samplers behind a switch took 42.6 ms against the atlas's 18.8 ms at 640x360 on llvmpipe,
-which runs every case of a divergent switch). Memory: 6 x shadow_map^2 x 4 bytes per point light.
+samplers behind a switch were slower: docs/direct_light.md#shadow-atlases). Memory:
+6 x shadow_map^2 x 4 bytes per point light.
 
 A sun with shadow cascades (gpu/lights.py cascade_views) is drawn the same way, cascade c
 into tile (c mod cols, c div cols) of one atlas of cascade_tiles(K): K x shadow_map^2 x 4

@@ -1,15 +1,14 @@
-// Direct light of one light with a percentage-closer filtered shadow map, added (blending)
-// into the direct-radiance target: L = albedo/pi * E_perp * max(0, n.l) * visibility, or
-// with G_MATERIAL (a scene with glossy materials), L = f(v, l) cos_l * E_perp * visibility
-// for the pixels whose material is not Lambertian (brdf.glsl): the same BRDF that the
-// Mitsuba export gives the path tracer.
-// POINT_FACES (compiled in) 1: a shadowed point light in one pass, its shadow map the
-// atlas of its cube's six faces; each point looks up the face whose pyramid holds it
-// (cube_face), so every point is lit by the light once.
-// CASCADES 1: a sun's shadow cascades in one atlas (lpv/shadow_cascades.py), each point in
-// the finest that holds it. FOOTPRINT 1 (suns and spots): the shadow test is filtered over
-// the pixel's footprint on its tangent plane, as the reference's pixel integrates it;
-// else (and always for point lights) a fixed tent of 2 x 2 taps.
+// Summary: direct light of one light with a percentage-closer filtered shadow map, added
+//   (blending) into the direct-radiance target.
+// Definitions: L = albedo / pi * E_perp * max(0, n.l) * visibility, or with G_MATERIAL for
+//   non-Lambertian pixels L = f(v, l) cos_l * E_perp * visibility (brdf.glsl, the BRDF the
+//   Mitsuba export gives the path tracer).
+// Algorithm: POINT_FACES: a point light's six cube faces in one atlas, each point looked up
+//   in the face whose pyramid holds it (cube_face). CASCADES: a sun's cascades in one atlas
+//   (lpv/shadow_cascades.py), each point in the finest that holds it. FOOTPRINT (suns and
+//   spots): the test filtered over the pixel's footprint on its tangent plane, as the
+//   reference's pixel integrates it; else (and for point lights) a tent of 2 x 2 taps.
+// Derivation and measurements: docs/direct_light.md.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif
@@ -62,10 +61,8 @@ float shadow_texel(vec3 p) {
 // The point whose depth the map is asked about, against shadow acne (`texel` [m]): p moved
 // half a texel along its normal and (1 + tan i) / 2 texels towards the light, tan i up to 2.
 // Along the light the lookup stays on p's texel, so the shadow's edge stays in place; a
-// normal offset moves it by the offset's tan i (main's 1 to 2.5 texels along the normal
-// shifted sunroom's sun patch by 2.5 texels of the floor: direct NRMSE 0.211, this 0.086
-// with the same map and filter). Much more along the light crosses thin walls where they
-// meet the floor (atrium). Measured in benchmarks/README.md, "Sun shadows fitted to the view".
+// normal offset would move it. Why these amounts:
+// docs/direct_light.md#the-lookup-point-shadow-acne.
 // The angle [rad] between the pixel's normal-mapped normal and its geometric one (the
 // G-buffer albedo's alpha; 0 without a normal map): the slope the offset must cover may be
 // the geometric normal's, up to that much steeper than the mapped one's.

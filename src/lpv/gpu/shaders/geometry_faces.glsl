@@ -1,18 +1,12 @@
-// The blocking potential of every face between two light-volume cells, once a frame, for
-// propagation to read from a buffer instead of filtering the geometry texture in each of its
-// steps (6 trilinear 3D samples per cell and step were a third of the occluded step's cost
-// on llvmpipe; the geometry volume does not change between steps).
-// Face (c, k) is the face of cell c towards c - e_k, at c + 1/2 - e_k / 2 in cell units: on
-// geometry cell c along k and halfway between geometry cells along the other two axes, so
-// the geometry there is the mean of 4 geometry cells (what trilinear filtering gives).
-// Light crosses it in 5 directions (propagate.glsl): the front one, e_k, and the side ones
-// SIDE_MAIN e_k +- SIDE_SIDE e_j, whose blocking is the same for +- (it holds w^2): 3 values,
-// for the side axes in the order propagate.glsl takes them, f.yzx then f.zxy. Each is at
-// least the coverage's share along e_k (reference/geometry.py face_blocking): occluders
-// facing the face lie across it and stop all light that crosses it, where blocking()'s
-// weight |n.w| let a wall across the face pass 1/16 of a side face's light (leak, 128^2:
-// the dark room 182x the path tracer's light -> 131x; the front face's blocking is already
-// at least that share).
+// Summary: the blocking potential of every face between two light-volume cells, once a
+//   frame, so that propagation reads a buffer instead of filtering the geometry texture in
+//   each step (those samples were a third of the occluded step's cost on llvmpipe).
+// Definitions: face (c, k) = the face of cell c towards c - e_k, at c + 1/2 - e_k / 2 in cell
+//   units: the mean of 4 geometry cells. Its 3 values: the front direction e_k, then the side
+//   directions SIDE_MAIN e_k +- SIDE_SIDE e_j in propagate.glsl's order, f.yzx then f.zxy.
+// Algorithm: blocking() of the 4 cells' mean in each direction, each at least the coverage's
+//   share along e_k (a wall across the face stops all light; reference/geometry.py
+//   face_blocking). Derivation and measurements: docs/geometry_volume.md#the-faces-buffer.
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "sh.glsl"
 #include "volume.glsl"

@@ -1,16 +1,11 @@
-// Geometry volume injection: every surfel (an RSM texel or a G-buffer pixel) adds its
-// coverage A / h^2 (capped at 1), the share of a cell's cross-section h^2 that its area A
-// covers, to the 8 geometry-volume cells around it with trilinear weights. Adding it all
-// to the one cell it lies in made the volume jump whenever a surfel crossed a cell border:
-// camera surfels slide over the surfaces as the camera moves, and a fixed (snapped) grid
-// then flickered (lpv/tooling/stability.py); splatted, a surfel's share moves with it smoothly.
-// Each surfel also adds its coverage's share along each axis, c n_k^2, from which
-// propagation evaluates the blocking potential in any direction (geometry_volume.glsl;
-// two-sided, as our surfaces are). Geometry cells are centred on the light volume's
-// corners: cell i spans grid_origin + (i - 1/2 .. i + 1/2) h, i = 0 .. n.
-// Each source (0: RSMs, 1: camera) has its own integer sums, so that a surface seen by both
-// is not counted twice (the resolve keeps the one with the larger coverage). Each also sums
-// coverage * albedo, for the cells' mean albedo (reflections, bounces > 1).
+// Summary: geometry volume injection: every surfel (an RSM texel or a G-buffer pixel) adds
+//   its coverage to the 8 geometry cells around it, with trilinear weights (splatted, a
+//   sliding camera surfel's share moves smoothly: no flicker on a snapped grid).
+// Definitions: coverage c = A / h^2 (capped at 1); axis shares c n_k^2 (geometry_volume.glsl);
+//   geometry cell i spans grid_origin + (i - 1/2 .. i + 1/2) h, i = 0 .. n (on the corners).
+// Algorithm: each source (0: RSMs, 1: camera) has its own integer sums of c, c n_k^2 and
+//   c * albedo; the resolve keeps the source with the larger coverage, so a surface seen by
+//   both counts once. Details: docs/geometry_volume.md#injection-splatted-surfels.
 // In a cascade finer than the coarsest, surfels larger than a cell's face are left to the
 // coarser cascades: one such surfel per cell would be capped at full coverage and leave
 // the cells between it and the next surfel open.

@@ -1,30 +1,12 @@
-// Glossy reflections from the light volume (the slides' "Glossy Reflections"): the
-// radiance arriving at a surface point from its mirror direction r, estimated by marching
-// along r through the volume and averaging lookups in GLOSSY_CELLS cells.
-// Units: a cell of side h holding intensity I(w) [W/sr] is, seen from inside, the
-// radiance field L(w) = I(w) / h^2 [W/(m^2 sr)] travelling along w (as shade.glsl's
-// irradiance); light arriving from r travels along -r, so L_in(r) = max(0, I(-r)) / h^2.
-// Why march, and why several cells: the volume at the surface's own cell is dominated by
-// the light that the surface itself and its neighbours injected and that propagation has
-// blurred over all directions; a few cells out along r, the cells hold light that is on
-// its way towards the surface from that side. Averaging the lookups one cell apart (each
-// trilinear) makes the estimate vary smoothly with p and r: no seams where r crosses
-// from one cell into the next.
-// Going back in propagation time (against smearing): light k cells out along r still
-// needs k propagation steps to reach the surface, so what the volume holds there after
-// all K steps includes light that, in the propagation's own time, would not arrive
-// within the frame; it is also the most blurred (the clamp of each step spreads
-// directional light, propagate.glsl). The lookup k cells out reads the accumulation of K - k
-// steps, linearly between the final one (lpv_*) and the one GLOSSY_CELLS steps earlier
-// (early_*, kept by the renderer for this): mix(final, early, k / GLOSSY_CELLS).
-// Measured on the glossy scene (benchmarks/README.md) it changes the NRMSE against the
-// path tracer by less than 0.002 either way: there the error is how little of the wall's
-// light the volume brings near the floor at all, not smearing. It costs a copy of the
-// accumulation per cascade and frame and three more fetches per lookup.
-// Cascades: each lookup blends the cascades as the diffuse lookup does (cascade_weight),
-// and with FARS adds the coarser cascades' light beyond their first far_from(near_steps) steps
-// (read as it is); the step is a cell of the finest cascade that takes the surface point.
+// Summary: glossy reflections from the light volume (the slides' "Glossy Reflections"): the
+//   radiance arriving at a surface point from its mirror direction r.
+// Definitions: L_in(r) = max(0, I(-r)) / h^2 [W/(m^2 sr)] (as shade.glsl reads a cell).
+// Algorithm: march along r, averaging GLOSSY_CELLS trilinear lookups a cell apart (smooth in
+//   p and r); the lookup k cells out reads mix(final, early, k / GLOSSY_CELLS), light that
+//   would still need k steps to arrive. Cascades blend as in the diffuse lookup, with FARS
+//   adding the coarser ones' far light; the step is a cell of the finest cascade at p.
 // Needs shade.glsl's samplers lpv_r/g/b (and far_r/g/b with FARS) and cascade_weight().
+// Why march, why go back in time, what it measured: docs/shading.md#glossy.
 uniform sampler3D early_r;  // the accumulation GLOSSY_CELLS steps before the last, per cascade
 uniform sampler3D early_g;
 uniform sampler3D early_b;

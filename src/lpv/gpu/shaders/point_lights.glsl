@@ -1,14 +1,12 @@
-// Injection of unshadowed lamps (the slides' "massive lighting"): each lamp adds the SH of
-// its radiant intensity [W/sr] to the cell that contains it, into the same fixed-point sums
-// as the RSM's VPLs (inject.glsl), so one resolve turns both into the volume.
-// Isotropic point light: a constant I(w) = I projects onto band 0 alone,
-// <I, Y00> = I * 4 pi * Y00 = 2 sqrt(pi) I (ISOTROPIC_BAND0, set from lpv.sh by
-// point_lights.py); band 1 integrates to 0, and evaluated back, 2 sqrt(pi) I Y00 = I in
-// every direction. In flux, Phi = 4 pi I gives Phi Y00 in band 0: what a diffuse VPL of the
-// same flux injects ((Phi / pi) * pi * Y00), so a cell holds intensity [W/sr] whichever
-// source its light came from. It has no surface: no offset.
-// Emissive triangle (axis = its normal): I(w) = I max(0, axis.w) is a VPL's lobe,
-// I * lobe(axis), moved half a cell along its axis as VPLs are.
+// Summary: injection of unshadowed lamps (the slides' "massive lighting", --inject-lamps):
+//   each lamp adds the SH of its radiant intensity [W/sr] to the cell that contains it, into
+//   the same fixed-point sums as the RSM's VPLs (inject.glsl): one resolve turns both into
+//   the volume.
+// Definitions: ISOTROPIC_BAND0 = 2 sqrt(pi) (lpv.sh, via point_lights.py): a constant I
+//   projects onto band 0 alone as 2 sqrt(pi) I, which reads back as I in every direction.
+// Algorithm: a point light adds ISOTROPIC_BAND0 I to band 0 (no surface: no offset); an
+//   emissive triangle, I max(0, axis.w), adds I * lobe(axis) half a cell along its axis, as
+//   VPLs are. Why: docs/lamps.md#lamps-in-the-volume.
 layout(local_size_x = 64) in;
 #include "sh.glsl"
 #include "volume.glsl"

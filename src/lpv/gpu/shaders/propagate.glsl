@@ -1,55 +1,15 @@
-// One propagation iteration, gathered per destination cell: from each of its 6 neighbours
-// s = c - m, the light crossing the 5 faces of c other than the shared one is
-//   dOmega_f * max(0, I_s(w_f)) * Y(w_f)
-// (the flux through the face, going on as a beam along the direction it travels, so that
-// a uniform field stays as it is; re-emitted as a cosine lobe along w_f it kept 2/3 of its
-// direction a step, and about the face normal, as the paper has it, it turns side-face
-// light by 63 degrees and the field stops moving: lpv/reference/propagate.py derives
-// them). The volumes hold the propagated light so far, z_k, the light of every path of 1
-// to k steps: the first iteration (FIRST) gathers z_1 = s from the injected light and keeps
-// it in first_step; each later one gathers from z_k and adds s: z_(k+1) = s + P(z_k)
-// (reference.propagate: where the clamp of max(0, I) does not act, that is the sum of a
-// wavefront s, P s, P^2 s, ...; summed first, the clamp reads all of a cell's light at
-// once, and a lit floor no longer lights itself). z goes to dst as it will be sent on:
-// per colour scaled by carried_share, so that the 30 faces of the next step carry exactly
-// the cell's flux (the clamp adds up to 13.8% where light is directional; reference
-// as_sent). The bounce's last iteration (last_step) adds z to acc, which holds the
-// injected light (and the bounces before).
-// With occlusion, each face's flux is first multiplied by 1 - B(w_f), the blocking
-// potential in that face's direction, interpolated at the centre of the face that the
-// source and destination share (where the light crosses into the destination), evaluated
-// in each face's own direction (geometry_volume.glsl) and at least the coverage across
-// that face: read from the faces' buffer that geometry_faces.glsl fills once a frame.
-// With REFLECTION (the first and the last iteration of every bounce but the last of more
-// than one), the light each cell sends towards a neighbour and that the geometry there
-// blocks is reflected diffusely: times the occluders' mean albedo it is re-emitted in the
-// cell it came from, a half cell before the occluder, as a cosine lobe pointing back (the
-// occluder faces the light it blocks); of each of the five faces' light, what meets the
-// occluders face on in that face's direction (crossing()). The first iteration reflects
-// the injected light, the last z_(K-1), all the light that went on from it. It is the
-// next bounce's light: it goes to refl, from which that bounce propagates afterwards
-// (gpu/passes/propagate.py), and to acc, as the VPLs' light goes to acc at injection.
-// Reflected into the same volume, it would reflect again, so that every order of
-// reflection adds up; kept apart, --bounces B means B.
-// With FIRST (the first iteration, from the injected volume), each source cell in the grid
-// is read as what injection put there, per colour isotropic light plus one clamped cosine
-// lobe, I(w) = iso + peak max(0, n.w), scaled so that the 30 faces carry the lobe's flux
-// (lpv/reference/propagate.py as_lobes has the derivation); read through the 2-band basis
-// a lobe is a third of its peak sideways, lights the surface it lies on and the step
-// carries 1.138 of its flux.
-// With inflow (the first iteration of a cascade nested in a coarser one), a neighbour
-// outside the grid is not empty: it holds the parent cascade's light of its first
-// far_from(near_steps) steps there (accumulated - far: the stretch of path the nested grid
-// covers, lpv/cascades.py), read as sent on (carried_share), which enters once through the
-// grid's faces and then propagates inside. That is the sum over those iterations of the
-// light passing the cell, so entering once, it brings in what they carried across that face
-// (the light of everything outside the nested grid). Radiances match when
-// I_nested = (h / H)^2 I_parent (the shading reads a cell of side h as I / h^2).
-// With FAR, far_acc gathers the cascade's light beyond its first far_from(near_steps)
-// steps, which the coarser stretches of a finer cascade's points take: z_K - z_f, summed
-// over the bounces; far_mode 1 (iteration f) subtracts z_f, far_mode 2 (the last) adds
-// z_K. With EARLY, early gets acc + z_k: the light GLOSSY_CELLS steps before the last, for
-// the glossy march.
+// Summary: one propagation iteration, gathered per destination cell from its 6 neighbours.
+// Definitions: z_k = the light of every path of 1 to k steps; s = z_1 (first_step); w_f and
+//   dOmega_f = a face's direction and solid angle; acc = injected light + finished bounces.
+// Algorithm: each neighbour c - m sends through the 5 faces of c other than the shared one
+//   dOmega_f max(0, I(w_f)) Y(w_f), a beam along w_f; z_(k+1) = s + P(z_k), written to dst
+//   times carried_share (the next step's 30 faces carry exactly the cell's flux); the last
+//   iteration (last_step) adds z to acc. Compiled variants: OCCLUSION (flux times
+//   1 - blocking at the shared face), REFLECTION (blocked light -> refl, the next bounce's),
+//   FIRST (sources read as injected lobes), INFLOW (cells outside the grid hold the parent
+//   cascade's near light), FAR (far_acc = z_K - z_f), EARLY (acc + z for the glossy march),
+//   PAPER_KERNEL (the I3D paper's cosine lobe about the face normal).
+// Derivation and measurements: docs/propagation.md.
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "sh.glsl"
 #include "volume.glsl"
@@ -114,10 +74,8 @@ bool src_lobes;               // the source is in the grid: read as lobes
 vec3 src_iso, src_peak;       // per colour
 vec3 src_nr, src_ng, src_nb;  // each colour's lobe direction
 
-// sum over the 30 faces of dOmega_f max(0, n.w_f) / pi for unit n, in closed form: the
-// front faces give FRONT |n_k|, and the 4 side faces of axis k towards axis j, directions
-// +-SIDE_MAIN e_k +- SIDE_SIDE e_j, give |x + y| + |x - y| = 2 max(|x|, |y|) with
-// x = SIDE_MAIN n_k, y = SIDE_SIDE n_j (propagate.py face_quadrature sums them one by one).
+// sum over the 30 faces of dOmega_f max(0, n.w_f) / pi for unit n, in closed form
+// (docs/propagation.md#the-first-step-reads-lobes; propagate.py face_quadrature).
 float face_quadrature(vec3 n) {
     vec3 x = SIDE_MAIN * abs(n), y = SIDE_SIDE * abs(n);
     float sides = max(x.x, y.y) + max(x.x, y.z) + max(x.y, y.x) + max(x.y, y.z)
@@ -142,9 +100,7 @@ void as_lobe(vec4 c, out float iso, out float peak, out vec3 n) {
 float clamp_excess(float x, float a) { return max(0.0, abs(x) - a); }
 
 // F / Q for one colour: its flux F = 4 pi a over Q = sum of dOmega_f max(0, a + b.w_f) over
-// the 30 faces (reference/propagate.py carried_share). The faces pair up as +-w_f, so
-// Q = F + the clamp's excess of each pair: the 3 front pairs +-e_k, and the 12 side pairs
-// +-(SIDE_MAIN e_k +- SIDE_SIDE e_j), k != j.
+// the 30 faces, as F + each opposite pair's clamp excess (docs/propagation.md#carried-share).
 float carried_share(vec4 c) {
     float a = band0(c);
     if (a <= 0.0) return 0.0;

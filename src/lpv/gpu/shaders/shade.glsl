@@ -1,28 +1,14 @@
-// Final shading: indirect light from the accumulated volume plus the direct light.
-// The cell of side h holding intensity I(w) [W/sr] is a radiance field L = I / h^2 seen
-// from inside; light arriving from -w travels along w, so the irradiance is
-//   E = max(0, <I, lobe(-n)>) / h^2 [W/m^2]   and   L_indirect = albedo / pi * E.
-// Damping against light from behind: light that reaches the surface from its front grows
-// (or stays) as one moves from p out along n, towards where it comes from; light that leaks
-// through from behind, or the surface's own light piled up beside it, shrinks. With E0 at p
-// and E1 a distance 0.2 h along n, the damping factor is (min(E1 / E0, 1))^(1 / 0.2): the
-// relative change of E over one cell, where it is a loss (e^(-2/r) for a point source r
-// cells behind the surface, 1 in front of it).
-// Cascades: a point takes the finest cascade that contains it. Within BLEND cells of that
-// cascade's border (after its outermost cell, which holds only the half-cell offset of the
-// VPLs beyond it) its light fades into the next coarser cascade's, so that no seam shows
-// where one grid ends; the coarsest cascade is used wherever the finer ones are not. That
-// cascade gives the light of its steps (the first near_steps of a nested one); with FARS,
-// each coarser cascade adds, in the share the finer ones took, its light beyond its first
-// far_from(near_steps) steps (far_*): the farther stretches of the light's path
-// (lpv/cascades.py).
-// That far light is not damped: damping it took light that arrives from the front too
-// (atrium NRMSE 0.964 with it, 0.951 without; lamps 0.676, 0.675; sunroom and lamp
-// unchanged at 128^2) and cost 12 texture fetches per pixel and coarser cascade.
-// Glossy materials (G_MATERIAL, a compile-time switch: the scene has some; brdf.glsl):
-// their diffuse part reflects E through their coat, and with GLOSSY their specular lobe
-// reflects the radiance from the mirror direction that glossy.glsl marches for, weighted
-// by the lobe's directional albedo (the split sum). out_glossy is that specular part.
+// Summary: final shading: the indirect light read from the cascaded light volumes (and, with
+//   GLOSSY, the glossy march), written to the indirect targets.
+// Definitions: a cell of side h holding intensity I(w) [W/sr] is the radiance field I / h^2;
+//   E = max(0, <I, lobe(-n)>) / h^2 [W/m^2] and L_indirect = albedo / pi * E.
+// Algorithm: a point takes the finest cascade that holds it, fading into the next coarser
+//   one near its border; with FARS each coarser cascade adds, in the finer ones' share, its
+//   light beyond far_from(near_steps) steps (lpv/cascades.py), not damped. DAMPING scales E
+//   by min(E1 / E0, 1)^(1 / 0.2), E1 read 0.2 h further out along n (light from behind fades
+//   outwards). G_MATERIAL: the diffuse part through the coat, and the specular lobe times
+//   its split-sum albedo (brdf.glsl); out_glossy is that specular part.
+// Derivation and measurements: docs/shading.md.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif

@@ -6,7 +6,7 @@
 // numpy reference makes, so the tiling changes the cost and not the result:
 //   L += albedo / pi * I(-l) * max(0, n.l) / (d^2 + soft)   for every lamp with d <= range
 // (l: the unit vector to the lamp; I(w) = I, or I max(0, axis.w) for an emissive triangle;
-// soft: 0 for a point light; lamp.glsl).
+// soft: 0 for a point light; lamp.glsl). Ranges and cost: docs/lamps.md#tiled-direct-light.
 layout(local_size_x = 16, local_size_y = 16) in;
 #include "sh.glsl"
 #include "gbuffer_read.glsl"
