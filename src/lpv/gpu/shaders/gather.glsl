@@ -1,9 +1,9 @@
-// Brute-force RSM indirect light (Dachsbacher & Stamminger 2005), a yardstick for the LPV:
-// every pixel gathers from every VPL of the subset, without visibility. A diffuse VPL of
-// flux Phi radiates I = Phi/pi cos(theta_j) [W/sr]; at distance d it gives the irradiance
-// I cos(theta_x) / d^2. The VPL stands for a patch of area A, not a point: d^2 + A/pi in
-// place of d^2 is exact on the axis of a Lambertian disc of that area, and stays finite.
-// Same outputs as shade.glsl: color = direct + indirect, and indirect.
+// Summary: brute-force RSM indirect light (Dachsbacher & Stamminger 2005), a yardstick for
+//   the LPV: every pixel gathers from every VPL of the subset, without visibility.
+// Definitions: a diffuse VPL of flux Phi radiates I = Phi/pi cos(theta_j) [W/sr] and stands
+//   for a patch of area A; outputs as shade.glsl (color = direct + indirect, and indirect).
+// Algorithm: E = sum over VPLs of I cos(theta_x) / (d^2 + A/pi): d^2 + A/pi is exact on the
+//   axis of a Lambertian disc of that area, and stays finite.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif

@@ -1,9 +1,9 @@
-// Geometry sums -> the geometry volume (rgba8, geometry_volume.glsl) and the albedo volume
-// (rgba32f), per cell
-// from the source (RSMs or camera) that saw more coverage, so that a surface seen by both
-// counts once. The albedo volume holds (sum of coverage * albedo, sum of coverage), left
-// unnormalised so that interpolating it and then dividing gives the coverage-weighted mean
-// albedo at any point. Zeroes the sums.
+// Summary: geometry sums -> the geometry volume (rgba8, geometry_volume.glsl) and the albedo
+//   volume (rgba32f); zeroes the sums.
+// Algorithm: per cell, the source (RSMs or camera) that saw more coverage, so that a surface
+//   seen by both counts once. The albedo volume holds (sum of coverage * albedo, sum of
+//   coverage), unnormalised, so that interpolating it and then dividing gives the
+//   coverage-weighted mean albedo at any point (docs/geometry_volume.md).
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 #include "volume.glsl"
 uniform float fixed_scale;

@@ -1,9 +1,10 @@
-// Injection: every RSM texel (VPL) adds Phi/pi * lobe(n) [W/sr] to the cell it falls in,
-// after moving half a cell along its normal. Sums use integer atomics on fixed-point values
-// (exact and order-independent, so the result does not flicker; no float atomics needed).
-// SH coefficient k of channel c of cell i is sums[(4 c + k) n^3 + i].
-// In a cascade finer than the coarsest, a VPL whose patch is larger than a cell's face is
-// left to the coarser cascades: this grid would see it as a spot in a surface with gaps.
+// Summary: injection: every RSM texel (VPL) adds Phi/pi * lobe(n) [W/sr] to the cell it
+//   falls in, after moving half a cell along its normal.
+// Definitions: SH coefficient k of channel c of cell i is sums[(4 c + k) n^3 + i], integer
+//   fixed-point (exact and order-independent, so the result does not flicker).
+// Algorithm: integer atomics; in a cascade finer than the coarsest, a VPL whose patch is
+//   larger than a cell's face is left to the coarser cascades (this grid would see it as a
+//   spot in a surface with gaps).
 layout(local_size_x = 8, local_size_y = 8) in;
 #include "sh.glsl"
 #include "volume.glsl"

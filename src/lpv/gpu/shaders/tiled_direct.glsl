@@ -1,12 +1,13 @@
-// Direct light of the unshadowed point lights, tiled: a work group shades a 16 x 16 pixel
-// tile. It first bounds the tile's surface points by a world-space box, then takes the
-// lamps 256 at a time: each invocation tests one lamp's sphere (its range, lpv/lamp_set.py)
-// against the box and appends the lamps that reach it to a shared list, which every pixel
-// of the tile then sums. A lamp counts at a point only within its range, the same test the
-// numpy reference makes, so the tiling changes the cost and not the result:
-//   L += albedo / pi * I(-l) * max(0, n.l) / (d^2 + soft)   for every lamp with d <= range
-// (l: the unit vector to the lamp; I(w) = I, or I max(0, axis.w) for an emissive triangle;
-// soft: 0 for a point light; lamp.glsl). Ranges and cost: docs/lamps.md#tiled-direct-light.
+// Summary: direct light of the unshadowed point lights (lamps), tiled: a work group shades
+//   a 16 x 16 pixel tile.
+// Definitions: l = the unit vector to the lamp; I(w) = I, or I max(0, axis.w) for an
+//   emissive triangle; soft = 0 for a point light (lamp.glsl); range: lpv/lamp_set.py.
+// Algorithm: bound the tile's surface points by a world-space box; take the lamps 256 at a
+//   time, each invocation testing one lamp's sphere against the box and appending the lamps
+//   that reach it to a shared list; every pixel then sums
+//     L += albedo / pi * I(-l) * max(0, n.l) / (d^2 + soft)   for every lamp with d <= range,
+//   the numpy reference's test, so the tiling changes the cost and not the result.
+// Ranges and cost: docs/lamps.md#tiled-direct-light.
 layout(local_size_x = 16, local_size_y = 16) in;
 #include "sh.glsl"
 #include "gbuffer_read.glsl"
