@@ -18,7 +18,7 @@ MAX_MAP = 8192
 MAX_LIGHTS = 1 << 20  # unshadowed point lights per frame: 32 MiB of lamp buffer
 MAX_STEPS_PER_CELL = 4  # iterations at most 4 x the grid
 MAX_CASCADES = 8  # also the length of the shaders' cascade arrays (gpu/volume.py)
-SHADOW_CASCADES = 2  # benchmarks/README.md, "Sun shadows fitted to the view"
+SHADOW_CASCADES = 2  # docs/direct_light.md#sun-shadow-cascades
 # Indirect light (lpv/gi, whose METHODS has each one's class): what each does, for --help.
 GI_HELP = {
     "lpv": "propagated cell to cell",
