@@ -1,9 +1,12 @@
 """Shared fixtures: one headless GL context for the session, checked for errors after
-every test that used it."""
+every test that used it, and renderers on it that no test changes."""
 
 import pytest
 
 from lpv.gpu.context import create_context
+
+# What `renderer` and make_renderer() render at unless a test says otherwise.
+BASE = {"width": 128, "height": 128}
 
 
 @pytest.fixture(scope="session")
@@ -13,25 +16,48 @@ def ctx():
     context.release()
 
 
+@pytest.fixture(scope="session")
+def make_renderer(ctx):
+    """make_renderer(**overrides): a renderer on the session's context with Settings(128x128,
+    **overrides). Tests that ask for the same settings share one renderer (its programs,
+    meshes and volumes); it is the session's, so a test must not change it (settings or
+    otherwise): a test that needs other settings asks for them here, and one that changes
+    a renderer's settings to test that makes its own lpv.Renderer."""
+    from lpv import Renderer, Settings
+
+    made: dict = {}
+
+    def make(**overrides) -> Renderer:
+        settings = Settings(**{**BASE, **overrides})
+        if settings not in made:
+            made[settings] = Renderer(settings, ctx=ctx)
+        return made[settings]
+
+    make.made = made  # for the check after each test (_no_gl_error)
+    yield make
+    for r in made.values():
+        r.release()
+
+
+@pytest.fixture(scope="session")
+def renderer(make_renderer):
+    return make_renderer()
+
+
 @pytest.fixture(autouse=True)
 def _no_gl_error(request):
     # moderngl's calls go to the current context: a test that made (and released) a
     # renderer's own context left that one current, so the session's is entered again.
-    uses_gl = "ctx" in request.fixturenames or "renderer" in request.fixturenames
-    if uses_gl:
-        request.getfixturevalue("ctx").__enter__()
+    if not any(n in request.fixturenames for n in ("ctx", "renderer", "make_renderer")):
+        yield
+        return
+    context, shared = request.getfixturevalue("ctx"), request.getfixturevalue("make_renderer")
+    context.__enter__()
     yield
-    if uses_gl:
-        context = request.getfixturevalue("ctx")
-        context.__enter__()
-        assert context.error == "GL_NO_ERROR", f"GL error after {request.node.name}"
-
-
-@pytest.fixture(scope="session")
-def renderer(ctx):
-    from lpv import Renderer, Settings
-
-    return Renderer(Settings(width=128, height=128), ctx=ctx)
+    context.__enter__()
+    assert context.error == "GL_NO_ERROR", f"GL error after {request.node.name}"
+    changed = [s for s, r in shared.made.items() if r.settings != s]
+    assert not changed, f"{request.node.name} changed the settings of a shared renderer"
 
 
 def pytest_collection_modifyitems(items):

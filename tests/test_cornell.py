@@ -1,8 +1,6 @@
 """End to end on the built-in Cornell box: AOVs, direct vs indirect, colour bleeding, with
 the propagated and the gathered volume."""
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
@@ -10,11 +8,8 @@ import lpv
 
 
 @pytest.fixture(scope="module", params=["lpv", "gathered"])
-def frame(renderer, request):
-    settings = renderer.settings
-    renderer.settings = replace(settings, gi=request.param)
-    yield renderer.render(lpv.load_scene("cornell"))
-    renderer.settings = settings
+def frame(make_renderer, request):
+    return make_renderer(gi=request.param).render(lpv.load_scene("cornell"))
 
 
 def _mask(frame, normal):

@@ -1,7 +1,6 @@
 """The GI methods behind one interface (lpv.gi): every Settings.gi has a method, the
 renderer names none of them, and each fills what the frame promises."""
 
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -19,14 +18,10 @@ def test_every_gi_mode_has_a_method_and_the_renderer_tests_no_gi_strings():
 
 
 @pytest.mark.parametrize("gi", GI_MODES)
-def test_each_method_renders_and_reports_its_volumes(renderer, gi):
-    settings = renderer.settings
-    renderer.settings = replace(settings, gi=gi)
-    try:
-        frame = renderer.render(lpv.load_scene("cornell"))
-        volumes = renderer.cascades()
-    finally:
-        renderer.settings = settings
+def test_each_method_renders_and_reports_its_volumes(make_renderer, gi):
+    renderer = make_renderer(gi=gi)
+    frame = renderer.render(lpv.load_scene("cornell"))
+    volumes = renderer.cascades()
     indirect = frame.aovs["indirect"]
     assert np.all(np.isfinite(indirect))
     assert (indirect.mean() > 0) == (gi != "none")
@@ -36,14 +31,10 @@ def test_each_method_renders_and_reports_its_volumes(renderer, gi):
         assert np.abs(light).max() > 0
 
 
-def test_gathered_volume_reports_its_memory(renderer):
-    settings = renderer.settings
-    renderer.settings = replace(settings, gi="gathered")
-    try:
-        renderer.render(lpv.load_scene("sunroom"))
-        memory = renderer.memory_bytes()
-    finally:
-        renderer.settings = settings
+def test_gathered_volume_reports_its_memory(make_renderer):
+    renderer = make_renderer(gi="gathered")
+    renderer.render(lpv.load_scene("sunroom"))
+    memory = renderer.memory_bytes()
     # The VPL tree of one 256^2 RSM (and the cell marks), under 2 MiB; a cascade's light.
     assert 0 < memory["gather_tree"] < 2 * 2**20
     assert memory["accumulated_per_cascade"] == 3 * 32**3 * 16

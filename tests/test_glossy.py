@@ -6,7 +6,6 @@ import importlib.util
 import json
 import subprocess
 import sys
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -311,15 +310,16 @@ def _mirror_beside_red_wall() -> Scene:
 
 
 @pytest.fixture(scope="module")
-def glossy_frames(ctx):
+def glossy_frames(make_renderer):
     """A near-mirror beside a red wall at 64x64, grid 16, with the glossy term and without."""
-    renderer = lpv.Renderer(lpv.Settings(width=64, height=64, grid=16), ctx=ctx)
     scene = _mirror_beside_red_wall()
     names = ("color", "indirect", "glossy", "position")
-    on = renderer.render(scene, aovs=names, image=False).aovs
-    renderer.settings = replace(renderer.settings, glossy=False)
-    off = renderer.render(scene, aovs=names, image=False).aovs
-    renderer.release()
+    on, off = (
+        make_renderer(width=64, height=64, grid=16, glossy=glossy)
+        .render(scene, aovs=names, image=False)
+        .aovs
+        for glossy in (True, False)
+    )
     return scene, on, off
 
 

@@ -1,7 +1,5 @@
 """Geometry volume, fuzzy occlusion and damping, end to end on scenes built for them."""
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
@@ -10,19 +8,15 @@ from lpv.compare import metrics
 from lpv.scene.builtin import _Builder
 
 
-def _region_indirect(renderer, scene, **changes):
-    base = renderer.settings
-    renderer.settings = replace(base, **{"gi": "lpv", **changes})  # the propagation's
-    try:
-        f = renderer.render(scene, aovs=("indirect", "position"), image=False)
-    finally:
-        renderer.settings = base
+def _region_indirect(make_renderer, scene, **changes):
+    renderer = make_renderer(**{"gi": "lpv", **changes})  # the propagation's
+    f = renderer.render(scene, aovs=("indirect", "position"), image=False)
     return metrics.region_means(
         f.aovs["indirect"], metrics.region_masks(f.aovs["position"], scene.regions)
     )
 
 
-def test_occlusion_keeps_light_out_of_the_dark_room(renderer):
+def test_occlusion_keeps_light_out_of_the_dark_room(make_renderer):
     """Mean indirect in the dark room over that in the lit room, occlusion off over on.
     Measured at 128^2: 9.5x (the issue asks for 5x); the dark room alone gets 31x less.
     A wall across a face stops all light that crosses it (reference/geometry.py
@@ -36,8 +30,8 @@ def test_occlusion_keeps_light_out_of_the_dark_room(renderer):
     scene and the propagation of wavefronts, benchmarks/README.md, "Leak"). The path
     tracer's dark room gets no 1-bounce light."""
     scene = lpv.load_scene("leak")
-    free = _region_indirect(renderer, scene, occlusion=False)
-    occluded = _region_indirect(renderer, scene, occlusion=True)
+    free = _region_indirect(make_renderer, scene, occlusion=False)
+    occluded = _region_indirect(make_renderer, scene, occlusion=True)
     ratio_free = free["dark_room"] / free["lit_room"]
     ratio_occluded = occluded["dark_room"] / occluded["lit_room"]
     assert ratio_occluded < ratio_free / 5.0, (ratio_free, ratio_occluded)
@@ -59,7 +53,7 @@ def _lit_plane():
     return lpv.Scene([b.mesh("plane")], b.materials, [sun], cam, "plane")
 
 
-def test_a_lit_plane_gets_no_light_from_itself(renderer):
+def test_a_lit_plane_gets_no_light_from_itself(make_renderer):
     """A single lit plane in free space gets no light from itself. Measured at the plane's
     centre, indirect over direct: 0.0002 with occlusion, 0.016 without (32 steps), under
     an 8-bit step of its direct light with occlusion (1/255). The propagation steps the sum
@@ -69,13 +63,13 @@ def test_a_lit_plane_gets_no_light_from_itself(renderer):
     on, a wavefront's light beside the plane travels nearly level, which the 2-band basis
     reads as nearly isotropic, so that the clamp sent a part of it down onto the plane."""
     scene = _lit_plane()
-    base, ratios = renderer.settings, {}
+    ratios = {}
     for occlusion in (False, True):
-        renderer.settings = replace(base, occlusion=occlusion)
-        f = renderer.render(scene, aovs=("direct", "indirect"), image=False)
+        f = make_renderer(occlusion=occlusion).render(
+            scene, aovs=("direct", "indirect"), image=False
+        )
         c = slice(48, 80)
         ratios[occlusion] = f.aovs["indirect"][c, c].mean() / f.aovs["direct"][c, c].mean()
-    renderer.settings = base
     assert ratios[True] < 1 / 255 and ratios[False] < 0.03, ratios
 
 
@@ -99,21 +93,19 @@ def test_damping_attenuates_light_from_behind(ctx):
     assert out[True] < 0.5 * out[False], out
 
 
-def test_switches_reach_the_renderer(renderer):
+def test_switches_reach_the_renderer(make_renderer):
     scene = lpv.load_scene("cornell")
-    base = renderer.settings
     frames = {}
     for occlusion, damping in ((True, True), (False, True), (True, False)):
-        renderer.settings = replace(base, occlusion=occlusion, damping=damping)
+        renderer = make_renderer(occlusion=occlusion, damping=damping)
         frames[(occlusion, damping)] = renderer.render(scene, aovs=("indirect",), image=False)
-    renderer.settings = base
     assert "geometry" in frames[(True, True)].timings
     assert "geometry" not in frames[(False, True)].timings
     a, b, c = (frames[k].aovs["indirect"] for k in ((True, True), (False, True), (True, False)))
     assert np.abs(a - b).max() > 0 and np.abs(a - c).max() > 0
 
 
-def test_each_bounce_adds_light(renderer):
+def test_each_bounce_adds_light(make_renderer):
     """The reflected light only adds to the volume; the lookup's damping (a ratio of two
     lookups) is the one step that is not monotonic in it, so the pixel-wise check is without
     damping. Measured at 128^2: the mean indirect radiance grows 1.39x from 1 to 2 bounces
@@ -122,15 +114,12 @@ def test_each_bounce_adds_light(renderer):
     went into the same volume, every order of reflection was in at 2 bounces: 1.9x, and 3
     rendered as 2."""
     scene = lpv.load_scene("cornell")
-    base = renderer.settings
     images = {}
     for damping in (True, False):
         for bounces in (1, 2, 3):
-            renderer.settings = replace(base, bounces=bounces, damping=damping, gi="lpv")
-            images[damping, bounces] = renderer.render(scene, aovs=("indirect",), image=False).aovs[
-                "indirect"
-            ]
-    renderer.settings = base
+            renderer = make_renderer(bounces=bounces, damping=damping, gi="lpv")
+            frame = renderer.render(scene, aovs=("indirect",), image=False)
+            images[damping, bounces] = frame.aovs["indirect"]
     assert all(np.all(np.isfinite(i)) for i in images.values())
     # (At 64^2 the 2-bounce path tracer's mean is 4.9x the 1-bounce LPV's.)
     assert images[True, 2].mean() > 1.25 * images[True, 1].mean()

@@ -11,15 +11,9 @@ from lpv import reference
 from lpv.gpu.passes.gather_volume import GatheredVolumePass
 from lpv.gpu.passes.geometry import GV_RANGE
 from lpv.gpu.passes.propagate import PropagatePass
-from lpv.gpu.programs import Programs
 from lpv.gpu.volume import LightVolume
 from lpv.grid import Grid
 from lpv.reference import gather as oracle
-
-
-@pytest.fixture(scope="module")
-def programs(ctx):
-    return Programs(ctx)
 
 
 def _random_map(ctx, rng, height, width, holes=0.2):

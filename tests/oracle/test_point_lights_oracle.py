@@ -11,7 +11,6 @@ from lpv.gpu.lamp_buffer import LampBuffer
 from lpv.gpu.passes.inject import InjectPass, fixed_point_scale
 from lpv.gpu.passes.point_lights import PointLightPass, max_coefficient_sum
 from lpv.gpu.passes.tiled_direct import TiledDirectPass
-from lpv.gpu.programs import Programs
 from lpv.gpu.volume import LightVolume
 from lpv.grid import Grid
 from lpv.lamp_set import LampSet
@@ -32,11 +31,6 @@ class _FakeRSM:
     def release(self):
         for t in (self.flux, self.normal, self.position):
             t.release()
-
-
-@pytest.fixture(scope="module")
-def programs(ctx):
-    return Programs(ctx)
 
 
 @pytest.fixture(scope="module")

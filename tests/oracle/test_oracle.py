@@ -8,14 +8,8 @@ from lpv import reference
 from lpv.gpu.passes.geometry import GV_RANGE, FaceBlocking
 from lpv.gpu.passes.inject import InjectPass, fixed_point_scale
 from lpv.gpu.passes.propagate import PropagatePass
-from lpv.gpu.programs import Programs
 from lpv.gpu.volume import LightVolume
 from lpv.grid import Grid
-
-
-@pytest.fixture(scope="module")
-def programs(ctx):
-    return Programs(ctx)
 
 
 def _random_vpls(rng, count, grid):
@@ -119,19 +113,13 @@ def test_propagation_matches_oracle(ctx, programs, iterations, keep):
         v.release()
 
 
-def test_shading_matches_oracle_lookup(renderer):
+def test_shading_matches_oracle_lookup(make_renderer):
     """The indirect AOV equals albedo/pi times the oracle's irradiance from the GPU's own
     accumulated volume at the G-buffer's positions and normals."""
-    from dataclasses import replace
-
     import lpv
 
-    base = renderer.settings
-    renderer.settings = replace(base, cascades=0, gi="lpv")  # one propagated volume
-    try:
-        frame = renderer.render(lpv.load_scene("cornell"), aovs=("indirect", "albedo", "normal"))
-    finally:
-        renderer.settings = base
+    renderer = make_renderer(cascades=0, gi="lpv")  # one propagated volume
+    frame = renderer.render(lpv.load_scene("cornell"), aovs=("indirect", "albedo", "normal"))
     gbuffer = renderer._sized["gbuffer"][1]
     acc = renderer._sized["volumes"][1].acc.read()
     w, h = gbuffer.size

@@ -2,12 +2,10 @@
 rendered frame, which takes each stretch of the light's path from one cascade."""
 
 import numpy as np
-import pytest
 
 import lpv
 from lpv import reference
 from lpv.gpu.passes.propagate import PropagatePass
-from lpv.gpu.programs import Programs
 from lpv.gpu.volume import LightVolume, VolumeTextures
 from lpv.grid import Grid
 from lpv.scene.model import Camera
@@ -15,11 +13,6 @@ from lpv.scene.model import Camera
 N = 8
 PARENT = Grid((-2.0, -1.0, 0.5), 0.5, N)
 CHILD = Grid((-1.0, -0.5, 1.0), 0.25, N)  # nested: its cells lie in the parent's
-
-
-@pytest.fixture(scope="module")
-def programs(ctx):
-    return Programs(ctx)
 
 
 def _random_light(rng, n):
