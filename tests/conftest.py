@@ -63,10 +63,14 @@ def _no_gl_error(request):
 def pytest_collection_modifyitems(items):
     """Test tiers (make test-fast leaves out slow, mitsuba and viewer): the ground-truth
     tests (tests/compare, and any test named for Mitsuba) path-trace; the viewer's open a
-    window under Xvfb."""
+    window under Xvfb; the sweeps on a Ray runtime (test_sweep.py's ray_runtime) are slow:
+    the runtime takes seconds to start, and each of its actors imports lpv and makes a
+    context."""
     for item in items:
         path = item.path.as_posix()
         if "/tests/compare/" in path or "mitsuba" in item.name:
             item.add_marker(pytest.mark.mitsuba)
         if path.endswith("/test_viewer.py"):
             item.add_marker(pytest.mark.viewer)
+        if "ray_runtime" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.slow)

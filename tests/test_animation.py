@@ -3,11 +3,11 @@ shadow following a moved object in the same frame, no uploads for moves, the seq
 writer behind `lpv render --frames N --animate`, and the Mitsuba export of a moved mesh."""
 
 import importlib.util
-import subprocess
 import sys
 
 import numpy as np
 import pytest
+from cli_in_process import run
 
 import lpv
 from lpv import transforms
@@ -219,10 +219,6 @@ def test_progress_bar_only_after_a_second(capsys):
     assert capsys.readouterr().err.endswith("2/2\n")
 
 
-def _run(*args, cwd=None):
-    return subprocess.run(LPV + list(args), capture_output=True, text=True, cwd=cwd, timeout=300)
-
-
 QUICK = ["--size", "64x64", "--grid", "16", "--rsm", "64", "--shadow-map", "256"]
 
 
@@ -231,9 +227,7 @@ def test_render_frames_writes_a_movie_of_the_moving_box(tmp_path, suffix):
     import imageio.v3 as iio
 
     out = tmp_path / f"x{suffix}"
-    r = _run(
-        "render", "cornell", "--frames", "3", "--animate", "-o", str(out), "--fps", "3", *QUICK
-    )
+    r = run("render", "cornell", "--frames", "3", "--animate", "-o", str(out), "--fps", "3", *QUICK)
     assert r.returncode == 0, r.stderr
     assert "3 frames" in r.stdout
     frames = iio.imread(out, index=None)
@@ -246,7 +240,7 @@ def test_render_frames_writes_a_movie_of_the_moving_box(tmp_path, suffix):
 
 def test_render_frames_to_numbered_pngs_with_per_frame_aovs(tmp_path):
     pattern, aovs = tmp_path / "f" / "%03d.png", tmp_path / "aovs"
-    r = _run(
+    r = run(
         "render",
         "cornell",
         "--frames",
@@ -279,7 +273,7 @@ def test_render_frames_to_numbered_pngs_with_per_frame_aovs(tmp_path):
     ],
 )
 def test_bad_animation_arguments_are_one_line_errors(tmp_path, args):
-    r = _run("render", *args, cwd=tmp_path)
+    r = run("render", *args, cwd=tmp_path)
     assert r.returncode == 2, (args, r.stderr)
     assert r.stderr.count("\n") == 1 and r.stderr.startswith("lpv: error:"), r.stderr
     assert not list(tmp_path.iterdir())  # nothing written

@@ -6,18 +6,20 @@ import sys
 
 import numpy as np
 import pytest
+from cli_in_process import run
 from PIL import Image
 
 LPV = [sys.executable, "-m", "lpv"]
 
 
-def run(*args, cwd=None):
-    return subprocess.run(LPV + list(args), capture_output=True, text=True, cwd=cwd, timeout=300)
+def run_process(*args):
+    """`python -m lpv` itself: the entry point's exit status (elsewhere cli_in_process.run)."""
+    return subprocess.run(LPV + list(args), capture_output=True, text=True, timeout=300)
 
 
 def test_render_writes_png_and_aovs(tmp_path):
     out, aovs = tmp_path / "c.png", tmp_path / "aovs"
-    r = run("render", "cornell", "--size", "64x48", "--aovs", str(aovs), "-o", str(out))
+    r = run_process("render", "cornell", "--size", "64x48", "--aovs", str(aovs), "-o", str(out))
     assert r.returncode == 0, r.stderr
     assert Image.open(out).size == (64, 48)
     for name in ("color", "direct", "indirect", "albedo", "normal"):
@@ -85,7 +87,7 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args):
 def test_corrupt_file_exits_2(tmp_path):
     bad = tmp_path / "bad.glb"
     bad.write_bytes(b"\x00garbage")
-    r = run("render", str(bad), "-o", str(tmp_path / "x.png"))
+    r = run_process("render", str(bad), "-o", str(tmp_path / "x.png"))
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "x.png").exists()
 

@@ -1,25 +1,16 @@
 """--sun, --light, --no-file-lights and --fov (lpv/cli_lights.py), and their errors."""
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from cli_in_process import run
 from gltf_files import add_nodes, floor_glb, project, x_rotation
 from scipy.ndimage import uniform_filter
 
 import lpv
 from lpv.cli_lights import parse_light, parse_sun
 from lpv.errors import InputError
-
-LPV = [sys.executable, "-m", "lpv"]
-
-
-def run(*args):
-    return subprocess.run(
-        LPV + list(args), capture_output=True, text=True, timeout=300, check=False
-    )
 
 
 def test_sun_azimuth_and_elevation():

@@ -3,22 +3,13 @@ back by the OpenEXR bindings; `lpv compare --reference` reads what was saved."""
 
 import json
 import shutil
-import subprocess
-import sys
 
 import numpy as np
 import OpenEXR
 import pytest
+from cli_in_process import run
 
 from lpv import aov_files, exr
-
-LPV = [sys.executable, "-m", "lpv"]
-
-
-def run(*args):
-    return subprocess.run(
-        LPV + list(args), capture_output=True, text=True, timeout=300, check=False
-    )
 
 
 def test_rgb_and_layers_round_trip_in_float_and_half(tmp_path):

@@ -410,6 +410,7 @@ def test_glossy_improves_on_diffuse_only_against_mitsuba(ctx):
 
 
 @needs_mitsuba
+@pytest.mark.mitsuba  # path-traces the reference (4 spp) in the CLI's process
 def test_compare_cli_reports_glossy_on_and_off(tmp_path):
     out = tmp_path / "r.json"
     r = subprocess.run(

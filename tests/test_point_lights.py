@@ -3,12 +3,11 @@ that choose them, the `lamps` scene, and their direct light in a rendered frame 
 the brute-force sum over its own G-buffer."""
 
 import math
-import subprocess
-import sys
 from dataclasses import replace
 
 import numpy as np
 import pytest
+from cli_in_process import run
 
 import lpv
 from lpv import lamp_set as lamps
@@ -76,13 +75,7 @@ def test_settings_reject_bad_lamp_values(field, value):
     "flag, value", [("--max-lights", "-1"), ("--max-lights", "abc"), ("--light-cutoff", "-0.1")]
 )
 def test_bad_lamp_flags_exit_2_with_one_line(tmp_path, flag, value):
-    r = subprocess.run(
-        [sys.executable, "-m", "lpv", "render", flag, value],
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        timeout=120,
-    )
+    r = run("render", flag, value, cwd=tmp_path)
     assert r.returncode == 2 and r.stderr.startswith("lpv: error:")
     assert len(r.stderr.strip().splitlines()) == 1 and flag.strip("-").split("-")[-1] in r.stderr
     assert not list(tmp_path.iterdir())
@@ -145,26 +138,7 @@ def test_frame_direct_light_is_the_sum_over_the_brightest_lamps(ctx, max_lights)
 
 def test_render_lamps_shows_their_indirect_light(tmp_path):
     out, aovs = tmp_path / "lamps.png", tmp_path / "D"
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "lpv",
-            "render",
-            "lamps",
-            "--size",
-            "64x36",
-            "--grid",
-            "16",
-            "--aovs",
-            str(aovs),
-            "-o",
-            str(out),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    r = run("render", "lamps", "--size", "64x36", "--grid", "16", "--aovs", aovs, "-o", out)
     assert r.returncode == 0, r.stderr
     direct, indirect = np.load(aovs / "direct.npy"), np.load(aovs / "indirect.npy")
     # No light but the lamps: every bit of the volume's light is theirs.

@@ -1,12 +1,11 @@
 """Public real-world glTF files (KhronosGroup/glTF-Sample-Assets, licences beside them in
 tests/data): a file with cameras (one perspective, one orthographic) and a textured box."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_in_process import run
 from gltf_files import project
 
 import lpv
@@ -54,22 +53,10 @@ def test_textured_box_sample_shows_its_texture(ctx):
 
 
 def test_info_lists_what_the_files_hold():
-    out = subprocess.run(
-        [sys.executable, "-m", "lpv", "info", str(BOX)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
+    out = run("info", BOX)
     assert out.returncode == 0, out.stderr
     assert "triangles: 12" in out.stdout and "base colour 256x256" in out.stdout
     assert "lights: 0" in out.stdout and "lpv adds: directional" in out.stdout
     assert "bounds: (-0.5, -0.5, -0.5) to (0.5, 0.5, 0.5)" in out.stdout
-    out = subprocess.run(
-        [sys.executable, "-m", "lpv", "info", str(CAMERAS)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
+    out = run("info", CAMERAS)
     assert "cameras: 1" in out.stdout and "camera0: at (0.5, 0.5, 3)" in out.stdout

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 import trimesh
+from cli_in_process import run
 from PIL import Image
 
 import lpv
@@ -162,17 +163,9 @@ def test_malformed_scene_files(tmp_path, case):
 
 
 def test_cli_bad_file_exits_2_and_writes_nothing(tmp_path):
-    import subprocess
-    import sys
-
     path = _truncated_glb(tmp_path, 0.5)
     out, aovs = tmp_path / "out.png", tmp_path / "aovs"
-    done = subprocess.run(
-        [sys.executable, "-m", "lpv", "render", str(path), "-o", str(out), "--aovs", str(aovs)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    done = run("render", path, "-o", out, "--aovs", aovs)
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and str(path) in done.stderr
     assert not out.exists() and not aovs.exists()

@@ -1,11 +1,10 @@
 """Supersampling (--ssaa N): render N x N larger, box-filter every AOV down."""
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from cli_in_process import run
 
 import lpv
 from lpv.reference.tonemap import tonemap
@@ -110,12 +109,7 @@ def test_bad_ssaa_is_an_input_error(value):
 
 
 def test_render_cli_supersamples(tmp_path):
-    def lpv_cli(*args):
-        return subprocess.run(
-            [sys.executable, "-m", "lpv", *args], capture_output=True, text=True, timeout=300
-        )
-
-    r = lpv_cli(
+    r = run(
         "render",
         "cornell",
         "--size",
@@ -135,6 +129,6 @@ def test_render_cli_supersamples(tmp_path):
         ["render", "--ssaa", "0"],
         ["view", "--ssaa", "2", "--backend", "headless", "--frames", "1"],
     ):
-        r = lpv_cli(*bad, "-o" if bad[0] == "render" else "--screenshot", str(tmp_path / "x.png"))
+        r = run(*bad, "-o" if bad[0] == "render" else "--screenshot", str(tmp_path / "x.png"))
         assert r.returncode == 2 and "ssaa" in r.stderr and r.stderr.count("\n") == 1, r.stderr
     assert not (tmp_path / "x.png").exists()
