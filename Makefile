@@ -19,8 +19,10 @@ demo: setup
 	$(BIN)/lpv render sunroom -o out/sunroom.png --aovs out/sunroom
 	$(BIN)/lpv render tests/data/BoxTextured/BoxTextured.gltf -o out/box.png
 
+# The Mitsuba references of make test come from (and go to) ./.lpv-cache unless LPV_CACHE
+# names another cache: a second run path-traces nothing (tests/conftest.py, reference_cache).
 test: setup
-	$(BIN)/python -m pytest -q
+	LPV_CACHE="$${LPV_CACHE:-$(CURDIR)/.lpv-cache}" $(BIN)/python -m pytest -q
 
 test-fast: setup
 	$(BIN)/python -m pytest -q -m "not slow and not mitsuba and not viewer"

@@ -1,5 +1,8 @@
 """Shared fixtures: one headless GL context for the session, checked for errors after
-every test that used it, and renderers on it that no test changes."""
+every test that used it, and renderers on it that no test changes; where the Mitsuba
+references come from, and the variant their measured bounds hold for."""
+
+import os
 
 import pytest
 
@@ -7,6 +10,10 @@ from lpv.gpu.context import create_context
 
 # What `renderer` and make_renderer() render at unless a test says otherwise.
 BASE = {"width": 128, "height": 128}
+# The bounds of the tests against Mitsuba were measured with this variant (benchmarks/
+# README.md, "Quality gates and the export's agreement"); scalar_rgb, the fallback where
+# LLVM 19 is missing, draws other samples and takes minutes at 1024 spp.
+GATE_VARIANT = "llvm_ad_rgb"
 
 
 @pytest.fixture(scope="session")
@@ -42,6 +49,35 @@ def make_renderer(ctx):
 @pytest.fixture(scope="session")
 def renderer(make_renderer):
     return make_renderer()
+
+
+@pytest.fixture(scope="session")
+def reference_cache(tmp_path_factory):
+    """Where the session's Mitsuba references come from and go: $LPV_CACHE where it is set
+    (`make test` sets it to ./.lpv-cache: a reference is path-traced once per key, which
+    holds the scene, view, spp, seed, Mitsuba's version and variant), else a cache of the
+    session's own, so that a bare pytest neither reads nor litters ./.lpv-cache."""
+    given = os.environ.get("LPV_CACHE")
+    path = given or str(tmp_path_factory.mktemp("lpv-cache"))
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("LPV_CACHE", path)
+        yield path
+
+
+@pytest.fixture(scope="session")
+def gate_variant():
+    """Pins Mitsuba's variant for the tests whose bounds were measured with it: they skip,
+    saying why, where this machine's Mitsuba runs another one."""
+    pytest.importorskip("mitsuba", reason="Mitsuba 3 is not installed")
+    from lpv.compare.mitsuba import choose_variant
+
+    variant = choose_variant()
+    if variant != GATE_VARIANT:
+        pytest.skip(
+            f"bounds measured with Mitsuba's {GATE_VARIANT}, which does not run here (it "
+            f"needs libLLVM 19: apt-get install libllvm19); {variant} draws other samples"
+        )
+    return variant
 
 
 @pytest.fixture(autouse=True)

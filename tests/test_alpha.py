@@ -363,12 +363,11 @@ def test_obj_dissolve_without_map_stays_opaque(tmp_path):
 @pytest.mark.skipif(
     importlib.util.find_spec("mitsuba") is None, reason="Mitsuba 3 is not installed"
 )
-def test_mitsuba_export_has_the_same_hole(monkeypatch, tmp_path, renderer):
+def test_mitsuba_export_has_the_same_hole(reference_cache, renderer):
     """The export's `mask` lets Mitsuba's camera rays and shadow rays through the hole: its
     direct light at the wall through the hole, in the patch and in the shadow is ours."""
     from lpv.compare import mitsuba as lm
 
-    monkeypatch.setenv("LPV_CACHE", str(tmp_path))
     scene = banner_scene()
     mi = lm._mitsuba_with_variant()
     loaded = mi.load_dict(lm.to_mitsuba(scene, scene.camera, 16, 16, 1, 2))

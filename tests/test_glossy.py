@@ -26,11 +26,9 @@ needs_mitsuba = pytest.mark.skipif(
 
 
 @pytest.fixture(scope="module", autouse=True)
-def cache(tmp_path_factory):
-    """References go to a cache of this module's own (as tests/compare/conftest.py)."""
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("LPV_CACHE", str(tmp_path_factory.mktemp("lpv-cache")))
-        yield
+def cache(reference_cache):
+    """References from the session's cache (tests/conftest.py)."""
+    return reference_cache
 
 
 def test_material_fields_are_validated():
@@ -394,7 +392,7 @@ GLOSSY_GATE = 0.32
 
 
 @needs_mitsuba
-def test_glossy_improves_on_diffuse_only_against_mitsuba(ctx):
+def test_glossy_improves_on_diffuse_only_against_mitsuba(ctx, gate_variant):
     from lpv.compare.report import run_compare
 
     renderer = lpv.Renderer(lpv.Settings(width=96, height=96), ctx=ctx)
@@ -411,7 +409,7 @@ def test_glossy_improves_on_diffuse_only_against_mitsuba(ctx):
 
 @needs_mitsuba
 @pytest.mark.mitsuba  # path-traces the reference (4 spp) in the CLI's process
-def test_compare_cli_reports_glossy_on_and_off(tmp_path):
+def test_compare_cli_reports_glossy_on_and_off(tmp_path, gate_variant):
     out = tmp_path / "r.json"
     r = subprocess.run(
         [

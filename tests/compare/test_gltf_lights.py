@@ -34,7 +34,7 @@ SIZE, SPP = 64, 16
     ],
     ids=["spot", "point"],
 )
-def test_gltf_light_agrees_with_the_reference(tmp_path, ctx, light):
+def test_gltf_light_agrees_with_the_reference(tmp_path, ctx, gate_variant, light):
     path = add_nodes(
         floor_glb(tmp_path / "f.glb", side=6.0),
         lights=[(light, (0.4, 1.2, -0.3), x_rotation(-80))],

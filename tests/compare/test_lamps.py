@@ -28,7 +28,7 @@ def _blocks(image):
 # 300 lamps 0.2-1 m over a 6 x 6 m plane. Mitsuba samples one lamp per light sample, so a
 # pixel is noisy (NRMSE 0.26 at 256 spp); 8 x 8 pixel blocks average that away. Measured
 # (references with seeds 0, 1, 2): block NRMSE 0.035, 0.035, 0.041; mean -0.4%, -0.1%, +0.9%.
-def test_lamps_over_a_plane_match_the_path_tracer(ctx):
+def test_lamps_over_a_plane_match_the_path_tracer(ctx, gate_variant):
     from lpv.compare.mitsuba import reference_aovs
 
     scene = _plane_with_lamps(300, 2)
@@ -46,7 +46,7 @@ def test_lamps_over_a_plane_match_the_path_tracer(ctx):
 # two triangles). Its two triangle lamps light the floor within 0.7% of the path tracer
 # (measured with reference seeds 0, 1: -0.5%, -0.7%; a 0.8 m panel, at 1 m no longer small:
 # -5.1%, -5.5%). Seen from below (its front) the panel shows its radiance in both.
-def test_emissive_panel_against_the_area_emitter(ctx):
+def test_emissive_panel_against_the_area_emitter(ctx, gate_variant):
     from test_emission import PANEL, panel_scene
 
     from lpv.compare.mitsuba import reference_aovs

@@ -31,7 +31,7 @@ AGREE = 0.02  # per channel, absolute: albedo in [0, 1], unit normals
 
 
 @pytest.fixture(scope="module")
-def small(ctx):
+def small(ctx, gate_variant):
     """Our renderer at SIZE x SIZE on the session's context."""
     r = lpv.Renderer(lpv.Settings(width=SIZE, height=SIZE), ctx=ctx)
     yield r
@@ -160,11 +160,8 @@ def test_indirect_is_color_minus_direct_and_non_negative(builtin):
     # color - direct is never negative (measured min 0.0). scalar_rgb draws the samples of a
     # pixel from one stream, which a longer path shifts: some pixels come out negative
     # (measured 2.0% with min -0.058 in cornell, 0.6% with min -0.12 in sunroom), noise
-    # that averages out.
-    if lm.choose_variant() == "llvm_ad_rgb":
-        assert ref["indirect"].min() >= -1e-6
-    else:
-        assert np.mean(ref["indirect"] < -1e-4) < 0.05
+    # that averages out; this module's renders are pinned to llvm_ad_rgb (gate_variant).
+    assert ref["indirect"].min() >= -1e-6
 
 
 def _lit_plane(light) -> Scene:
