@@ -36,7 +36,7 @@ import numpy as np
 import lpv
 from lpv.compare import metrics
 from lpv.compare.equal_quality import equal_error_point
-from lpv.compare.mitsuba import _mitsuba_with_variant, choose_variant, reference_halves, to_mitsuba
+from lpv.compare.mitsuba import choose_variant, mitsuba_with_variant, reference_halves, to_mitsuba
 from lpv.compare.report import gi_methods, method_key
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -66,7 +66,7 @@ def ours(renderer, scene, settings, frames: int, pair) -> dict:
 def mitsuba_sweep(scene, size, pair, target: float, max_spp: int, repeats: int) -> list[dict]:
     """Mitsuba's path tracer at 1, 2, 4, ... spp until its error is at most `target`; the
     median time of `repeats` renders of each (the same seed: the same image)."""
-    mi = _mitsuba_with_variant()
+    mi = mitsuba_with_variant()
     mi_scene = mi.load_dict(to_mitsuba(scene, scene.camera, *size, 1, 2 + BOUNCES))
     sweep, spp = [], 1
     while spp <= max_spp:

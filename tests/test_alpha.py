@@ -369,7 +369,7 @@ def test_mitsuba_export_has_the_same_hole(reference_cache, renderer):
     from lpv.compare import mitsuba as lm
 
     scene = banner_scene()
-    mi = lm._mitsuba_with_variant()
+    mi = lm.mitsuba_with_variant()
     loaded = mi.load_dict(lm.to_mitsuba(scene, scene.camera, 16, 16, 1, 2))
     bsdfs = sorted(str(shape.bsdf()).split("[")[0] for shape in loaded.shapes())
     assert bsdfs == ["Mask", "TwoSided"]

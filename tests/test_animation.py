@@ -290,7 +290,7 @@ def test_moved_box_exports_to_mitsuba_where_our_gbuffer_has_it(small):
     scene = lpv.load_scene("cornell")
     scene.pose(0.7)
     ours = small.render(scene, aovs=("albedo", "normal", "position"), image=False).aovs
-    mi = lm._mitsuba_with_variant()
+    mi = lm.mitsuba_with_variant()
     loaded = mi.load_dict(lm.to_mitsuba(scene, scene.camera, 64, 64, 4, 2, integrator="aov"))
     box = next(
         s

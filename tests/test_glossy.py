@@ -101,8 +101,8 @@ def test_schlick_is_close_to_the_exact_dielectric_fresnel():
 def test_brdf_matches_mitsubas_bsdf(material, median, worst):
     from lpv.compare import mitsuba as lm
 
-    mi = lm._mitsuba_with_variant()
-    bsdf = mi.load_dict(lm._glossy_bsdf(material, lm._rgb(material.albedo)))
+    mi = lm.mitsuba_with_variant()
+    bsdf = mi.load_dict(lm.glossy_bsdf(material))
     rng = np.random.default_rng(3)
 
     def direction():

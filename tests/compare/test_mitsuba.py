@@ -67,7 +67,7 @@ def builtin(request, small):
 
 def test_exported_scene_loads_with_every_range_and_light(builtin):
     _, scene, _, _ = builtin
-    mi = lm._mitsuba_with_variant()
+    mi = lm.mitsuba_with_variant()
     loaded = mi.load_dict(lm.to_mitsuba(scene, scene.camera, SIZE, 2 * SIZE, 4, 2))
     assert len(loaded.shapes()) == sum(len(m.ranges) for m in scene.meshes)
     assert len(loaded.emitters()) == len(scene.lights)
@@ -295,7 +295,7 @@ def fresh_choice(monkeypatch):
         probes.append(variant)
         return False
 
-    monkeypatch.setattr(lm, "_variant_works", failing_probe)
+    monkeypatch.setattr(lm, "variant_works", failing_probe)
     return probes
 
 
@@ -313,8 +313,8 @@ def test_llvm_path_is_left_alone_once_drjit_is_loaded(fresh_choice, monkeypatch)
 
 
 def test_probe_runs_in_a_subprocess():
-    assert lm._variant_works("scalar_rgb")
-    assert not lm._variant_works("no_such_variant")
+    assert lm.variant_works("scalar_rgb")
+    assert not lm.variant_works("no_such_variant")
 
 
 def test_missing_mitsuba_is_a_one_line_input_error(monkeypatch):

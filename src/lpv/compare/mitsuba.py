@@ -9,7 +9,7 @@
 The export is exact for what the scene model holds: the same world-space triangles (each
 mesh's vertices through its transform) with their vertex normals and UVs, two-sided
 materials (diffuse; glossy ones as `roughplastic`, `roughconductor` or a `blendbsdf` of
-both, see _glossy_bsdf; alpha-masked ones inside a `mask`; emissive ones with an `area`
+both, see glossy_bsdf; alpha-masked ones inside a `mask`; emissive ones with an `area`
 emitter), Mitsuba's own `directional`, `spot` and `point` emitters (whose units and falloff
 the model copies) and a pinhole camera with our vertical field of view and our view frame.
 References are cached on disk, keyed by a hash of everything that determines them.
@@ -92,7 +92,7 @@ def _find_libllvm19() -> str | None:
     return None
 
 
-def _variant_works(variant: str) -> bool:
+def variant_works(variant: str) -> bool:
     """Whether `variant` renders, tried in a subprocess because its failure may be an abort."""
     try:
         done = subprocess.run(
@@ -120,7 +120,7 @@ def choose_variant() -> str:
             if found:
                 os.environ["DRJIT_LIBLLVM_PATH"] = found
         _mitsuba()
-        if _variant_works(PREFERRED_VARIANT):
+        if variant_works(PREFERRED_VARIANT):
             _chosen_variant = PREFERRED_VARIANT
         else:
             print(
@@ -132,7 +132,8 @@ def choose_variant() -> str:
     return _chosen_variant
 
 
-def _mitsuba_with_variant():
+def mitsuba_with_variant():
+    """The mitsuba module with choose_variant()'s variant set."""
     variant = choose_variant()  # first: it may set up the environment that Dr.Jit reads
     mi = _mitsuba()
     if mi.variant() != variant:
@@ -173,7 +174,7 @@ def _bsdf(mi, material: Material):
     inner = (
         {"type": "diffuse", "reflectance": reflectance}
         if material.diffuse
-        else _glossy_bsdf(material, reflectance)
+        else glossy_bsdf(material, reflectance)
     )
     bsdf = {"type": "twosided", "bsdf": inner}
     if material.opacity is not None:
@@ -181,7 +182,7 @@ def _bsdf(mi, material: Material):
     return mi.load_dict(bsdf)
 
 
-def _glossy_bsdf(material: Material, reflectance: dict) -> dict:
+def glossy_bsdf(material: Material, reflectance: dict | None = None) -> dict:
     """Our microfacet BRDF (lpv/brdf.py) in Mitsuba's terms, GGX with alpha = roughness^2
     (at least brdf.ALPHA_MIN) and Smith's separable masking in both:
     metallic 0: `roughplastic`, int_ior 1.5 and ext_ior 1 (F0 0.04), the base colour as its
@@ -192,6 +193,8 @@ def _glossy_bsdf(material: Material, reflectance: dict) -> dict:
     between: `blendbsdf` of the two, weight = metallic (glTF's linear mix).
     A base-colour texture of a conductor is not exported (only its factor): Mitsuba's
     conductor takes eta and k as textures, which would need per-texel inversion."""
+    if reflectance is None:  # the base colour factor alone
+        reflectance = _rgb(material.albedo)
     a = float(brdf.alpha(material.roughness))
     plastic = {
         "type": "roughplastic",
@@ -330,7 +333,7 @@ def to_mitsuba(
     integrator reports the first surface a ray meets, holes of masks included: its albedo
     and normal show a masked surface where ours show what lies behind its holes.
     """
-    mi = _mitsuba_with_variant()
+    mi = mitsuba_with_variant()
     sensor = {
         "type": "perspective",
         "fov": camera.fov,
@@ -387,7 +390,7 @@ def _render(
     seed: int,
     progress: bool,
 ) -> dict:
-    mi = _mitsuba_with_variant()
+    mi = mitsuba_with_variant()
     mi_scene = mi.load_dict(to_mitsuba(scene, camera, width, height, spp, 2 + bounces, seed))
     masks = _has_masks(scene)
     integrators = {
