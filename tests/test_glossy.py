@@ -387,8 +387,11 @@ def test_no_glossy_flag():
 # 2-band blocking potential alone). Most of the rest: the volume brings the floor 0.49 of
 # the reference's indirect light (0.14 without the glossy term) and the red wall, which the
 # spot lights, 0.09 (0.62 propagating wavefronts: most of that was the wall's own light).
-# Lower the gate as the LPV improves; never raise it.
-GLOSSY_GATE = 0.32
+# The default GI is the gathered volume now, and the report's method with it: measured
+# 2026-12-16 0.159 with the glossy term, 0.213 without. The gate, 0.32 when it was set for
+# the LPV's 0.307, is lowered to 0.18 (13% over). Lower it as the methods improve; never
+# raise it without the measured number beside it.
+GLOSSY_GATE = 0.18
 
 
 @needs_mitsuba

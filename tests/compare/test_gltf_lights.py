@@ -48,5 +48,6 @@ def test_gltf_light_agrees_with_the_reference(tmp_path, ctx, gate_variant, light
     renderer = lpv.Renderer(lpv.Settings(width=SIZE, height=SIZE), ctx=ctx)
     mine = renderer.render(scene, aovs=("direct",), image=False).aovs["direct"]
     ref = lm.reference_aovs(scene, scene.camera, SIZE, SIZE, SPP, progress=False)["direct"]
+    # Measured 2026-12-16: spot +0.09%, NRMSE 0.063 (the cone's edge); point +0.01%, 0.014.
     assert abs(mine.mean() / ref.mean() - 1) < 0.02
     assert nrmse(mine, ref) < 0.1

@@ -27,7 +27,8 @@ def _blocks(image):
 
 # 300 lamps 0.2-1 m over a 6 x 6 m plane. Mitsuba samples one lamp per light sample, so a
 # pixel is noisy (NRMSE 0.26 at 256 spp); 8 x 8 pixel blocks average that away. Measured
-# (references with seeds 0, 1, 2): block NRMSE 0.035, 0.035, 0.041; mean -0.4%, -0.1%, +0.9%.
+# (references with seeds 0, 1, 2): block NRMSE 0.035, 0.035, 0.041; mean -0.4%, -0.1%, +0.9%
+# (seed 0 again 2026-12-16: 0.0349, -0.41%).
 def test_lamps_over_a_plane_match_the_path_tracer(ctx, gate_variant):
     from lpv.compare.mitsuba import reference_aovs
 
@@ -44,7 +45,8 @@ def test_lamps_over_a_plane_match_the_path_tracer(ctx, gate_variant):
 
 # An emissive 0.3 x 0.3 m panel 1 m over a floor (Mitsuba: an `area` emitter on the same
 # two triangles). Its two triangle lamps light the floor within 0.7% of the path tracer
-# (measured with reference seeds 0, 1: -0.5%, -0.7%; a 0.8 m panel, at 1 m no longer small:
+# (measured with reference seeds 0, 1: -0.5%, -0.7%, seed 0 -0.53% on 2026-12-16; the floor
+# share is of our image alone; a 0.8 m panel, at 1 m no longer small:
 # -5.1%, -5.5%). Seen from below (its front) the panel shows its radiance in both.
 def test_emissive_panel_against_the_area_emitter(ctx, gate_variant):
     from test_emission import PANEL, panel_scene

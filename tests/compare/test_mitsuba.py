@@ -91,6 +91,11 @@ def test_exported_scene_loads_with_every_range_and_light(builtin):
 # glossy (its floor a roughplastic): interior 0.821; albedo 1.0000 (all 0.966); normal
 #   1.0000 (all 0.948).
 # lamps: interior 0.652; albedo 1.0000 (all 0.924); normal 0.9951 (all 0.869).
+# (Re-measured 2026-12-16 17:00 UTC: the same to the digits given.) The bounds on the
+# agreeing share leave 10% or more of the disagreeing share (1 - agree) measured: lamps'
+# normals inside (0.0049 measured) get 0.006 (0.994), the others 0.005 (0.995), atrium 0.03.
+# The interior shares are of our own images alone (no sampling noise): the bounds, under
+# 10% below them, only keep enough pixels in the test.
 @pytest.mark.parametrize("aov", ["albedo", "normal"])
 def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
     name, _, mine, ref = builtin
@@ -108,7 +113,7 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
             "lamps": 0.62,
         }[name]
     )
-    assert agree[inside].mean() >= (0.97 if name == "atrium" else 0.995), (
+    assert agree[inside].mean() >= {"atrium": 0.97, "lamps": 0.994}.get(name, 0.995), (
         name,
         aov,
         agree[inside].mean(),
@@ -128,21 +133,24 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
     ), (name, aov, agree.mean())
 
 
-# Our direct AOV against Mitsuba's at 64x64, 16 spp: the bounds and what limits each scene
-# (edges, thin sunlit slivers, lamps' noise) are measured in benchmarks/README.md,
-# "Quality gates and the export's agreement".
+# Our direct AOV against Mitsuba's at 64x64, 16 spp: what limits each scene (edges, thin
+# sunlit slivers, lamps' noise) is in benchmarks/README.md, "Quality gates and the export's
+# agreement". Measured 2026-12-16 17:00 UTC, NRMSE and mean: cornell 0.319, -0.67%;
+# sunroom 0.106, -0.05% (0.241 before: its bound 0.27 lowered to 0.12); leak 0.865, +1.1%;
+# atrium 2.56, -2.1%; lamp 0.093, -0.19%; glossy 0.129, +0.18%; lamps 2.86, -3.9% (its
+# bound 3.0 had 4.9% headroom: raised to 3.2, 12%).
 def test_direct_light_agrees(builtin):
     name, _, mine, ref = builtin
     assert (
         nrmse(mine["direct"], ref["direct"])
         < {
             "cornell": 0.40,
-            "sunroom": 0.27,
+            "sunroom": 0.12,
             "leak": 1.25,
             "atrium": 2.9,
             "lamp": 0.12,
             "glossy": 0.15,
-            "lamps": 3.0,
+            "lamps": 3.2,
         }[name]
     )
     assert abs(mine["direct"].mean() / ref["direct"].mean() - 1) < {

@@ -60,20 +60,23 @@ def test_report_has_finite_scores_for_every_method(cornell_report):
 
 
 # The quality gates: noise-corrected NRMSE against the 1-bounce path tracer, 64x64,
-# 2 x 512 spp, default settings, Mitsuba llvm_ad_rgb; bounds are the numbers measured
-# 2026-12-16 plus 10% or more (benchmarks/README.md, "Quality gates and the export's
-# agreement", has them and their history). Lower them as the methods improve; never raise.
+# 2 x 512 spp, default settings, Mitsuba llvm_ad_rgb (gate_variant); each an upper bound at
+# least 10% over the value measured 2026-12-16 17:00 UTC, which the comment gives (the
+# history is in benchmarks/README.md, "Quality gates and the export's agreement"). Lower
+# them as the methods improve; never raise one without the measured number beside it.
 CORNELL_GATES = {
-    "lpv": {"nrmse_total": 0.59, "nrmse_indirect": 1.31},
-    "gathered": {"nrmse_total": 0.24, "nrmse_indirect": 0.27},
-    "rsm_gather": {"nrmse_total": 0.26, "nrmse_indirect": 0.35},
-    "direct_only": {"nrmse_direct": 0.38},
+    "lpv": {"nrmse_total": 0.59, "nrmse_indirect": 1.31},  # 0.525, 1.185
+    "gathered": {"nrmse_total": 0.24, "nrmse_indirect": 0.27},  # 0.198, 0.245
+    "rsm_gather": {"nrmse_total": 0.26, "nrmse_indirect": 0.35},  # 0.224, 0.310
+    "direct_only": {"nrmse_direct": 0.38},  # 0.314
 }
+# sunroom's direct error is 0.061 today against the 0.208 that its earlier gates (totals
+# 0.24 / 0.22 / 0.22 / 0.23) were set from: those are lowered to today's values plus 10-15%.
 SUNROOM_GATES = {
-    "lpv": {"nrmse_total": 0.24, "nrmse_indirect": 1.54},
-    "gathered": {"nrmse_total": 0.22, "nrmse_indirect": 0.38},
-    "rsm_gather": {"nrmse_total": 0.22, "nrmse_indirect": 0.19},
-    "direct_only": {"nrmse_direct": 0.23},
+    "lpv": {"nrmse_total": 0.125, "nrmse_indirect": 1.54},  # 0.108, 1.396
+    "gathered": {"nrmse_total": 0.07, "nrmse_indirect": 0.38},  # 0.0615, 0.342
+    "rsm_gather": {"nrmse_total": 0.067, "nrmse_indirect": 0.19},  # 0.0582, 0.171
+    "direct_only": {"nrmse_direct": 0.07},  # 0.0611
 }
 
 
@@ -84,7 +87,8 @@ def test_quality_gates(request, name, gates):
     for method, bounds in gates.items():
         for key, bound in bounds.items():
             assert s[method][key] < bound, (name, method, key, s[method][key])
-    # The baselines are what they are; they only check that the harness is sane.
+    # The baselines are what they are; they only check that the harness is sane
+    # (measured cornell 0.224 < 0.498 < 0.738, sunroom 0.058 < 0.099 < 0.122).
     assert (
         s["rsm_gather"]["nrmse_total"]
         < s["ambient"]["nrmse_total"]
@@ -232,8 +236,11 @@ def _color_scores(ctx, scene, camera, pair, variants: dict) -> dict:
 @pytest.mark.parametrize("name", ["cornell", "sunroom", "atrium"])
 def test_second_bounce_brings_the_image_closer_to_two_bounce_light(ctx, gate_variant, name):
     """Noise-corrected NRMSE of the whole image against the 2-bounce path tracer, 64x64,
-    2 x 512 spp: measured cornell 1 bounce 0.635, 2 bounces 0.580; sunroom 0.2246, 0.2216;
-    atrium 0.642, 0.625 (noise floors 0.050, 0.025, 0.079). Uncorrected against 64 spp
+    2 x 512 spp: measured 2026-12-16 cornell 1 bounce 0.6316, 2 bounces 0.5767 (2 is 8.7%
+    lower); sunroom 0.1485, 0.1441 (2.9%); atrium 0.6062, 0.5892 (2.8%): the margins are
+    what the second bounce brings, under 10% on each scene. Before sunroom's shadow
+    cascades: cornell 0.635, 0.580; sunroom 0.2246, 0.2216; atrium 0.642, 0.625 (noise
+    floors 0.050, 0.025, 0.079). Uncorrected against 64 spp
     before: cornell 0.670, 0.619; sunroom 0.2491, 0.2463; atrium 0.720, 0.705; propagating
     wavefronts (each step from the last), with every order of reflection at 2 bounces:
     cornell 0.708, 0.630; sunroom 0.262, 0.263, worse with 2 (its sunlit floor lit itself,
@@ -258,7 +265,9 @@ def test_second_bounce_brings_the_image_closer_to_two_bounce_light(ctx, gate_var
 
 def test_damping_does_not_raise_cornells_error(ctx, gate_variant):
     """Noise-corrected NRMSE against the 1-bounce path tracer, 64x64, 2 x 512 spp, damping
-    on and off: measured 0.5304 on, 0.5293 off (uncorrected against 64 spp before: 0.574,
+    on and off, with the default GI (gathered): measured 2026-12-16 0.1980 on, 0.2053 off
+    (on / off 0.964: 5.8% under the 1.02 bound). With the propagation (lpv, the default
+    when this was written): 0.5304 on, 0.5293 off (uncorrected against 64 spp before: 0.574,
     0.573; propagating wavefronts 0.636, 0.639; with cosine-lobe re-emission 0.689, 0.694;
     about the face normals 0.730, 0.740; on atrium, at 128^2 then, 0.951 against 1.613:
     light from behind the galleries' walls). The bound: damping may not raise cornell's
@@ -278,8 +287,9 @@ def test_damping_reduces_the_error_in_leak(ctx, gate_variant):
     """`leak` from its dark_room camera, which sees the shared wall's dark face: the lookup
     there reads the lit room's cells across a wall thinner than a cell (occlusion stops the
     propagation through it, not the trilinear lookup). Noise-corrected NRMSE against the
-    1-bounce path tracer, 64x64, 2 x 512 spp (noise floor 0.21): measured 3.69 off, 2.64 on
-    (ratio 0.716); the wall's dark face gets 0.0033 of indirect light off, 0.00032 on, the
+    1-bounce path tracer, 64x64, 2 x 512 spp (noise floor 0.21): measured 2026-12-16 3.494
+    off, 2.361 on (ratio 0.676, bound 0.8), before 3.69 and 2.64 (0.716); the wall's dark
+    face gets 0.0033 of indirect light off, 0.00032 on (ratio 10.2, bound 5), the
     reference 5.4e-5 (uncorrected against 64 spp before: 3.89, 2.90; propagating
     wavefronts 3.91, 2.98, 0.0032, 0.00027; with cosine-lobe re-emission 4.11, 3.06,
     0.0037, 0.00034; about the face normals 4.88, 3.14, 0.0051, 0.00046). From the scene's
@@ -315,8 +325,9 @@ def test_damping_reduces_the_error_in_leak(ctx, gate_variant):
 def test_supersampling_halves_cornells_direct_error(ctx, gate_variant):
     """Cornell's direct error is its edges, which the path tracer's pixels average: --ssaa 4
     renders 16 samples a pixel and box-filters them. Noise-corrected NRMSE of the direct
-    light, 64x64, 2 x 512 spp: measured 0.339 at 1 sample, 0.170 at 2x2, 0.104 at 4x4
-    (sunroom 0.208, 0.133, 0.127: its shadow map's texels, not the pixels, limit it)."""
+    light, 64x64, 2 x 512 spp: measured 2026-12-16 0.314 at 1 sample, 0.095 at 4x4 (bound
+    0.115); before, 0.339, 0.170 at 2x2, 0.104 at 4x4 (sunroom 0.208, 0.133, 0.127: its
+    shadow map's texels, not the pixels, limit it)."""
     from lpv.compare.mitsuba import reference_halves
 
     scene = lpv.load_scene("cornell")
