@@ -5,9 +5,6 @@ take `gate_variant`, which pins Mitsuba's variant."""
 
 import pytest
 
-# Quality gates: 64x64 images against references of 1024 spp in two halves of 512.
-GATE_SIZE, GATE_SPP = 64, 1024
-
 
 @pytest.fixture(scope="session", autouse=True)
 def cache(reference_cache):

@@ -8,13 +8,15 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import GATE_SIZE, GATE_SPP
 
 import lpv
 from lpv.compare.metrics import nrmse_corrected
 
 if importlib.util.find_spec("mitsuba") is None:
     pytest.skip("Mitsuba 3 is not installed", allow_module_level=True)
+
+# Quality gates: 64x64 images against references of 1024 spp in two halves of 512.
+GATE_SIZE, GATE_SPP = 64, 1024
 
 
 def _report(ctx, name):
