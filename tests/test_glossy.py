@@ -6,7 +6,6 @@ import importlib.util
 import json
 import subprocess
 import sys
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -27,11 +26,9 @@ needs_mitsuba = pytest.mark.skipif(
 
 
 @pytest.fixture(scope="module", autouse=True)
-def cache(tmp_path_factory):
-    """References go to a cache of this module's own (as tests/compare/conftest.py)."""
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("LPV_CACHE", str(tmp_path_factory.mktemp("lpv-cache")))
-        yield
+def cache(reference_cache):
+    """References from the session's cache (tests/conftest.py)."""
+    return reference_cache
 
 
 def test_material_fields_are_validated():
@@ -104,8 +101,8 @@ def test_schlick_is_close_to_the_exact_dielectric_fresnel():
 def test_brdf_matches_mitsubas_bsdf(material, median, worst):
     from lpv.compare import mitsuba as lm
 
-    mi = lm._mitsuba_with_variant()
-    bsdf = mi.load_dict(lm._glossy_bsdf(material, lm._rgb(material.albedo)))
+    mi = lm.mitsuba_with_variant()
+    bsdf = mi.load_dict(lm.glossy_bsdf(material))
     rng = np.random.default_rng(3)
 
     def direction():
@@ -311,15 +308,16 @@ def _mirror_beside_red_wall() -> Scene:
 
 
 @pytest.fixture(scope="module")
-def glossy_frames(ctx):
+def glossy_frames(make_renderer):
     """A near-mirror beside a red wall at 64x64, grid 16, with the glossy term and without."""
-    renderer = lpv.Renderer(lpv.Settings(width=64, height=64, grid=16), ctx=ctx)
     scene = _mirror_beside_red_wall()
     names = ("color", "indirect", "glossy", "position")
-    on = renderer.render(scene, aovs=names, image=False).aovs
-    renderer.settings = replace(renderer.settings, glossy=False)
-    off = renderer.render(scene, aovs=names, image=False).aovs
-    renderer.release()
+    on, off = (
+        make_renderer(width=64, height=64, grid=16, glossy=glossy)
+        .render(scene, aovs=names, image=False)
+        .aovs
+        for glossy in (True, False)
+    )
     return scene, on, off
 
 
@@ -389,12 +387,15 @@ def test_no_glossy_flag():
 # 2-band blocking potential alone). Most of the rest: the volume brings the floor 0.49 of
 # the reference's indirect light (0.14 without the glossy term) and the red wall, which the
 # spot lights, 0.09 (0.62 propagating wavefronts: most of that was the wall's own light).
-# Lower the gate as the LPV improves; never raise it.
-GLOSSY_GATE = 0.32
+# The default GI is the gathered volume now, and the report's method with it: measured
+# 2026-12-16 0.159 with the glossy term, 0.213 without. The gate, 0.32 when it was set for
+# the LPV's 0.307, is lowered to 0.18 (13% over). Lower it as the methods improve; never
+# raise it without the measured number beside it.
+GLOSSY_GATE = 0.18
 
 
 @needs_mitsuba
-def test_glossy_improves_on_diffuse_only_against_mitsuba(ctx):
+def test_glossy_improves_on_diffuse_only_against_mitsuba(ctx, gate_variant):
     from lpv.compare.report import run_compare
 
     renderer = lpv.Renderer(lpv.Settings(width=96, height=96), ctx=ctx)
@@ -410,7 +411,8 @@ def test_glossy_improves_on_diffuse_only_against_mitsuba(ctx):
 
 
 @needs_mitsuba
-def test_compare_cli_reports_glossy_on_and_off(tmp_path):
+@pytest.mark.mitsuba  # path-traces the reference (4 spp) in the CLI's process
+def test_compare_cli_reports_glossy_on_and_off(tmp_path, gate_variant):
     out = tmp_path / "r.json"
     r = subprocess.run(
         [

@@ -31,7 +31,7 @@ AGREE = 0.02  # per channel, absolute: albedo in [0, 1], unit normals
 
 
 @pytest.fixture(scope="module")
-def small(ctx):
+def small(ctx, gate_variant):
     """Our renderer at SIZE x SIZE on the session's context."""
     r = lpv.Renderer(lpv.Settings(width=SIZE, height=SIZE), ctx=ctx)
     yield r
@@ -67,7 +67,7 @@ def builtin(request, small):
 
 def test_exported_scene_loads_with_every_range_and_light(builtin):
     _, scene, _, _ = builtin
-    mi = lm._mitsuba_with_variant()
+    mi = lm.mitsuba_with_variant()
     loaded = mi.load_dict(lm.to_mitsuba(scene, scene.camera, SIZE, 2 * SIZE, 4, 2))
     assert len(loaded.shapes()) == sum(len(m.ranges) for m in scene.meshes)
     assert len(loaded.emitters()) == len(scene.lights)
@@ -91,6 +91,11 @@ def test_exported_scene_loads_with_every_range_and_light(builtin):
 # glossy (its floor a roughplastic): interior 0.821; albedo 1.0000 (all 0.966); normal
 #   1.0000 (all 0.948).
 # lamps: interior 0.652; albedo 1.0000 (all 0.924); normal 0.9951 (all 0.869).
+# (Re-measured 2026-12-16 17:00 UTC: the same to the digits given.) The bounds on the
+# agreeing share leave 10% or more of the disagreeing share (1 - agree) measured: lamps'
+# normals inside (0.0049 measured) get 0.006 (0.994), the others 0.005 (0.995), atrium 0.03.
+# The interior shares are of our own images alone (no sampling noise): the bounds, under
+# 10% below them, only keep enough pixels in the test.
 @pytest.mark.parametrize("aov", ["albedo", "normal"])
 def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
     name, _, mine, ref = builtin
@@ -108,7 +113,7 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
             "lamps": 0.62,
         }[name]
     )
-    assert agree[inside].mean() >= (0.97 if name == "atrium" else 0.995), (
+    assert agree[inside].mean() >= {"atrium": 0.97, "lamps": 0.994}.get(name, 0.995), (
         name,
         aov,
         agree[inside].mean(),
@@ -128,21 +133,24 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
     ), (name, aov, agree.mean())
 
 
-# Our direct AOV against Mitsuba's at 64x64, 16 spp: the bounds and what limits each scene
-# (edges, thin sunlit slivers, lamps' noise) are measured in benchmarks/README.md,
-# "Quality gates and the export's agreement".
+# Our direct AOV against Mitsuba's at 64x64, 16 spp: what limits each scene (edges, thin
+# sunlit slivers, lamps' noise) is in benchmarks/README.md, "Quality gates and the export's
+# agreement". Measured 2026-12-16 17:00 UTC, NRMSE and mean: cornell 0.319, -0.67%;
+# sunroom 0.106, -0.05% (0.241 before: its bound 0.27 lowered to 0.12); leak 0.865, +1.1%;
+# atrium 2.56, -2.1%; lamp 0.093, -0.19%; glossy 0.129, +0.18%; lamps 2.86, -3.9% (its
+# bound 3.0 had 4.9% headroom: raised to 3.2, 12%).
 def test_direct_light_agrees(builtin):
     name, _, mine, ref = builtin
     assert (
         nrmse(mine["direct"], ref["direct"])
         < {
             "cornell": 0.40,
-            "sunroom": 0.27,
+            "sunroom": 0.12,
             "leak": 1.25,
             "atrium": 2.9,
             "lamp": 0.12,
             "glossy": 0.15,
-            "lamps": 3.0,
+            "lamps": 3.2,
         }[name]
     )
     assert abs(mine["direct"].mean() / ref["direct"].mean() - 1) < {
@@ -160,11 +168,8 @@ def test_indirect_is_color_minus_direct_and_non_negative(builtin):
     # color - direct is never negative (measured min 0.0). scalar_rgb draws the samples of a
     # pixel from one stream, which a longer path shifts: some pixels come out negative
     # (measured 2.0% with min -0.058 in cornell, 0.6% with min -0.12 in sunroom), noise
-    # that averages out.
-    if lm.choose_variant() == "llvm_ad_rgb":
-        assert ref["indirect"].min() >= -1e-6
-    else:
-        assert np.mean(ref["indirect"] < -1e-4) < 0.05
+    # that averages out; this module's renders are pinned to llvm_ad_rgb (gate_variant).
+    assert ref["indirect"].min() >= -1e-6
 
 
 def _lit_plane(light) -> Scene:
@@ -298,7 +303,7 @@ def fresh_choice(monkeypatch):
         probes.append(variant)
         return False
 
-    monkeypatch.setattr(lm, "_variant_works", failing_probe)
+    monkeypatch.setattr(lm, "variant_works", failing_probe)
     return probes
 
 
@@ -316,8 +321,8 @@ def test_llvm_path_is_left_alone_once_drjit_is_loaded(fresh_choice, monkeypatch)
 
 
 def test_probe_runs_in_a_subprocess():
-    assert lm._variant_works("scalar_rgb")
-    assert not lm._variant_works("no_such_variant")
+    assert lm.variant_works("scalar_rgb")
+    assert not lm.variant_works("no_such_variant")
 
 
 def test_missing_mitsuba_is_a_one_line_input_error(monkeypatch):
