@@ -13,7 +13,7 @@ from .base import FrameInputs, GIMethod, VolumeLight
 # The lookup reads the volume this far out along the surface normal [cells], by SH bands:
 # the cell centres behind a surface hold light from the surface's own VPLs at grazing
 # angles (docs/gathered_volume.md, "Lookup offset").
-LOOKUP_OFFSET = {2: 0.5, 3: 0.5}
+LOOKUP_OFFSET = {2: 0.5, 3: 0.25}
 
 
 class Gathering(GIMethod):
