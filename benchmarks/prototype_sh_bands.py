@@ -8,8 +8,9 @@ lookup reads from that RSM's record tree, through that geometry volume, once wit
 2-band basis the renderer uses and once with 3 bands; both are read as shade.glsl reads
 them (half a cell along the normal, damped, the clamped-cosine lobe of as many bands) and
 scored against the Mitsuba reference (noise-corrected, both halves from LPV_CACHE). The
-GPU's own indirect image at the same settings is scored beside them: the 2-band prototype
-must agree with it, or the comparison says nothing. Results: benchmarks/JOURNAL.md.
+GPU's own 2-band indirect image at the same settings is scored beside them: the 2-band prototype
+must agree with it, or the comparison says nothing. Results: docs/gathered_volume.md,
+"Three SH bands".
 """
 
 from __future__ import annotations
@@ -29,25 +30,11 @@ from lpv.gpu.passes.geometry import GV_RANGE
 from lpv.reference import gather as oracle
 from lpv.reference.lookup import DAMPING_STEP, sample
 
-# Band 2 of the real orthonormal SH basis (x, y, z a unit direction).
-C2, C20 = 0.5 * math.sqrt(15 / math.pi), 0.25 * math.sqrt(5 / math.pi)
-COSINE_BAND2 = math.pi / 4  # the clamped cosine's band-2 factor (Ramamoorthi & Hanrahan)
-
-
-def basis3(w: np.ndarray) -> np.ndarray:
-    """(..., 9): sh.basis (the renderer's 4 coefficients, unchanged) and band 2."""
-    x, y, z = w[..., 0], w[..., 1], w[..., 2]
-    band2 = np.stack(
-        [C2 * x * y, C2 * y * z, C20 * (3 * z * z - 1), C2 * x * z, C2 / 2 * (x * x - y * y)], -1
-    )
-    return np.concatenate([sh.basis(w), band2], -1)
+OFFSET = LOOKUP_OFFSET[2]  # the 2-band lookup the GPU frame uses
 
 
 def cosine_lobe(n: np.ndarray, bands: int) -> np.ndarray:
-    lobe = sh.cosine_lobe(n)
-    if bands == 2:
-        return lobe
-    return np.concatenate([lobe, COSINE_BAND2 * basis3(n)[..., 4:]], -1)
+    return sh.cosine_lobe(n) if bands == 2 else sh.cosine_lobe3(n)
 
 
 def _read(texture, channels=4) -> np.ndarray:
@@ -56,7 +43,7 @@ def _read(texture, channels=4) -> np.ndarray:
     return np.frombuffer(texture.read(), dtype).reshape(h, w, channels).astype(np.float64)
 
 
-def _lookup_cells(grid, points, normals, offset=LOOKUP_OFFSET) -> np.ndarray:
+def _lookup_cells(grid, points, normals, offset=OFFSET) -> np.ndarray:
     """Every cell the trilinear lookups (and the damping's second lookup) touch."""
     h = grid.cell_size
     p = points + offset * h * normals
@@ -86,7 +73,7 @@ def _irradiance(volume, grid, points, normals, bands, offset, damping) -> np.nda
 
 def run(name: str, size: int, rsm: int, spp: int, variants) -> dict:
     scene = lpv.load_scene(name)
-    settings = lpv.Settings(width=size, height=size, rsm=rsm, cascades=0, gi="gathered")
+    settings = lpv.Settings(width=size, height=size, rsm=rsm, cascades=0, gi="gathered", sh_bands=2)
     with lpv.Renderer(settings) as renderer:
         frame = renderer.render(scene, aovs=("indirect", "albedo", "normal", "position"))
         (cascade,) = renderer.cascades()
@@ -108,7 +95,7 @@ def run(name: str, size: int, rsm: int, spp: int, variants) -> dict:
     pair = reference_halves(scene, scene.camera, size, size, spp, progress=False)
     out = {"scene": name, "cells": len(cells), "gpu": nrmse_corrected(
         aovs["indirect"], pair.a["indirect"], pair.b["indirect"])}  # fmt: skip
-    for bands, basis in ((2, sh.basis), (3, basis3)):
+    for bands, basis in ((2, sh.basis), (3, sh.basis3)):
         t0 = time.perf_counter()
         volume = np.zeros((grid.n,) * 3 + (3, bands * bands))
         for chunk in np.array_split(cells, max(1, len(cells) // 256)):
@@ -121,7 +108,7 @@ def run(name: str, size: int, rsm: int, spp: int, variants) -> dict:
             image[surface] = aovs["albedo"][surface] / math.pi * e
             key = f"bands{bands} offset {offset:g}" + ("" if damping else " undamped")
             out[key] = nrmse_corrected(image, pair.a["indirect"], pair.b["indirect"])
-            if (offset, damping) == (LOOKUP_OFFSET, True):  # the renderer's lookup
+            if (offset, damping) == (OFFSET, True):  # the renderer's lookup
                 out[f"bands{bands}_gpu_diff"] = float(
                     np.abs(image - aovs["indirect"]).mean() / aovs["indirect"].mean()
                 )
@@ -134,10 +121,10 @@ def main() -> None:
     parser.add_argument("--size", type=int, default=256)
     parser.add_argument("--rsm", type=int, default=64)
     parser.add_argument("--spp", type=int, default=1024)
-    parser.add_argument("--offsets", type=float, nargs="*", default=[LOOKUP_OFFSET])
+    parser.add_argument("--offsets", type=float, nargs="*", default=[OFFSET])
     parser.add_argument("--undamped", action="store_true", help="also score without damping")
     args = parser.parse_args()
-    variants = [(o, d) for o in sorted({LOOKUP_OFFSET, *args.offsets}) for d in (True, False)]
+    variants = [(o, d) for o in sorted({OFFSET, *args.offsets}) for d in (True, False)]
     variants = [v for v in variants if v[1] or args.undamped]
     for name in args.scenes:
         r = run(name, args.size, args.rsm, args.spp, variants)
