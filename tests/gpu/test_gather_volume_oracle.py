@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from lpv import reference
-from lpv.gpu.passes.gather_volume import GatheredVolumePass
+from lpv.gpu.passes.gather_volume import EmitterMap, GatheredVolumePass
 from lpv.gpu.passes.geometry import GV_RANGE
 from lpv.gpu.passes.propagate import PropagatePass
 from lpv.gpu.programs import Programs
@@ -230,3 +230,83 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, progra
     for t in textures:
         t.release()
     gather.release(), out.release(), free.release()
+
+
+def _geometry_textures(ctx, rng, m, held=0.3):
+    """A random geometry volume (m^3): occluder (8-bit) and albedo textures, and the
+    arrays GeometryPass.read() gives for them [x, y, z]."""
+    texels = (rng.random((m, m, m, 4)) * 120 * (rng.random((m, m, m, 1)) < held)).astype(np.uint8)
+    coverage = GV_RANGE * texels[..., :3].astype(np.float32).sum(-1, keepdims=True) / 255.0
+    albedo = np.concatenate([coverage * rng.random((m, m, m, 3)), coverage], -1).astype(np.float32)
+    occluders = ctx.texture3d((m, m, m), 4, texels.tobytes(), dtype="f1")
+    albedo_texture = ctx.texture3d((m, m, m), 4, albedo.tobytes(), dtype="f4")
+    for t in (occluders, albedo_texture):
+        t.repeat_x = t.repeat_y = t.repeat_z = False
+    axes = GV_RANGE * texels[..., :3].transpose(2, 1, 0, 3) / 255.0
+    return (occluders, albedo_texture), (axes, albedo.transpose(2, 1, 0, 3))
+
+
+def _light(rng, n):
+    """A random bounce-1 volume: positive band 0, band 1 within it."""
+    vol = np.zeros((n, n, n, 3, 4))
+    vol[..., 0] = rng.uniform(0.0, 1.0, (n, n, n, 3))
+    vol[..., 1:] = rng.uniform(-0.5, 0.5, (n, n, n, 3, 3)) * vol[..., :1]
+    return vol
+
+
+def test_next_bounce_emitters_and_their_gather_match_oracle(ctx, programs):
+    """The emitter map of a random geometry volume lit by a random volume (normals turned
+    to the light, irradiance half a cell out, rho E A), then every cell's gather from its
+    tree, as the oracle has them."""
+    rng = np.random.default_rng(11)
+    n = 7
+    grid = Grid((-0.3, 0.1, -0.2), 0.15, n)
+    (occ, alb), (axes, albedo) = _geometry_textures(ctx, rng, n + 1)
+    light_array = _light(rng, n)
+    light = LightVolume(ctx, n)
+    light.write(light_array)
+    emitters = EmitterMap(ctx, programs, n)
+    emitters.run(grid, light, occ, alb)
+    expected = oracle.emitters(grid, axes, albedo, light_array)
+    got = emitters.read()
+    assert expected[2][..., 3].sum() > 50  # held cells
+    for g, e in zip(got, expected):
+        np.testing.assert_allclose(g, e, rtol=1e-4, atol=1e-5 * np.abs(e).max())
+    gather = GatheredVolumePass(ctx, programs)
+    gather.build([emitters])
+    out = LightVolume(ctx, n)
+    gather.gather(grid, out)
+    want = oracle.gather(grid, [oracle.build_levels(*expected)])
+    np.testing.assert_allclose(out.read(), want, rtol=1e-3, atol=1e-5 * np.abs(want).max())
+    for obj in (occ, alb, light, emitters, gather, out):
+        obj.release()
+
+
+def test_occluder_marks_and_accumulated_gather(ctx, programs):
+    """mark_occluders marks the cells around the held geometry cells (oracle's
+    occluder_marks), and a gather with `total` adds its light to it."""
+    rng = np.random.default_rng(12)
+    n = 6
+    grid = Grid((0.0, 0.0, 0.0), 0.2, n)
+    (occ, alb), (_, albedo) = _geometry_textures(ctx, rng, n + 1, held=0.05)
+    map_, _ = _random_map(ctx, rng, 16, 16)
+    gather = GatheredVolumePass(ctx, programs)
+    gather.build([map_])
+    points = np.zeros((4, 4, 4), np.float32)
+    gbuffer = types.SimpleNamespace(
+        position=ctx.texture((4, 4), 4, points.tobytes(), dtype="f4"),  # no surfaces
+        normal=ctx.texture((4, 4), 4, points.tobytes(), dtype="f4"),
+    )
+    gather.mark(gbuffer, [grid], 0.5)
+    gather.mark_occluders(alb, grid, 0)
+    marks = np.frombuffer(gather.marks.read(), np.uint32).reshape(n, n, n).transpose(2, 1, 0)
+    want = oracle.occluder_marks(n, albedo)
+    assert 0 < want.sum() < want.size
+    np.testing.assert_array_equal(marks > 0, want)
+    out, total = LightVolume(ctx, n), LightVolume(ctx, n)
+    before = _light(rng, n)
+    total.write(before)
+    gather.gather(grid, out, total=total)
+    np.testing.assert_allclose(total.read(), before + out.read(), rtol=1e-5, atol=1e-6)
+    for obj in (occ, alb, gather, out, total, gbuffer.position, gbuffer.normal):
+        obj.release()

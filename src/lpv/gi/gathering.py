@@ -5,8 +5,7 @@ and docs/gathered_volume.md derives it and records what was measured."""
 
 from __future__ import annotations
 
-from ..errors import InputError
-from ..gpu.passes.gather_volume import GatheredVolumePass
+from ..gpu.passes.gather_volume import EmitterMap, GatheredVolumePass
 from ..gpu.volume import LightVolume, VolumeTextures
 from .base import FrameInputs, GIMethod, VolumeLight
 
@@ -16,21 +15,20 @@ LOOKUP_OFFSET = 0.5
 
 
 class Gathering(GIMethod):
-    def check(self, settings) -> None:
-        super().check(settings)
-        if settings.bounces > 1:
-            raise InputError("gi gathered gathers one bounce: use --bounces 1 or --gi lpv")
-
     def indirect(self, frame: FrameInputs, glossy: bool) -> VolumeLight:
         """The tree of the VPLs that see the whole scene (and of the camera patches lit by
-        the lamps), then every cascade's cells from it, each into its layer."""
+        the lamps), then every cascade's cells from it, each into its layer. With bounces
+        B > 1, bounce b + 1 gathers in the same way from the tree of what the coarsest
+        cascade's surfaces (its geometry volume) reflect of bounce b, and each layer gets
+        the sum of the B bounces."""
         r, s = self.renderer, self.renderer.settings
         ctx, grids = r.ctx, frame.grids
+        bounces = s.bounces
         gather = r.resource("gathered", 0, lambda: GatheredVolumePass(ctx, r.programs))
         volumes = r.resource(
             "gathered_volumes",
-            (s.grid, len(grids)),
-            lambda: GatheredVolumes(ctx, s.grid, len(grids)),
+            (s.grid, len(grids), bounces > 1),
+            lambda: GatheredVolumes(ctx, r.programs, s.grid, len(grids), bounces > 1),
         )
         with r.timer("gather_tree"):
             gather.build(frame.scene_rsms() + ([frame.bounce] if frame.bounce else []))
@@ -39,16 +37,39 @@ class Gathering(GIMethod):
         if geometry is not None:
             with r.timer("geometry"):
                 for c in range(len(grids)):
-                    self.build_geometry(geometry[c], frame, c)
-        for c, grid in enumerate(grids):
-            occluders = (
-                None
-                if geometry is None
-                else (geometry[c].occluders, geometry[-1].occluders, grids[-1])
-            )
-            with r.timer("gather_volume"):
-                gather.gather(grid, volumes.cell_light, c, occluders)
-                volumes.textures.upload(volumes.cell_light, c)
+                    self.build_geometry(geometry[c], frame, c, albedo=bounces > 1)
+        if bounces > 1:  # settings require occlusion: the geometry volumes exist
+            with r.timer("gather_tree"):
+                gather.mark_occluders(geometry[-1].albedo, grids[-1], len(grids) - 1)
+        tree = gather
+        for b in range(bounces):
+            for c, grid in enumerate(grids):
+                occluders = (
+                    None
+                    if geometry is None
+                    else (geometry[c].occluders, geometry[-1].occluders, grids[-1])
+                )
+                timer = "gather_volume" if b == 0 else "gather_bounces"
+                with r.timer(timer):
+                    total = volumes.totals[c] if b > 0 else None
+                    tree.gather(grid, volumes.cell_light, c, occluders, total, gather.marks)
+                    if bounces == 1:
+                        volumes.textures.upload(volumes.cell_light, c)
+                    elif b == 0:
+                        ctx.copy_buffer(volumes.totals[c].buffer, volumes.cell_light.buffer)
+            if b < bounces - 1:
+                # The coarsest cascade's light of this bounce is still in cell_light.
+                with r.timer("gather_bounces"):
+                    volumes.emitters.run(
+                        grids[-1], volumes.cell_light, geometry[-1].occluders, geometry[-1].albedo
+                    )
+                    tree = r.resource(
+                        "gathered_bounce", 0, lambda: GatheredVolumePass(ctx, r.programs)
+                    )
+                    tree.build([volumes.emitters])
+        if bounces > 1:
+            for c in range(len(grids)):
+                volumes.textures.upload(volumes.totals[c], c)
         # The glossy march reads the same light at its far end: there are no steps here.
         return VolumeLight(
             volumes.textures, None, volumes.textures if glossy else None, LOOKUP_OFFSET
@@ -56,16 +77,24 @@ class Gathering(GIMethod):
 
 
 class GatheredVolumes:
-    """One cascade's gathered light, and every cascade's as lookup textures."""
+    """One cascade's gathered light, and every cascade's as lookup textures; with more
+    than one bounce also every cascade's sum of the bounces and the emitter map."""
 
-    def __init__(self, ctx, n: int, layers: int):
+    def __init__(self, ctx, programs, n: int, layers: int, bounces: bool = False):
         self.cell_light = LightVolume(ctx, n)
         self.textures = VolumeTextures(ctx, n, layers)
+        self.totals = [LightVolume(ctx, n) for _ in range(layers)] if bounces else []
+        self.emitters = EmitterMap(ctx, programs, n) if bounces else None
+
+    def _made(self) -> list:
+        return [self.cell_light, self.textures, *self.totals] + (
+            [self.emitters] if self.emitters else []
+        )
 
     @property
     def nbytes(self) -> int:
-        return self.cell_light.nbytes + self.textures.nbytes
+        return sum(v.nbytes for v in self._made())
 
     def release(self):
-        self.cell_light.release()
-        self.textures.release()
+        for v in self._made():
+            v.release()

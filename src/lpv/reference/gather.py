@@ -26,7 +26,7 @@ import numpy as np
 from .. import sh
 from ..grid import Grid
 from .geometry import crossing, geometry_grid
-from .lookup import sample
+from .lookup import irradiance, sample
 
 LEAF, FAN1, FAN2 = 2, 4, 4
 K_CELL = 0.1303  # the mean of 1/d^2 over a unit cube about its centre is 1 / K_CELL
@@ -216,3 +216,107 @@ def gather(grid: Grid, maps: list[list[dict]], occluders=None) -> np.ndarray:
         w0 = np.repeat(w1 * s1, FAN1**2, axis=1) * (leaves["area"][nodes0] > 0)
         add(leaves, nodes0, w0)
     return volume.reshape((n, n, n, 3, 4))
+
+
+# Second and later bounces (docs/gathered_volume.md, "Second and later bounces"): every
+# cell of a geometry volume with surfaces in it becomes a diffuse emitter of what they
+# reflect of the bounce before, laid out as a map whose record tree is spatially compact:
+# a level-0 record holds 2 x 2 x 1 cells, a level-1 record a 4^3 block, a level-2 record 16
+# such blocks, consecutive in Morton order.
+BLOCK = 4  # cells per side of the blocks that level-1 records hold
+
+
+def _spread(v: np.ndarray, every: int, bits: int) -> np.ndarray:
+    """Bit i of v moved to bit every * i (Morton interleaving)."""
+    out = np.zeros_like(v)
+    for i in range(bits):
+        out |= ((v >> i) & 1) << (every * i)
+    return out
+
+
+def emitter_layout(n: int) -> np.ndarray:
+    """(H, W) int: the geometry cell (index (z m + y) m + x, m = n + 1) at each texel of
+    the emitter map of an n^3 light volume, -1 where none. Level-1 blocks of 8 x 8 texels
+    hold BLOCK^3 cells, texel (u, v) of one at 3D Morton code = its 2D Morton code; the
+    blocks go in 3D Morton order, FAN2^2 to a level-2 block, those in rows."""
+    m = n + 1
+    side = math.ceil(m / BLOCK)
+    b = np.stack(np.meshgrid(*(np.arange(side),) * 3, indexing="ij"), -1).reshape(-1, 3)
+    bits = max(1, math.ceil(math.log2(side)))
+    code = sum(_spread(b[:, k], 3, bits) << k for k in range(3))
+    blocks = b[np.argsort(code, kind="stable")]
+    per_top = FAN2 * FAN2
+    tops = math.ceil(len(blocks) / per_top)
+    cols = math.ceil(math.sqrt(tops))
+    rows = math.ceil(tops / cols)
+    span = LEAF * FAN1 * FAN2  # texels per side of a level-2 block
+    v, u = np.mgrid[0 : rows * span, 0 : cols * span]
+    top = (v // span) * cols + u // span
+    within = ((v % span) // (LEAF * FAN1)) * FAN2 + (u % span) // (LEAF * FAN1)
+    block = top * per_top + within
+    ok = block < len(blocks)
+    code2 = _spread(u % (LEAF * FAN1), 2, 3) | (_spread(v % (LEAF * FAN1), 2, 3) << 1)
+    offset = np.stack([(code2 >> k) & 1 | ((code2 >> (k + 3)) & 1) << 1 for k in range(3)], -1)
+    cell = blocks[np.where(ok, block, 0)] * BLOCK + offset
+    inside = ok & np.all(cell < m, axis=-1)
+    index = (cell[..., 2] * m + cell[..., 1]) * m + cell[..., 0]
+    return np.where(inside, index, -1)
+
+
+def emitter_normals(volume: np.ndarray, grid: Grid, points, axes) -> np.ndarray:
+    """(P, 3) unit normals of the surfaces at points (P, 3) whose coverage's axis shares
+    are `axes` (P, 3): |n_k| = sqrt(axes_k / coverage), each turned to the side along its
+    axis from which `volume` (the bounce before) brings more light (all colours), + on a
+    tie. The geometry volume keeps no sides: the lit one is the one that reflects."""
+    axes = np.asarray(axes, np.float64)
+    total = axes.sum(-1, keepdims=True)
+    size = np.sqrt(axes / np.where(total > 0, total, 1.0))
+    light = sample(volume, grid, points).sum(1)  # (P, 4): every colour
+    eye = np.eye(3)
+    ahead = np.stack(
+        [light @ sh.cosine_lobe(-eye[k]) - light @ sh.cosine_lobe(eye[k]) for k in range(3)], -1
+    )
+    return np.where(ahead >= 0, size, -size)
+
+
+def emitters(grid: Grid, axes, albedo, volume) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The emitter map (flux (H, W, 3), normal (H, W, 4) with the area in w, position
+    (H, W, 4) with 1 in w where valid; emitter_layout(grid.n)) of the surfaces in `grid`'s
+    geometry volume, axes (m, m, m, 3) and albedo (m, m, m, 4) as GeometryPass.read()
+    gives them [x, y, z], lit by `volume` (n, n, n, 3, 4) [W/sr], the bounce before.
+
+    A geometry cell at corner p holds surfaces of area A = c h^2 (c: its coverage), mean
+    albedo rho and normal n (emitter_normals). They receive E (lookup.irradiance of the
+    volume half a cell out along n, as the shade pass reads it, without damping) and
+    reflect the flux Phi = rho E A diffusely to the side n: a patch like a VPL's."""
+    m = grid.n + 1
+    layout = emitter_layout(grid.n)
+    index = np.where(layout >= 0, layout, 0).reshape(-1)
+    cell = np.stack([index % m, (index // m) % m, index // (m * m)], -1)
+    a = np.asarray(albedo, np.float64)[cell[:, 0], cell[:, 1], cell[:, 2]]
+    ax = np.asarray(axes, np.float64)[cell[:, 0], cell[:, 1], cell[:, 2]]
+    h = grid.cell_size
+    p = np.asarray(grid.origin) + cell * h
+    valid = (layout.reshape(-1) >= 0) & (a[:, 3] > 0) & (ax.sum(-1) > 0)
+    n = emitter_normals(volume, grid, p, ax)
+    e = irradiance(volume, grid, p + 0.5 * h * n, n)
+    area = np.where(valid, a[:, 3] * h * h, 0.0)
+    rho = a[:, :3] / np.where(valid, a[:, 3], 1.0)[:, None]
+    shape = layout.shape
+    flux = np.where(valid[:, None], rho * e * area[:, None], 0.0).reshape(shape + (3,))
+    normal = np.concatenate([np.where(valid[:, None], n, 0.0), area[:, None]], -1)
+    position = np.concatenate([np.where(valid[:, None], p, 0.0), valid[:, None]], -1)
+    return flux, normal.reshape(shape + (4,)), position.reshape(shape + (4,))
+
+
+def occluder_marks(n: int, albedo) -> np.ndarray:
+    """(n, n, n) bool [x, y, z]: the cells whose light emitters() reads, the 2^3 around
+    each geometry cell (a corner of the light volume's cells) that holds surfaces, clamped
+    to the volume as the lookup clamps. A point half a cell from a corner along a unit
+    normal lies among those cells' centres."""
+    marks = np.zeros((n,) * 3, bool)
+    held = np.argwhere(np.asarray(albedo)[..., 3] > 0)
+    for corner in np.ndindex(2, 2, 2):
+        c = np.clip(held + np.asarray(corner) - 1, 0, n - 1)
+        marks[c[:, 0], c[:, 1], c[:, 2]] = True
+    return marks

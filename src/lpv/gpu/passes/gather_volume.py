@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 import moderngl
+import numpy as np
 
 from ...grid import Grid
 from ...reference import gather as oracle
@@ -132,16 +133,38 @@ class GatheredVolumePass:
         program.run(math.ceil(w / 8), math.ceil(h / 8))
         self.ctx.memory_barrier()
 
+    def mark_occluders(self, geometry_albedo, grid: Grid, layer: int) -> None:
+        """Also mark, in cascade `layer` (of `grid`), the cells whose light EmitterMap.run
+        reads for the geometry volume whose albedo texture is `geometry_albedo`
+        (gather_occluder_marks.glsl); after mark()."""
+        program = self.programs.compute("gather_occluder_marks.glsl")
+        set_uniforms(program, {**grid_uniforms(grid), "geometry_albedo": 0, "layer": layer})
+        geometry_albedo.use(0)
+        self.marks.bind_to_storage_buffer(0)
+        groups = math.ceil((grid.n + 1) / 4)
+        program.run(groups, groups, groups)
+        self.ctx.memory_barrier()
+
     def gather(
-        self, grid: Grid, out: LightVolume, layer: int | None = None, occluders=None
+        self,
+        grid: Grid,
+        out: LightVolume,
+        layer: int | None = None,
+        occluders=None,
+        total: LightVolume | None = None,
+        marks: moderngl.Buffer | None = None,
     ) -> None:
         """The cells of `grid` gather from the tree built last, into `out`: every cell, or
         with `layer` those that mark() marked in that cascade (the others get none). With
         `occluders` (own, coarse, coarse_grid): through the geometry volume textures of
-        this cascade and of the coarsest, `coarse_grid`'s (GeometryPass.occluders)."""
+        this cascade and of the coarsest, `coarse_grid`'s (GeometryPass.occluders). With
+        `total`, also adds the light to it; `marks`: another pass's mark() (default: this
+        pass's)."""
         for binding, level in enumerate(self.levels):
             level.bind_to_storage_buffer(binding)
         out.bind(3)
+        if total is not None:
+            total.bind(5)
         program = self.programs.compute(
             "gather_volume.glsl",
             {
@@ -149,10 +172,11 @@ class GatheredVolumePass:
                 **GEOMETRY_DEFINES,
                 "SPARSE": int(layer is not None),
                 "VISIBILITY": int(occluders is not None),
+                "ACCUMULATE": int(total is not None),
             },
         )
         if layer is not None:
-            self.marks.bind_to_storage_buffer(4)
+            (marks or self.marks).bind_to_storage_buffer(4)
             set_uniforms(program, {"layer": layer})
         if occluders is not None:
             own, coarse, coarse_grid = occluders
@@ -175,3 +199,58 @@ class GatheredVolumePass:
         for b in self.levels + ([self.marks] if self.marks else []):
             b.release()
         self.levels, self.marks = [], None
+
+
+class EmitterMap:
+    """The next bounce's emitters of one grid's geometry volume as a map that
+    GatheredVolumePass.build() takes (flux, normal, position textures; layout
+    reference/gather.py emitter_layout()), from the bounce before (gather_emitters.glsl)."""
+
+    def __init__(self, ctx: moderngl.Context, programs: Programs, n: int):
+        self.ctx, self.n = ctx, n
+        layout = oracle.emitter_layout(n)
+        h, w = layout.shape
+        self.layout = ctx.buffer(np.ascontiguousarray(layout, np.int32).tobytes())
+        self.flux, self.normal, self.position = (
+            ctx.texture((w, h), 4, dtype="f4") for _ in range(3)
+        )
+        self.program = programs.compute("gather_emitters.glsl", GEOMETRY_DEFINES)
+
+    @property
+    def nbytes(self) -> int:
+        return self.layout.size + 3 * 16 * self.flux.size[0] * self.flux.size[1]
+
+    def run(self, grid: Grid, light: LightVolume, occluders, geometry_albedo) -> None:
+        """The emitters of the surfaces in `grid`'s geometry volume (its occluder and
+        albedo textures, GeometryPass), lit by `light`, the bounce before in `grid`."""
+        w, h = self.flux.size
+        light.bind(0)
+        self.layout.bind_to_storage_buffer(1)
+        occluders.use(0), geometry_albedo.use(1)
+        for unit, tex in enumerate((self.flux, self.normal, self.position)):
+            tex.bind_to_image(unit, read=False, write=True)
+        set_uniforms(
+            self.program,
+            {
+                **grid_uniforms(grid),
+                "occluders": 0,
+                "geometry_albedo": 1,
+                "map_width": w,
+                "map_height": h,
+            },
+        )
+        self.program.run(math.ceil(w / 8), math.ceil(h / 8))
+        self.ctx.memory_barrier()
+
+    def read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """flux (H, W, 3), normal (H, W, 4), position (H, W, 4), as emitters() has them."""
+        w, h = self.flux.size
+        flux, normal, position = (
+            np.frombuffer(t.read(), np.float32).reshape(h, w, 4)
+            for t in (self.flux, self.normal, self.position)
+        )
+        return flux[..., :3], normal, position
+
+    def release(self) -> None:
+        for obj in (self.layout, self.flux, self.normal, self.position):
+            obj.release()

@@ -4,7 +4,8 @@
 // Algorithm: walk the level-2 records; a record that looks large from the cell,
 // r / max(d, h) > OPEN_FROM, opens into its children (fully from OPEN_TO, blended between).
 // With SPARSE, only the cells gather_marks.glsl marked (the others hold no light); with
-// VISIBILITY, each top record's light, and its descendants', through the geometry volumes.
+// VISIBILITY, each top record's light, and its descendants', through the geometry volumes;
+// with ACCUMULATE, also adds it to `total` (the sum of the bounces, bounces > 1).
 // Each record read is a beam of irradiance E = Phi max(0, n.w) / (pi (max(d^2, K h^2) + A/pi))
 // along w, stored as the intensity h^2 E Y(w) [W/sr] that shade.glsl reads.
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
@@ -17,6 +18,9 @@ layout(std430, binding = 3) writeonly buffer Volume { vec4 volume[]; };
 #if SPARSE
 layout(std430, binding = 4) readonly buffer Marks { uint marks[]; };  // gather_marks.glsl
 uniform int layer;  // this cascade's
+#endif
+#if ACCUMULATE
+layout(std430, binding = 5) buffer Total { vec4 total[]; };
 #endif
 uniform int top_count;
 #if VISIBILITY
@@ -122,4 +126,9 @@ void main() {
     volume[i_cell] = sh_r;
     volume[n3 + i_cell] = sh_g;
     volume[2 * n3 + i_cell] = sh_b;
+#if ACCUMULATE
+    total[i_cell] += sh_r;
+    total[n3 + i_cell] += sh_g;
+    total[2 * n3 + i_cell] += sh_b;
+#endif
 }

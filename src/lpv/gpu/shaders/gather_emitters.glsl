@@ -1,0 +1,78 @@
+// Summary: the next bounce's emitters of the gathered volume (reference/gather.py
+// emitters(); docs/gathered_volume.md, "Second and later bounces"): every geometry cell
+// that holds surfaces reflects what it receives of the bounce before, as a VPL-like patch.
+// Algorithm: per texel of the emitter map, its geometry cell (a corner of the light
+// volume's cells, from the layout table) with coverage c, axis shares and mean albedo rho;
+// the normal |n_k| = sqrt(share_k / c), turned to the side along each axis that the light
+// comes from; the irradiance E half a cell out along n (as the shade pass reads it, no
+// damping); the flux rho E A with A = c h^2. Writes the map that gather_records.glsl reads.
+layout(local_size_x = 8, local_size_y = 8) in;
+#include "sh.glsl"
+#include "volume.glsl"
+#include "geometry_volume.glsl"
+layout(std430, binding = 0) readonly buffer Light { vec4 light[]; };  // the bounce before
+layout(std430, binding = 1) readonly buffer Layout { int cells[]; };  // texel -> cell, -1
+uniform sampler3D occluders;        // axis shares, coverage (geometry_volume.glsl)
+uniform sampler3D geometry_albedo;  // (sum of coverage * albedo, coverage)
+uniform int map_width;
+uniform int map_height;
+// Image units fixed here: moderngl does not set image uniforms reliably.
+layout(rgba32f, binding = 0) writeonly uniform image2D map_flux;
+layout(rgba32f, binding = 1) writeonly uniform image2D map_normal;    // w: area [m^2]
+layout(rgba32f, binding = 2) writeonly uniform image2D map_position;  // w: 1 where valid
+
+// The light's SH at p, channel by channel: trilinear between cell centres, clamped at the
+// border as the lookup textures are.
+void light_at(vec3 p, out vec4 r, out vec4 g, out vec4 b) {
+    vec3 t = (p - grid_origin) / grid_cell - 0.5;
+    ivec3 base = ivec3(floor(t));
+    vec3 f = t - vec3(base);
+    int n3 = cell_count();
+    r = g = b = vec4(0.0);
+    for (int k = 0; k < 8; k++) {
+        ivec3 o = ivec3(k & 1, (k >> 1) & 1, k >> 2);
+        vec3 w3 = mix(1.0 - f, f, vec3(o));
+        float w = w3.x * w3.y * w3.z;
+        int i = cell_index(clamp(base + o, ivec3(0), ivec3(grid_n - 1)));
+        r += w * light[i], g += w * light[n3 + i], b += w * light[2 * n3 + i];
+    }
+}
+
+void main() {
+    ivec2 t = ivec2(gl_GlobalInvocationID.xy);
+    if (t.x >= map_width || t.y >= map_height) return;
+    int index = cells[t.y * map_width + t.x], m = grid_n + 1;
+    vec4 a = vec4(0.0);
+    vec3 axes = vec3(0.0);
+    ivec3 g = ivec3(index % m, (index / m) % m, index / (m * m));
+    if (index >= 0) {
+        a = texelFetch(geometry_albedo, g, 0);
+        axes = geometry_axes(texelFetch(occluders, g, 0));
+    }
+    float coverage = axes.x + axes.y + axes.z;
+    if (a.w <= 0.0 || coverage <= 0.0) {
+        imageStore(map_flux, t, vec4(0.0));
+        imageStore(map_normal, t, vec4(0.0));
+        imageStore(map_position, t, vec4(0.0));
+        return;
+    }
+    float h = grid_cell;
+    vec3 p = grid_origin + vec3(g) * h;
+    vec4 r, gr, b;
+    light_at(p, r, gr, b);
+    vec4 all_light = r + gr + b;
+    vec3 n = sqrt(axes / coverage);
+    for (int k = 0; k < 3; k++) {
+        vec3 e = vec3(0.0);
+        e[k] = 1.0;
+        if (dot(all_light, sh_cosine_lobe(-e)) - dot(all_light, sh_cosine_lobe(e)) < 0.0)
+            n[k] = -n[k];
+    }
+    light_at(p + 0.5 * h * n, r, gr, b);
+    vec4 lobe = sh_cosine_lobe(-n);
+    vec3 irradiance = max(vec3(0.0), vec3(dot(r, lobe), dot(gr, lobe), dot(b, lobe))) / (h * h);
+    float area = a.w * h * h;
+    imageStore(map_flux, t, vec4(a.rgb / a.w * irradiance * area, 0.0));
+    imageStore(map_normal, t, vec4(n, area));
+    imageStore(map_position, t, vec4(p, 1.0));
+}
