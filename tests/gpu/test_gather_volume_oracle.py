@@ -254,20 +254,26 @@ def _light(rng, n):
     return vol
 
 
-def test_next_bounce_emitters_and_their_gather_match_oracle(ctx, programs):
+@pytest.mark.parametrize("with_camera", [False, True])
+def test_next_bounce_emitters_and_their_gather_match_oracle(ctx, programs, with_camera):
     """The emitter map of a random geometry volume lit by a random volume (normals turned
-    to the light, irradiance half a cell out, rho E A), then every cell's gather from its
-    tree, as the oracle has them."""
+    to the light, irradiance half a cell out, rho E A; with a camera's geometry volume its
+    cells where it holds any), then every cell's gather from its tree, as the oracle has
+    them."""
     rng = np.random.default_rng(11)
     n = 7
     grid = Grid((-0.3, 0.1, -0.2), 0.15, n)
     (occ, alb), (axes, albedo) = _geometry_textures(ctx, rng, n + 1)
+    (cam_occ, cam_alb), camera = _geometry_textures(ctx, rng, n + 1)
     light_array = _light(rng, n)
     light = LightVolume(ctx, n)
     light.write(light_array)
     emitters = EmitterMap(ctx, programs, n)
-    emitters.run(grid, light, occ, alb)
-    expected = oracle.emitters(grid, axes, albedo, light_array)
+    emitters.run(grid, light, occ, alb, (cam_occ, cam_alb) if with_camera else None)
+    expected = oracle.emitters(grid, axes, albedo, light_array, camera if with_camera else None)
+    if with_camera:  # the camera's cells replace the others'
+        alone = oracle.emitters(grid, axes, albedo, light_array)
+        assert np.abs(alone[0] - expected[0]).max() > 0.1 * np.abs(expected[0]).max()
     got = emitters.read()
     assert expected[2][..., 3].sum() > 50  # held cells
     for g, e in zip(got, expected):
@@ -278,7 +284,7 @@ def test_next_bounce_emitters_and_their_gather_match_oracle(ctx, programs):
     gather.gather(grid, out)
     want = oracle.gather(grid, [oracle.build_levels(*expected)])
     np.testing.assert_allclose(out.read(), want, rtol=1e-3, atol=1e-5 * np.abs(want).max())
-    for obj in (occ, alb, light, emitters, gather, out):
+    for obj in (occ, alb, cam_occ, cam_alb, light, emitters, gather, out):
         obj.release()
 
 

@@ -6,6 +6,7 @@ and docs/gathered_volume.md derives it and records what was measured."""
 from __future__ import annotations
 
 from ..gpu.passes.gather_volume import EmitterMap, GatheredVolumePass
+from ..gpu.passes.geometry import GeometryPass
 from ..gpu.volume import LightVolume, VolumeTextures
 from .base import FrameInputs, GIMethod, VolumeLight
 
@@ -38,9 +39,20 @@ class Gathering(GIMethod):
             with r.timer("geometry"):
                 for c in range(len(grids)):
                     self.build_geometry(geometry[c], frame, c, albedo=bounces > 1)
-        if bounces > 1:  # settings require occlusion: the geometry volumes exist
+        # Bounces > 1 (the settings require occlusion: the geometry volumes exist) reflect
+        # at the coarsest cascade's surfaces, those that the camera sees from its own volume.
+        camera = None
+        if bounces > 1 and s.camera_surfels:
+            with r.timer("geometry"):
+                camera = r.resource(
+                    "gathered_reflectors", s.grid, lambda: GeometryPass(ctx, r.programs, s.grid)
+                )
+                g = frame.gbuffer
+                camera.run(grids[-1], [(g.position, g.normal, g.albedo)], [], albedo=True)
+        if bounces > 1:
             with r.timer("gather_tree"):
-                gather.mark_occluders(geometry[-1].albedo, grids[-1], len(grids) - 1)
+                for held in [geometry[-1]] + ([camera] if camera else []):
+                    gather.mark_occluders(held.albedo, grids[-1], len(grids) - 1)
         tree = gather
         for b in range(bounces):
             for c, grid in enumerate(grids):
@@ -61,7 +73,11 @@ class Gathering(GIMethod):
                 # The coarsest cascade's light of this bounce is still in cell_light.
                 with r.timer("gather_bounces"):
                     volumes.emitters.run(
-                        grids[-1], volumes.cell_light, geometry[-1].occluders, geometry[-1].albedo
+                        grids[-1],
+                        volumes.cell_light,
+                        geometry[-1].occluders,
+                        geometry[-1].albedo,
+                        (camera.occluders, camera.albedo) if camera else None,
                     )
                     tree = r.resource(
                         "gathered_bounce", 0, lambda: GatheredVolumePass(ctx, r.programs)

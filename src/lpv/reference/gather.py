@@ -279,7 +279,9 @@ def emitter_normals(volume: np.ndarray, grid: Grid, points, axes) -> np.ndarray:
     return np.where(ahead >= 0, size, -size)
 
 
-def emitters(grid: Grid, axes, albedo, volume) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def emitters(
+    grid: Grid, axes, albedo, volume, camera=None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The emitter map (flux (H, W, 3), normal (H, W, 4) with the area in w, position
     (H, W, 4) with 1 in w where valid; emitter_layout(grid.n)) of the surfaces in `grid`'s
     geometry volume, axes (m, m, m, 3) and albedo (m, m, m, 4) as GeometryPass.read()
@@ -288,7 +290,15 @@ def emitters(grid: Grid, axes, albedo, volume) -> tuple[np.ndarray, np.ndarray, 
     A geometry cell at corner p holds surfaces of area A = c h^2 (c: its coverage), mean
     albedo rho and normal n (emitter_normals). They receive E (lookup.irradiance of the
     volume half a cell out along n, as the shade pass reads it, without damping) and
-    reflect the flux Phi = rho E A diffusely to the side n: a patch like a VPL's."""
+    reflect the flux Phi = rho E A diffusely to the side n: a patch like a VPL's. With
+    `camera` (axes, albedo of a geometry volume of the camera's surfels alone), a cell
+    that it holds takes its surfaces from there: the geometry volume keeps per cell the
+    source that covers more, so a black shell seen by the light beside a wall seen by the
+    camera took the wall's place."""
+    if camera is not None:
+        seen = (np.asarray(camera[1])[..., 3] > 0)[..., None]
+        axes = np.where(seen, camera[0], axes)
+        albedo = np.where(seen, camera[1], albedo)
     m = grid.n + 1
     layout = emitter_layout(grid.n)
     index = np.where(layout >= 0, layout, 0).reshape(-1)

@@ -214,23 +214,31 @@ class EmitterMap:
         self.flux, self.normal, self.position = (
             ctx.texture((w, h), 4, dtype="f4") for _ in range(3)
         )
-        self.program = programs.compute("gather_emitters.glsl", GEOMETRY_DEFINES)
+        self.programs = programs
 
     @property
     def nbytes(self) -> int:
         return self.layout.size + 3 * 16 * self.flux.size[0] * self.flux.size[1]
 
-    def run(self, grid: Grid, light: LightVolume, occluders, geometry_albedo) -> None:
+    def run(self, grid: Grid, light: LightVolume, occluders, geometry_albedo, camera=None) -> None:
         """The emitters of the surfaces in `grid`'s geometry volume (its occluder and
-        albedo textures, GeometryPass), lit by `light`, the bounce before in `grid`."""
+        albedo textures, GeometryPass), lit by `light`, the bounce before in `grid`; with
+        `camera` (the occluder and albedo textures of a geometry volume of the camera's
+        surfels alone), those of its cells that hold any."""
         w, h = self.flux.size
         light.bind(0)
         self.layout.bind_to_storage_buffer(1)
         occluders.use(0), geometry_albedo.use(1)
+        program = self.programs.compute(
+            "gather_emitters.glsl", {**GEOMETRY_DEFINES, "CAMERA": int(camera is not None)}
+        )
+        if camera is not None:
+            camera[0].use(2), camera[1].use(3)
+            set_uniforms(program, {"camera_occluders": 2, "camera_albedo": 3})
         for unit, tex in enumerate((self.flux, self.normal, self.position)):
             tex.bind_to_image(unit, read=False, write=True)
         set_uniforms(
-            self.program,
+            program,
             {
                 **grid_uniforms(grid),
                 "occluders": 0,
@@ -239,7 +247,7 @@ class EmitterMap:
                 "map_height": h,
             },
         )
-        self.program.run(math.ceil(w / 8), math.ceil(h / 8))
+        program.run(math.ceil(w / 8), math.ceil(h / 8))
         self.ctx.memory_barrier()
 
     def read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

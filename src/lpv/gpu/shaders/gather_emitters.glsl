@@ -6,6 +6,9 @@
 // the normal |n_k| = sqrt(share_k / c), turned to the side along each axis that the light
 // comes from; the irradiance E half a cell out along n (as the shade pass reads it, no
 // damping); the flux rho E A with A = c h^2. Writes the map that gather_records.glsl reads.
+// With CAMERA, a cell that the camera's own geometry volume holds takes its surfaces from
+// there: the other keeps per cell the source that covers more, and a black shell that the
+// light sees beside a wall that the camera sees then took the wall's place.
 layout(local_size_x = 8, local_size_y = 8) in;
 #include "sh.glsl"
 #include "volume.glsl"
@@ -14,6 +17,10 @@ layout(std430, binding = 0) readonly buffer Light { vec4 light[]; };  // the bou
 layout(std430, binding = 1) readonly buffer Layout { int cells[]; };  // texel -> cell, -1
 uniform sampler3D occluders;        // axis shares, coverage (geometry_volume.glsl)
 uniform sampler3D geometry_albedo;  // (sum of coverage * albedo, coverage)
+#if CAMERA
+uniform sampler3D camera_occluders;  // the geometry volume of the camera's surfels alone
+uniform sampler3D camera_albedo;
+#endif
 uniform int map_width;
 uniform int map_height;
 // Image units fixed here: moderngl does not set image uniforms reliably.
@@ -48,6 +55,13 @@ void main() {
     if (index >= 0) {
         a = texelFetch(geometry_albedo, g, 0);
         axes = geometry_axes(texelFetch(occluders, g, 0));
+#if CAMERA
+        vec4 seen = texelFetch(camera_albedo, g, 0);
+        if (seen.w > 0.0) {
+            a = seen;
+            axes = geometry_axes(texelFetch(camera_occluders, g, 0));
+        }
+#endif
     }
     float coverage = axes.x + axes.y + axes.z;
     if (a.w <= 0.0 || coverage <= 0.0) {
