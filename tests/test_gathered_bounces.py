@@ -40,8 +40,8 @@ def test_emitter_in_a_uniform_field_reflects_rho_pi_l_times_its_area():
 def test_each_gathered_bounce_adds_light_bounded_by_the_albedo(renderer):
     """Cornell: the mean indirect radiance grows with each bounce, bounce 2 by at most the
     largest albedo times bounce 1, bounce 3 by at most that times bounce 2's increase.
-    Measured at 128^2 (R, G, B): bounce 2 adds 0.52, 0.40, 0.35 of bounce 1, bounce 3 0.57,
-    0.47, 0.40 of that; the albedos reach 0.886, 0.699, 0.666."""
+    Measured at 128^2 (R, G, B): bounce 2 adds 0.49, 0.38, 0.32 of bounce 1, bounce 3 0.47,
+    0.37, 0.31 of that; the albedos reach 0.886, 0.699, 0.666."""
     scene = lpv.load_scene("cornell")
     base = renderer.settings
     means = []

@@ -254,12 +254,12 @@ def _light(rng, n):
     return vol
 
 
-@pytest.mark.parametrize("with_camera", [False, True])
-def test_next_bounce_emitters_and_their_gather_match_oracle(ctx, programs, with_camera):
+@pytest.mark.parametrize("with_camera, damping", [(False, True), (True, True), (False, False)])
+def test_next_bounce_emitters_and_their_gather_match_oracle(ctx, programs, with_camera, damping):
     """The emitter map of a random geometry volume lit by a random volume (normals turned
-    to the light, irradiance half a cell out, rho E A; with a camera's geometry volume its
-    cells where it holds any), then every cell's gather from its tree, as the oracle has
-    them."""
+    to the light, irradiance half a cell out, damped or not, rho E A; with a camera's
+    geometry volume its cells where it holds any), then every cell's gather from its tree,
+    as the oracle has them."""
     rng = np.random.default_rng(11)
     n = 7
     grid = Grid((-0.3, 0.1, -0.2), 0.15, n)
@@ -269,8 +269,10 @@ def test_next_bounce_emitters_and_their_gather_match_oracle(ctx, programs, with_
     light = LightVolume(ctx, n)
     light.write(light_array)
     emitters = EmitterMap(ctx, programs, n)
-    emitters.run(grid, light, occ, alb, (cam_occ, cam_alb) if with_camera else None)
-    expected = oracle.emitters(grid, axes, albedo, light_array, camera if with_camera else None)
+    emitters.run(grid, light, occ, alb, (cam_occ, cam_alb) if with_camera else None, damping)
+    expected = oracle.emitters(
+        grid, axes, albedo, light_array, camera if with_camera else None, damping
+    )
     if with_camera:  # the camera's cells replace the others'
         alone = oracle.emitters(grid, axes, albedo, light_array)
         assert np.abs(alone[0] - expected[0]).max() > 0.1 * np.abs(expected[0]).max()

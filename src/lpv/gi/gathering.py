@@ -78,6 +78,7 @@ class Gathering(GIMethod):
                         geometry[-1].occluders,
                         geometry[-1].albedo,
                         (camera.occluders, camera.albedo) if camera else None,
+                        s.damping,
                     )
                     tree = r.resource(
                         "gathered_bounce", 0, lambda: GatheredVolumePass(ctx, r.programs)

@@ -280,7 +280,7 @@ def emitter_normals(volume: np.ndarray, grid: Grid, points, axes) -> np.ndarray:
 
 
 def emitters(
-    grid: Grid, axes, albedo, volume, camera=None
+    grid: Grid, axes, albedo, volume, camera=None, damping: bool = True
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The emitter map (flux (H, W, 3), normal (H, W, 4) with the area in w, position
     (H, W, 4) with 1 in w where valid; emitter_layout(grid.n)) of the surfaces in `grid`'s
@@ -289,7 +289,7 @@ def emitters(
 
     A geometry cell at corner p holds surfaces of area A = c h^2 (c: its coverage), mean
     albedo rho and normal n (emitter_normals). They receive E (lookup.irradiance of the
-    volume half a cell out along n, as the shade pass reads it, without damping) and
+    volume half a cell out along n, with `damping` damped, as the shade pass reads it) and
     reflect the flux Phi = rho E A diffusely to the side n: a patch like a VPL's. With
     `camera` (axes, albedo of a geometry volume of the camera's surfels alone), a cell
     that it holds takes its surfaces from there: the geometry volume keeps per cell the
@@ -309,7 +309,7 @@ def emitters(
     p = np.asarray(grid.origin) + cell * h
     valid = (layout.reshape(-1) >= 0) & (a[:, 3] > 0) & (ax.sum(-1) > 0)
     n = emitter_normals(volume, grid, p, ax)
-    e = irradiance(volume, grid, p + 0.5 * h * n, n)
+    e = irradiance(volume, grid, p + 0.5 * h * n, n, damping)
     area = np.where(valid, a[:, 3] * h * h, 0.0)
     rho = a[:, :3] / np.where(valid, a[:, 3], 1.0)[:, None]
     shape = layout.shape
@@ -320,13 +320,14 @@ def emitters(
 
 
 def occluder_marks(n: int, albedo) -> np.ndarray:
-    """(n, n, n) bool [x, y, z]: the cells whose light emitters() reads, the 2^3 around
+    """(n, n, n) bool [x, y, z]: the cells whose light emitters() reads, the 4^3 around
     each geometry cell (a corner of the light volume's cells) that holds surfaces, clamped
-    to the volume as the lookup clamps. A point half a cell from a corner along a unit
-    normal lies among those cells' centres."""
+    to the volume as the lookup clamps. Points 0.5 and 0.5 + DAMPING_STEP cells from a
+    corner along a unit normal lie, per axis, within 1.2 cells of it: among the centres of
+    the 2 cells on either side."""
     marks = np.zeros((n,) * 3, bool)
     held = np.argwhere(np.asarray(albedo)[..., 3] > 0)
-    for corner in np.ndindex(2, 2, 2):
-        c = np.clip(held + np.asarray(corner) - 1, 0, n - 1)
+    for corner in np.ndindex(4, 4, 4):
+        c = np.clip(held + np.asarray(corner) - 2, 0, n - 1)
         marks[c[:, 0], c[:, 1], c[:, 2]] = True
     return marks

@@ -11,6 +11,7 @@ import numpy as np
 
 from ...grid import Grid
 from ...reference import gather as oracle
+from ...reference.lookup import DAMPING_STEP
 from ...settings import MAX_CASCADES
 from ..programs import Programs, set_uniforms
 from ..volume import LightVolume, cascade_uniforms
@@ -220,17 +221,32 @@ class EmitterMap:
     def nbytes(self) -> int:
         return self.layout.size + 3 * 16 * self.flux.size[0] * self.flux.size[1]
 
-    def run(self, grid: Grid, light: LightVolume, occluders, geometry_albedo, camera=None) -> None:
+    def run(
+        self,
+        grid: Grid,
+        light: LightVolume,
+        occluders,
+        geometry_albedo,
+        camera=None,
+        damping: bool = True,
+    ) -> None:
         """The emitters of the surfaces in `grid`'s geometry volume (its occluder and
         albedo textures, GeometryPass), lit by `light`, the bounce before in `grid`; with
         `camera` (the occluder and albedo textures of a geometry volume of the camera's
-        surfels alone), those of its cells that hold any."""
+        surfels alone), those of its cells that hold any; `damping`: the irradiance they
+        receive damped as the shade pass damps it."""
         w, h = self.flux.size
         light.bind(0)
         self.layout.bind_to_storage_buffer(1)
         occluders.use(0), geometry_albedo.use(1)
         program = self.programs.compute(
-            "gather_emitters.glsl", {**GEOMETRY_DEFINES, "CAMERA": int(camera is not None)}
+            "gather_emitters.glsl",
+            {
+                **GEOMETRY_DEFINES,
+                "CAMERA": int(camera is not None),
+                "DAMPING": int(damping),
+                "DAMPING_STEP": DAMPING_STEP,
+            },
         )
         if camera is not None:
             camera[0].use(2), camera[1].use(3)

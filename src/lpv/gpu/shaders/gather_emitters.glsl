@@ -4,8 +4,8 @@
 // Algorithm: per texel of the emitter map, its geometry cell (a corner of the light
 // volume's cells, from the layout table) with coverage c, axis shares and mean albedo rho;
 // the normal |n_k| = sqrt(share_k / c), turned to the side along each axis that the light
-// comes from; the irradiance E half a cell out along n (as the shade pass reads it, no
-// damping); the flux rho E A with A = c h^2. Writes the map that gather_records.glsl reads.
+// comes from; the irradiance E half a cell out along n, with DAMPING damped as the shade
+// pass damps it; the flux rho E A with A = c h^2. Writes the map that gather_records.glsl reads.
 // With CAMERA, a cell that the camera's own geometry volume holds takes its surfaces from
 // there: the other keeps per cell the source that covers more, and a black shell that the
 // light sees beside a wall that the camera sees then took the wall's place.
@@ -85,6 +85,12 @@ void main() {
     light_at(p + 0.5 * h * n, r, gr, b);
     vec4 lobe = sh_cosine_lobe(-n);
     vec3 irradiance = max(vec3(0.0), vec3(dot(r, lobe), dot(gr, lobe), dot(b, lobe))) / (h * h);
+#if DAMPING
+    // As the shade pass damps: light that grows towards the surface is its own.
+    light_at(p + (0.5 + DAMPING_STEP) * h * n, r, gr, b);
+    vec3 ahead = max(vec3(0.0), vec3(dot(r, lobe), dot(gr, lobe), dot(b, lobe))) / (h * h);
+    irradiance *= pow(min(ahead / max(irradiance, vec3(1e-30)), vec3(1.0)), vec3(1.0 / DAMPING_STEP));
+#endif
     float area = a.w * h * h;
     imageStore(map_flux, t, vec4(a.rgb / a.w * irradiance * area, 0.0));
     imageStore(map_normal, t, vec4(n, area));
