@@ -16,13 +16,14 @@ LITERAL = re.compile(r"binding\s*=\s*\d")
 OPAQUE = re.compile(r"^(.*)\buniform\s+(?:\w+\s+)*?([iu]?(?:sampler|image)\w*)\s+(\w+)\s*;", re.M)
 BLOCK = re.compile(r"^(.*)\bbuffer\s+()(\w+)\s*\{", re.M)
 
-# Variants to compile: each GI method, occluded bounces, cascades (inflow, far split),
-# glossy materials, a sun's shadow cascades, shadowed and unshadowed point lights, alpha
-# masks, emission.
+# Variants to compile: each GI method, occluded bounces (both methods), cascades (inflow,
+# far split), glossy materials, a sun's shadow cascades, shadowed and unshadowed point
+# lights, alpha masks, emission.
 SMALL = dict(width=48, height=32, grid=8, rsm=32, shadow_map=64, gather_vpls=8)
 CONFIGS = [
     ("cornell", dict(gi="lpv", bounces=2, cascades=2)),
     ("cornell", dict(gi="gathered", cascades=2)),
+    ("cornell", dict(gi="gathered", bounces=2, sh_bands=2)),
     ("cornell", dict(gi="rsm-gather")),
     ("cornell", dict(gi="none")),
     ("glossy", dict(gi="lpv", cascades=2)),

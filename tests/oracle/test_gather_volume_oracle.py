@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from lpv import reference
-from lpv.gpu.passes.gather_volume import GatheredVolumePass
+from lpv.gpu.passes.gather_volume import EmitterMap, GatheredVolumePass
 from lpv.gpu.passes.geometry import GV_RANGE
 from lpv.gpu.passes.propagate import PropagatePass
 from lpv.gpu.volume import LightVolume
@@ -244,7 +244,12 @@ def test_three_band_gather_matches_oracle_and_keeps_the_two_band_coefficients(ct
     np.testing.assert_allclose(three.read(), expected, rtol=1e-4, atol=1e-5 * scale)
     np.testing.assert_allclose(three.read()[..., :4], two.read(), rtol=1e-5, atol=1e-6 * scale)
     assert np.abs(expected[..., 4:]).max() > 0.1 * scale  # band 2 carries light
-    for obj in (gather, three, two):
+    total = LightVolume(ctx, grid.n, bands=3)  # bounces > 1 add each bounce to a total
+    total.write(np.zeros_like(expected))
+    for _ in range(2):
+        gather.gather(grid, three, total=total)
+    np.testing.assert_allclose(total.read(), 2 * expected, rtol=1e-4, atol=2e-5 * scale)
+    for obj in (gather, three, two, total):
         obj.release()
 
 
@@ -291,3 +296,91 @@ def test_three_band_shading_matches_oracle_lookup(ctx):
     # GPU trilinear filtering uses 8-bit weights: 2% of the local value plus a floor.
     np.testing.assert_allclose(got, expected, rtol=0.02, atol=0.01 * expected.max())
     assert np.abs(got - expected).mean() < 0.01 * expected.mean()
+
+
+def _geometry_textures(ctx, rng, m, held=0.3):
+    """A random geometry volume (m^3): occluder (8-bit) and albedo textures, and the
+    arrays GeometryPass.read() gives for them [x, y, z]."""
+    texels = (rng.random((m, m, m, 4)) * 120 * (rng.random((m, m, m, 1)) < held)).astype(np.uint8)
+    coverage = GV_RANGE * texels[..., :3].astype(np.float32).sum(-1, keepdims=True) / 255.0
+    albedo = np.concatenate([coverage * rng.random((m, m, m, 3)), coverage], -1).astype(np.float32)
+    occluders = ctx.texture3d((m, m, m), 4, texels.tobytes(), dtype="f1")
+    albedo_texture = ctx.texture3d((m, m, m), 4, albedo.tobytes(), dtype="f4")
+    for t in (occluders, albedo_texture):
+        t.repeat_x = t.repeat_y = t.repeat_z = False
+    axes = GV_RANGE * texels[..., :3].transpose(2, 1, 0, 3) / 255.0
+    return (occluders, albedo_texture), (axes, albedo.transpose(2, 1, 0, 3))
+
+
+def _light(rng, n):
+    """A random bounce-1 volume: positive band 0, band 1 within it."""
+    vol = np.zeros((n, n, n, 3, 4))
+    vol[..., 0] = rng.uniform(0.0, 1.0, (n, n, n, 3))
+    vol[..., 1:] = rng.uniform(-0.5, 0.5, (n, n, n, 3, 3)) * vol[..., :1]
+    return vol
+
+
+@pytest.mark.parametrize("with_camera, damping", [(False, True), (True, True), (False, False)])
+def test_next_bounce_emitters_and_their_gather_match_oracle(ctx, programs, with_camera, damping):
+    """The emitter map of a random geometry volume lit by a random volume (normals turned
+    to the light, irradiance half a cell out, damped or not, rho E A; with a camera's
+    geometry volume its cells where it holds any), then every cell's gather from its tree,
+    as the oracle has them."""
+    rng = np.random.default_rng(11)
+    n = 7
+    grid = Grid((-0.3, 0.1, -0.2), 0.15, n)
+    (occ, alb), (axes, albedo) = _geometry_textures(ctx, rng, n + 1)
+    (cam_occ, cam_alb), camera = _geometry_textures(ctx, rng, n + 1)
+    light_array = _light(rng, n)
+    light = LightVolume(ctx, n)
+    light.write(light_array)
+    emitters = EmitterMap(ctx, programs, n)
+    emitters.run(grid, light, occ, alb, (cam_occ, cam_alb) if with_camera else None, damping)
+    expected = oracle.emitters(
+        grid, axes, albedo, light_array, camera if with_camera else None, damping
+    )
+    if with_camera:  # the camera's cells replace the others'
+        alone = oracle.emitters(grid, axes, albedo, light_array)
+        assert np.abs(alone[0] - expected[0]).max() > 0.1 * np.abs(expected[0]).max()
+    got = emitters.read()
+    assert expected[2][..., 3].sum() > 50  # held cells
+    for g, e in zip(got, expected):
+        np.testing.assert_allclose(g, e, rtol=1e-4, atol=1e-5 * np.abs(e).max())
+    gather = GatheredVolumePass(ctx, programs)
+    gather.build([emitters])
+    out = LightVolume(ctx, n)
+    gather.gather(grid, out)
+    want = oracle.gather(grid, [oracle.build_levels(*expected)])
+    np.testing.assert_allclose(out.read(), want, rtol=1e-3, atol=1e-5 * np.abs(want).max())
+    for obj in (occ, alb, cam_occ, cam_alb, light, emitters, gather, out):
+        obj.release()
+
+
+def test_occluder_marks_and_accumulated_gather(ctx, programs):
+    """mark_occluders marks the cells around the held geometry cells (oracle's
+    occluder_marks), and a gather with `total` adds its light to it."""
+    rng = np.random.default_rng(12)
+    n = 6
+    grid = Grid((0.0, 0.0, 0.0), 0.2, n)
+    (occ, alb), (_, albedo) = _geometry_textures(ctx, rng, n + 1, held=0.05)
+    map_, _ = _random_map(ctx, rng, 16, 16)
+    gather = GatheredVolumePass(ctx, programs)
+    gather.build([map_])
+    points = np.zeros((4, 4, 4), np.float32)
+    gbuffer = types.SimpleNamespace(
+        position=ctx.texture((4, 4), 4, points.tobytes(), dtype="f4"),  # no surfaces
+        normal=ctx.texture((4, 4), 4, points.tobytes(), dtype="f4"),
+    )
+    gather.mark(gbuffer, [grid], 0.5)
+    gather.mark_occluders(alb, grid, 0)
+    marks = np.frombuffer(gather.marks.read(), np.uint32).reshape(n, n, n).transpose(2, 1, 0)
+    want = oracle.occluder_marks(n, albedo)
+    assert 0 < want.sum() < want.size
+    np.testing.assert_array_equal(marks > 0, want)
+    out, total = LightVolume(ctx, n), LightVolume(ctx, n)
+    before = _light(rng, n)
+    total.write(before)
+    gather.gather(grid, out, total=total)
+    np.testing.assert_allclose(total.read(), before + out.read(), rtol=1e-5, atol=1e-6)
+    for obj in (occ, alb, gather, out, total, gbuffer.position, gbuffer.normal):
+        obj.release()

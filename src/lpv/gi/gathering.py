@@ -5,8 +5,8 @@ and docs/gathered_volume.md derives it and records what was measured."""
 
 from __future__ import annotations
 
-from ..errors import InputError
-from ..gpu.passes.gather_volume import GatheredVolumePass
+from ..gpu.passes.gather_volume import EmitterMap, GatheredVolumePass
+from ..gpu.passes.geometry import GeometryPass
 from ..gpu.volume import LightVolume, VolumeTextures
 from .base import FrameInputs, GIMethod, VolumeLight
 
@@ -17,22 +17,20 @@ LOOKUP_OFFSET = {2: 0.5, 3: 0.25}
 
 
 class Gathering(GIMethod):
-    def check(self, settings) -> None:
-        super().check(settings)
-        if settings.bounces > 1:
-            raise InputError("gi gathered gathers one bounce: use --bounces 1 or --gi lpv")
-
     def indirect(self, frame: FrameInputs, glossy: bool) -> VolumeLight:
         """The tree of the VPLs that see the whole scene (and of the camera patches lit by
-        the lamps), then every cascade's cells from it, each into its layer."""
+        the lamps), then every cascade's cells from it, each into its layer. With bounces
+        B > 1, bounce b + 1 gathers in the same way from the tree of what the coarsest
+        cascade's surfaces (its geometry volume) reflect of bounce b, and each layer gets
+        the sum of the B bounces."""
         r, s = self.renderer, self.renderer.settings
         ctx, grids, k = r.ctx, frame.grids, s.sh_bands
-        offset = LOOKUP_OFFSET[k]
+        offset, bounces = LOOKUP_OFFSET[k], s.bounces
         gather = r.resource("gathered", 0, lambda: GatheredVolumePass(ctx, r.programs))
         volumes = r.resource(
             "gathered_volumes",
-            (s.grid, len(grids), k),
-            lambda: GatheredVolumes(ctx, s.grid, len(grids), k),
+            (s.grid, len(grids), k, bounces > 1),
+            lambda: GatheredVolumes(ctx, r.programs, s.grid, len(grids), k, bounces > 1),
         )
         with r.timer("gather_tree"):
             gather.build(frame.scene_rsms() + ([frame.bounce] if frame.bounce else []))
@@ -41,31 +39,78 @@ class Gathering(GIMethod):
         if geometry is not None:
             with r.timer("geometry"):
                 for c in range(len(grids)):
-                    self.build_geometry(geometry[c], frame, c)
-        for c, grid in enumerate(grids):
-            occluders = (
-                None
-                if geometry is None
-                else (geometry[c].occluders, geometry[-1].occluders, grids[-1])
-            )
-            with r.timer("gather_volume"):
-                gather.gather(grid, volumes.cell_light, c, occluders)
-                volumes.textures.upload(volumes.cell_light, c)
+                    self.build_geometry(geometry[c], frame, c, albedo=bounces > 1)
+        # Bounces > 1 (the settings require occlusion: the geometry volumes exist) reflect
+        # at the coarsest cascade's surfaces, those that the camera sees from its own volume.
+        camera = None
+        if bounces > 1 and s.camera_surfels:
+            with r.timer("geometry"):
+                camera = r.resource(
+                    "gathered_reflectors", s.grid, lambda: GeometryPass(ctx, r.programs, s.grid)
+                )
+                g = frame.gbuffer
+                camera.run(grids[-1], [(g.position, g.normal, g.albedo)], [], albedo=True)
+        if bounces > 1:
+            with r.timer("gather_tree"):
+                for held in [geometry[-1]] + ([camera] if camera else []):
+                    gather.mark_occluders(held.albedo, grids[-1], len(grids) - 1)
+        tree = gather
+        for b in range(bounces):
+            for c, grid in enumerate(grids):
+                occluders = (
+                    None
+                    if geometry is None
+                    else (geometry[c].occluders, geometry[-1].occluders, grids[-1])
+                )
+                timer = "gather_volume" if b == 0 else "gather_bounces"
+                with r.timer(timer):
+                    total = volumes.totals[c] if b > 0 else None
+                    tree.gather(grid, volumes.cell_light, c, occluders, total, gather.marks)
+                    if bounces == 1:
+                        volumes.textures.upload(volumes.cell_light, c)
+                    elif b == 0:
+                        ctx.copy_buffer(volumes.totals[c].buffer, volumes.cell_light.buffer)
+            if b < bounces - 1:
+                # The coarsest cascade's light of this bounce is still in cell_light.
+                with r.timer("gather_bounces"):
+                    volumes.emitters.run(
+                        grids[-1],
+                        volumes.cell_light,
+                        geometry[-1].occluders,
+                        geometry[-1].albedo,
+                        (camera.occluders, camera.albedo) if camera else None,
+                        s.damping,
+                    )
+                    tree = r.resource(
+                        "gathered_bounce", 0, lambda: GatheredVolumePass(ctx, r.programs)
+                    )
+                    tree.build([volumes.emitters])
+        if bounces > 1:
+            for c in range(len(grids)):
+                volumes.textures.upload(volumes.totals[c], c)
         # The glossy march reads the same light at its far end: there are no steps here.
         return VolumeLight(volumes.textures, None, volumes.textures if glossy else None, offset)
 
 
 class GatheredVolumes:
-    """One cascade's gathered light, and every cascade's as lookup textures."""
+    """One cascade's gathered light, and every cascade's as lookup textures; with more
+    than one bounce also every cascade's sum of the bounces and the emitter map."""
 
-    def __init__(self, ctx, n: int, layers: int, bands: int = 3):
+    def __init__(self, ctx, programs, n: int, layers: int, bands: int, bounces: bool = False):
         self.cell_light = LightVolume(ctx, n, bands)
         self.textures = VolumeTextures(ctx, n, layers, bands)
+        self.totals = [LightVolume(ctx, n, bands) for _ in range(layers)] if bounces else []
+        self.emitters = EmitterMap(ctx, programs, n) if bounces else None
+
+    def _made(self) -> list:
+        return [self.cell_light, self.textures, *self.totals] + (
+            [self.emitters] if self.emitters else []
+        )
 
     @property
     def nbytes(self) -> int:
-        return self.cell_light.nbytes + self.textures.nbytes
+        return sum(v.nbytes for v in self._made())
 
     def release(self):
-        self.cell_light.release()
-        self.textures.release()
+        for v in self._made():
+            v.release()

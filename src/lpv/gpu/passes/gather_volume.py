@@ -7,9 +7,11 @@ from __future__ import annotations
 import math
 
 import moderngl
+import numpy as np
 
 from ...grid import Grid
 from ...reference import gather as oracle
+from ...reference.lookup import DAMPING_STEP
 from ...settings import MAX_CASCADES
 from ..bindings import Bindings
 from ..programs import Programs, set_uniforms
@@ -49,8 +51,17 @@ BINDINGS = Bindings(
         "leaves": 4,
         "volume": 5,
         "marks": 6,
+        "total": 7,
     },
 )
+# gather_emitters.glsl: the next bounce's emitter map from the bounce before (EmitterMap).
+EMITTER_BINDINGS = Bindings(
+    textures={"occluders": 0, "geometry_albedo": 1, "camera_occluders": 2, "camera_albedo": 3},
+    images={"map_flux": 0, "map_normal": 1, "map_position": 2},
+    buffers={"light": 0, "cells": 1},
+)
+# gather_occluder_marks.glsl
+OCCLUDER_MARK_BINDINGS = Bindings(textures={"geometry_albedo": 0}, buffers={"marks": 0})
 
 
 class GatheredVolumePass:
@@ -155,17 +166,40 @@ class GatheredVolumePass:
         program.run(math.ceil(w / 8), math.ceil(h / 8))
         self.ctx.memory_barrier()
 
+    def mark_occluders(self, geometry_albedo, grid: Grid, layer: int) -> None:
+        """Also mark, in cascade `layer` (of `grid`), the cells whose light EmitterMap.run
+        reads for the geometry volume whose albedo texture is `geometry_albedo`
+        (gather_occluder_marks.glsl); after mark()."""
+        b = OCCLUDER_MARK_BINDINGS
+        program = self.programs.compute("gather_occluder_marks.glsl", None, b)
+        set_uniforms(program, {**grid_uniforms(grid), "layer": layer})
+        geometry_albedo.use(b["geometry_albedo"])
+        self.marks.bind_to_storage_buffer(b["marks"])
+        groups = math.ceil((grid.n + 1) / 4)
+        program.run(groups, groups, groups)
+        self.ctx.memory_barrier()
+
     def gather(
-        self, grid: Grid, out: LightVolume, layer: int | None = None, occluders=None
+        self,
+        grid: Grid,
+        out: LightVolume,
+        layer: int | None = None,
+        occluders=None,
+        total: LightVolume | None = None,
+        marks: moderngl.Buffer | None = None,
     ) -> None:
         """The cells of `grid` gather from the tree built last, into `out`: every cell, or
         with `layer` those that mark() marked in that cascade (the others get none). With
         `occluders` (own, coarse, coarse_grid): through the geometry volume textures of
-        this cascade and of the coarsest, `coarse_grid`'s (GeometryPass.occluders)."""
+        this cascade and of the coarsest, `coarse_grid`'s (GeometryPass.occluders). With
+        `total` (as many bands as `out`), also adds the light to it; `marks`: another
+        pass's mark() (default: this pass's)."""
         b = BINDINGS
         for name, level in zip(("top", "middle", "leaves"), self.levels, strict=True):
             level.bind_to_storage_buffer(b[name])
         out.bind(b["volume"])
+        if total is not None:
+            total.bind(b["total"])
         program = self.programs.compute(
             "gather_volume.glsl",
             {
@@ -174,11 +208,12 @@ class GatheredVolumePass:
                 "SPARSE": int(layer is not None),
                 "VISIBILITY": int(occluders is not None),
                 "SH_BANDS": out.bands,
+                "ACCUMULATE": int(total is not None),
             },
             BINDINGS,
         )
         if layer is not None:
-            self.marks.bind_to_storage_buffer(b["marks"])
+            (marks or self.marks).bind_to_storage_buffer(b["marks"])
             set_uniforms(program, {"layer": layer})
         if occluders is not None:
             own, coarse, coarse_grid = occluders
@@ -199,3 +234,77 @@ class GatheredVolumePass:
         for b in self.levels + ([self.marks] if self.marks else []):
             b.release()
         self.levels, self.marks = [], None
+
+
+class EmitterMap:
+    """The next bounce's emitters of one grid's geometry volume as a map that
+    GatheredVolumePass.build() takes (flux, normal, position textures; layout
+    reference/gather.py emitter_layout()), from the bounce before (gather_emitters.glsl)."""
+
+    def __init__(self, ctx: moderngl.Context, programs: Programs, n: int):
+        self.ctx, self.n = ctx, n
+        layout = oracle.emitter_layout(n)
+        h, w = layout.shape
+        self.layout = ctx.buffer(np.ascontiguousarray(layout, np.int32).tobytes())
+        self.flux, self.normal, self.position = (
+            ctx.texture((w, h), 4, dtype="f4") for _ in range(3)
+        )
+        self.programs = programs
+
+    @property
+    def nbytes(self) -> int:
+        return self.layout.size + 3 * 16 * self.flux.size[0] * self.flux.size[1]
+
+    def run(
+        self,
+        grid: Grid,
+        light: LightVolume,
+        occluders,
+        geometry_albedo,
+        camera=None,
+        damping: bool = True,
+    ) -> None:
+        """The emitters of the surfaces in `grid`'s geometry volume (its occluder and
+        albedo textures, GeometryPass), lit by `light`, the bounce before in `grid` (its
+        first 2 SH bands); with `camera` (the occluder and albedo textures of a geometry
+        volume of the camera's surfels alone), those of its cells that hold any;
+        `damping`: the irradiance they receive damped as the shade pass damps it."""
+        b = EMITTER_BINDINGS
+        w, h = self.flux.size
+        light.bind(b["light"])
+        self.layout.bind_to_storage_buffer(b["cells"])
+        occluders.use(b["occluders"]), geometry_albedo.use(b["geometry_albedo"])
+        program = self.programs.compute(
+            "gather_emitters.glsl",
+            {
+                **GEOMETRY_DEFINES,
+                "CAMERA": int(camera is not None),
+                "DAMPING": int(damping),
+                "DAMPING_STEP": DAMPING_STEP,
+            },
+            b,
+        )
+        if camera is not None:
+            camera[0].use(b["camera_occluders"]), camera[1].use(b["camera_albedo"])
+        for name, tex in (
+            ("map_flux", self.flux),
+            ("map_normal", self.normal),
+            ("map_position", self.position),
+        ):
+            tex.bind_to_image(b[name], read=False, write=True)
+        set_uniforms(program, {**grid_uniforms(grid), "map_width": w, "map_height": h})
+        program.run(math.ceil(w / 8), math.ceil(h / 8))
+        self.ctx.memory_barrier()
+
+    def read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """flux (H, W, 3), normal (H, W, 4), position (H, W, 4), as emitters() has them."""
+        w, h = self.flux.size
+        flux, normal, position = (
+            np.frombuffer(t.read(), np.float32).reshape(h, w, 4)
+            for t in (self.flux, self.normal, self.position)
+        )
+        return flux[..., :3], normal, position
+
+    def release(self) -> None:
+        for obj in (self.layout, self.flux, self.normal, self.position):
+            obj.release()

@@ -4,7 +4,8 @@
 // Algorithm: walk the level-2 records; a record that looks large from the cell,
 // r / max(d, h) > OPEN_FROM, opens into its children (fully from OPEN_TO, blended between).
 // With SPARSE, only the cells gather_marks.glsl marked (the others hold no light); with
-// VISIBILITY, each top record's light, and its descendants', through the geometry volumes.
+// VISIBILITY, each top record's light, and its descendants', through the geometry volumes;
+// with ACCUMULATE, also adds it to `total` (the sum of the bounces, bounces > 1).
 // Each record read is a beam of irradiance E = Phi max(0, n.w) / (pi (max(d^2, K h^2) + A/pi))
 // along w, stored as the intensity h^2 E Y(w) [W/sr] that shade.glsl reads; SH_BANDS 2 or 3
 // (the volume's planes, gpu/volume.py).
@@ -19,6 +20,9 @@ layout(std430, binding = BINDING_VOLUME) writeonly buffer Volume { vec4 volume[]
 // gather_marks.glsl
 layout(std430, binding = BINDING_MARKS) readonly buffer Marks { uint marks[]; };
 uniform int layer;  // this cascade's
+#endif
+#if ACCUMULATE
+layout(std430, binding = BINDING_TOTAL) buffer Total { vec4 total[]; };
 #endif
 uniform int top_count;
 #if VISIBILITY
@@ -150,5 +154,16 @@ void main() {
     volume[4 * n3 + i_cell] = b2_g;
     volume[5 * n3 + i_cell] = b2_b;
     volume[6 * n3 + i_cell] = vec4(b2_last, 0.0);
+#endif
+#if ACCUMULATE
+    total[i_cell] += sh_r;
+    total[n3 + i_cell] += sh_g;
+    total[2 * n3 + i_cell] += sh_b;
+#if SH_BANDS == 3
+    total[3 * n3 + i_cell] += b2_r;
+    total[4 * n3 + i_cell] += b2_g;
+    total[5 * n3 + i_cell] += b2_b;
+    total[6 * n3 + i_cell] += vec4(b2_last, 0.0);
+#endif
 #endif
 }
