@@ -209,7 +209,9 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, progra
     textures, axes = [], []
     for _ in range(2):
         texels = (rng.random((9, 9, 9, 4)) * 80 * (rng.random((9, 9, 9, 1)) < 0.3)).astype(np.uint8)
-        texture = ctx.texture3d((9, 9, 9), 4, texels.tobytes(), dtype="f1")
+        # Float texels of the 8-bit values: llvmpipe filters 8-bit textures with 8-bit
+        # weights, which the summed crossings pass on (1.2e-2 of the largest value here).
+        texture = ctx.texture3d((9, 9, 9), 4, (texels / 255.0).astype("f4").tobytes(), dtype="f4")
         texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
         texture.repeat_x = texture.repeat_y = texture.repeat_z = False
         textures.append(texture)
@@ -220,8 +222,7 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, progra
     levels = [oracle.build_levels(*arrays) for _, arrays in maps]
     expected = oracle.gather(grid, levels, occluders=(axes[0], axes[1], coarse_grid))
     scale = np.abs(expected).max()
-    # llvmpipe filters 8-bit textures with 8-bit weights: a few 1e-3 of a sample's value.
-    np.testing.assert_allclose(out.read(), expected, rtol=0.03, atol=2e-3 * scale)
+    np.testing.assert_allclose(out.read(), expected, rtol=1e-4, atol=1e-5 * scale)
     blocked = oracle.gather(grid, levels)[..., 0].sum() - expected[..., 0].sum()
     assert blocked > 0.05 * oracle.gather(grid, levels)[..., 0].sum()  # the occluders bite
     np.testing.assert_allclose(

@@ -27,6 +27,7 @@ DEFINES = {
     "OPEN_TO": oracle.OPEN_TO,
     "VIS_SAMPLES": oracle.VIS_SAMPLES,
     "VIS_MARGIN": oracle.VIS_MARGIN,
+    "VIS_REACH": oracle.VIS_REACH,
 }
 
 

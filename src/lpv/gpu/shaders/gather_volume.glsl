@@ -32,20 +32,24 @@ float h;         // its side
 vec4 sh_r, sh_g, sh_b;
 
 #if VISIBILITY
-// The share of light that the geometry volumes let through from a record at p (radius r)
-// to the cell centre x: at most VIS_SAMPLES samples a cell apart, between VIS_MARGIN cells
-// from x and as far from the record's sphere (its own surface, and the receiver's, are not
-// in the way); each blocks by crossing() along w, once per geometry cell its step spans,
-// (1 - B)^(step / cell). A sample inside this cascade reads its geometry volume, one
-// beyond it the coarsest's.
-float transmittance(vec3 p, float r) {
+// The share of light that the geometry volumes let through from a record at p (radius r,
+// normal rn) to the cell centre x (reference/gather.py transmittance()): at most
+// VIS_SAMPLES samples a cell apart, from VIS_MARGIN cells off x to VIS_REACH r + VIS_MARGIN
+// cells short of p; samples within r + one of their cells of p leave out the share of the
+// occluders that lie in the record's own plane (rn^2 of each axis share: its own surface),
+// less of it over the next cell (so that nothing jumps as records move).
+// The surfaces are coherent occluders: their crossing() adds up along the segment, in
+// geometry cells, and what passes is 1 - that sum (a wall of coverage 1 stops all light,
+// where compounding (1 - B)^(step / cell) through its trilinear profile let 20-40% by).
+// A sample inside this cascade reads its geometry volume, one beyond it the coarsest's.
+float transmittance(vec3 p, float r, vec3 rn) {
     vec3 v = p - x;
     float d = length(v);
-    float start = VIS_MARGIN * h, stop = d - r - VIS_MARGIN * h;
+    float start = VIS_MARGIN * h, stop = d - VIS_REACH * r - VIS_MARGIN * h;
     if (stop <= start) return 1.0;
     vec3 w = v / d;
     int samples = clamp(int(ceil((stop - start) / h)), 1, VIS_SAMPLES);
-    float dt = (stop - start) / float(samples), t = 1.0;
+    float dt = (stop - start) / float(samples), depth = 0.0;
     for (int k = 0; k < samples; k++) {
         vec3 q = x + (start + (float(k) + 0.5) * dt) * w;
         vec3 own = (q - grid_origin) / h;
@@ -53,10 +57,11 @@ float transmittance(vec3 p, float r) {
         float cell = inside ? h : coarse_cell;
         vec3 g = inside ? own : (q - coarse_origin) / coarse_cell;
         vec3 uvw = (g + 0.5) / float(grid_n + 1);
-        vec4 texel = inside ? texture(occluders, uvw) : texture(coarse_occluders, uvw);
-        t *= pow(max(1.0 - crossing(geometry_axes(texel), w), 0.0), dt / cell);
+        vec3 axes = geometry_axes(inside ? texture(occluders, uvw) : texture(coarse_occluders, uvw));
+        axes *= 1.0 - clamp(2.0 - (distance(q, p) - r) / cell, 0.0, 1.0) * rn * rn;
+        depth += crossing(axes, w) * dt / cell;
     }
-    return t;
+    return max(1.0 - depth, 0.0);
 }
 #endif
 
@@ -73,7 +78,7 @@ float transmittance(vec3 p, float r) {
         float d2 = dot(v, v), d = sqrt(d2);                                            \
         float opening = leaf ? 0.0 : clamp((nr.w / max(d, h) - OPEN_FROM)              \
                                            / (OPEN_TO - OPEN_FROM), 0.0, 1.0);         \
-        seen = SEEN(pa.xyz, nr.w);                                                     \
+        seen = SEEN(pa.xyz, nr.w, nr.xyz);                                             \
         float keep = share * (1.0 - opening) * seen;                                   \
         if (keep > 0.0) {                                                              \
             vec3 w = v / max(d, 1e-15);                                                \
@@ -86,13 +91,13 @@ float transmittance(vec3 p, float r) {
         return opening;                                                                \
     }
 #if VISIBILITY
-#define SEEN(p, r) transmittance(p, r)
+#define SEEN(p, r, n) transmittance(p, r, n)
 #else
-#define SEEN(p, r) 1.0
+#define SEEN(p, r, n) 1.0
 #endif
 RECORD_READER(read_top, top)
 #undef SEEN
-#define SEEN(p, r) seen
+#define SEEN(p, r, n) seen
 RECORD_READER(read_middle, middle)
 RECORD_READER(read_leaf, leaves)
 
