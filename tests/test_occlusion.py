@@ -144,3 +144,23 @@ def test_bounces_need_occlusion():
         lpv.Settings(bounces=2, occlusion=False)
     with pytest.raises(lpv.InputError):
         lpv.Settings(bounces=0)
+
+
+def test_gathered_volume_keeps_most_light_out_of_the_dark_room(renderer):
+    """--gi gathered (the default): mean indirect in the dark room over that in the lit
+    room, measured at 128^2: 0.136 (0.204 before the gather's visibility summed its
+    crossings and reached half a record radius closer; the propagation 0.032). The path
+    tracer's dark room gets no 1-bounce light; the issue's target is 0.01, and what is left
+    is the visibility of a record whose sphere holds the wall (docs/gathered_volume.md, "The
+    leak through thin walls")."""
+    scene = lpv.load_scene("leak")
+    base = renderer.settings
+    renderer.settings = replace(base, gi="gathered")
+    try:
+        f = renderer.render(scene, aovs=("indirect", "position"), image=False)
+    finally:
+        renderer.settings = base
+    means = metrics.region_means(
+        f.aovs["indirect"], metrics.region_masks(f.aovs["position"], scene.regions)
+    )
+    assert means["dark_room"] / means["lit_room"] < 0.16, means

@@ -231,3 +231,43 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, progra
     for t in textures:
         t.release()
     gather.release(), out.release(), free.release()
+
+
+def _one_record(position, normal, radius):
+    """A level of one record, as build_levels() gives it."""
+    return {
+        "position": np.array([position], float),
+        "normal": np.array([normal], float),
+        "flux": np.ones((1, 3)),
+        "area": np.array([np.pi * radius**2]),
+        "radius": np.array([radius]),
+    }
+
+
+def test_a_wall_across_the_segment_stops_the_light():
+    """A wall of coverage 1 (the x = 0 plane of geometry cells) between a cell 1.5 cells
+    past it and a record 1.5 m away: with the crossings summed, 0 / 0.004 / 0.10 of the
+    light gets through at 0 / 30 / 45 degrees off the wall's normal; compounded,
+    (1 - B)^(step / cell) through its trilinear profile let 0 / 0.23 / 0.29 through
+    (`leak`). Without the wall all passes, and the record's own floor (its plane's share
+    left out near it) blocks little of its light."""
+    grid = Grid((-2.0, -2.0, -2.0), 0.25, 16)  # geometry cell 8 of each axis lies at 0
+    wall = np.zeros((17, 17, 17, 3))
+    wall[8, ..., 0] = 1.0
+    floor = np.zeros((17, 17, 17, 3))
+    floor[:, 8, :, 1] = 1.0
+    cell, first = np.array([[0.375, 0.125, 0.125]]), np.zeros((1, 1), int)
+    for angle, bound in ((0.0, 0.01), (30.0, 0.01), (45.0, 0.15)):
+        a = np.radians(angle)
+        p = cell[0] - 1.5 * np.array([np.cos(a), np.sin(a), 0.0])
+        record = _one_record(p, (-1, 0, 0), 0.1)
+        assert oracle.transmittance(grid, cell, record, first, (wall, wall, grid)) < bound
+        free = oracle.transmittance(grid, cell, record, first, (0 * wall, 0 * wall, grid))
+        assert free[0, 0] == 1.0
+    # A floor record (radius 0.25 m) lights a cell 18 degrees above the floor: 0.977 of
+    # it passes, 0.877 if the floor were not the record's own plane.
+    above, seen = np.array([[1.125, 0.375, 0.125]]), {}
+    for normal in ((0, 1, 0), (1, 0, 0)):
+        record = _one_record((0.0, 0.0, 0.0), normal, 0.25)
+        seen[normal] = oracle.transmittance(grid, above, record, first, (floor, floor, grid))
+    assert seen[(0, 1, 0)] > 0.95 and seen[(1, 0, 0)] < 0.9, seen
