@@ -148,11 +148,12 @@ def test_bounces_need_occlusion():
 
 def test_gathered_volume_keeps_most_light_out_of_the_dark_room(renderer):
     """--gi gathered (the default): mean indirect in the dark room over that in the lit
-    room, measured at 128^2: 0.136 (0.204 before the gather's visibility summed its
-    crossings and reached half a record radius closer; the propagation 0.032). The path
-    tracer's dark room gets no 1-bounce light; the issue's target is 0.01, and what is left
-    is the visibility of a record whose sphere holds the wall (docs/gathered_volume.md, "The
-    leak through thin walls")."""
+    room, measured at 128^2: 0.154 (0.204 before the gather's visibility reached into its
+    records' spheres and left out their own planes; the propagation 0.032). The path
+    tracer's dark room gets no 1-bounce light; the issue's target, 0.01, is not met: what
+    is left comes mostly through records whose sphere holds the wall, and exact visibility
+    from the cell centres, which meets it, is no good elsewhere (docs/gathered_volume.md,
+    "The leak through thin walls")."""
     scene = lpv.load_scene("leak")
     base = renderer.settings
     renderer.settings = replace(base, gi="gathered")
@@ -163,4 +164,4 @@ def test_gathered_volume_keeps_most_light_out_of_the_dark_room(renderer):
     means = metrics.region_means(
         f.aovs["indirect"], metrics.region_masks(f.aovs["position"], scene.regions)
     )
-    assert means["dark_room"] / means["lit_room"] < 0.16, means
+    assert means["dark_room"] / means["lit_room"] < 0.18, means

@@ -209,8 +209,8 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, progra
     textures, axes = [], []
     for _ in range(2):
         texels = (rng.random((9, 9, 9, 4)) * 80 * (rng.random((9, 9, 9, 1)) < 0.3)).astype(np.uint8)
-        # Float texels of the 8-bit values: llvmpipe filters 8-bit textures with 8-bit
-        # weights, which the summed crossings pass on (1.2e-2 of the largest value here).
+        # Float texels of the 8-bit values, so that the GPU filters them as the oracle
+        # does (llvmpipe filters 8-bit textures with 8-bit weights: a few 1e-3 of a value).
         texture = ctx.texture3d((9, 9, 9), 4, (texels / 255.0).astype("f4").tobytes(), dtype="f4")
         texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
         texture.repeat_x = texture.repeat_y = texture.repeat_z = False
@@ -244,28 +244,28 @@ def _one_record(position, normal, radius):
     }
 
 
-def test_a_wall_across_the_segment_stops_the_light():
-    """A wall of coverage 1 (the x = 0 plane of geometry cells) between a cell 1.5 cells
-    past it and a record 1.5 m away: with the crossings summed, 0 / 0.004 / 0.10 of the
-    light gets through at 0 / 30 / 45 degrees off the wall's normal; compounded,
-    (1 - B)^(step / cell) through its trilinear profile let 0 / 0.23 / 0.29 through
-    (`leak`). Without the wall all passes, and the record's own floor (its plane's share
-    left out near it) blocks little of its light."""
+def test_visibility_reaches_into_a_records_sphere_and_skips_its_own_plane(monkeypatch):
+    """A floor record of radius 0.8 m, its centre 0.5 m from a wall of coverage 1 (the
+    x = 0 plane of geometry cells), lights a cell 1.125 m beyond the wall: stopping a whole
+    radius (and a cell) short of the record, the segment never reached the wall and all
+    the light passed (`leak`'s largest record lit the dark room so); stopping VIS_REACH =
+    a quarter of it short, 0.163 passes. A floor record (radius 0.25 m) lights a cell 18
+    degrees above its floor: 0.975 passes, 0.843 if the floor were not its own plane."""
     grid = Grid((-2.0, -2.0, -2.0), 0.25, 16)  # geometry cell 8 of each axis lies at 0
     wall = np.zeros((17, 17, 17, 3))
     wall[8, ..., 0] = 1.0
     floor = np.zeros((17, 17, 17, 3))
     floor[:, 8, :, 1] = 1.0
-    cell, first = np.array([[0.375, 0.125, 0.125]]), np.zeros((1, 1), int)
-    for angle, bound in ((0.0, 0.01), (30.0, 0.01), (45.0, 0.15)):
-        a = np.radians(angle)
-        p = cell[0] - 1.5 * np.array([np.cos(a), np.sin(a), 0.0])
-        record = _one_record(p, (-1, 0, 0), 0.1)
-        assert oracle.transmittance(grid, cell, record, first, (wall, wall, grid)) < bound
-        free = oracle.transmittance(grid, cell, record, first, (0 * wall, 0 * wall, grid))
-        assert free[0, 0] == 1.0
-    # A floor record (radius 0.25 m) lights a cell 18 degrees above the floor: 0.977 of
-    # it passes, 0.877 if the floor were not the record's own plane.
+    first = np.zeros((1, 1), int)
+    beyond, record = (
+        np.array([[1.125, 0.625, 0.125]]),
+        _one_record((-0.5, 0.125, 0.125), (0, 1, 0), 0.8),
+    )
+    assert oracle.transmittance(grid, beyond, record, first, (wall, wall, grid)) < 0.25
+    assert oracle.transmittance(grid, beyond, record, first, (0 * wall, 0 * wall, grid)) == 1
+    monkeypatch.setattr(oracle, "VIS_REACH", 1.0)
+    assert oracle.transmittance(grid, beyond, record, first, (wall, wall, grid)) == 1
+    monkeypatch.undo()
     above, seen = np.array([[1.125, 0.375, 0.125]]), {}
     for normal in ((0, 1, 0), (1, 0, 0)):
         record = _one_record((0.0, 0.0, 0.0), normal, 0.25)

@@ -33,7 +33,7 @@ K_CELL = 0.1303  # the mean of 1/d^2 over a unit cube about its centre is 1 / K_
 OPEN_FROM, OPEN_TO = 0.5, 1.0
 VIS_SAMPLES = 4  # the most geometry-volume samples between a cell and a top record
 VIS_MARGIN = 1.0  # cells left out at either end of that segment
-VIS_REACH = 0.5  # the segment stops this many record radii (and VIS_MARGIN cells) short
+VIS_REACH = 0.25  # the segment stops this many record radii (and VIS_MARGIN cells) short
 
 
 def level_shapes(width: int, height: int) -> list[tuple[int, int]]:
@@ -158,14 +158,12 @@ def transmittance(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray
     geometry volume, those of the coarsest cascade's, the coarsest grid), each
     (n+1)^3 x 3 (geometry.inject_geometry). At most VIS_SAMPLES samples a cell apart, from
     VIS_MARGIN cells off the cell centre to VIS_REACH r + VIS_MARGIN cells short of the
-    record (radius r); samples within r + one of their cells of the record leave out the
-    share of the occluders in the record's own plane (n^2 of each axis share, n the
-    record's normal: its own surface), less of it over the next cell. Surfaces are
-    coherent occluders: crossing() adds up along the segment, in geometry cells, and
-    1 - that sum passes (compounding (1 - B)^(step / cell) through a wall's trilinear
-    profile let 20-40% of the light through it, docs/gathered_volume.md "The leak
-    through thin walls"). A sample inside `grid` reads its volume, one beyond it the
-    coarsest's."""
+    record (radius r; a whole radius short, `leak`'s largest record held the wall it lit
+    through); each lets 1 - crossing() through per geometry cell its step spans. Samples
+    within r + one of their cells of the record leave out the share of the occluders in
+    the record's own plane (n^2 of each axis share, n its normal: its own surface), less
+    of it over the next cell. A sample inside `grid` reads its volume, one beyond it the
+    coarsest's (docs/gathered_volume.md, "The leak through thin walls")."""
     own, coarse, coarse_grid = occluders
     h = grid.cell_size
     p, r = level["position"][idx], level["radius"][idx]
@@ -176,7 +174,7 @@ def transmittance(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray
     start, stop = VIS_MARGIN * h, d - VIS_REACH * r - VIS_MARGIN * h
     samples = np.clip(np.ceil((stop - start) / h), 1, VIS_SAMPLES)
     dt = (stop - start) / samples
-    depth = np.zeros(d.shape)
+    t = np.ones(d.shape)
     for k in range(VIS_SAMPLES):
         active = (k < samples) & (stop > start)
         q = points[:, None, :] + (start + (k + 0.5) * dt)[..., None] * w
@@ -190,8 +188,9 @@ def transmittance(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray
         cell = np.where(inside, h, coarse_grid.cell_size)
         near = np.clip(2.0 - (np.linalg.norm(q - p, axis=-1) - r) / cell, 0.0, 1.0)
         axes = axes * (1.0 - near[..., None] * own_plane)
-        depth = np.where(active, depth + crossing(axes, w) * dt / cell, depth)
-    return np.maximum(1.0 - depth, 0.0)
+        through = np.maximum(1.0 - crossing(axes, w), 0.0) ** (dt / cell)
+        t = np.where(active, t * through, t)
+    return t
 
 
 def gather(grid: Grid, maps: list[list[dict]], occluders=None) -> np.ndarray:

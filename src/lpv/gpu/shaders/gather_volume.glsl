@@ -35,13 +35,12 @@ vec4 sh_r, sh_g, sh_b;
 // The share of light that the geometry volumes let through from a record at p (radius r,
 // normal rn) to the cell centre x (reference/gather.py transmittance()): at most
 // VIS_SAMPLES samples a cell apart, from VIS_MARGIN cells off x to VIS_REACH r + VIS_MARGIN
-// cells short of p; samples within r + one of their cells of p leave out the share of the
-// occluders that lie in the record's own plane (rn^2 of each axis share: its own surface),
-// less of it over the next cell (so that nothing jumps as records move).
-// The surfaces are coherent occluders: their crossing() adds up along the segment, in
-// geometry cells, and what passes is 1 - that sum (a wall of coverage 1 stops all light,
-// where compounding (1 - B)^(step / cell) through its trilinear profile let 20-40% by).
-// A sample inside this cascade reads its geometry volume, one beyond it the coarsest's.
+// cells short of p (a whole radius short, the largest record of `leak` held the wall it
+// lit through); each blocks by crossing() along w, once per geometry cell its step spans,
+// (1 - B)^(step / cell). Samples within r + one of their cells of p leave out the share of
+// the occluders in the record's own plane (rn^2 of each axis share: its own surface), less
+// of it over the next cell, so that nothing jumps as records move. A sample inside this
+// cascade reads its geometry volume, one beyond it the coarsest's.
 float transmittance(vec3 p, float r, vec3 rn) {
     vec3 v = p - x;
     float d = length(v);
@@ -49,7 +48,7 @@ float transmittance(vec3 p, float r, vec3 rn) {
     if (stop <= start) return 1.0;
     vec3 w = v / d;
     int samples = clamp(int(ceil((stop - start) / h)), 1, VIS_SAMPLES);
-    float dt = (stop - start) / float(samples), depth = 0.0;
+    float dt = (stop - start) / float(samples), t = 1.0;
     for (int k = 0; k < samples; k++) {
         vec3 q = x + (start + (float(k) + 0.5) * dt) * w;
         vec3 own = (q - grid_origin) / h;
@@ -59,9 +58,9 @@ float transmittance(vec3 p, float r, vec3 rn) {
         vec3 uvw = (g + 0.5) / float(grid_n + 1);
         vec3 axes = geometry_axes(inside ? texture(occluders, uvw) : texture(coarse_occluders, uvw));
         axes *= 1.0 - clamp(2.0 - (distance(q, p) - r) / cell, 0.0, 1.0) * rn * rn;
-        depth += crossing(axes, w) * dt / cell;
+        t *= pow(max(1.0 - crossing(axes, w), 0.0), dt / cell);
     }
-    return max(1.0 - depth, 0.0);
+    return t;
 }
 #endif
 
