@@ -203,7 +203,9 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, progra
     textures, axes = [], []
     for _ in range(2):
         texels = (rng.random((9, 9, 9, 4)) * 80 * (rng.random((9, 9, 9, 1)) < 0.3)).astype(np.uint8)
-        texture = ctx.texture3d((9, 9, 9), 4, texels.tobytes(), dtype="f1")
+        # Float texels of the 8-bit values, so that the GPU filters them as the oracle
+        # does (llvmpipe filters 8-bit textures with 8-bit weights: a few 1e-3 of a value).
+        texture = ctx.texture3d((9, 9, 9), 4, (texels / 255.0).astype("f4").tobytes(), dtype="f4")
         texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
         texture.repeat_x = texture.repeat_y = texture.repeat_z = False
         textures.append(texture)
@@ -214,8 +216,7 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, progra
     levels = [oracle.build_levels(*arrays) for _, arrays in maps]
     expected = oracle.gather(grid, levels, occluders=(axes[0], axes[1], coarse_grid))
     scale = np.abs(expected).max()
-    # llvmpipe filters 8-bit textures with 8-bit weights: a few 1e-3 of a sample's value.
-    np.testing.assert_allclose(out.read(), expected, rtol=0.03, atol=2e-3 * scale)
+    np.testing.assert_allclose(out.read(), expected, rtol=1e-4, atol=1e-5 * scale)
     blocked = oracle.gather(grid, levels)[..., 0].sum() - expected[..., 0].sum()
     assert blocked > 0.05 * oracle.gather(grid, levels)[..., 0].sum()  # the occluders bite
     np.testing.assert_allclose(
@@ -384,3 +385,43 @@ def test_occluder_marks_and_accumulated_gather(ctx, programs):
     np.testing.assert_allclose(total.read(), before + out.read(), rtol=1e-5, atol=1e-6)
     for obj in (occ, alb, gather, out, total, gbuffer.position, gbuffer.normal):
         obj.release()
+
+
+def _one_record(position, normal, radius):
+    """A level of one record, as build_levels() gives it."""
+    return {
+        "position": np.array([position], float),
+        "normal": np.array([normal], float),
+        "flux": np.ones((1, 3)),
+        "area": np.array([np.pi * radius**2]),
+        "radius": np.array([radius]),
+    }
+
+
+def test_visibility_reaches_into_a_records_sphere_and_skips_its_own_plane(monkeypatch):
+    """A floor record of radius 0.8 m, its centre 0.5 m from a wall of coverage 1 (the
+    x = 0 plane of geometry cells), lights a cell 1.125 m beyond the wall: stopping a whole
+    radius (and a cell) short of the record, the segment never reached the wall and all
+    the light passed (`leak`'s largest record lit the dark room so); stopping VIS_REACH =
+    a quarter of it short, 0.163 passes. A floor record (radius 0.25 m) lights a cell 18
+    degrees above its floor: 0.975 passes, 0.843 if the floor were not its own plane."""
+    grid = Grid((-2.0, -2.0, -2.0), 0.25, 16)  # geometry cell 8 of each axis lies at 0
+    wall = np.zeros((17, 17, 17, 3))
+    wall[8, ..., 0] = 1.0
+    floor = np.zeros((17, 17, 17, 3))
+    floor[:, 8, :, 1] = 1.0
+    first = np.zeros((1, 1), int)
+    beyond, record = (
+        np.array([[1.125, 0.625, 0.125]]),
+        _one_record((-0.5, 0.125, 0.125), (0, 1, 0), 0.8),
+    )
+    assert oracle.transmittance(grid, beyond, record, first, (wall, wall, grid)) < 0.25
+    assert oracle.transmittance(grid, beyond, record, first, (0 * wall, 0 * wall, grid)) == 1
+    monkeypatch.setattr(oracle, "VIS_REACH", 1.0)
+    assert oracle.transmittance(grid, beyond, record, first, (wall, wall, grid)) == 1
+    monkeypatch.undo()
+    above, seen = np.array([[1.125, 0.375, 0.125]]), {}
+    for normal in ((0, 1, 0), (1, 0, 0)):
+        record = _one_record((0.0, 0.0, 0.0), normal, 0.25)
+        seen[normal] = oracle.transmittance(grid, above, record, first, (floor, floor, grid))
+    assert seen[(0, 1, 0)] > 0.95 and seen[(1, 0, 0)] < 0.9, seen

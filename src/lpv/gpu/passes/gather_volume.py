@@ -30,6 +30,7 @@ DEFINES = {
     "OPEN_TO": oracle.OPEN_TO,
     "VIS_SAMPLES": oracle.VIS_SAMPLES,
     "VIS_MARGIN": oracle.VIS_MARGIN,
+    "VIS_REACH": oracle.VIS_REACH,
 }
 # gather_records.glsl builds a level (parents) from the one below (children, or the maps);
 # gather_marks.glsl marks cells; gather_volume.glsl gathers from the levels top to leaves.
