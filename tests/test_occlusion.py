@@ -137,8 +137,9 @@ def test_bounces_need_occlusion():
 
 def test_gathered_volume_keeps_most_light_out_of_the_dark_room(make_renderer):
     """--gi gathered (the default): mean indirect in the dark room over that in the lit
-    room, measured at 128^2: 0.154 (0.204 before the gather's visibility reached into its
-    records' spheres and left out their own planes; the propagation 0.032). The path
+    room, measured at 128^2: 0.144 with 3 SH bands, 0.154 with 2 (0.204 before the gather's
+    visibility reached into its records' spheres and left out their own planes; the
+    propagation 0.032). The path
     tracer's dark room gets no 1-bounce light; the issue's target, 0.01, is not met: what
     is left comes mostly through records whose sphere holds the wall, and exact visibility
     from the cell centres, which meets it, is no good elsewhere (docs/gathered_volume.md,

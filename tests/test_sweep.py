@@ -369,9 +369,14 @@ grid = [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23
         "1",
     ]
     proc = subprocess.Popen(command, stderr=subprocess.PIPE, text=True, env=os.environ.copy())
-    deadline = time.monotonic() + 120
+    # Ctrl-C once the first job has ended: before that the runtime may still be starting
+    # (on a loaded machine for more than the 120 s this test once waited, and a SIGINT
+    # during ray.init() did not stop the sweep).
+    deadline = time.monotonic() + 600
     while not list((out / "jobs").glob("*/result.json")) and time.monotonic() < deadline:
+        assert proc.poll() is None, proc.communicate()[1]
         time.sleep(0.2)
+    assert list((out / "jobs").glob("*/result.json")), "no job ended within 600 s"
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
