@@ -17,6 +17,7 @@ from lpv import brdf, reference
 from lpv.cli import _settings, build_parser
 from lpv.compare.metrics import nrmse, region_masks
 from lpv.gi import VolumeLight
+from lpv.gpu.passes.shade import Materials
 from lpv.renderer import _read_rgb
 from lpv.scene.builtin import _Builder, cornell
 from lpv.scene.model import Camera, DirectionalLight, Material, Scene, SpotLight
@@ -240,28 +241,28 @@ def test_gpu_glossy_term_matches_reference_on_random_volumes(ctx, cascades):
     camera = Camera(position=(0.8, 1.0, 1.2), target=(-1.2, 0.3, -0.6), fov=60.0)  # inside
     frame = renderer.render(scene, camera, aovs=("position", "normal", "albedo"), image=False)
     assert len(frame.grids) == max(cascades, 1)
-    sized = renderer._sized
-    final, early = sized["volumes"][1].textures, sized["glossy_early"][1]
+    made = renderer.resources
+    final, early = renderer.volumes().textures, made.glossy_early
     rng = np.random.default_rng(11 + cascades)
     layers, n = len(frame.grids), settings.grid
     _write_random(final, rng, n, layers)
     _write_random(early, rng, n, layers)
-    fars = sized["volumes"][1].fars  # None with one volume
+    fars = renderer.volumes().fars  # None with one volume
     if fars is not None:
         _write_random(fars, rng, n, layers)
     far_volumes = None if fars is None else fars.read()
-    shade = sized["shade"][1]
+    shade = made.shade
     shade.run(
-        sized["gbuffer"][1],
-        sized["direct"][1].radiance,
+        made.gbuffer,
+        made.direct.radiance,
         VolumeLight(final, fars, early),
         frame.grids,
         settings.damping,
-        (sized["brdf_table"][1], camera.position),
+        Materials(made.brdf_table, camera.position),
     )
     got = _read_rgb(shade.glossy, settings.size)
     material = (
-        np.frombuffer(sized["gbuffer"][1].material.read(), np.uint8).reshape(64, 64, 2)[::-1]
+        np.frombuffer(made.gbuffer.material.read(), np.uint8).reshape(64, 64, 2)[::-1]
         / 255.0
     )
     pos, nrm, albedo = (frame.aovs[k] for k in ("position", "normal", "albedo"))
@@ -348,7 +349,7 @@ def test_lambertian_pixels_shade_as_before(ctx):
     with_unused = cornell()
     with_unused.materials.append(Material("unused glossy", roughness=0.2))
     after = renderer.render(with_unused, aovs=("color", "indirect"), image=False).aovs
-    assert "brdf_table" in renderer._sized  # the material variants ran
+    assert renderer.resources.brdf_table is not None  # the material variants ran
     for name in ("color", "indirect"):
         np.testing.assert_allclose(after[name], before[name], rtol=1e-6, atol=1e-9)
     renderer.release()

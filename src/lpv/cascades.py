@@ -36,6 +36,8 @@ it of the same stretch).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .errors import InputError
@@ -76,18 +78,69 @@ def near_steps(steps: int) -> int:
     return max(min(NEAR_STEPS, steps), 0)
 
 
-def nested_steps(steps: int, volumes: int) -> int | None:
-    """The steps the nested cascades of a frame with `volumes` light volumes run, for
-    reports: near_steps(steps), or None for one volume, which nests in nothing."""
-    return near_steps(steps) if volumes > 1 else None
-
-
 def far_from(near: int) -> int:
     """The steps of a cascade's light that finer cascades (of `near` steps) take: its light
     after them is its far light. The propagated light moves on about a third of a cell a
     step after a start, so a grid of cells twice as large takes its light as far as a finer
     one's `near` steps after about near / 3 of its own (measured, see above)."""
     return near // 3
+
+
+@dataclass(frozen=True)
+class Stretch:
+    """One cascade's part of the light's path: it propagates `steps` steps; a nested one
+    takes in, through its faces, the light of `parent` (the next coarser cascade) of that
+    one's first `far_from` steps; with more than one cascade, its light after its first
+    `far_from` steps is kept apart as its far light (`far_from` None: one volume)."""
+
+    steps: int
+    parent: int | None
+    far_from: int | None
+
+
+@dataclass(frozen=True)
+class CascadeSchedule:
+    """The split of the light's path between `count` nested cascades (finest first) whose
+    coarsest propagates `steps` steps: the one place that decides each cascade's steps,
+    inflow parent and near/far split (the module's docstring derives it). The passes and
+    the GLSL read what it decided; reference/cascades.py is the lookup's oracle."""
+
+    steps: int
+    count: int
+
+    @property
+    def near(self) -> int:
+        """A nested cascade's steps."""
+        return near_steps(self.steps)
+
+    @property
+    def nested(self) -> int | None:
+        """The nested cascades' steps, for reports; None for one volume, which nests in
+        nothing."""
+        return self.near if self.count > 1 else None
+
+    @property
+    def far_from(self) -> int | None:
+        """The steps after which a cascade's light is its far light, the light its finer
+        cascades did not take; None for one volume."""
+        return far_from(self.near) if self.count > 1 else None
+
+    def stretch(self, c: int) -> Stretch:
+        coarsest = c == self.count - 1
+        return Stretch(
+            self.steps if coarsest else self.near, None if coarsest else c + 1, self.far_from
+        )
+
+    @property
+    def stretches(self) -> tuple[Stretch, ...]:
+        """Per cascade, finest first."""
+        return tuple(self.stretch(c) for c in range(self.count))
+
+
+def nested_steps(steps: int, volumes: int) -> int | None:
+    """The steps the nested cascades of a frame with `volumes` light volumes run, for
+    reports (CascadeSchedule.nested)."""
+    return CascadeSchedule(steps, volumes).nested
 
 
 def default_count(lo, hi, camera: Camera) -> int:

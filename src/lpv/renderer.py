@@ -7,18 +7,16 @@ import time
 import weakref
 from dataclasses import dataclass, field
 
-import moderngl
 import numpy as np
 
 from . import exposure as auto_exposure
-from . import lamp_set as lamp_lights
-from . import limits, supersample, transforms
+from . import limits, supersample
 from .errors import InputError
+from .frame_plan import FramePlan
 from .gi import METHODS, FrameInputs
 from .gpu import context as glctx
 from .gpu.brdf_table import make_brdf_table
 from .gpu.lamp_buffer import LampBuffer
-from .gpu.lights import follows_focus, light_views, shadow_views
 from .gpu.meshes import SceneBuffers
 from .gpu.passes.direct import DirectPass
 from .gpu.passes.emission import EmissionPass
@@ -32,9 +30,9 @@ from .gpu.passes.shadow import ShadowPass
 from .gpu.passes.tiled_direct import TiledDirectPass
 from .gpu.passes.tonemap import TonemapPass
 from .gpu.programs import Programs
+from .gpu.resources import Resources
 from .gpu.timing import PassTimer
 from .gpu.tracking import TrackedContext, is_live
-from .grid import Grid
 from .scene.model import Camera, Scene
 from .settings import Settings
 
@@ -74,10 +72,8 @@ class Renderer:
         self.programs = Programs(self.ctx)
         self.buffers = SceneBuffers(self.ctx)
         self.timer = PassTimer(self.ctx, use_queries=not glctx.is_software(self.ctx))
-        self._sized: dict = {}  # (kind, key) -> pass or volume, rebuilt when the key changes
-        # Bound while sized resources are released: moderngl re-binds the framebuffer that was
-        # bound last, and that must not be one we just deleted.
-        self._parking = self.ctx.framebuffer([self.ctx.renderbuffer((1, 1))])
+        # The passes and volumes sized by the settings, made again when those change.
+        self.resources = Resources(self.ctx.framebuffer([self.ctx.renderbuffer((1, 1))]))
         self.propagate_pass = PropagatePass(self.ctx, self.programs)
         self.lamp_buffer = LampBuffer(self.ctx)  # unshadowed point lights, one upload a frame
         self.point_light_pass = PointLightPass(self.ctx, self.programs)
@@ -85,6 +81,7 @@ class Renderer:
         self._methods: dict = {}  # Settings.gi -> its GI method, made on first use
         self._final = None  # the last frame's final pass (for textures())
         self._light = None  # and its gi.VolumeLight (for cascades())
+        self._ran = None  # and its GI method (for volumes())
         self._vpl_maps: list = []  # the RSMs that see the whole scene (for vpl_flux)
         self._grids: list = []  # the last frame's cascades (for cascades())
         self._metered = auto_exposure.FALLBACK  # the last automatic exposure
@@ -100,24 +97,14 @@ class Renderer:
 
     def resource(self, kind: str, key, make):
         """The resource `kind` (a pass or volumes), made by make() on first use and made
-        again when its `key` (the settings it depends on) changes."""
-        old = self._sized.get(kind)
-        if old is None or old[0] != key:
-            if old is not None:
-                self._parking.use()
-                old[1].release()
-            try:
-                self._sized[kind] = (key, make())
-            except (
-                moderngl.Error
-            ) as exc:  # limits.py's estimate let through what the driver refused
-                self._sized.pop(kind, None)
-                detail = str(exc).strip().splitlines()[0] if str(exc).strip() else "no reason given"
-                raise InputError(
-                    f"the OpenGL driver could not allocate the {kind} resources for "
-                    f"these settings ({detail}): try a smaller size or grid"
-                ) from None
-        return self._sized[kind][1]
+        again when its `key` (the settings it depends on) changes (Resources.get)."""
+        return self.resources.get(kind, key, make)
+
+    def volumes(self):
+        """The light volumes of the GI method of the frame just rendered (gi.propagation's
+        PropagationVolumes, gi.gathering's GatheredVolumes), or None."""
+        kind = self._ran.volumes_kind if self._ran is not None else None
+        return self.resources.find(kind) if kind else None
 
     def check_grid(self, n: int, occlusion: bool):
         """The driver caps one storage buffer: a light volume is 48 n^3 bytes, the geometry
@@ -139,9 +126,9 @@ class Renderer:
         volumes (injected, ping-pong, accumulation, staging) and the injection sums are
         shared by the cascades, which run one after the other; each cascade keeps its
         accumulated light (a layer of the textures the shading reads) and its geometry."""
-        out = {}
-        if "volumes" in self._sized:
-            v = self._sized["volumes"][1]
+        out, made = {}, self.resources
+        if "volumes" in made:
+            v = made.propagation_volumes
             out["cascades"] = v.textures.layers
             out["light_volume"] = v.a.nbytes
             out["accumulated_per_cascade"] = v.textures.layer_nbytes
@@ -157,53 +144,23 @@ class Renderer:
             if v.fars is not None:  # each cascade's light after its first far_from(near) steps
                 out["far_per_cascade"] = v.fars.layer_nbytes
                 out["volumes_total"] += v.far.nbytes + v.fars.nbytes
-        if "gathered" in self._sized:  # the VPL tree, and one cascade's light before upload
-            out["gather_tree"] = self._sized["gathered"][1].nbytes
-            v = self._sized["gathered_volumes"][1]
+        if "gathered" in made:  # the VPL tree, and one cascade's light before upload
+            out["gather_tree"] = made.find("gathered").nbytes
+            v = made.gathered_volumes
             out["cascades"] = v.textures.layers
             out["accumulated_per_cascade"] = v.textures.layer_nbytes
             out["volumes_total"] = v.nbytes
-        if "shadow" in self._sized:  # every light's maps: a sun's cascades, a point's faces
-            out["shadow_maps"] = self._sized["shadow"][1].nbytes
-        if "inject" in self._sized:
-            out["injection_sums"] = self._sized["inject"][1].nbytes
-        if "glossy_early" in self._sized:  # the glossy march's earlier accumulation
-            out["glossy_early_total"] = self._sized["glossy_early"][1].nbytes
-        if self.settings.occlusion and "geometry" in self._sized:
-            out.update(
-                {
-                    f"geometry_{k}_per_cascade": b
-                    for k, b in self._sized["geometry"][1][0].nbytes.items()
-                }
-            )
-            if "faces" in self._sized:  # the propagation's (the gathered volume has none)
-                out["face_blocking"] = self._sized["faces"][1].buffer.size
+        if "shadow" in made:  # every light's maps: a sun's cascades, a point's faces
+            out["shadow_maps"] = made.shadow.nbytes
+        if "inject" in made:
+            out["injection_sums"] = made.find("inject").nbytes
+        if "glossy_early" in made:  # the glossy march's earlier accumulation
+            out["glossy_early_total"] = made.glossy_early.nbytes
+        if self.settings.occlusion and "geometry" in made:
+            out.update({f"geometry_{k}_per_cascade": b for k, b in made.geometry[0].nbytes.items()})
+            if "faces" in made:  # the propagation's (the gathered volume has none)
+                out["face_blocking"] = made.find("faces").buffer.size
         return out
-
-    def _cascade_rsm_views(self, scene: Scene, lo, hi, grids: list[Grid], own: list):
-        """The RSM views of camera-centred cascades, per cascade and light (cascade-major),
-        and the smallest mesh each RSM draws. A cascade's sun RSM covers that cascade
-        (within the scene), snapped to whole texels (unless settings.snap is off); a spot's
-        or point light's views (six, its cube's faces) do not depend on the cascade, and
-        every cascade takes the same objects, `own` (per light, as the shadow maps'), so
-        that RSMPass renders them once where the cascades draw the same meshes. A cascade
-        coarser than the finest leaves out meshes smaller than one of its cells."""
-        s = self.settings
-        views, min_sizes = [], []
-        radius = float(np.linalg.norm(hi - lo)) / 2
-        for c, grid in enumerate(grids):
-            g_lo = np.maximum(np.asarray(grid.origin), lo)
-            g_hi = np.minimum(np.asarray(grid.origin) + grid.cell_size * grid.n, hi)
-            focus = ((g_lo + g_hi) / 2, min(math.sqrt(3) / 2 * grid.cell_size * grid.n, radius))
-            for light, light_own in zip(scene.lights, own):
-                cascade_views = (
-                    light_views(light, lo, hi, focus=focus, texels=s.rsm if s.snap else None)
-                    if follows_focus(light)
-                    else light_own
-                )
-                views += cascade_views
-                min_sizes += [grid.cell_size if c > 0 else 0.0] * len(cascade_views)
-        return views, min_sizes
 
     def render(
         self, scene: Scene, camera: Camera | None = None, aovs=AOVS, image: bool = True
@@ -212,121 +169,138 @@ class Renderer:
         named in `aovs` and the tone-mapped image if `image`."""
         if self.settings.ssaa > 1:  # renders at ssaa times the size and filters down
             return supersample.render(self, scene, camera, aovs, image)
-        s, ctx = self.settings, self.ctx
         if not self._collected.alive:
             raise RuntimeError("this renderer was released: make a new one")
-        _release_dropped()
-        ctx.make_current()  # moderngl's calls go to the current context, not to ctx's
         unknown = set(aovs) - set(AOVS + EXTRA_AOVS)
         if unknown:
             raise ValueError(f"unknown AOVs {sorted(unknown)}; choose from {AOVS + EXTRA_AOVS}")
+        _release_dropped()
+        self.ctx.make_current()  # moderngl's calls go to the current context, not to ctx's
         method = self._method()
-        method.check(s)
-        camera = camera or scene.camera
-        # Unshadowed point lights skip the shadow maps and RSMs: injected and lit directly.
-        # Emissive surfaces light the scene the same way (lamps.emissive).
-        scene, lamps = lamp_lights.split(scene)
-        lamps = lamp_lights.select(
-            lamps,
-            s.max_lights,
-            s.exposure_for(scene) or self._metered,
-            s.light_cutoff,
-            extra=lamp_lights.emissive(scene),
+        method.check(self.settings)
+        plan = FramePlan.build(
+            scene, camera or scene.camera, self.settings, type(method), self._metered
         )
-        lo, hi = scene.bounds()
-        # Direct light: a view per shadow map (a shadowed point light has six; one without
-        # shadows has none here).
-        own = [light_views(light, lo, hi) for light in scene.lights]
-        views = [v for light_own in own for v in light_own]
-        # Shadow maps: a sun's fitted to what the camera sees (its cascades), the rest as own.
-        shadowed = [
-            v
-            for light, light_own in zip(scene.lights, own)
-            for v in shadow_views(
-                light,
-                light_own,
-                lo,
-                hi,
-                camera,
-                s.width / s.height,
-                s.shadow_cascades,
-                s.shadow_map,
-            )
-        ]
-        grids = method.place(lo, hi, camera, s) if method.volume else []
-        if self._checked != (s, len(grids), len(views)):  # the driver's limits, once per change
-            limits.check_settings(ctx, s, len(views), max(len(grids), 1))
-            self._checked = (s, len(grids), len(views))
-        self._grids = grids
-        # Without camera-centred cascades the RSMs see the whole scene, as the shadow maps do.
-        rsm_views, rsm_min_sizes = (
-            self._cascade_rsm_views(scene, lo, hi, grids, own)
-            if grids and s.cascades != 0
-            else (views, None)
-        )
-        far = (
-            float(np.max(np.linalg.norm(transforms.box_corners(lo, hi) - camera.position, axis=1)))
-            * 1.01
-        )
-        near = far * 1e-3
+        return self.execute(plan, aovs, image)
 
-        gbuffer = self.resource("gbuffer", s.size, lambda: GBufferPass(ctx, self.programs, s.size))
-        shadow = self.resource(
-            "shadow", s.shadow_map, lambda: ShadowPass(ctx, self.programs, s.shadow_map)
-        )
-        rsm = self.resource("rsm", s.rsm, lambda: RSMPass(ctx, self.programs, s.rsm))
-        direct = self.resource("direct", s.size, lambda: DirectPass(ctx, self.programs, s.size))
-        tonemap = self.resource("tonemap", s.size, lambda: TonemapPass(ctx, self.programs, s.size))
-        # Glossy materials: the BRDF table (and with a volume the glossy march).
-        table = (
-            self.resource("brdf_table", 0, lambda: make_brdf_table(ctx))
-            if any(not m.diffuse for m in scene.materials)
-            else None
-        )
-
-        timer = self.timer
+    def execute(self, plan: FramePlan, aovs=AOVS, image: bool = True) -> Frame:
+        """Run the passes of `plan` (made with this renderer's settings), step by step."""
+        s, timer = plan.settings, self.timer
+        self._check_limits(plan)
+        passes = self._passes(plan)
+        self._grids = plan.grids
         timer.start_frame()
-        ctx.finish()
+        self.ctx.finish()
         t0 = time.perf_counter()
-        self.lamp_buffer.upload(lamps)
-        with timer("gbuffer"):
-            gbuffer.run(self.buffers, scene, camera, near, far)
-        with timer("shadow"):
-            shadow_maps = shadow.run(self.buffers, scene, shadowed)
-        with timer("rsm"):
-            rsms = rsm.run(self.buffers, scene, rsm_views, rsm_min_sizes)
-        lights = len(views)  # RSMs per cascade
-        self._vpl_maps = rsms[-lights:] if lights else []  # the coarsest sees the whole scene
-        with timer("direct"):
-            direct.run(
-                gbuffer, shadow_maps, shadowed, s.shadow_map, camera.position, table, camera=camera
-            )
-        bounce = self._lamps_and_emission(scene, lamps, gbuffer, direct, camera, method.lamp_bounce)
+        self.lamp_buffer.upload(plan.lamps)
+        self._gbuffer(plan, passes.gbuffer)
+        shadow_maps = self._shadows(plan, passes.shadow)
+        rsms = self._rsms(plan, passes.rsm)
+        self._direct(plan, passes, shadow_maps)
+        bounce = self._lamps_and_emission(plan, passes.gbuffer, passes.direct)
         inputs = FrameInputs(
-            scene,
-            grids,
+            plan,
             rsms,
-            rsm_views,
-            lights,
-            gbuffer,
-            direct,
-            (lo, hi),
-            max_coefficient_sum(lamps.intensities),
+            passes.gbuffer,
+            passes.direct,
+            max_coefficient_sum(plan.lamps.intensities),
             bounce,
-            tuple(camera.position),
         )
-        light = self._light = method.indirect(inputs, glossy=table is not None and s.glossy)
-        final = self._final = method.shade(inputs, light, table, camera.position)
-        exposure = s.exposure_for(scene)
-        if exposure is None:  # automatic (lpv/exposure.py): metered on the GPU
-            with timer("exposure"):
-                exposure = self._meter(final.color)
+        light, final = self._indirect_and_shade(inputs, passes.table)
+        exposure = self._exposure(plan, final)
         with timer("tonemap"):
-            tonemap.run(final.color, exposure)
-        with timer("readback"):
+            passes.tonemap.run(final.color, exposure)
+        out, picture = self._readback(plan, passes, final, aovs, image)
+        self.ctx.finish()
+        timings = timer.results_ms()
+        timings["frame"] = (time.perf_counter() - t0) * 1e3
+        glctx.check_error(self.ctx, "render")
+        info = {
+            "renderer": glctx.renderer_name(self.ctx),
+            "timing": timer.method,
+            "programs_compiled": self.programs.compiled,
+            "uploads": self.buffers.uploads,
+            "lights": len(plan.light_views),
+            "rsm_maps": len({id(m) for m in rsms}),
+            "point_lights": len(plan.lamps),
+            "exposure": exposure,
+            "exposure_auto": plan.exposure is None,
+        }
+        return Frame(picture, out, timings, plan.grids, s, info)
+
+    def _check_limits(self, plan: FramePlan) -> None:
+        """The driver's limits (limits.py), checked once per change of what they depend on."""
+        s, grids, views = plan.settings, len(plan.cascades), len(plan.light_views)
+        if self._checked != (s, grids, views):
+            limits.check_settings(self.ctx, s, views, max(grids, 1))
+            self._checked = (s, grids, views)
+
+    def _passes(self, plan: FramePlan) -> _FramePasses:
+        """The frame's passes, made (or remade for new settings) before the frame is timed."""
+        s, ctx, programs, made = plan.settings, self.ctx, self.programs, self.resources
+        return _FramePasses(
+            made.get("gbuffer", s.size, lambda: GBufferPass(ctx, programs, s.size)),
+            made.get("shadow", s.shadow_map, lambda: ShadowPass(ctx, programs, s.shadow_map)),
+            made.get("rsm", s.rsm, lambda: RSMPass(ctx, programs, s.rsm)),
+            made.get("direct", s.size, lambda: DirectPass(ctx, programs, s.size)),
+            made.get("tonemap", s.size, lambda: TonemapPass(ctx, programs, s.size)),
+            # Glossy materials: the BRDF table (and with a volume the glossy march).
+            made.get("brdf_table", 0, lambda: make_brdf_table(ctx))
+            if any(not m.diffuse for m in plan.scene.materials)
+            else None,
+        )
+
+    def _gbuffer(self, plan: FramePlan, gbuffer: GBufferPass) -> None:
+        with self.timer("gbuffer"):
+            gbuffer.run(self.buffers, plan.scene, plan.camera, *plan.clip)
+
+    def _shadows(self, plan: FramePlan, shadow: ShadowPass) -> list:
+        with self.timer("shadow"):
+            return shadow.run(self.buffers, plan.scene, list(plan.shadow_views))
+
+    def _rsms(self, plan: FramePlan, rsm: RSMPass) -> list:
+        """One RSM per plan.rsm_views; those that see the whole scene are kept for vpl_flux."""
+        with self.timer("rsm"):
+            rsms = rsm.run(self.buffers, plan.scene, list(plan.rsm_views), plan.rsm_min_sizes)
+        self._vpl_maps = [rsms[i] for i in plan.scene_rsms]
+        return rsms
+
+    def _direct(self, plan: FramePlan, passes: _FramePasses, shadow_maps: list) -> None:
+        s, camera = plan.settings, plan.camera
+        with self.timer("direct"):
+            passes.direct.run(
+                passes.gbuffer,
+                shadow_maps,
+                list(plan.shadow_views),
+                s.shadow_map,
+                camera.position,
+                passes.table,
+                camera=camera,
+            )
+
+    def _indirect_and_shade(self, inputs: FrameInputs, table):
+        """The GI method's light (gi.VolumeLight or None) and the final pass, run."""
+        method, s = self._method(), inputs.plan.settings
+        self._ran = method
+        light = self._light = method.indirect(inputs, glossy=table is not None and s.glossy)
+        final = self._final = method.shade(inputs, light, table, inputs.plan.camera.position)
+        return light, final
+
+    def _exposure(self, plan: FramePlan, final) -> float:
+        """The plan's fixed exposure, or automatic (lpv/exposure.py): metered on the GPU."""
+        if plan.exposure is not None:
+            return plan.exposure
+        with self.timer("exposure"):
+            return self._meter(final.color)
+
+    def _readback(self, plan: FramePlan, passes: _FramePasses, final, aovs, image: bool):
+        """The AOVs named in `aovs` (zero where this frame has none) and, if `image`, the
+        tone-mapped picture."""
+        s, gbuffer = plan.settings, passes.gbuffer
+        with self.timer("readback"):
             sources = {
                 "color": final.color,
-                "direct": direct.radiance,
+                "direct": passes.direct.radiance,
                 "indirect": final.indirect,
                 "albedo": gbuffer.albedo,
                 "normal": gbuffer.normal,
@@ -339,23 +313,8 @@ class Renderer:
                 else np.zeros((s.height, s.width, 3), np.float32)
                 for name in aovs
             }
-            picture = tonemap.read() if image else None
-        ctx.finish()
-        timings = timer.results_ms()
-        timings["frame"] = (time.perf_counter() - t0) * 1e3
-        glctx.check_error(ctx, "render")
-        info = {
-            "renderer": glctx.renderer_name(ctx),
-            "timing": timer.method,
-            "programs_compiled": self.programs.compiled,
-            "uploads": self.buffers.uploads,
-            "lights": len(views),
-            "rsm_maps": len({id(m) for m in rsms}),
-            "point_lights": len(lamps),
-            "exposure": exposure,
-            "exposure_auto": s.exposure_for(scene) is None,
-        }
-        return Frame(picture, out, timings, grids, s, info)
+            picture = passes.tonemap.read() if image else None
+        return out, picture
 
     def _method(self):
         """The GI method of the current settings (one object per method, kept)."""
@@ -367,21 +326,19 @@ class Renderer:
     def _meter(self, color) -> float:
         """Automatic exposure of this frame's linear colour; kept for the next frame's lamp
         cut-off (which is chosen before the frame is lit)."""
-        counts = self.resource("histogram", 0, lambda: HistogramPass(self.ctx, self.programs))
+        counts = self.resources.get("histogram", 0, lambda: HistogramPass(self.ctx, self.programs))
         self._metered = auto_exposure.from_histogram(counts.run(color))
         return self._metered
 
-    def _lamps_and_emission(
-        self, scene: Scene, lamps, gbuffer, direct, camera: Camera, lamp_bounce: bool
-    ):
+    def _lamps_and_emission(self, plan: FramePlan, gbuffer, direct):
         """The unshadowed lamps' direct light (tiled) and the emissive surfaces' radiance,
         added to the direct light. Returns the G-buffer patches whose reflected lamp light
-        goes into the volume as VPLs (lamp_bounce), or None (the lamps themselves go in,
-        or there are none)."""
-        s, ctx, timer = self.settings, self.ctx, self.timer
+        goes into the volume as VPLs (with the GI method's lamp_bounce), or None (the lamps
+        themselves go in, or there are none)."""
+        s, ctx, timer, lamps = plan.settings, self.ctx, self.timer, plan.lamps
         bounce = (
-            self.resource("lamp_bounce", s.size, lambda: _Surfels(ctx, gbuffer))
-            if s.lamp_bounce and lamp_bounce and len(lamps)
+            self.resources.get("lamp_bounce", s.size, lambda: _Surfels(ctx, gbuffer))
+            if s.lamp_bounce and self._method().lamp_bounce and len(lamps)
             else None
         )
         if len(lamps):
@@ -389,12 +346,12 @@ class Renderer:
                 self.tiled_direct_pass.run(
                     gbuffer, direct.radiance, self.lamp_buffer, bounce.flux if bounce else None
                 )
-        if any(any(m.emission) for m in scene.materials):
-            emission = self.resource(
+        if any(any(m.emission) for m in plan.scene.materials):
+            emission = self.resources.get(
                 "emission", direct, lambda: EmissionPass(ctx, self.programs, direct.radiance)
             )
             with timer("emission"):
-                emission.run(self.buffers, scene, gbuffer, camera.position)
+                emission.run(self.buffers, plan.scene, gbuffer, plan.camera.position)
         return bounce
 
     def vpl_flux(self, frame: Frame) -> np.ndarray:
@@ -417,19 +374,19 @@ class Renderer:
         position textures; see gpu/passes/rsm.py), the first frame.info["lights"] of them
         this frame's (a shadowed point light has six views, its cube's faces +x, -x, +y, -y,
         +z, -z)."""
-        sized, final = self._sized, self._final
-        gbuffer, direct = sized["gbuffer"][1], sized["direct"][1]
+        made, final = self.resources, self._final
+        gbuffer, direct = made.gbuffer, made.direct
         return {
             "color": final.color,
             "direct": direct.radiance,
             "indirect": final.indirect,
             "glossy": getattr(final, "glossy", None),
-            "image": sized["tonemap"][1].output,
+            "image": made.tonemap.output,
             "albedo": gbuffer.albedo,
             "normal": gbuffer.normal,
             "position": gbuffer.position,
             "material": gbuffer.material,
-            "rsm": sized["rsm"][1].maps,
+            "rsm": made.rsm.maps,
         }
 
     def cascades(self) -> list[dict]:
@@ -440,11 +397,11 @@ class Renderer:
         its geometry volume's (n+1)^3 rgba8 texture (None without occlusion): rgb the
         coverage's axis shares, a the coverage, over GV_RANGE (gpu/passes/geometry.py).
         Empty for a method without volumes. Read-only, valid as long as textures()."""
-        s, sized = self.settings, self._sized
+        s = self.settings
         if self._light is None:
             return []
         occlusion = s.occlusion and self._method().uses_occlusion
-        geometry = sized["geometry"][1] if occlusion and "geometry" in sized else None
+        geometry = self.resources.geometry if occlusion else None
         return [
             {
                 "grid": grid,
@@ -458,7 +415,7 @@ class Renderer:
     def release(self):
         """Free every GL object this renderer made, and its context if it made that;
         calling it again does nothing."""
-        self._sized.clear()
+        self.resources.forget()
         self._vpl_maps, self._grids = [], []
         if self._collected.detach() is not None:
             _release_all(*self._owned)
@@ -494,6 +451,18 @@ def _release_all(ctx: TrackedContext, buffers: SceneBuffers, own_context, caller
     ctx.release_all()
     if own_context is not None:
         own_context.release()
+
+
+@dataclass(frozen=True)
+class _FramePasses:
+    """The passes every frame runs, and the BRDF table (None: every surface Lambertian)."""
+
+    gbuffer: GBufferPass
+    shadow: ShadowPass
+    rsm: RSMPass
+    direct: DirectPass
+    tonemap: TonemapPass
+    table: object
 
 
 class _Surfels:

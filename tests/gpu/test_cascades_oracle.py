@@ -6,7 +6,7 @@ import pytest
 
 import lpv
 from lpv import reference
-from lpv.gpu.passes.propagate import PropagatePass
+from lpv.gpu.passes.propagate import FarSplit, Inflow, PropagatePass, Volumes
 from lpv.gpu.programs import Programs
 from lpv.gpu.volume import LightVolume, VolumeTextures
 from lpv.grid import Grid
@@ -44,7 +44,11 @@ def test_inflow_from_the_parent_and_far_light_match_oracle(ctx, programs):
     acc.write(own)
     far.write(np.ones_like(own))  # cleared by the pass
     PropagatePass(ctx, programs).run(
-        CHILD, 3, first, spare, acc, inflow=(textures, fars, [CHILD, PARENT], 1), far=(far, 1)
+        CHILD,
+        3,
+        Volumes(first, spare, acc),
+        inflow=Inflow(textures, fars, [CHILD, PARENT], 1),
+        far=FarSplit(far, 1),
     )
     shell = reference.inflow_shell(parent_acc - parent_far, PARENT, CHILD)
     expected, _ = reference.propagate(own, 3, inflow=shell)
@@ -72,8 +76,8 @@ def test_cascaded_shading_matches_oracle_lookup(ctx):
         lpv.load_scene("sunroom"), camera, aovs=("indirect", "albedo", "normal", "position")
     )
     assert len(frame.grids) == 4
-    volumes = renderer._sized["volumes"][1].textures.read()
-    fars = renderer._sized["volumes"][1].fars.read()
+    volumes = renderer.volumes().textures.read()
+    fars = renderer.volumes().fars.read()
     pos = frame.aovs["position"]
     valid = np.linalg.norm(frame.aovs["normal"], axis=-1) > 0.5
     e = reference.cascaded_irradiance(

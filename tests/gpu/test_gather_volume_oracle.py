@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from lpv import reference
-from lpv.gpu.passes.gather_volume import GatheredVolumePass
+from lpv.gpu.passes.gather_volume import GatheredVolumePass, Occluders
 from lpv.gpu.passes.geometry import GV_RANGE
-from lpv.gpu.passes.propagate import PropagatePass
+from lpv.gpu.passes.propagate import PropagatePass, Volumes
 from lpv.gpu.programs import Programs
 from lpv.gpu.volume import LightVolume
 from lpv.grid import Grid
@@ -185,7 +185,7 @@ def test_paper_kernel_matches_oracle(ctx, programs, iterations):
     first, spare, acc = (LightVolume(ctx, n) for _ in range(3))
     first.write(vol)
     acc.write(vol)
-    PropagatePass(ctx, programs).run(grid, iterations, first, spare, acc, kernel="paper")
+    PropagatePass(ctx, programs).run(grid, iterations, Volumes(first, spare, acc), kernel="paper")
     expected, _ = reference.propagate(vol, iterations, kernel="paper")
     beam, _ = reference.propagate(vol, iterations)
     np.testing.assert_allclose(acc.read(), expected, rtol=1e-4, atol=1e-5 * np.abs(expected).max())
@@ -215,7 +215,7 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, progra
         textures.append(texture)
         axes.append(GV_RANGE * texels[..., :3].transpose(2, 1, 0, 3) / 255.0)  # [x, y, z]
     out, free = LightVolume(ctx, grid.n), LightVolume(ctx, grid.n)
-    gather.gather(grid, out, occluders=(textures[0], textures[1], coarse_grid))
+    gather.gather(grid, out, occluders=Occluders(textures[0], textures[1], coarse_grid))
     gather.gather(grid, free)
     levels = [oracle.build_levels(*arrays) for _, arrays in maps]
     expected = oracle.gather(grid, levels, occluders=(axes[0], axes[1], coarse_grid))

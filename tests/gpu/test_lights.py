@@ -22,7 +22,7 @@ def _plane_scene(light, albedo=(0.5, 0.5, 0.5), half=3.0, blocker=False):
 
 def _rsm_total_flux(renderer, scene):
     renderer.render(scene, aovs=(), image=False)
-    rsm = renderer._sized["rsm"][1].maps[0]
+    rsm = renderer.textures()["rsm"][0]
     n = rsm.flux.size[0]
     return np.frombuffer(rsm.flux.read(), np.float32).reshape(n, n, 4)[..., :3].sum(axis=(0, 1))
 

@@ -7,7 +7,7 @@ import pytest
 from lpv import reference
 from lpv.gpu.passes.geometry import GV_RANGE, FaceBlocking
 from lpv.gpu.passes.inject import InjectPass, fixed_point_scale
-from lpv.gpu.passes.propagate import PropagatePass
+from lpv.gpu.passes.propagate import Occlusion, PropagatePass, Reflection, Volumes
 from lpv.gpu.programs import Programs
 from lpv.gpu.volume import LightVolume
 from lpv.grid import Grid
@@ -100,7 +100,7 @@ def test_propagation_matches_oracle(ctx, programs, iterations, keep):
     first, spare, acc = (LightVolume(ctx, n) for _ in range(3))
     first.write(vol)
     acc.write(vol)
-    last = PropagatePass(ctx, programs).run(grid, iterations, first, spare, acc, keep=keep)
+    last = PropagatePass(ctx, programs).run(grid, iterations, Volumes(first, spare, acc), keep=keep)
     expected_acc, expected_last = reference.propagate(vol, iterations, keep=keep)
     if keep is not None:  # the cells beyond get no light: acc keeps what was injected there
         (x0, y0, z0), (x1, y1, z1) = keep
@@ -132,8 +132,8 @@ def test_shading_matches_oracle_lookup(renderer):
         frame = renderer.render(lpv.load_scene("cornell"), aovs=("indirect", "albedo", "normal"))
     finally:
         renderer.settings = base
-    gbuffer = renderer._sized["gbuffer"][1]
-    acc = renderer._sized["volumes"][1].acc.read()
+    gbuffer = renderer.resources.gbuffer
+    acc = renderer.volumes().acc.read()
     w, h = gbuffer.size
     pos = np.frombuffer(gbuffer.position.read(), np.float32).reshape(h, w, 4)[::-1]
     valid = pos[..., 3] > 0
@@ -205,7 +205,7 @@ def test_geometry_volume_matches_oracle(ctx, programs):
 @pytest.mark.parametrize("iterations, bounces", [(1, 1), (3, 1), (1, 2), (3, 2), (2, 3)])
 def test_occluded_propagation_matches_oracle(ctx, programs, iterations, bounces):
     """Occluded propagation, and with bounces > 1 the reflected light's own propagation
-    after each bounce (PropagatePass.run `bounces`), on random light and occluders."""
+    after each bounce (PropagatePass.run with a Reflection), on random light and occluders."""
     reflect = bounces > 1
     rng = np.random.default_rng(5)
     n = 8
@@ -241,17 +241,12 @@ def test_occluded_propagation_matches_oracle(ctx, programs, iterations, bounces)
     acc.write(vol)
     faces = FaceBlocking(ctx, programs, n)
     faces.run(geometry_tex)
+    reflection = Reflection(bounces, albedo_tex, reflected) if reflect else None
     PropagatePass(ctx, programs).run(
         grid,
         iterations,
-        first,
-        spare,
-        acc,
-        geometry_tex,
-        albedo_tex if reflect else None,
-        faces=faces.buffer,
-        bounces=bounces,
-        reflected=reflected if reflect else None,
+        Volumes(first, spare, acc),
+        Occlusion(geometry_tex, faces.buffer, reflection),
     )
     expected_acc, _ = reference.propagate(
         vol, iterations, axes, albedo if reflect else None, bounces=bounces

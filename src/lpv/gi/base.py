@@ -7,37 +7,62 @@ import weakref
 from dataclasses import dataclass
 
 from .. import cascades
+from ..frame_plan import CascadePlan, FramePlan
 from ..gpu.passes.geometry import GeometryPass
+from ..gpu.passes.shade import Materials
 from ..grid import Grid
 
 
 @dataclass(frozen=True)
-class FrameInputs:
-    """What a frame has made before its indirect light: the cascades (finest first), the
-    RSMs of every light view per cascade and their views (cascade-major: `lights` views
-    each), the camera's G-buffer and direct light, the scene's bounds (lo, hi), a bound on
-    the lamps' largest per-cell sum [W/sr], with lamp_bounce the camera patches lit by the
-    lamps, and the camera's position."""
+class CascadeInputs:
+    """One cascade's plan (its grid, RSM views and stretch of the path) and its RSMs, one
+    per view."""
 
-    scene: object
-    grids: list
+    plan: CascadePlan
+    rsms: tuple
+
+    @property
+    def grid(self) -> Grid:
+        return self.plan.grid
+
+
+@dataclass(frozen=True)
+class FrameInputs:
+    """What a frame has made before its indirect light: its plan, the RSMs of every view
+    in plan.rsm_views, the camera's G-buffer and direct light, a bound on the lamps'
+    largest per-cell sum [W/sr], and with lamp_bounce the camera patches lit by the
+    lamps."""
+
+    plan: FramePlan
     rsms: list
-    rsm_views: list
-    lights: int
     gbuffer: object
     direct: object
-    bounds: tuple
     lamp_bound: float = 0.0
     bounce: object = None
-    eye: tuple = (0.0, 0.0, 0.0)  # the camera's position
 
-    def cascade_rsms(self, c: int) -> list:
-        """The RSMs of cascade c, one per light view."""
-        return self.rsms[c * self.lights : (c + 1) * self.lights]
+    @property
+    def cascades(self) -> tuple[CascadeInputs, ...]:
+        """Per cascade, finest first."""
+        return tuple(
+            CascadeInputs(c, tuple(self.rsms[i] for i in c.rsms)) for c in self.plan.cascades
+        )
+
+    @property
+    def grids(self) -> list[Grid]:
+        return self.plan.grids
+
+    @property
+    def bounds(self) -> tuple:
+        return self.plan.bounds
+
+    @property
+    def eye(self) -> tuple:
+        """The camera's position."""
+        return tuple(self.plan.camera.position)
 
     def scene_rsms(self) -> list:
         """The RSMs that see the whole scene: the coarsest cascade's."""
-        return self.rsms[-self.lights :] if self.lights else []
+        return [self.rsms[i] for i in self.plan.scene_rsms]
 
 
 @dataclass(frozen=True)
@@ -60,6 +85,7 @@ class GIMethod:
 
     volume = True
     lamp_bounce = True
+    volumes_kind: str | None = None  # the Renderer.resources kind of its light volumes
 
     def __init__(self, renderer):
         self.renderer = weakref.proxy(renderer)  # no cycle: a dropped renderer is freed at once
@@ -70,7 +96,9 @@ class GIMethod:
 
     uses_occlusion = True
 
-    def place(self, lo, hi, camera, settings) -> list[Grid]:
+    @classmethod
+    def place(cls, lo, hi, camera, settings) -> list[Grid]:
+        """The method's cascades (finest first), decided before any GL call (FramePlan)."""
         count = cascades.count_for(settings.cascades, lo, hi, camera)
         return cascades.place(
             lo, hi, camera, settings.grid, count, settings.cascade_extent, settings.snap
@@ -79,7 +107,7 @@ class GIMethod:
     def geometry(self, count: int) -> PassList:
         """A geometry volume per cascade (gpu/passes/geometry.py), kept between frames."""
         r, n = self.renderer, self.renderer.settings.grid
-        return r.resource(
+        return r.resources.get(
             "geometry",
             (n, count),
             lambda: PassList(GeometryPass(r.ctx, r.programs, n) for _ in range(count)),
@@ -90,12 +118,12 @@ class GIMethod:
     ) -> None:
         """Cascade c's geometry volume from its RSMs' surfels (those of patches larger than a
         cell go to coarser cascades; the coarsest takes all) and the camera's."""
-        s, grid = self.renderer.settings, frame.grids[c]
-        gbuffer = frame.gbuffer
+        s, cascade = self.renderer.settings, frame.cascades[c]
+        gbuffer, grid = frame.gbuffer, cascade.grid
         max_area = grid.cell_size**2 if c < len(frame.grids) - 1 else math.inf
         geometry.run(
             grid,
-            [(m.position, m.normal, m.albedo) for m in frame.cascade_rsms(c)],
+            [(m.position, m.normal, m.albedo) for m in cascade.rsms],
             [(gbuffer.position, gbuffer.normal, gbuffer.albedo)] if s.camera_surfels else [],
             albedo=albedo,
             max_area=max_area,
@@ -108,7 +136,7 @@ class GIMethod:
     def shade(self, frame: FrameInputs, light: VolumeLight | None, table, eye):
         """The final pass (its color, indirect and glossy textures), run."""
         r, s = self.renderer, self.renderer.settings
-        final = r.resource("shade", s.size, lambda: r.make_shade())
+        final = r.resources.get("shade", s.size, lambda: r.make_shade())
         grids = frame.grids or [Grid.fit(*frame.bounds, s.grid)]
         with r.timer("shade"):
             final.run(
@@ -117,7 +145,7 @@ class GIMethod:
                 light,
                 grids,
                 s.damping,
-                (table, eye) if table is not None else None,
+                Materials(table, eye) if table is not None else None,
             )
         return final
 

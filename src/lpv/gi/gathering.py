@@ -6,7 +6,7 @@ and docs/gathered_volume.md derives it and records what was measured."""
 from __future__ import annotations
 
 from ..errors import InputError
-from ..gpu.passes.gather_volume import GatheredVolumePass
+from ..gpu.passes.gather_volume import GatheredVolumePass, Occluders
 from ..gpu.volume import LightVolume, VolumeTextures
 from .base import FrameInputs, GIMethod, VolumeLight
 
@@ -16,6 +16,8 @@ LOOKUP_OFFSET = 0.5
 
 
 class Gathering(GIMethod):
+    volumes_kind = "gathered_volumes"
+
     def check(self, settings) -> None:
         super().check(settings)
         if settings.bounces > 1:
@@ -26,8 +28,8 @@ class Gathering(GIMethod):
         the lamps), then every cascade's cells from it, each into its layer."""
         r, s = self.renderer, self.renderer.settings
         ctx, grids = r.ctx, frame.grids
-        gather = r.resource("gathered", 0, lambda: GatheredVolumePass(ctx, r.programs))
-        volumes = r.resource(
+        gather = r.resources.get("gathered", 0, lambda: GatheredVolumePass(ctx, r.programs))
+        volumes = r.resources.get(
             "gathered_volumes",
             (s.grid, len(grids)),
             lambda: GatheredVolumes(ctx, s.grid, len(grids)),
@@ -44,7 +46,7 @@ class Gathering(GIMethod):
             occluders = (
                 None
                 if geometry is None
-                else (geometry[c].occluders, geometry[-1].occluders, grids[-1])
+                else Occluders(geometry[c].occluders, geometry[-1].occluders, grids[-1])
             )
             with r.timer("gather_volume"):
                 gather.gather(grid, volumes.cell_light, c, occluders)

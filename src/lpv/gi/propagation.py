@@ -6,30 +6,43 @@ from __future__ import annotations
 
 import math
 
-from .. import cascades
+from ..cascades import CascadeSchedule
 from ..gpu.passes.geometry import FaceBlocking
 from ..gpu.passes.inject import InjectPass, fixed_point_scale
+from ..gpu.passes.propagate import (
+    FarSplit,
+    Inflow,
+    Occlusion,
+    Reflection,
+    Snapshot,
+    Volumes,
+)
 from ..gpu.passes.shade import GLOSSY_CELLS
 from ..gpu.volume import LightVolume, VolumeTextures
 from .base import FrameInputs, GIMethod, VolumeLight
 
 
 class Propagation(GIMethod):
+    volumes_kind = "volumes"
+
     def indirect(self, frame: FrameInputs, glossy: bool) -> VolumeLight:
         """Inject (the RSMs' VPLs, and the lamp buffer's lamps, or with frame.bounce the
         camera patches' VPLs of their light instead), build the geometry volume and
         propagate, cascade by cascade, coarsest first; leave every cascade's accumulated
-        light in its layer of the textures, that beyond its first far_from(near) steps in
-        its layer of fars and, for the glossy march, the accumulation GLOSSY_CELLS steps
-        before the last in its layer of early. Light is kept within a cell of the scene's
+        light in its layer of the textures, that beyond its first far_from steps in its
+        layer of fars and, for the glossy march, the accumulation GLOSSY_CELLS steps before
+        the last in its layer of early; each cascade's steps, inflow and far split are its
+        stretch of the plan's CascadeSchedule. Light is kept within a cell of the scene's
         bounds: Grid.cells_around."""
         r, s = self.renderer, self.renderer.settings
         ctx, timer, grids = r.ctx, r.timer, frame.grids
-        volumes = r.resource(
-            "volumes", (s.grid, len(grids)), lambda: PropagationVolumes(ctx, s.grid, len(grids))
+        volumes = r.resources.get(
+            "volumes",
+            (s.grid, len(grids)),
+            lambda: PropagationVolumes(ctx, s.grid, len(grids), frame.plan.schedule),
         )
         early = (
-            r.resource(
+            r.resources.get(
                 "glossy_early",
                 (s.grid, len(grids)),
                 lambda: VolumeTextures(ctx, s.grid, len(grids)),
@@ -37,64 +50,64 @@ class Propagation(GIMethod):
             if glossy
             else None
         )
-        inject = r.resource("inject", s.grid, lambda: InjectPass(ctx, r.programs, s.grid))
+        inject = r.resources.get("inject", s.grid, lambda: InjectPass(ctx, r.programs, s.grid))
         geometry = self.geometry(len(grids)) if s.occlusion else None
         if geometry is not None:
-            face_blocking = r.resource(
+            face_blocking = r.resources.get(
                 "faces", s.grid, lambda: FaceBlocking(ctx, r.programs, s.grid)
             )
         bounce = frame.bounce
-        near = cascades.near_steps(s.steps)
         for c in reversed(range(len(grids))):
-            grid = grids[c]
-            maps = frame.cascade_rsms(c)
-            cviews = frame.rsm_views[c * frame.lights : (c + 1) * frame.lights]
+            cascade = frame.cascades[c]
+            grid, stretch = cascade.grid, cascade.plan.stretch
             # Patches larger than a cell go to coarser cascades; the coarsest takes all.
             max_area = grid.cell_size**2 if c < len(grids) - 1 else math.inf
             # The sums' fixed-point scale: bounded by the VPLs, and by the lamps (injected as
             # they are, or their bounce as VPLs of the camera's patches).
-            vpl_flux = sum(v.max_flux for v in cviews)
+            vpl_flux = sum(v.max_flux for v in cascade.plan.rsm_views)
             scale = (
                 fixed_point_scale(vpl_flux, frame.lamp_bound)
                 if bounce is None
                 else fixed_point_scale(vpl_flux + bounce.max_flux(frame.lamp_bound))
             )
             with timer("inject"):
-                inject.add(maps + ([bounce] if bounce else []), grid, scale, max_area)
+                inject.add(list(cascade.rsms) + ([bounce] if bounce else []), grid, scale, max_area)
             if r.lamp_buffer.count and bounce is None:
                 # Every cascade that contains a lamp gets it, as every cascade gets the VPLs.
                 with timer("inject_lamps"):
                     r.point_light_pass.run(r.lamp_buffer, grid, scale, inject.sums)
             with timer("inject"):
                 inject.resolve(grid, scale, volumes.a, volumes.acc)
-            occluders = albedo = faces = None
+            occlusion = None
             if geometry is not None:
                 with timer("geometry"):
                     self.build_geometry(geometry[c], frame, c, albedo=s.bounces > 1)
                     face_blocking.run(geometry[c].occluders)
-                occluders, faces = geometry[c].occluders, face_blocking.buffer
-                albedo = geometry[c].albedo if s.bounces > 1 else None
-            inflow = (volumes.textures, volumes.fars, grids, c + 1) if c < len(grids) - 1 else None
-            steps = s.steps if c == len(grids) - 1 else near
+                reflection = (
+                    Reflection(s.bounces, geometry[c].albedo, volumes.reflected(ctx))
+                    if s.bounces > 1
+                    else None
+                )
+                occlusion = Occlusion(geometry[c].occluders, face_blocking.buffer, reflection)
+            inflow = (
+                Inflow(volumes.textures, volumes.fars, grids, stretch.parent)
+                if stretch.parent is not None
+                else None
+            )
             snapshot = None
             if early is not None:
-                snapshot = (max(steps - GLOSSY_CELLS, 0), lambda acc, c=c: early.upload(acc, c))
-            far = (volumes.far, cascades.far_from(near)) if volumes.far is not None else None
+                after = max(stretch.steps - GLOSSY_CELLS, 0)
+                snapshot = Snapshot(after, lambda acc, c=c: early.upload(acc, c))
+            far = FarSplit(volumes.far, stretch.far_from) if stretch.far_from is not None else None
             with timer("propagate"):
                 r.propagate_pass.run(
                     grid,
-                    steps,
-                    volumes.a,
-                    volumes.b,
-                    volumes.acc,
-                    occluders,
-                    albedo,
+                    stretch.steps,
+                    Volumes(volumes.a, volumes.b, volumes.acc),
+                    occlusion,
                     inflow,
                     snapshot,
-                    faces,
                     far,
-                    bounces=s.bounces if albedo is not None else 1,
-                    reflected=volumes.reflected(ctx) if albedo is not None else None,
                     keep=grid.cells_around(*frame.bounds),
                     kernel=s.kernel,
                 )
@@ -108,14 +121,15 @@ class PropagationVolumes:
     """The light volumes of one grid size: two for ping-pong steps, their sum, and the
     sums' textures for the trilinear lookup, a layer per cascade."""
 
-    def __init__(self, ctx, n: int, layers: int):
+    def __init__(self, ctx, n: int, layers: int, schedule: CascadeSchedule):
         self.n = n
         self.a, self.b, self.acc = (LightVolume(ctx, n) for _ in range(3))
         self.textures = VolumeTextures(ctx, n, layers)
-        # Each cascade's light beyond its first far_from(near_steps) steps (lpv/cascades.py),
-        # summed in `far` as it propagates; one volume needs none.
-        self.far = LightVolume(ctx, n) if layers > 1 else None
-        self.fars = VolumeTextures(ctx, n, layers) if layers > 1 else None
+        # Each cascade's light beyond its first schedule.far_from steps, summed in `far` as it
+        # propagates; one volume has no far light.
+        split = schedule.far_from is not None
+        self.far = LightVolume(ctx, n) if split else None
+        self.fars = VolumeTextures(ctx, n, layers) if split else None
         self.reflected_volume = None  # made on first use (bounces > 1)
 
     def _made(self) -> list:

@@ -15,7 +15,8 @@ class NoIndirect(GIMethod):
     def check(self, settings) -> None:
         pass
 
-    def place(self, lo, hi, camera, settings) -> list:
+    @classmethod
+    def place(cls, lo, hi, camera, settings) -> list:
         return []
 
     def indirect(self, frame: FrameInputs, glossy: bool):
@@ -29,7 +30,7 @@ class RSMGather(NoIndirect):
     def shade(self, frame: FrameInputs, light, table, eye):
         r, s = self.renderer, self.renderer.settings
         side = min(s.gather_vpls, s.rsm)
-        final = r.resource(
+        final = r.resources.get(
             "gather", (s.size, side), lambda: GatherPass(r.ctx, r.programs, s.size, side)
         )
         with r.timer("gather"):

@@ -5,6 +5,7 @@ The numpy oracle is reference/gather.py; docs/gathered_volume.md derives the met
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import moderngl
 
@@ -28,6 +29,16 @@ DEFINES = {
     "VIS_SAMPLES": oracle.VIS_SAMPLES,
     "VIS_MARGIN": oracle.VIS_MARGIN,
 }
+
+
+@dataclass(frozen=True)
+class Occluders:
+    """The geometry volume textures (GeometryPass.occluders) of the cascade that gathers,
+    `own`, and of the coarsest, `coarse`, placed at `coarse_grid`."""
+
+    own: moderngl.Texture
+    coarse: moderngl.Texture
+    coarse_grid: Grid
 
 
 class GatheredVolumePass:
@@ -133,12 +144,15 @@ class GatheredVolumePass:
         self.ctx.memory_barrier()
 
     def gather(
-        self, grid: Grid, out: LightVolume, layer: int | None = None, occluders=None
+        self,
+        grid: Grid,
+        out: LightVolume,
+        layer: int | None = None,
+        occluders: Occluders | None = None,
     ) -> None:
         """The cells of `grid` gather from the tree built last, into `out`: every cell, or
         with `layer` those that mark() marked in that cascade (the others get none). With
-        `occluders` (own, coarse, coarse_grid): through the geometry volume textures of
-        this cascade and of the coarsest, `coarse_grid`'s (GeometryPass.occluders)."""
+        `occluders`, through the geometry volumes of this cascade and of the coarsest."""
         for binding, level in enumerate(self.levels):
             level.bind_to_storage_buffer(binding)
         out.bind(3)
@@ -155,15 +169,14 @@ class GatheredVolumePass:
             self.marks.bind_to_storage_buffer(4)
             set_uniforms(program, {"layer": layer})
         if occluders is not None:
-            own, coarse, coarse_grid = occluders
-            own.use(0), coarse.use(1)
+            occluders.own.use(0), occluders.coarse.use(1)
             set_uniforms(
                 program,
                 {
                     "occluders": 0,
                     "coarse_occluders": 1,
-                    "coarse_origin": coarse_grid.origin,
-                    "coarse_cell": coarse_grid.cell_size,
+                    "coarse_origin": occluders.coarse_grid.origin,
+                    "coarse_cell": occluders.coarse_grid.cell_size,
                 },
             )
         set_uniforms(program, {**grid_uniforms(grid), "top_count": self.top_count})

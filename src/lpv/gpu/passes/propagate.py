@@ -3,15 +3,77 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import moderngl
 
 from ...grid import Grid
 from ...settings import MAX_CASCADES
 from ..programs import Programs, set_uniforms
-from ..volume import LightVolume, cascade_uniforms
+from ..volume import LightVolume, VolumeTextures, cascade_uniforms
 from .geometry import DEFINES as GEOMETRY_DEFINES
 from .inject import grid_uniforms
+
+
+@dataclass(frozen=True)
+class Volumes:
+    """The working volumes: `first` holds the injected light (the first step reads it as
+    lobes), `spare` its ping-pong partner, `acc` the sum, which starts as the injected light."""
+
+    first: LightVolume
+    spare: LightVolume
+    acc: LightVolume
+
+
+@dataclass(frozen=True)
+class Reflection:
+    """`bounces` > 1: what the occluders reflect (their albedo volume, GeometryPass.albedo)
+    is summed in `volume` and propagated as the next bounce."""
+
+    bounces: int
+    albedo: moderngl.Texture
+    volume: LightVolume
+
+
+@dataclass(frozen=True)
+class Occlusion:
+    """A geometry volume: its occluder texture (GeometryPass.occluders) and the blocking of
+    every face (FaceBlocking.buffer), with `reflection` for more than one bounce."""
+
+    occluders: moderngl.Texture
+    faces: moderngl.Buffer
+    reflection: Reflection | None = None
+
+
+@dataclass(frozen=True)
+class Inflow:
+    """A nested cascade's inflow: the parent cascade grids[parent]'s light of its first
+    far.after steps, its layer of `textures` less that of `fars` (lpv/cascades.py)."""
+
+    textures: VolumeTextures
+    fars: VolumeTextures
+    grids: list
+    parent: int
+
+
+@dataclass(frozen=True)
+class FarSplit:
+    """`volume` gets the light beyond the first `after` steps (acc after all steps less acc
+    after `after`)."""
+
+    volume: LightVolume
+    after: int
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """take(volume) is called with a volume that holds acc after the first `after` steps of
+    the last bounce (0: its injected light alone), for the glossy lookup's earlier
+    accumulation."""
+
+    after: int
+    take: Callable[[LightVolume], None]
 
 
 class PropagatePass:
@@ -36,73 +98,54 @@ class PropagatePass:
         self,
         grid: Grid,
         iterations: int,
-        first: LightVolume,
-        spare: LightVolume,
-        acc: LightVolume,
-        geometry: moderngl.Texture | None = None,
-        albedo: moderngl.Texture | None = None,
-        inflow=None,
-        snapshot=None,
-        faces: moderngl.Buffer | None = None,
-        far: tuple[LightVolume, int] | None = None,
-        bounces: int = 1,
-        reflected: LightVolume | None = None,
+        volumes: Volumes,
+        occlusion: Occlusion | None = None,
+        inflow: Inflow | None = None,
+        snapshot: Snapshot | None = None,
+        far: FarSplit | None = None,
         keep: tuple | None = None,
         kernel: str = "beam",
     ) -> LightVolume:
-        """Propagate the injected light in `first` (which the first step reads as its VPLs'
-        lobes: propagate.glsl FIRST) `iterations` times and add the propagated light, the
-        light of every path of 1 to `iterations` steps (reference.propagate), to `acc`,
-        which holds the injected light; with a geometry volume (its occluder texture
-        `geometry`, GeometryPass.occluders, and the blocking of every face, `faces`,
-        FaceBlocking.buffer), through its occluders. With `inflow` = (textures, fars, grids,
-        parent): in the first iteration, light enters from the parent cascade grids[parent],
-        its light of its first far_from(near_steps) steps (its layer of `textures` less that
-        of `fars`). With `far` = (volume, k): volume is cleared and gets the light beyond
-        the first k steps (acc after all steps less acc after k). With `snapshot` =
-        (k, call): call(volume) with a volume that holds acc after the first k steps of the
-        last bounce (0: its injected light alone), for the glossy lookup's earlier
-        accumulation. With `keep` = (first, last), inclusive cell indices
+        """Propagate the injected light in volumes.first (which the first step reads as its
+        VPLs' lobes: propagate.glsl FIRST) `iterations` times and add the propagated light,
+        the light of every path of 1 to `iterations` steps (reference.propagate), to
+        volumes.acc, which holds the injected light; with `occlusion`, through its occluders.
+        With `inflow`, light enters from the parent cascade in the first iteration. With
+        `far`, far.volume is cleared and gets the light beyond the first far.after steps.
+        With `snapshot`, snapshot.take(volume) gets acc after the first snapshot.after steps
+        of the last bounce. With `keep` = (first, last), inclusive cell indices
         (Grid.cells_around), only those cells get light (reference.propagate_step `keep`).
 
-        `bounces` B > 1 (with the albedo volume `albedo` and a spare volume `reflected`):
-        what the occluders reflect of bounce b's light goes to `reflected` (and to `acc`,
-        as injection adds the VPLs' light), and bounce b + 1 then propagates that
-        `iterations` times (read as lobes, as injected light is; no inflow: the parent's
-        light entered with the first bounce, all of its bounces). Each bounce's reflected
-        light so propagates as far as the first's, and bounce B reflects nothing: exactly B
-        bounces (reference.propagate `bounces`). `kernel` "paper" re-emits each face's flux
-        as a cosine lobe about the face's normal instead of a beam (Settings.kernel).
+        With occlusion.reflection (bounces B > 1): what the occluders reflect of bounce b's
+        light goes to reflection.volume (and to acc, as injection adds the VPLs' light), and
+        bounce b + 1 then propagates that `iterations` times (read as lobes, as injected
+        light is; no inflow: the parent's light entered with the first bounce, all of its
+        bounces). Each bounce's reflected light so propagates as far as the first's, and
+        bounce B reflects nothing: exactly B bounces (reference.propagate `bounces`).
+        `kernel` "paper" re-emits each face's flux as a cosine lobe about the face's normal
+        instead of a beam (Settings.kernel).
 
         Returns the volume holding the last bounce's propagated light (first or spare) as
         the next step would send it on (reference.as_sent)."""
-        if bounces > 1 and (albedo is None or reflected is None or faces is None):
-            raise ValueError(
-                "bounces > 1 need the geometry, its albedo volume and a volume for the "
-                "reflected light"
-            )
+        reflection = occlusion.reflection if occlusion is not None else None
+        bounces = reflection.bounces if reflection is not None else 1
         if far is not None:
-            far[0].buffer.clear()
-        last = first
+            far.volume.buffer.clear()
+        last = volumes.first
         for bounce in range(bounces):
             final = bounce == bounces - 1
             if bounce > 0:
-                self.ctx.copy_buffer(first.buffer, reflected.buffer)
+                self.ctx.copy_buffer(volumes.first.buffer, reflection.volume.buffer)
             if not final:
-                reflected.buffer.clear()
+                reflection.volume.buffer.clear()
             last = self._bounce(
                 grid,
                 iterations,
-                first,
-                spare,
-                acc,
-                geometry,
-                None if final else albedo,
+                volumes,
+                replace(occlusion, reflection=None) if final and occlusion else occlusion,
                 inflow if bounce == 0 else None,
                 snapshot if final else None,
-                faces,
                 far,
-                None if final else reflected,
                 keep,
                 kernel,
             )
@@ -110,32 +153,23 @@ class PropagatePass:
 
     def _bounce(
         self,
-        grid,
-        iterations,
-        first,
-        spare,
-        acc,
-        geometry,
-        albedo,
-        inflow,
-        snapshot,
-        faces,
-        far,
-        reflected,
-        keep,
-        kernel,
+        grid: Grid,
+        iterations: int,
+        volumes: Volumes,
+        occlusion: Occlusion | None,
+        inflow: Inflow | None,
+        snapshot: Snapshot | None,
+        far: FarSplit | None,
+        keep: tuple | None,
+        kernel: str,
     ) -> LightVolume:
-        """The `iterations` steps of one bounce (run's arguments; with `albedo` and
-        `reflected`, adding what they reflect to `reflected`)."""
+        """The `iterations` steps of one bounce (run's arguments; with occlusion.reflection,
+        adding what the occluders reflect to reflection.volume)."""
         first_step, early = self._volumes(grid.n)
-        reflect = (
-            faces is not None
-            and geometry is not None
-            and albedo is not None
-            and reflected is not None
-        )
+        reflection = occlusion.reflection if occlusion is not None else None
+        reflect = reflection is not None
         features = {
-            "OCCLUSION": int(faces is not None),
+            "OCCLUSION": int(occlusion is not None),
             "FAR": int(far is not None),
             "PAPER_KERNEL": int(kernel == "paper"),
             **GEOMETRY_DEFINES,
@@ -152,7 +186,7 @@ class PropagatePass:
                 "FIRST": int(k == 0),
                 "INFLOW": int(k == 0 and inflow is not None),
                 "REFLECTION": int(reflect and k in (0, iterations - 1)),
-                "EARLY": int(snapshot is not None and snapshot[0] == k + 1 < iterations),
+                "EARLY": int(snapshot is not None and snapshot.after == k + 1 < iterations),
             }
             if defines["INFLOW"]:
                 defines["MAX_CASCADES"] = MAX_CASCADES
@@ -160,7 +194,7 @@ class PropagatePass:
 
         # far_acc gets the light beyond the first k steps: z_K - z_k (far_mode 1 at
         # iteration k - 1, 2 at the last; nothing where k >= iterations).
-        far_steps = far[1] if far is not None else iterations
+        far_steps = far.after if far is not None else iterations
         far_start = far_steps - 1 if 0 < far_steps < iterations else None
         steps = [variant(k) for k in range(iterations)]
         for program in set(steps):
@@ -175,12 +209,11 @@ class PropagatePass:
                 },
             )
         if inflow is not None and steps:
-            textures, fars, grids, parent = inflow
             set_uniforms(
                 steps[0],
                 {
-                    **cascade_uniforms(grids),
-                    "parent": parent,
+                    **cascade_uniforms(inflow.grids),
+                    "parent": inflow.parent,
                     "lpv_r": 2,
                     "lpv_g": 3,
                     "lpv_b": 4,
@@ -189,27 +222,25 @@ class PropagatePass:
                     "far_b": 7,
                 },
             )
-            textures.use(2)
-            fars.use(5)
-        if faces is not None:
-            faces.bind_to_storage_buffer(3)  # bindings as in the GLSL
-        if geometry is not None:
-            geometry.use(0)
-        if albedo is not None:
-            albedo.use(1)
-        first.bind(0)  # bindings as in the GLSL
-        spare.bind(1)
-        acc.bind(2)
+            inflow.textures.use(2)
+            inflow.fars.use(5)
+        if occlusion is not None:
+            occlusion.faces.bind_to_storage_buffer(3)  # bindings as in the GLSL
+            occlusion.occluders.use(0)
+        if reflection is not None:
+            reflection.albedo.use(1)
+            reflection.volume.bind(5)
+        volumes.first.bind(0)  # bindings as in the GLSL
+        volumes.spare.bind(1)
+        volumes.acc.bind(2)
         if far is not None:
-            far[0].bind(4)
-        if reflected is not None:
-            reflected.bind(5)
+            far.volume.bind(4)
         first_step.bind(6)
         early.bind(7)
         groups = (math.ceil(grid.n / 8), math.ceil(grid.n / 8), grid.n)  # 8 x 8 x 1 cells each
         barrier = self.ctx.memory_barrier
-        if snapshot is not None and snapshot[0] <= 0 < iterations:  # (else once, below)
-            snapshot[1](acc)
+        if snapshot is not None and snapshot.after <= 0 < iterations:  # (else once, below)
+            snapshot.take(volumes.acc)
         for k, program in enumerate(steps):  # none for 0 iterations
             last = k == iterations - 1
             # Uniforms that change from step to step (set_uniforms skips unchanged ones).
@@ -224,12 +255,12 @@ class PropagatePass:
             )
             program.run(*groups)
             barrier()
-            if snapshot is not None and snapshot[0] == k + 1 < iterations:
-                snapshot[1](early)
-        if snapshot is not None and snapshot[0] >= iterations:
-            snapshot[1](acc)
+            if snapshot is not None and snapshot.after == k + 1 < iterations:
+                snapshot.take(early)
+        if snapshot is not None and snapshot.after >= iterations:
+            snapshot.take(volumes.acc)
         # Iteration k writes spare when k is even: the last one, k = iterations - 1, tells.
-        return first if iterations % 2 == 0 else spare
+        return volumes.first if iterations % 2 == 0 else volumes.spare
 
     def release(self):
         for pair in self._scratch.values():

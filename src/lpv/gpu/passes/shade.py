@@ -3,6 +3,8 @@ glossy materials' specular part from a march through the volume (glossy.glsl).""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import moderngl
 
 from ...grid import Grid
@@ -14,6 +16,15 @@ from .inject import grid_uniforms
 # The glossy march's length in cells, and how many propagation steps earlier the
 # accumulation it reads at its far end is (glossy.glsl): the slides' 4.
 GLOSSY_CELLS = 4
+
+
+@dataclass(frozen=True)
+class Materials:
+    """Glossy materials' inputs: the BRDF table texture (gpu/brdf_table.py) and the camera's
+    position."""
+
+    table: moderngl.Texture
+    eye: tuple
 
 
 class ShadePass:
@@ -33,14 +44,13 @@ class ShadePass:
         light,
         grids: list[Grid],
         damping: bool = True,
-        materials=None,
+        materials: Materials | None = None,
     ):
         """`light` None: no indirect light (direct only); else a gi.VolumeLight: the light
         of the cascades `grids` (finest first), one layer each, with the propagation's
         cascades their light beyond their first far_from(near_steps) steps (lpv/cascades.py
         has the split), the glossy march's earlier accumulation and the lookup's offset
-        along the normal. `materials`: None where every surface is Lambertian, else
-        (brdf_table, eye): the BRDF table texture and the camera's position."""
+        along the normal. `materials`: None where every surface is Lambertian."""
         self.fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
         gbuffer.position.use(0), gbuffer.normal.use(1), gbuffer.albedo.use(2), direct.use(3)
@@ -51,10 +61,9 @@ class ShadePass:
                 light.fars.use(12)
         defines = {"DAMPING": int(damping), "MAX_CASCADES": MAX_CASCADES, "FARS": int(fars)}
         if materials is not None:
-            table, eye = materials
             glossy = light is not None and light.early is not None
             defines.update({"G_MATERIAL": 1, "GLOSSY": int(glossy), "GLOSSY_CELLS": GLOSSY_CELLS})
-            gbuffer.material.use(7), table.use(8)
+            gbuffer.material.use(7), materials.table.use(8)
             if glossy:
                 light.early.use(9)
         program = self.programs.render("shade.glsl", defines)
@@ -86,7 +95,7 @@ class ShadePass:
             },
         )
         if materials is not None:
-            set_uniforms(program, {"eye": materials[1]})
+            set_uniforms(program, {"eye": materials.eye})
         self.vaos[key].render(moderngl.TRIANGLES, vertices=3)
 
     def release(self):
