@@ -262,8 +262,7 @@ def test_gpu_glossy_term_matches_reference_on_random_volumes(ctx, cascades):
     )
     got = _read_rgb(shade.glossy, settings.size)
     material = (
-        np.frombuffer(made.gbuffer.material.read(), np.uint8).reshape(64, 64, 2)[::-1]
-        / 255.0
+        np.frombuffer(made.gbuffer.material.read(), np.uint8).reshape(64, 64, 2)[::-1] / 255.0
     )
     pos, nrm, albedo = (frame.aovs[k] for k in ("position", "normal", "albedo"))
     glossy = (np.linalg.norm(nrm, axis=-1) > 0.5) & (material[..., 0] < 1.0)

@@ -31,7 +31,8 @@ steps, 0.97 of the exact irradiance 8 cells up, 0.87 at 12, 0.35 at 16), so a ne
 alone left most of the scene dark (benchmarks/README.md, "Reach").
 Nested cascades so need only NEAR_STEPS steps, and a nested cascade takes in, through its
 faces, its parent's light of its first far_from(NEAR_STEPS) steps (the light from outside
-it of the same stretch).
+it of the same stretch). CascadeSchedule is where this split is decided for a frame
+(FramePlan holds it); the passes and the GLSL take its numbers.
 """
 
 from __future__ import annotations

@@ -95,11 +95,6 @@ class Renderer:
         # from inside whatever GL work was running when the last reference went.
         self._collected = weakref.finalize(self, _DROPPED.append, self._owned)
 
-    def resource(self, kind: str, key, make):
-        """The resource `kind` (a pass or volumes), made by make() on first use and made
-        again when its `key` (the settings it depends on) changes (Resources.get)."""
-        return self.resources.get(kind, key, make)
-
     def volumes(self):
         """The light volumes of the GI method of the frame just rendered (gi.propagation's
         PropagationVolumes, gi.gathering's GatheredVolumes), or None."""
@@ -184,8 +179,11 @@ class Renderer:
         return self.execute(plan, aovs, image)
 
     def execute(self, plan: FramePlan, aovs=AOVS, image: bool = True) -> Frame:
-        """Run the passes of `plan` (made with this renderer's settings), step by step."""
+        """Run the passes of `plan` step by step (the plan of this renderer's settings: the
+        GI method reads those)."""
         s, timer = plan.settings, self.timer
+        if s != self.settings:
+            raise ValueError("the plan was made for other settings than the renderer's")
         self._check_limits(plan)
         passes = self._passes(plan)
         self._grids = plan.grids
@@ -206,7 +204,7 @@ class Renderer:
             max_coefficient_sum(plan.lamps.intensities),
             bounce,
         )
-        light, final = self._indirect_and_shade(inputs, passes.table)
+        final = self._indirect_and_shade(inputs, passes.table)
         exposure = self._exposure(plan, final)
         with timer("tonemap"):
             passes.tonemap.run(final.color, exposure)
@@ -279,12 +277,12 @@ class Renderer:
             )
 
     def _indirect_and_shade(self, inputs: FrameInputs, table):
-        """The GI method's light (gi.VolumeLight or None) and the final pass, run."""
+        """The GI method's light (kept for cascades()) and the final pass, run."""
         method, s = self._method(), inputs.plan.settings
         self._ran = method
         light = self._light = method.indirect(inputs, glossy=table is not None and s.glossy)
-        final = self._final = method.shade(inputs, light, table, inputs.plan.camera.position)
-        return light, final
+        self._final = method.shade(inputs, light, table, inputs.plan.camera.position)
+        return self._final
 
     def _exposure(self, plan: FramePlan, final) -> float:
         """The plan's fixed exposure, or automatic (lpv/exposure.py): metered on the GPU."""

@@ -1,6 +1,7 @@
 """Cascades in numpy: the light a nested grid takes from its parent, and the lookup that
 takes each stretch of the light's path from one cascade (as propagate.glsl and shade.glsl
-do; lpv/cascades.py explains the split)."""
+do; lpv/cascades.py explains the split, and its CascadeSchedule decides each cascade's
+steps and far light)."""
 
 from __future__ import annotations
 
@@ -38,7 +39,7 @@ def shares(grids, points) -> list[tuple[np.ndarray, np.ndarray]]:
     """Per cascade (grids finest first), the shares (P,) of its light that points take:
     (near, far). near of its whole light: the finest cascade containing a point, fading
     into the next coarser one near its border; far of its light beyond its first
-    far_from(NEAR_STEPS) steps: what finer cascades took (lpv/cascades.py has the split)."""
+    far_from(NEAR_STEPS) steps: what finer cascades took (lpv/cascades.py CascadeSchedule)."""
     points = np.asarray(points, np.float64)
     out, rest = [], np.ones(len(points))
     for c, grid in enumerate(grids):

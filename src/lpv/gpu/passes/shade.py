@@ -48,9 +48,10 @@ class ShadePass:
     ):
         """`light` None: no indirect light (direct only); else a gi.VolumeLight: the light
         of the cascades `grids` (finest first), one layer each, with the propagation's
-        cascades their light beyond their first far_from(near_steps) steps (lpv/cascades.py
-        has the split), the glossy march's earlier accumulation and the lookup's offset
-        along the normal. `materials`: None where every surface is Lambertian."""
+        cascades their light beyond their first far_from steps (lpv/cascades.py
+        CascadeSchedule decides the split), the glossy march's earlier accumulation and the
+        lookup's offset along the normal. `materials`: None where every surface is
+        Lambertian."""
         self.fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
         gbuffer.position.use(0), gbuffer.normal.use(1), gbuffer.albedo.use(2), direct.use(3)
