@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import weakref
 from dataclasses import dataclass
+from functools import cached_property
 
 from .. import cascades
 from ..frame_plan import CascadePlan, FramePlan
@@ -40,7 +41,7 @@ class FrameInputs:
     lamp_bound: float = 0.0
     bounce: object = None
 
-    @property
+    @cached_property
     def cascades(self) -> tuple[CascadeInputs, ...]:
         """Per cascade, finest first."""
         return tuple(
