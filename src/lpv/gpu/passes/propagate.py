@@ -10,10 +10,35 @@ import moderngl
 
 from ...grid import Grid
 from ...settings import MAX_CASCADES
+from ..bindings import Bindings
 from ..programs import Programs, set_uniforms
 from ..volume import LightVolume, VolumeTextures, cascade_uniforms
 from .geometry import DEFINES as GEOMETRY_DEFINES
 from .inject import grid_uniforms
+
+# Buffers named for propagate.glsl's blocks: first and spare the ping-pong pair.
+BINDINGS = Bindings(
+    textures={
+        "geometry": 0,
+        "geometry_albedo": 1,
+        "lpv_r": 2,
+        "lpv_g": 3,
+        "lpv_b": 4,
+        "far_r": 5,
+        "far_g": 6,
+        "far_b": 7,
+    },
+    buffers={
+        "first": 0,
+        "spare": 1,
+        "accumulated": 2,
+        "faces": 3,
+        "far": 4,
+        "reflected": 5,
+        "first_step": 6,
+        "early": 7,
+    },
+)
 
 
 @dataclass(frozen=True)
@@ -176,7 +201,7 @@ class PropagatePass:
         }
 
         # A variant per feature set, so that what is off costs nothing; of each, one that
-        # reads binding 0 and writes 1 (even iterations) and one the other way (odd ones).
+        # reads `first` and writes `spare` (even iterations) and one the other way (odd ones).
         # Iteration k (from 0) gathers z_(k+1); the first reflects the injected light, the
         # last z_(K-1) (propagate.glsl REFLECTION).
         def variant(k):
@@ -190,7 +215,7 @@ class PropagatePass:
             }
             if defines["INFLOW"]:
                 defines["MAX_CASCADES"] = MAX_CASCADES
-            return self.programs.compute("propagate.glsl", defines)
+            return self.programs.compute("propagate.glsl", defines, BINDINGS)
 
         # far_acc gets the light beyond the first k steps: z_K - z_k (far_mode 1 at
         # iteration k - 1, 2 at the last; nothing where k >= iterations).
@@ -202,41 +227,34 @@ class PropagatePass:
                 program,
                 {
                     **grid_uniforms(grid),
-                    "geometry": 0,
-                    "geometry_albedo": 1,
                     "keep_first": keep[0] if keep else (0, 0, 0),
                     "keep_last": keep[1] if keep else (grid.n - 1,) * 3,
                 },
             )
+        b = BINDINGS
         if inflow is not None and steps:
             set_uniforms(
                 steps[0],
                 {
                     **cascade_uniforms(inflow.grids),
                     "parent": inflow.parent,
-                    "lpv_r": 2,
-                    "lpv_g": 3,
-                    "lpv_b": 4,
-                    "far_r": 5,
-                    "far_g": 6,
-                    "far_b": 7,
                 },
             )
-            inflow.textures.use(2)
-            inflow.fars.use(5)
+            inflow.textures.use(b.rgb("lpv"))
+            inflow.fars.use(b.rgb("far"))
         if occlusion is not None:
-            occlusion.faces.bind_to_storage_buffer(3)  # bindings as in the GLSL
-            occlusion.occluders.use(0)
+            occlusion.faces.bind_to_storage_buffer(b["faces"])
+            occlusion.occluders.use(b["geometry"])
         if reflection is not None:
-            reflection.albedo.use(1)
-            reflection.volume.bind(5)
-        volumes.first.bind(0)  # bindings as in the GLSL
-        volumes.spare.bind(1)
-        volumes.acc.bind(2)
+            reflection.albedo.use(b["geometry_albedo"])
+            reflection.volume.bind(b["reflected"])
+        volumes.first.bind(b["first"])
+        volumes.spare.bind(b["spare"])
+        volumes.acc.bind(b["accumulated"])
         if far is not None:
-            far.volume.bind(4)
-        first_step.bind(6)
-        early.bind(7)
+            far.volume.bind(b["far"])
+        first_step.bind(b["first_step"])
+        early.bind(b["early"])
         groups = (math.ceil(grid.n / 8), math.ceil(grid.n / 8), grid.n)  # 8 x 8 x 1 cells each
         barrier = self.ctx.memory_barrier
         if snapshot is not None and snapshot.after <= 0 < iterations:  # (else once, below)

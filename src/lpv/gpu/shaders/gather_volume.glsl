@@ -6,23 +6,27 @@
 // With SPARSE, only the cells gather_marks.glsl marked (the others hold no light); with
 // VISIBILITY, each top record's light, and its descendants', through the geometry volumes.
 // Each record read is a beam of irradiance E = Phi max(0, n.w) / (pi (max(d^2, K h^2) + A/pi))
-// along w, stored as the intensity h^2 E Y(w) [W/sr] that shade.glsl reads.
+// along w, stored as the intensity h^2 E Y(w) [W/sr] that shade.glsl reads; SH_BANDS 2 or 3
+// (the volume's planes, gpu/volume.py).
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 #include "gather_common.glsl"
 #include "volume.glsl"
-layout(std430, binding = 0) readonly buffer Top { vec4 top[]; };
-layout(std430, binding = 1) readonly buffer Middle { vec4 middle[]; };
-layout(std430, binding = 2) readonly buffer Leaves { vec4 leaves[]; };
-layout(std430, binding = 3) writeonly buffer Volume { vec4 volume[]; };
+layout(std430, binding = BINDING_TOP) readonly buffer Top { vec4 top[]; };
+layout(std430, binding = BINDING_MIDDLE) readonly buffer Middle { vec4 middle[]; };
+layout(std430, binding = BINDING_LEAVES) readonly buffer Leaves { vec4 leaves[]; };
+layout(std430, binding = BINDING_VOLUME) writeonly buffer Volume { vec4 volume[]; };
 #if SPARSE
-layout(std430, binding = 4) readonly buffer Marks { uint marks[]; };  // gather_marks.glsl
+// gather_marks.glsl
+layout(std430, binding = BINDING_MARKS) readonly buffer Marks { uint marks[]; };
 uniform int layer;  // this cascade's
 #endif
 uniform int top_count;
 #if VISIBILITY
 #include "geometry_volume.glsl"
-uniform sampler3D occluders;         // this cascade's geometry volume
-uniform sampler3D coarse_occluders;  // the coarsest cascade's, beyond this one
+// this cascade's geometry volume
+layout(binding = BINDING_OCCLUDERS) uniform sampler3D occluders;
+// the coarsest cascade's, beyond this one
+layout(binding = BINDING_COARSE_OCCLUDERS) uniform sampler3D coarse_occluders;
 uniform vec3 coarse_origin;
 uniform float coarse_cell;
 #endif
@@ -30,6 +34,10 @@ uniform float coarse_cell;
 vec3 x;          // the cell's centre
 float h;         // its side
 vec4 sh_r, sh_g, sh_b;
+#if SH_BANDS == 3
+vec4 b2_r, b2_g, b2_b;  // coefficients 4-7
+vec3 b2_last;           // coefficient 8 of R, G, B
+#endif
 
 #if VISIBILITY
 // The share of light that the geometry volumes let through from a record at p (radius r)
@@ -82,9 +90,20 @@ float transmittance(vec3 p, float r) {
             vec4 y = (h * h * e) * sh_basis(w);                                        \
             vec3 flux = records[3 * j + 2].rgb;                                        \
             sh_r += flux.r * y, sh_g += flux.g * y, sh_b += flux.b * y;                \
+            ADD_BAND2(h * h * e, w, flux)                                              \
         }                                                                              \
         return opening;                                                                \
     }
+#if SH_BANDS == 3
+#define ADD_BAND2(scale, w, flux)                                                      \
+    {                                                                                  \
+        vec4 y2 = (scale) * sh_band2(w);                                               \
+        b2_r += flux.r * y2, b2_g += flux.g * y2, b2_b += flux.b * y2;                 \
+        b2_last += (scale) * sh_band2_last(w) * flux;                                  \
+    }
+#else
+#define ADD_BAND2(scale, w, flux)
+#endif
 #if VISIBILITY
 #define SEEN(p, r) transmittance(p, r)
 #else
@@ -102,6 +121,10 @@ void main() {
     h = grid_cell;
     x = grid_origin + (vec3(c) + 0.5) * h;
     sh_r = sh_g = sh_b = vec4(0.0);
+#if SH_BANDS == 3
+    b2_r = b2_g = b2_b = vec4(0.0);
+    b2_last = vec3(0.0);
+#endif
     int i_cell = cell_index(c), n3 = cell_count();
 #if SPARSE
     bool needed = marks[layer * n3 + i_cell] != 0u;
@@ -122,4 +145,10 @@ void main() {
     volume[i_cell] = sh_r;
     volume[n3 + i_cell] = sh_g;
     volume[2 * n3 + i_cell] = sh_b;
+#if SH_BANDS == 3
+    volume[3 * n3 + i_cell] = b2_r;
+    volume[4 * n3 + i_cell] = b2_g;
+    volume[5 * n3 + i_cell] = b2_b;
+    volume[6 * n3 + i_cell] = vec4(b2_last, 0.0);
+#endif
 }

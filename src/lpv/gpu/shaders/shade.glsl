@@ -1,28 +1,15 @@
-// Final shading: indirect light from the accumulated volume plus the direct light.
-// The cell of side h holding intensity I(w) [W/sr] is a radiance field L = I / h^2 seen
-// from inside; light arriving from -w travels along w, so the irradiance is
-//   E = max(0, <I, lobe(-n)>) / h^2 [W/m^2]   and   L_indirect = albedo / pi * E.
-// Damping against light from behind: light that reaches the surface from its front grows
-// (or stays) as one moves from p out along n, towards where it comes from; light that leaks
-// through from behind, or the surface's own light piled up beside it, shrinks. With E0 at p
-// and E1 a distance 0.2 h along n, the damping factor is (min(E1 / E0, 1))^(1 / 0.2): the
-// relative change of E over one cell, where it is a loss (e^(-2/r) for a point source r
-// cells behind the surface, 1 in front of it).
-// Cascades: a point takes the finest cascade that contains it. Within BLEND cells of that
-// cascade's border (after its outermost cell, which holds only the half-cell offset of the
-// VPLs beyond it) its light fades into the next coarser cascade's, so that no seam shows
-// where one grid ends; the coarsest cascade is used wherever the finer ones are not. That
-// cascade gives the light of its steps (the first near_steps of a nested one); with FARS,
-// each coarser cascade adds, in the share the finer ones took, its light beyond its first
-// far_from(near_steps) steps (far_*): the farther stretches of the light's path
-// (lpv/cascades.py).
-// That far light is not damped: damping it took light that arrives from the front too
-// (atrium NRMSE 0.964 with it, 0.951 without; lamps 0.676, 0.675; sunroom and lamp
-// unchanged at 128^2) and cost 12 texture fetches per pixel and coarser cascade.
-// Glossy materials (G_MATERIAL, a compile-time switch: the scene has some; brdf.glsl):
-// their diffuse part reflects E through their coat, and with GLOSSY their specular lobe
-// reflects the radiance from the mirror direction that glossy.glsl marches for, weighted
-// by the lobe's directional albedo (the split sum). out_glossy is that specular part.
+// Summary: final shading: the indirect light read from the cascaded light volumes (and, with
+//   GLOSSY, the glossy march), written to the indirect targets.
+// Definitions: a cell of side h holding intensity I(w) [W/sr] is the radiance field I / h^2;
+//   E = max(0, <I, lobe(-n)>) / h^2 [W/m^2] and L_indirect = albedo / pi * E; with
+//   SH_BANDS 3 (the gathered volume) <,> runs over 9 coefficients, else 4.
+// Algorithm: a point takes the finest cascade that holds it, fading into the next coarser
+//   one near its border; with FARS each coarser cascade adds, in the finer ones' share, its
+//   light beyond far_from(near_steps) steps (lpv/cascades.py), not damped. DAMPING scales E
+//   by min(E1 / E0, 1)^(1 / 0.2), E1 read 0.2 h further out along n (light from behind fades
+//   outwards). G_MATERIAL: the diffuse part through the coat, and the specular lobe times
+//   its split-sum albedo (brdf.glsl); out_glossy is that specular part.
+// Derivation and measurements: docs/shading.md.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif
@@ -33,13 +20,21 @@
 #include "cascades.glsl"
 #include "brdf.glsl"
 #include "indirect_output.glsl"
-uniform sampler3D lpv_r;  // every cascade, stacked along z
-uniform sampler3D lpv_g;
-uniform sampler3D lpv_b;
+layout(binding = BINDING_LPV_R) uniform sampler3D lpv_r;  // every cascade, stacked along z
+layout(binding = BINDING_LPV_G) uniform sampler3D lpv_g;
+layout(binding = BINDING_LPV_B) uniform sampler3D lpv_b;
+#if SH_BANDS == 3
+// band 2 (gpu/volume.py): R, G, B coefficients 4-7, then coefficient 8 of R, G, B
+layout(binding = BINDING_BAND2_R) uniform sampler3D band2_r;
+layout(binding = BINDING_BAND2_G) uniform sampler3D band2_g;
+layout(binding = BINDING_BAND2_B) uniform sampler3D band2_b;
+layout(binding = BINDING_BAND2_LAST) uniform sampler3D band2_last;
+#endif
 #if FARS
-uniform sampler3D far_r;  // every cascade's light beyond its first far_from(near_steps) steps
-uniform sampler3D far_g;
-uniform sampler3D far_b;
+// every cascade's light beyond its first far_from(near_steps) steps
+layout(binding = BINDING_FAR_R) uniform sampler3D far_r;
+layout(binding = BINDING_FAR_G) uniform sampler3D far_g;
+layout(binding = BINDING_FAR_B) uniform sampler3D far_b;
 #endif
 uniform float indirect_scale;  // 1, or 0 for direct light alone (--gi none)
 uniform float lookup_offset;   // cells along the normal where the lookup reads (gi method's)
@@ -62,7 +57,16 @@ vec3 irradiance(vec3 p, vec3 n, int c, bool far) {
     }
     vec4 lobe = sh_cosine_lobe(-n);
     float h = cascade_cell[c];
-    return max(vec3(0.0), vec3(dot(r, lobe), dot(g, lobe), dot(b, lobe))) / (h * h);
+    vec3 e = vec3(dot(r, lobe), dot(g, lobe), dot(b, lobe));
+#if SH_BANDS == 3
+    if (!far) {
+        vec4 lobe2 = SH_COSINE_BAND2 * sh_band2(-n);
+        e += vec3(dot(texture(band2_r, uvw), lobe2), dot(texture(band2_g, uvw), lobe2),
+                  dot(texture(band2_b, uvw), lobe2))
+             + SH_COSINE_BAND2 * sh_band2_last(-n) * texture(band2_last, uvw).rgb;
+    }
+#endif
+    return max(vec3(0.0), e) / (h * h);
 }
 
 vec3 damped_irradiance(vec3 p, vec3 n, int c) {
