@@ -47,7 +47,7 @@ def main():
         "geometry_plus_occluded_propagation_ms": occluded,
         "free_propagation_ms": med["off"]["propagate"],
         "ratio": occluded / med["off"]["propagate"],
-        "geometry_volume_bytes": renderer._sized["geometry"][1][0].nbytes,
+        "geometry_volume_bytes": renderer.resources.geometry[0].nbytes,
     }
     print(json.dumps({k: v for k, v in report.items() if k != "median_ms"}, indent=2))
     write_report(args.out, report)

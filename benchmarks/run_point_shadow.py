@@ -43,10 +43,10 @@ def _texture_bytes(tex) -> int:
 def _map_bytes(renderer, frame, frame_lights) -> dict:
     """GPU memory of this frame's shadow maps and RSMs (all cascades' RSM views)."""
     views = frame.info["lights"]
-    passes = renderer._sized["shadow"][1]
+    passes = renderer.resources.shadow
     mapped = sum(not isinstance(light, lpv.PointLight) or light.shadows for light in frame_lights)
     shadow = passes.maps[:mapped]  # one map (a point light's: its faces' atlas) per light
-    rsms = renderer._sized["rsm"][1].maps[: frame.info["rsm_maps"]]  # rendered this frame
+    rsms = renderer.resources.rsm.maps[: frame.info["rsm_maps"]]  # rendered this frame
     return {
         "shadow_views": views,
         "shadow_bytes": sum(_texture_bytes(t) for t in shadow),
