@@ -25,7 +25,7 @@ def main():
     args = parser.parse_args()
     scene = lpv.load_scene(args.scene)
     # One 32^3 volume, as the budget is stated (the default cascades would add a coarser one).
-    on = lpv.Settings(iterations=args.iterations, cascades=0)
+    on = lpv.Settings(iterations=args.iterations, cascades=0, gi="lpv")
     off = replace(on, occlusion=False)
     renderer = lpv.Renderer(on)
     samples = {"on": [], "off": []}

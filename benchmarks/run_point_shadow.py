@@ -67,7 +67,7 @@ def main():
     lights = _lights(scene)
     results = []
     for cascades in (None, 0):
-        settings = lpv.Settings(width=width, height=height, cascades=cascades)
+        settings = lpv.Settings(width=width, height=height, cascades=cascades, gi="lpv")
         renderer = lpv.Renderer(settings)
         samples = {name: [] for name in lights}
         memory = {}
