@@ -25,7 +25,7 @@ def main():
     args = parser.parse_args()
     scene = lpv.load_scene(args.scene)
     # One 32^3 volume, as the budget is stated (the default cascades would add a coarser one).
-    on = lpv.Settings(iterations=args.iterations, cascades=0)
+    on = lpv.Settings(iterations=args.iterations, cascades=0, gi="lpv")
     off = replace(on, occlusion=False)
     renderer = lpv.Renderer(on)
     samples = {"on": [], "off": []}
@@ -47,7 +47,7 @@ def main():
         "geometry_plus_occluded_propagation_ms": occluded,
         "free_propagation_ms": med["off"]["propagate"],
         "ratio": occluded / med["off"]["propagate"],
-        "geometry_volume_bytes": renderer._sized["geometry"][1][0].nbytes,
+        "geometry_volume_bytes": renderer.resources.geometry[0].nbytes,
     }
     print(json.dumps({k: v for k, v in report.items() if k != "median_ms"}, indent=2))
     write_report(args.out, report)

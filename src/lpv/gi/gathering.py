@@ -5,7 +5,7 @@ and docs/gathered_volume.md derives it and records what was measured."""
 
 from __future__ import annotations
 
-from ..gpu.passes.gather_volume import EmitterMap, GatheredVolumePass
+from ..gpu.passes.gather_volume import EmitterMap, GatheredVolumePass, Occluders
 from ..gpu.passes.geometry import GeometryPass
 from ..gpu.volume import LightVolume, VolumeTextures
 from .base import FrameInputs, GIMethod, VolumeLight
@@ -17,6 +17,8 @@ LOOKUP_OFFSET = {2: 0.5, 3: 0.25}
 
 
 class Gathering(GIMethod):
+    volumes_kind = "gathered_volumes"
+
     def indirect(self, frame: FrameInputs, glossy: bool) -> VolumeLight:
         """The tree of the VPLs that see the whole scene (and of the camera patches lit by
         the lamps), then every cascade's cells from it, each into its layer. With bounces
@@ -26,8 +28,8 @@ class Gathering(GIMethod):
         r, s = self.renderer, self.renderer.settings
         ctx, grids, k = r.ctx, frame.grids, s.sh_bands
         offset, bounces = LOOKUP_OFFSET[k], s.bounces
-        gather = r.resource("gathered", 0, lambda: GatheredVolumePass(ctx, r.programs))
-        volumes = r.resource(
+        gather = r.resources.get("gathered", 0, lambda: GatheredVolumePass(ctx, r.programs))
+        volumes = r.resources.get(
             "gathered_volumes",
             (s.grid, len(grids), k, bounces > 1),
             lambda: GatheredVolumes(ctx, r.programs, s.grid, len(grids), k, bounces > 1),
@@ -45,7 +47,7 @@ class Gathering(GIMethod):
         camera = None
         if bounces > 1 and s.camera_surfels:
             with r.timer("geometry"):
-                camera = r.resource(
+                camera = r.resources.get(
                     "gathered_reflectors", s.grid, lambda: GeometryPass(ctx, r.programs, s.grid)
                 )
                 g = frame.gbuffer
@@ -60,7 +62,7 @@ class Gathering(GIMethod):
                 occluders = (
                     None
                     if geometry is None
-                    else (geometry[c].occluders, geometry[-1].occluders, grids[-1])
+                    else Occluders(geometry[c].occluders, geometry[-1].occluders, grids[-1])
                 )
                 timer = "gather_volume" if b == 0 else "gather_bounces"
                 with r.timer(timer):
@@ -81,7 +83,7 @@ class Gathering(GIMethod):
                         (camera.occluders, camera.albedo) if camera else None,
                         s.damping,
                     )
-                    tree = r.resource(
+                    tree = r.resources.get(
                         "gathered_bounce", 0, lambda: GatheredVolumePass(ctx, r.programs)
                     )
                     tree.build([volumes.emitters])

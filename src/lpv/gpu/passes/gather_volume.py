@@ -5,6 +5,7 @@ The numpy oracle is reference/gather.py; docs/gathered_volume.md derives the met
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import moderngl
 import numpy as np
@@ -63,6 +64,16 @@ EMITTER_BINDINGS = Bindings(
 )
 # gather_occluder_marks.glsl
 OCCLUDER_MARK_BINDINGS = Bindings(textures={"geometry_albedo": 0}, buffers={"marks": 0})
+
+
+@dataclass(frozen=True)
+class Occluders:
+    """The geometry volume textures (GeometryPass.occluders) of the cascade that gathers,
+    `own`, and of the coarsest, `coarse`, placed at `coarse_grid`."""
+
+    own: moderngl.Texture
+    coarse: moderngl.Texture
+    coarse_grid: Grid
 
 
 class GatheredVolumePass:
@@ -185,14 +196,13 @@ class GatheredVolumePass:
         grid: Grid,
         out: LightVolume,
         layer: int | None = None,
-        occluders=None,
+        occluders: Occluders | None = None,
         total: LightVolume | None = None,
         marks: moderngl.Buffer | None = None,
     ) -> None:
         """The cells of `grid` gather from the tree built last, into `out`: every cell, or
         with `layer` those that mark() marked in that cascade (the others get none). With
-        `occluders` (own, coarse, coarse_grid): through the geometry volume textures of
-        this cascade and of the coarsest, `coarse_grid`'s (GeometryPass.occluders). With
+        `occluders`, through the geometry volumes of this cascade and of the coarsest. With
         `total` (as many bands as `out`), also adds the light to it; `marks`: another
         pass's mark() (default: this pass's)."""
         b = BINDINGS
@@ -217,13 +227,12 @@ class GatheredVolumePass:
             (marks or self.marks).bind_to_storage_buffer(b["marks"])
             set_uniforms(program, {"layer": layer})
         if occluders is not None:
-            own, coarse, coarse_grid = occluders
-            own.use(b["occluders"]), coarse.use(b["coarse_occluders"])
+            occluders.own.use(b["occluders"]), occluders.coarse.use(b["coarse_occluders"])
             set_uniforms(
                 program,
                 {
-                    "coarse_origin": coarse_grid.origin,
-                    "coarse_cell": coarse_grid.cell_size,
+                    "coarse_origin": occluders.coarse_grid.origin,
+                    "coarse_cell": occluders.coarse_grid.cell_size,
                 },
             )
         set_uniforms(program, {**grid_uniforms(grid), "top_count": self.top_count})

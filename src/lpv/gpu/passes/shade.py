@@ -3,6 +3,8 @@ glossy materials' specular part from a march through the volume (glossy.glsl).""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import moderngl
 
 from ...grid import Grid
@@ -39,6 +41,15 @@ BINDINGS = (
 )
 
 
+@dataclass(frozen=True)
+class Materials:
+    """Glossy materials' inputs: the BRDF table texture (gpu/brdf_table.py) and the camera's
+    position."""
+
+    table: moderngl.Texture
+    eye: tuple
+
+
 class ShadePass:
     def __init__(self, ctx: moderngl.Context, programs: Programs, size: tuple[int, int]):
         self.ctx = ctx
@@ -56,14 +67,14 @@ class ShadePass:
         light,
         grids: list[Grid],
         damping: bool = True,
-        materials=None,
+        materials: Materials | None = None,
     ):
         """`light` None: no indirect light (direct only); else a gi.VolumeLight: the light
         of the cascades `grids` (finest first), one layer each, with the propagation's
-        cascades their light beyond their first far_from(near_steps) steps (lpv/cascades.py
-        has the split), the glossy march's earlier accumulation and the lookup's offset
-        along the normal. `materials`: None where every surface is Lambertian, else
-        (brdf_table, eye): the BRDF table texture and the camera's position."""
+        cascades their light beyond their first far_from steps (lpv/cascades.py
+        CascadeSchedule decides the split), the glossy march's earlier accumulation and the
+        lookup's offset along the normal. `materials`: None where every surface is
+        Lambertian."""
         self.fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
         b = BINDINGS
@@ -80,10 +91,9 @@ class ShadePass:
         if bands == 3:
             defines["SH_BANDS"] = 3
         if materials is not None:
-            table, eye = materials
             glossy = light is not None and light.early is not None
             defines.update({"G_MATERIAL": 1, "GLOSSY": int(glossy), "GLOSSY_CELLS": GLOSSY_CELLS})
-            gbuffer.material.use(b["g_material"]), table.use(b["brdf_table"])
+            gbuffer.material.use(b["g_material"]), materials.table.use(b["brdf_table"])
             if glossy:
                 light.early.use(b.rgb("early"))
         program = self.programs.render("shade.glsl", defines, BINDINGS)
@@ -100,7 +110,7 @@ class ShadePass:
             },
         )
         if materials is not None:
-            set_uniforms(program, {"eye": materials[1]})
+            set_uniforms(program, {"eye": materials.eye})
         self.vaos[key].render(moderngl.TRIANGLES, vertices=3)
 
     def release(self):
