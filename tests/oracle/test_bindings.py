@@ -39,9 +39,18 @@ def snake(name: str) -> str:
     return re.sub(r"(?<!^)(?=[A-Z])", "_", name).lower()
 
 
+def _glsl_files():
+    """The renderer's shaders and the viewer's."""
+    from lpv.viewer.programs import FOLDERS
+
+    return [
+        f for folder in (SHADERS, FOLDERS[0]) for f in folder.iterdir() if f.name.endswith(".glsl")
+    ]
+
+
 def test_no_glsl_file_has_a_literal_binding():
-    files = [f for f in SHADERS.iterdir() if f.name.endswith(".glsl")]
-    assert len(files) > 20
+    files = _glsl_files()
+    assert len(files) > 24
     literal = [f.name for f in files if LITERAL.search(f.read_text())]
     assert literal == [], f"binding points belong in the passes' tables: {literal}"
 
@@ -50,11 +59,10 @@ def test_every_declaration_takes_its_own_names_binding():
     """A sampler, image or storage block `name` is declared layout(binding = BINDING_NAME),
     so that its unit is its table's entry for that name (a block's name in snake case)."""
     wrong = []
-    for f in SHADERS.iterdir():
-        if f.name.endswith(".glsl"):
-            for layout, _, name in OPAQUE.findall(f.read_text()) + BLOCK.findall(f.read_text()):
-                if f"binding = BINDING_{snake(name).upper()})" not in layout:
-                    wrong.append((f.name, name))
+    for f in _glsl_files():
+        for layout, _, name in OPAQUE.findall(f.read_text()) + BLOCK.findall(f.read_text()):
+            if f"binding = BINDING_{snake(name).upper()})" not in layout:
+                wrong.append((f.name, name))
     assert wrong == []
 
 

@@ -9,9 +9,15 @@ import moderngl
 import numpy as np
 
 from .. import transforms
+from ..gpu.bindings import Bindings
 from ..gpu.lights import light_views
 from ..gpu.passes.geometry import GV_RANGE
 from .programs import render_program
+
+# Texture units of the viewer's programs (compiled into their GLSL as BINDING_* defines).
+IMAGE_BINDINGS = Bindings(textures={"source": 0})
+SLICE_BINDINGS = Bindings(textures={"vol_r": 0, "vol_g": 1, "vol_b": 2})
+VPL_BINDINGS = Bindings(textures={"rsm_position": 0, "rsm_flux": 1, "g_position": 2})
 
 VIEWS = (
     "final",
@@ -63,9 +69,9 @@ def fit_square(size) -> tuple[int, int, int, int]:
 class Display:
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
-        self.image = render_program(ctx, "display.glsl")
-        self.slice = render_program(ctx, "slice.glsl")
-        self.vpls = render_program(ctx, "vpls.glsl")
+        self.image = render_program(ctx, "display.glsl", IMAGE_BINDINGS)
+        self.slice = render_program(ctx, "slice.glsl", SLICE_BINDINGS)
+        self.vpls = render_program(ctx, "vpls.glsl", VPL_BINDINGS)
         self._vaos = [ctx.vertex_array(p, []) for p in (self.image, self.slice, self.vpls)]
 
     def draw(self, view: ViewState, renderer, frame, scene, camera, size, exposure: float):
@@ -108,8 +114,7 @@ class Display:
 
     def _image(self, texture, kind, rect, exposure, light_pos=(0, 0, 0), max_distance=1.0, dim=1.0):
         p = self.image
-        texture.use(0)
-        p["source"].value = 0
+        texture.use(IMAGE_BINDINGS["source"])
         p["rect"].value = tuple(float(v) for v in rect)
         p["mode"].value = kind
         p["exposure"].value = float(exposure)
@@ -122,14 +127,11 @@ class Display:
     def _slice(self, view, volume, cell: float, size, exposure: float, layer: int = 0):
         p = self.slice
         light = hasattr(volume, "channels")
-        channels = volume.channels if light else [volume] * 3
-        for unit, tex in enumerate(channels):
+        channels = volume.channels[:3] if light else [volume] * 3  # bands 0-1: R, G, B
+        for unit, tex in zip(SLICE_BINDINGS.rgb("vol"), channels, strict=True):
             tex.use(unit)
         n = channels[0].size[0]
         values = {
-            "vol_r": 0,
-            "vol_g": 1,
-            "vol_b": 2,
             "kind": 0 if light else 1,
             "axis": int(view.axis),
             "slice": min(int(view.slice * n), n - 1),
@@ -148,7 +150,9 @@ class Display:
         rsm = textures["rsm"][0]
         side = rsm.position.size[0]
         p = self.vpls
-        rsm.position.use(0), rsm.flux.use(1), textures["position"].use(2)
+        b = VPL_BINDINGS
+        rsm.position.use(b["rsm_position"]), rsm.flux.use(b["rsm_flux"])
+        textures["position"].use(b["g_position"])
         lo, hi = scene.bounds()
         far = float(np.linalg.norm(hi - lo)) + float(
             np.linalg.norm(camera.position - (lo + hi) / 2)
@@ -158,9 +162,6 @@ class Display:
         ) @ transforms.look_at(camera.position, camera.target, camera.up)
         p["view_proj"].write(transforms.gl_bytes(vp))
         for k, v in {
-            "rsm_position": 0,
-            "rsm_flux": 1,
-            "g_position": 2,
             "flux_scale": view.gain * _texel_flux_scale(scene, side),
             "eye": tuple(float(x) for x in camera.position),
         }.items():

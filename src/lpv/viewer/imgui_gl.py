@@ -15,14 +15,16 @@ import moderngl
 import numpy as np
 from imgui_bundle import imgui
 
+from ..gpu.bindings import Bindings
 from .programs import render_program
+
+BINDINGS = Bindings(textures={"atlas": 0})  # imgui.glsl's texture unit
 
 
 class ImGuiRenderer:
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
-        self.program = render_program(ctx, "imgui.glsl")
-        self.program["atlas"].value = 0
+        self.program = render_program(ctx, "imgui.glsl", BINDINGS)
         self.vbo = ctx.buffer(reserve=imgui.VERTEX_SIZE * 4096, dynamic=True)
         self.ibo = ctx.buffer(reserve=imgui.INDEX_SIZE * 8192, dynamic=True)
         # ImDrawVert: pos (2 floats), uv (2 floats), col (4 unsigned bytes, normalised).
@@ -89,7 +91,7 @@ class ImGuiRenderer:
                 (ctypes.c_byte * idx_bytes).from_address(commands.idx_buffer.data_address())
             )
             for cmd in commands.cmd_buffer:
-                self.textures[cmd.tex_ref.get_tex_id()].use(0)
+                self.textures[cmd.tex_ref.get_tex_id()].use(BINDINGS["atlas"])
                 x0, y0, x1, y1 = cmd.clip_rect
                 ctx.scissor = int(x0), int(fb_h - y1), int(x1 - x0), int(y1 - y0)
                 self.vao.render(moderngl.TRIANGLES, vertices=cmd.elem_count, first=cmd.idx_offset)

@@ -9,12 +9,17 @@ from importlib import resources
 import moderngl
 
 from ..gpu import programs as gpu_programs
+from ..gpu.bindings import Bindings
 
 FOLDERS = (resources.files("lpv.viewer").joinpath("shaders"), gpu_programs.SHADERS)
 
 
-def render_program(ctx: moderngl.Context, name: str) -> moderngl.Program:
-    body, head = gpu_programs.source(name, FOLDERS), gpu_programs.header()
+def render_program(
+    ctx: moderngl.Context, name: str, bindings: Bindings | None = None
+) -> moderngl.Program:
+    """`name` compiled with its binding table's #defines (lpv.gpu.bindings)."""
+    body = gpu_programs.source(name, FOLDERS)
+    head = gpu_programs.header(bindings.defines() if bindings else None)
     return ctx.program(
         vertex_shader=head + "#define VERTEX_SHADER\n" + body,
         fragment_shader=head + "#define FRAGMENT_SHADER\n" + body,

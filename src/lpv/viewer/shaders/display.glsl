@@ -8,7 +8,7 @@
 
 #ifdef FRAGMENT_SHADER
 #include "tonemap_curve.glsl"
-uniform sampler2D source;
+layout(binding = BINDING_SOURCE) uniform sampler2D source;
 uniform vec4 rect;
 uniform int mode;          // as MODES in display.py
 uniform float exposure;    // linear factor before the tone curve (HDR modes)

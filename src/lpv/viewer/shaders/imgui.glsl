@@ -16,7 +16,7 @@ void main() {
 #endif
 
 #ifdef FRAGMENT_SHADER
-uniform sampler2D atlas;
+layout(binding = BINDING_ATLAS) uniform sampler2D atlas;
 in vec2 v_uv;
 in vec4 v_color;
 out vec4 out_color;

@@ -10,9 +10,10 @@
 #ifdef FRAGMENT_SHADER
 #include "sh.glsl"
 #include "tonemap_curve.glsl"
-uniform sampler3D vol_r;   // light: R, G, B SH textures; geometry: the occluders in vol_r
-uniform sampler3D vol_g;
-uniform sampler3D vol_b;
+// light: R, G, B SH textures (bands 0-1); geometry: the occluders in vol_r
+layout(binding = BINDING_VOL_R) uniform sampler3D vol_r;
+layout(binding = BINDING_VOL_G) uniform sampler3D vol_g;
+layout(binding = BINDING_VOL_B) uniform sampler3D vol_b;
 uniform int kind;          // 0 light volume, 1 geometry coverage
 uniform int axis;          // the slice is perpendicular to x, y or z
 uniform int slice;         // cell index along the axis

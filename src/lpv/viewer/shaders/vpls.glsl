@@ -2,8 +2,8 @@
 // world position, coloured by its flux. Points behind the surface that the camera sees at
 // their pixel are hidden (a depth test against the G-buffer's positions).
 #ifdef VERTEX_SHADER
-uniform sampler2D rsm_position;
-uniform sampler2D rsm_flux;
+layout(binding = BINDING_RSM_POSITION) uniform sampler2D rsm_position;
+layout(binding = BINDING_RSM_FLUX) uniform sampler2D rsm_flux;
 uniform mat4 view_proj;
 uniform float flux_scale;  // makes a typical texel's flux about 1
 out vec3 v_color;
@@ -24,7 +24,7 @@ void main() {
 #endif
 
 #ifdef FRAGMENT_SHADER
-uniform sampler2D g_position;
+layout(binding = BINDING_G_POSITION) uniform sampler2D g_position;
 uniform vec3 eye;
 in vec3 v_color;
 in vec3 v_position;
