@@ -68,9 +68,8 @@ def test_report_has_finite_scores_for_every_method(cornell_report):
 # them as the methods improve; never raise one without the measured number beside it.
 CORNELL_GATES = {
     "lpv": {"nrmse_total": 0.59, "nrmse_indirect": 1.31},  # 0.525, 1.185
-    # 3 SH bands (lookup 0.25 cell out): 0.204, 0.2458 (9.8% under 0.27, not raised);
-    # 2 bands were 0.198, 0.245.
-    "gathered": {"nrmse_total": 0.24, "nrmse_indirect": 0.27},
+    # 3 SH bands, the leak fix's visibility: 0.197, 0.207 (2 bands before it: 0.198, 0.245)
+    "gathered": {"nrmse_total": 0.22, "nrmse_indirect": 0.23},
     "rsm_gather": {"nrmse_total": 0.26, "nrmse_indirect": 0.35},  # 0.224, 0.310
     "direct_only": {"nrmse_direct": 0.38},  # 0.314
 }
@@ -78,7 +77,7 @@ CORNELL_GATES = {
 # 0.24 / 0.22 / 0.22 / 0.23) were set from: those are lowered to today's values plus 10-15%.
 SUNROOM_GATES = {
     "lpv": {"nrmse_total": 0.125, "nrmse_indirect": 1.54},  # 0.108, 1.396
-    "gathered": {"nrmse_total": 0.065, "nrmse_indirect": 0.22},  # 0.0585, 0.1965 (2 bands:
+    "gathered": {"nrmse_total": 0.065, "nrmse_indirect": 0.215},  # 0.058, 0.192 (2 bands:
     # 0.0615, 0.342)
     "rsm_gather": {"nrmse_total": 0.067, "nrmse_indirect": 0.19},  # 0.0582, 0.171
     "direct_only": {"nrmse_direct": 0.07},  # 0.0611
