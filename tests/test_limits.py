@@ -42,14 +42,22 @@ def test_memory_beyond_what_is_free(monkeypatch):
     limits.check_settings(_Driver(), Settings(width=640, height=360))
 
 
-def test_the_estimate_counts_what_a_frame_allocates(renderer):
-    """frame_bytes() bounds the volumes the renderer reports it allocated."""
+@pytest.mark.parametrize(
+    "gi, bounces, bands",
+    [("lpv", 1, 2), ("gathered", 1, 3), ("gathered", 2, 3), ("gathered", 1, 2)],
+)
+def test_the_estimate_counts_what_a_frame_allocates(make_renderer, gi, bounces, bands):
+    """frame_bytes() bounds the volumes and geometry volumes the renderer reports it
+    allocated, for each method's volumes (gi.METHODS[...].volume_bytes)."""
     from lpv.scene import load_scene
 
-    renderer.render(load_scene("cornell"), aovs=(), image=False)
-    volumes = renderer.memory_bytes()["volumes_total"]
+    renderer = make_renderer(gi=gi, bounces=bounces, sh_bands=bands)
+    frame = renderer.render(load_scene("sunroom"), aovs=(), image=False)
+    memory = renderer.memory_bytes()
+    geometry = sum(b for k, b in memory.items() if k.startswith("geometry_")) * len(frame.grids)
     settings = renderer.settings
-    assert limits.frame_bytes(settings, views=1, cascades=4) > volumes
+    estimate = limits.frame_bytes(settings, views=1, cascades=len(frame.grids))
+    assert estimate > memory["volumes_total"] + geometry
     assert limits.frame_bytes(settings) > 128 * 128 * 100
 
 
@@ -106,3 +114,17 @@ def test_python_warnings_become_one_line_each(capsys):
         np.float32(1e38) * np.float32(1e38)  # numpy's overflow warning: silenced
     err = capsys.readouterr().err.splitlines()
     assert err == ["lpv: warning: something odd (UserWarning)"], err
+
+
+def test_a_three_band_light_volume_is_held_to_the_drivers_buffer_limit(renderer):
+    """The gathered volume's storage buffer is 112 n^3 bytes with 3 SH bands, 48 n^3 with
+    2: a grid between the two limits is refused with 3 bands only."""
+    from lpv.gi import METHODS
+
+    limit = int(renderer.ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 2**24)
+    n = int((limit / 112) ** (1 / 3)) + 1
+    assert 48 * n**3 <= limit and 32 * (n + 1) ** 3 <= limit
+    method = METHODS["gathered"](renderer)
+    with pytest.raises(InputError, match=rf"grid {n} needs .* use --grid {n - 1} or less"):
+        method.check(Settings(grid=n))
+    method.check(Settings(grid=n, sh_bands=2))

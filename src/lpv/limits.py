@@ -47,9 +47,9 @@ def frame_bytes(settings, views: int = 1, cascades: int = 4) -> int:
     s = settings
     total = _PER_PIXEL * s.width * s.height
     total += views * (_PER_SHADOW_TEXEL * s.shadow_map**2 + cascades * _PER_RSM_TEXEL * s.rsm**2)
-    if _has_volumes(s):  # the propagation's; the gathered volume needs less
-        n = s.grid
-        total += 48 * n**3 * 6 + 3 * 16 * n**3 * cascades * 3 + 40 * (n + 1) ** 3 * cascades
+    from .gi import METHODS  # each method's volumes (lpv.gi)
+
+    total += METHODS[s.gi].volume_bytes(s, cascades)
     return int(total)
 
 

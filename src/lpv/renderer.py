@@ -101,13 +101,14 @@ class Renderer:
         kind = self._ran.volumes_kind if self._ran is not None else None
         return self.resources.find(kind) if kind else None
 
-    def check_grid(self, n: int, occlusion: bool):
-        """The driver caps one storage buffer: a light volume is 48 n^3 bytes, the geometry
-        volume's sums 32 (n + 1)^3."""
+    def check_grid(self, n: int, occlusion: bool, light_bytes: int | None = None):
+        """The driver caps one storage buffer: a light volume is `light_bytes` (48 n^3 with
+        2 SH bands, 112 n^3 with 3), the geometry volume's sums 32 (n + 1)^3."""
         limit = int(self.ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 2**24)
-        need = max(48 * n**3, 32 * (n + 1) ** 3 if occlusion else 0)
+        light = 48 * n**3 if light_bytes is None else light_bytes
+        need = max(light, 32 * (n + 1) ** 3 if occlusion else 0)
         if need > limit:
-            largest = int((limit / 48) ** (1 / 3))
+            largest = int((limit / (light / n**3)) ** (1 / 3))
             raise InputError(
                 f"grid {n} needs {need / 2**20:.0f} MiB storage buffers, this OpenGL "
                 f"allows {limit / 2**20:.0f} MiB: use --grid {largest} or less"
@@ -145,6 +146,8 @@ class Renderer:
             out["cascades"] = v.textures.layers
             out["accumulated_per_cascade"] = v.textures.layer_nbytes
             out["volumes_total"] = v.nbytes
+            if "gathered_reflectors" in made:  # bounces > 1: the camera's geometry volume
+                out["volumes_total"] += sum(made.find("gathered_reflectors").nbytes.values())
         if "shadow" in made:  # every light's maps: a sun's cascades, a point's faces
             out["shadow_maps"] = made.shadow.nbytes
         if "inject" in made:

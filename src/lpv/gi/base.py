@@ -93,9 +93,23 @@ class GIMethod:
 
     def check(self, settings) -> None:
         """Raise InputError where the settings cannot run on this context."""
-        self.renderer.check_grid(settings.grid, settings.occlusion and self.uses_occlusion)
+        self.renderer.check_grid(
+            settings.grid,
+            settings.occlusion and self.uses_occlusion,
+            self.light_volume_bytes(settings),
+        )
 
     uses_occlusion = True
+
+    @classmethod
+    def light_volume_bytes(cls, settings) -> int:
+        """One light volume's storage buffer [bytes] (gpu/volume.py), 0 without volumes."""
+        return 48 * settings.grid**3 if cls.volume else 0
+
+    @classmethod
+    def volume_bytes(cls, settings, cascades: int) -> int:
+        """An estimate of the GPU memory of its volumes and geometry volumes [bytes]."""
+        return 0
 
     @classmethod
     def place(cls, lo, hi, camera, settings) -> list[Grid]:

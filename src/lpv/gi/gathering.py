@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from ..gpu.passes.gather_volume import EmitterMap, GatheredVolumePass, Occluders
 from ..gpu.passes.geometry import GeometryPass
-from ..gpu.volume import LightVolume, VolumeTextures
+from ..gpu.volume import PLANES, VEC4, LightVolume, VolumeTextures
 from .base import FrameInputs, GIMethod, VolumeLight
 
 # The lookup reads the volume this far out along the surface normal [cells], by SH bands:
@@ -18,6 +18,21 @@ LOOKUP_OFFSET = {2: 0.5, 3: 0.25}
 
 class Gathering(GIMethod):
     volumes_kind = "gathered_volumes"
+
+    @classmethod
+    def light_volume_bytes(cls, settings) -> int:
+        return PLANES[settings.sh_bands] * VEC4 * settings.grid**3
+
+    @classmethod
+    def volume_bytes(cls, settings, cascades: int) -> int:
+        """One cascade's scratch volume and a layer per cascade (twice with bounces > 1:
+        the sums of the bounces), the geometry volumes; with bounces the emitter map and
+        the camera's own geometry volume."""
+        n, light = settings.grid, cls.light_volume_bytes(settings)
+        geometry = 52 * (n + 1) ** 3  # sums, occluders, albedo (GeometryPass.nbytes)
+        per_cascade = light * (2 if settings.bounces > 1 else 1) + geometry
+        bounces = 64 * (n + 1) ** 3 + geometry if settings.bounces > 1 else 0
+        return light + VEC4 * n**3 + cascades * per_cascade + bounces
 
     def indirect(self, frame: FrameInputs, glossy: bool) -> VolumeLight:
         """The tree of the VPLs that see the whole scene (and of the camera patches lit by

@@ -23,6 +23,13 @@ from .base import FrameInputs, GIMethod, VolumeLight
 
 
 class Propagation(GIMethod):
+    @classmethod
+    def volume_bytes(cls, settings, cascades: int) -> int:
+        """Six working volumes, per cascade its accumulated, far and glossy layers, and its
+        geometry volume (sums, occluders, albedo)."""
+        n = settings.grid
+        return 48 * n**3 * 6 + 3 * 16 * n**3 * cascades * 3 + 52 * (n + 1) ** 3 * cascades
+
     volumes_kind = "volumes"
 
     def indirect(self, frame: FrameInputs, glossy: bool) -> VolumeLight:
