@@ -12,7 +12,7 @@ from .base import FrameInputs, GIMethod, VolumeLight
 
 # The lookup reads the volume this far out along the surface normal [cells], by SH bands:
 # the cell centres behind a surface hold light from the surface's own VPLs at grazing
-# angles (docs/gathered_volume.md, "Lookup offset").
+# angles (docs/gathered_volume.md, "The lookup offset", "Three SH bands").
 LOOKUP_OFFSET = {2: 0.5, 3: 0.25}
 
 
