@@ -150,3 +150,20 @@ def test_gathered_volume_keeps_most_light_out_of_the_dark_room(make_renderer):
         f.aovs["indirect"], metrics.region_masks(f.aovs["position"], scene.regions)
     )
     assert means["dark_room"] / means["lit_room"] < 0.18, means
+
+
+@pytest.mark.parametrize("camera, bound", [(None, 0.15), ("dark_room", 0.18)])
+def test_visible_lookup_keeps_the_dark_room_as_dark(make_renderer, monkeypatch, camera, bound):
+    """--gi gathered with the visibility-aware lookup (gi/gathering.py VISIBLE_LOOKUP, off
+    by default): the dark room's mean indirect light over the lit room's, measured at
+    128^2: 0.143 from the scene's camera, 0.174 from dark_room (trilinear: 0.144, 0.177).
+    The lookup cannot take out what the gather left in the dark room's own cells, which is
+    most of it (docs/gathered_volume.md, "The leak through thin walls")."""
+    monkeypatch.setattr(lpv.gi.gathering, "VISIBLE_LOOKUP", True)
+    scene = lpv.load_scene("leak")
+    view = scene.cameras[camera] if camera else None
+    f = make_renderer(gi="gathered").render(scene, view, aovs=("indirect", "position"), image=False)
+    means = metrics.region_means(
+        f.aovs["indirect"], metrics.region_masks(f.aovs["position"], scene.regions)
+    )
+    assert means["dark_room"] / means["lit_room"] < bound, means

@@ -71,12 +71,14 @@ class VolumeLight:
     """SH light per cascade, as shade.glsl reads it: `textures` (a layer per cascade), with
     more than one cascade of the propagation `fars` (the light beyond the first
     far_from(near) steps, lpv/cascades.py; else None), `early` for the glossy march (None:
-    no glossy term), and the lookup's offset along the normal [cells]."""
+    no glossy term), the lookup's offset along the normal [cells] and `occluders`, each
+    cascade's geometry volume texture for a visibility-aware lookup (None: trilinear)."""
 
     textures: object
     fars: object = None
     early: object = None
     lookup_offset: float = 0.0
+    occluders: tuple | None = None
 
 
 class GIMethod:

@@ -14,6 +14,11 @@ from .base import FrameInputs, GIMethod, VolumeLight
 # the cell centres behind a surface hold light from the surface's own VPLs at grazing
 # angles (docs/gathered_volume.md, "Lookup offset").
 LOOKUP_OFFSET = {2: 0.5, 3: 0.25}
+# True: the shade pass weighs the lookup's cells by the geometry volume between them and
+# the point (shade.glsl VISIBLE_LOOKUP). Off: it cuts the leak by 1% (0.144 -> 0.143) and
+# the other scenes' error by under 1%, for 7-9% of the frame (docs/gathered_volume.md,
+# "The leak through thin walls").
+VISIBLE_LOOKUP = False
 
 
 class Gathering(GIMethod):
@@ -106,7 +111,12 @@ class Gathering(GIMethod):
             for c in range(len(grids)):
                 volumes.textures.upload(volumes.totals[c], c)
         # The glossy march reads the same light at its far end: there are no steps here.
-        return VolumeLight(volumes.textures, None, volumes.textures if glossy else None, offset)
+        seen = (
+            None if geometry is None or not VISIBLE_LOOKUP else tuple(g.occluders for g in geometry)
+        )
+        return VolumeLight(
+            volumes.textures, None, volumes.textures if glossy else None, offset, seen
+        )
 
 
 class GatheredVolumes:

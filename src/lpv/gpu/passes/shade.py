@@ -12,11 +12,22 @@ from ...settings import MAX_CASCADES
 from ..bindings import BRDF, INDIRECT_OUTPUT, Bindings
 from ..programs import Programs, set_uniforms
 from ..volume import cascade_uniforms
+from .geometry import DEFINES as GEOMETRY_DEFINES
 from .inject import grid_uniforms
 
 # The glossy march's length in cells, and how many propagation steps earlier the
 # accumulation it reads at its far end is (glossy.glsl): the slides' 4.
 GLOSSY_CELLS = 4
+
+# The visibility-aware lookup of the gathered volume (shade.glsl VISIBLE_LOOKUP; its oracle
+# reference/lookup.py visible_sample(); docs/gathered_volume.md, "The leak through thin walls").
+LOOKUP = {
+    "LOOKUP_PLANES": 0,
+    "LOOKUP_OWN": "false",
+    "LOOKUP_SAMPLES": 1,
+    "LOOKUP_FLOOR": "1e-3",
+    "LOOKUP_DAMPED": "true",
+}
 
 BINDINGS = (
     INDIRECT_OUTPUT
@@ -39,6 +50,11 @@ BINDINGS = (
         }
     )
 )
+
+
+# With the visibility-aware lookup: an array, cascade c's geometry volume at unit 19 + c
+# (up to 26 with MAX_CASCADES 8; llvmpipe has 32 texture units).
+LOOKUP_BINDINGS = Bindings(textures={"occluders": 19})
 
 
 @dataclass(frozen=True)
@@ -72,8 +88,9 @@ class ShadePass:
         """`light` None: no indirect light (direct only); else a gi.VolumeLight: the light
         of the cascades `grids` (finest first), one layer each, with the propagation's
         cascades their light beyond their first far_from steps (lpv/cascades.py
-        CascadeSchedule decides the split), the glossy march's earlier accumulation and the
-        lookup's offset along the normal. `materials`: None where every surface is
+        CascadeSchedule decides the split), the glossy march's earlier accumulation, the
+        lookup's offset along the normal and, for a visibility-aware lookup, each cascade's
+        geometry volume. `materials`: None where every surface is
         Lambertian."""
         self.fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
@@ -88,6 +105,12 @@ class ShadePass:
             if fars:
                 light.fars.use(b.rgb("far"))
         defines = {"DAMPING": int(damping), "MAX_CASCADES": MAX_CASCADES, "FARS": int(fars)}
+        table = BINDINGS
+        if light is not None and light.occluders is not None:
+            table = BINDINGS | LOOKUP_BINDINGS
+            for c, texture in enumerate(light.occluders):
+                texture.use(table["occluders"] + c)
+            defines.update({"VISIBLE_LOOKUP": 1, **LOOKUP, **GEOMETRY_DEFINES})
         if bands == 3:
             defines["SH_BANDS"] = 3
         if materials is not None:
@@ -96,7 +119,7 @@ class ShadePass:
             gbuffer.material.use(b["g_material"]), materials.table.use(b["brdf_table"])
             if glossy:
                 light.early.use(b.rgb("early"))
-        program = self.programs.render("shade.glsl", defines, BINDINGS)
+        program = self.programs.render("shade.glsl", defines, table)
         key = tuple(sorted(defines.items()))
         if key not in self.vaos:
             self.vaos[key] = self.ctx.vertex_array(program, [])

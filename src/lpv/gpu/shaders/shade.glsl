@@ -6,10 +6,10 @@
 // Algorithm: a point takes the finest cascade that holds it, fading into the next coarser
 //   one near its border; with FARS each coarser cascade adds, in the finer ones' share, its
 //   light beyond far_from(near_steps) steps (lpv/cascades.py), not damped. DAMPING scales E
-//   by min(E1 / E0, 1)^(1 / 0.2), E1 read 0.2 h further out along n (light from behind fades
-//   outwards). G_MATERIAL: the diffuse part through the coat, and the specular lobe times
-//   its split-sum albedo (brdf.glsl); out_glossy is that specular part.
-// Derivation and measurements: docs/shading.md.
+//   by min(E1 / E0, 1)^(1 / 0.2), E1 read 0.2 h further out along n. VISIBLE_LOOKUP: the 8
+//   cells weighed by their transmittance to the point, not trilinear. G_MATERIAL: the diffuse
+//   part through the coat, the specular lobe times its split-sum albedo (out_glossy).
+// Derivation and measurements: docs/shading.md; the lookup's: docs/gathered_volume.md.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif
@@ -43,27 +43,132 @@ layout(location = 2) out vec4 out_glossy;
 // DAMPING (a compile-time switch) 1: damp light from behind, 0: off.
 const float DAMPING_STEP = 0.2;  // cells
 
-// far: the light beyond the cascade's first far_from(near_steps) steps only.
-vec3 irradiance(vec3 p, vec3 n, int c, bool far) {
-    vec3 uvw = cascade_uvw(p, c);  // trilinear lookup
+// A cascade's SH coefficients at a point: R, G, B coefficients 0-3, with 3 bands also
+// band 2 (R, G, B coefficients 4-7, and coefficient 8 of R, G, B in `last`).
+struct Coeffs {
     vec4 r, g, b;
+    vec4 b2_r, b2_g, b2_b, last;
+};
+
+Coeffs trilinear(vec3 uvw) {
+    Coeffs k;
+    k.r = texture(lpv_r, uvw), k.g = texture(lpv_g, uvw), k.b = texture(lpv_b, uvw);
+#if SH_BANDS == 3
+    k.b2_r = texture(band2_r, uvw), k.b2_g = texture(band2_g, uvw);
+    k.b2_b = texture(band2_b, uvw), k.last = texture(band2_last, uvw);
+#endif
+    return k;
+}
+
+#ifndef VISIBLE_LOOKUP
+#define VISIBLE_LOOKUP 0
+#define LOOKUP_DAMPED false
+#endif
+#if VISIBLE_LOOKUP
+#include "geometry_volume.glsl"
+// cascade c's geometry volume is occluders[c] (units BINDING_OCCLUDERS + c)
+layout(binding = BINDING_OCCLUDERS) uniform sampler3D occluders[MAX_CASCADES];
+
+#if LOOKUP_PLANES
+// The share of light that cascade c's geometry volume lets through from the cell centre
+// q to p, its occluders taken to lie in the planes through its cells' centres (the light
+// cells' corners): per axis k, the plane the segment crosses (at most one) blocks the
+// share of its coverage that faces along k, read where the segment crosses it.
+float lookup_transmittance(vec3 p, vec3 q, int c, vec3 keep) {
+    float h = cascade_cell[c];
+    vec3 gp = (p - cascade_origin[c]) / h, gq = (q - cascade_origin[c]) / h;
+    float t = 1.0;
+    for (int k = 0; k < 3; k++) {
+        float m = floor(max(gp[k], gq[k]));  // q is at a cell centre: m is crossed or not
+        if (m < min(gp[k], gq[k])) continue;
+        vec3 s = mix(gq, gp, (m - gq[k]) / (gp[k] - gq[k]));
+        vec3 axes = keep * geometry_axes(texture(occluders[c], (s + 0.5) / float(grid_n + 1)));
+        t *= max(1.0 - axes[k], 0.0);
+    }
+    return t;
+}
+#else
+// Else the share of light that cascade c's geometry volume lets through from the cell centre
+// q to p: LOOKUP_SAMPLES samples along the segment, each (1 - crossing())^(step / h), as
+// the gather's transmittance() (reference/lookup.py transmittance()).
+float lookup_transmittance(vec3 p, vec3 q, int c, vec3 keep) {
+    float h = cascade_cell[c];
+    vec3 v = p - q;
+    float d = length(v);
+    if (d < 1e-4 * h) return 1.0;
+    vec3 w = v / d;
+    float t = 1.0;
+    for (int k = 0; k < LOOKUP_SAMPLES; k++) {
+        vec3 s = q + ((float(k) + 0.5) / float(LOOKUP_SAMPLES)) * v;
+        vec3 uvw = ((s - cascade_origin[c]) / h + 0.5) / float(grid_n + 1);
+        vec3 axes = keep * geometry_axes(texture(occluders[c], uvw));
+        t *= pow(max(1.0 - crossing(axes, w), 0.0), d / (float(LOOKUP_SAMPLES) * h));
+    }
+    return t;
+}
+
+#endif
+
+// The 8 cell centres around p, each with its trilinear weight times its transmittance
+// to p, renormalised; LOOKUP_FLOOR of the trilinear weight is always kept, so that a
+// neighbourhood blocked all round falls back to the trilinear lookup.
+Coeffs visible(vec3 p, vec3 n, int c) {
+    vec3 keep = LOOKUP_OWN ? vec3(1.0) : 1.0 - n * n;  // without the surface's own plane
+    float m = float(grid_n);
+    vec3 t = clamp(cascade_local(p, c) * m - 0.5, vec3(0.0), vec3(m - 1.0));
+    ivec3 i0 = min(ivec3(floor(t)), ivec3(grid_n - 2));
+    vec3 f = t - vec3(i0);
+    Coeffs k;
+    k.r = k.g = k.b = k.b2_r = k.b2_g = k.b2_b = k.last = vec4(0.0);
+    float total = 0.0;
+    for (int corner = 0; corner < 8; corner++) {
+        ivec3 o = ivec3(corner & 1, (corner >> 1) & 1, corner >> 2);
+        vec3 tri = mix(1.0 - f, f, vec3(o));
+        ivec3 cell = i0 + o;
+        vec3 centre = cascade_origin[c] + (vec3(cell) + 0.5) * cascade_cell[c];
+        float w = tri.x * tri.y * tri.z * (lookup_transmittance(p, centre, c, keep) + LOOKUP_FLOOR);
+        ivec3 texel = ivec3(cell.xy, cell.z + c * grid_n);
+        total += w;
+        k.r += w * texelFetch(lpv_r, texel, 0), k.g += w * texelFetch(lpv_g, texel, 0);
+        k.b += w * texelFetch(lpv_b, texel, 0);
+#if SH_BANDS == 3
+        k.b2_r += w * texelFetch(band2_r, texel, 0), k.b2_g += w * texelFetch(band2_g, texel, 0);
+        k.b2_b += w * texelFetch(band2_b, texel, 0);
+        k.last += w * texelFetch(band2_last, texel, 0);
+#endif
+    }
+    float s = 1.0 / total;
+    k.r *= s, k.g *= s, k.b *= s, k.b2_r *= s, k.b2_g *= s, k.b2_b *= s, k.last *= s;
+    return k;
+}
+#endif
+
+// far: the light beyond the cascade's first far_from(near_steps) steps only; seeing: the
+// lookup weighs the cells by their visibility (VISIBLE_LOOKUP), else trilinear.
+vec3 irradiance(vec3 p, vec3 n, int c, bool far, bool seeing) {
+    vec3 uvw = cascade_uvw(p, c);
+    Coeffs k;
 #if FARS
     if (far) {
-        r = texture(far_r, uvw), g = texture(far_g, uvw), b = texture(far_b, uvw);
+        k.r = texture(far_r, uvw), k.g = texture(far_g, uvw), k.b = texture(far_b, uvw);
+    } else
+#endif
+#if VISIBLE_LOOKUP
+    if (seeing) {
+        k = visible(p, n, c);
     } else
 #endif
     {
-        r = texture(lpv_r, uvw), g = texture(lpv_g, uvw), b = texture(lpv_b, uvw);
+        k = trilinear(uvw);
     }
     vec4 lobe = sh_cosine_lobe(-n);
     float h = cascade_cell[c];
-    vec3 e = vec3(dot(r, lobe), dot(g, lobe), dot(b, lobe));
+    vec3 e = vec3(dot(k.r, lobe), dot(k.g, lobe), dot(k.b, lobe));
 #if SH_BANDS == 3
     if (!far) {
         vec4 lobe2 = SH_COSINE_BAND2 * sh_band2(-n);
-        e += vec3(dot(texture(band2_r, uvw), lobe2), dot(texture(band2_g, uvw), lobe2),
-                  dot(texture(band2_b, uvw), lobe2))
-             + SH_COSINE_BAND2 * sh_band2_last(-n) * texture(band2_last, uvw).rgb;
+        e += vec3(dot(k.b2_r, lobe2), dot(k.b2_g, lobe2), dot(k.b2_b, lobe2))
+             + SH_COSINE_BAND2 * sh_band2_last(-n) * k.last.rgb;
     }
 #endif
     return max(vec3(0.0), e) / (h * h);
@@ -71,9 +176,9 @@ vec3 irradiance(vec3 p, vec3 n, int c, bool far) {
 
 vec3 damped_irradiance(vec3 p, vec3 n, int c) {
     p += lookup_offset * cascade_cell[c] * n;
-    vec3 e = irradiance(p, n, c, false);
+    vec3 e = irradiance(p, n, c, false, true);
 #if DAMPING
-    vec3 ahead = irradiance(p + DAMPING_STEP * cascade_cell[c] * n, n, c, false);
+    vec3 ahead = irradiance(p + DAMPING_STEP * cascade_cell[c] * n, n, c, false, LOOKUP_DAMPED);
     vec3 ratio = min(ahead / max(e, vec3(1e-30)), vec3(1.0));
     e *= pow(ratio, vec3(1.0 / DAMPING_STEP));
 #endif
@@ -86,7 +191,7 @@ vec3 cascaded_irradiance(vec3 p, vec3 n) {
     for (int c = 0; c < cascade_count; c++) {
 #if FARS
         if (rest < 1.0)
-            e += (1.0 - rest) * irradiance(p, n, c, true);  // not damped: see above
+            e += (1.0 - rest) * irradiance(p, n, c, true, false);  // not damped: see above
 #endif
         float w = c == cascade_count - 1 ? 1.0 : cascade_weight(p, c);
         if (w > 0.0 && rest > 0.0) {
