@@ -82,14 +82,14 @@ float lookup_transmittance(vec3 p, vec3 q, int c, vec3 keep) {
         float m = floor(max(gp[k], gq[k]));  // q is at a cell centre: m is crossed or not
         if (m < min(gp[k], gq[k])) continue;
         vec3 s = mix(gq, gp, (m - gq[k]) / (gp[k] - gq[k]));
-        vec3 axes = keep * geometry_axes(texture(occluders[c], (s + 0.5) / float(grid_n + 1)));
-        t *= max(1.0 - axes[k], 0.0);
+        vec3 uvw = (s + 0.5) / float(grid_n + 1);
+        t *= max(1.0 - keep[k] * geometry_axes(texture(occluders[c], uvw))[k], 0.0);
     }
     return t;
 }
 #else
-// Else the share of light that cascade c's geometry volume lets through from the cell centre
-// q to p: LOOKUP_SAMPLES samples along the segment, each (1 - crossing())^(step / h), as
+// Else the share of light that cascade c's geometry volume lets through from the cell
+// centre q to p: LOOKUP_SAMPLES samples along the segment, each (1 - crossing())^(step / h), as
 // the gather's transmittance() (reference/lookup.py transmittance()).
 float lookup_transmittance(vec3 p, vec3 q, int c, vec3 keep) {
     float h = cascade_cell[c];
@@ -106,14 +106,14 @@ float lookup_transmittance(vec3 p, vec3 q, int c, vec3 keep) {
     }
     return t;
 }
-
 #endif
 
 // The 8 cell centres around p, each with its trilinear weight times its transmittance
 // to p, renormalised; LOOKUP_FLOOR of the trilinear weight is always kept, so that a
-// neighbourhood blocked all round falls back to the trilinear lookup.
+// neighbourhood blocked all round falls back to the trilinear lookup. keep: the share of
+// each axis share counted (LOOKUP_OWN false: not the surface's own plane, n^2).
 Coeffs visible(vec3 p, vec3 n, int c) {
-    vec3 keep = LOOKUP_OWN ? vec3(1.0) : 1.0 - n * n;  // without the surface's own plane
+    vec3 keep = LOOKUP_OWN ? vec3(1.0) : 1.0 - n * n;
     float m = float(grid_n);
     vec3 t = clamp(cascade_local(p, c) * m - 0.5, vec3(0.0), vec3(m - 1.0));
     ivec3 i0 = min(ivec3(floor(t)), ivec3(grid_n - 2));
@@ -126,13 +126,15 @@ Coeffs visible(vec3 p, vec3 n, int c) {
         vec3 tri = mix(1.0 - f, f, vec3(o));
         ivec3 cell = i0 + o;
         vec3 centre = cascade_origin[c] + (vec3(cell) + 0.5) * cascade_cell[c];
-        float w = tri.x * tri.y * tri.z * (lookup_transmittance(p, centre, c, keep) + LOOKUP_FLOOR);
+        float seen = lookup_transmittance(p, centre, c, keep) + LOOKUP_FLOOR;
+        float w = tri.x * tri.y * tri.z * seen;
         ivec3 texel = ivec3(cell.xy, cell.z + c * grid_n);
         total += w;
         k.r += w * texelFetch(lpv_r, texel, 0), k.g += w * texelFetch(lpv_g, texel, 0);
         k.b += w * texelFetch(lpv_b, texel, 0);
 #if SH_BANDS == 3
-        k.b2_r += w * texelFetch(band2_r, texel, 0), k.b2_g += w * texelFetch(band2_g, texel, 0);
+        k.b2_r += w * texelFetch(band2_r, texel, 0);
+        k.b2_g += w * texelFetch(band2_g, texel, 0);
         k.b2_b += w * texelFetch(band2_b, texel, 0);
         k.last += w * texelFetch(band2_last, texel, 0);
 #endif
