@@ -12,8 +12,11 @@ from lpv.gpu import bindings
 from lpv.gpu.programs import SHADERS, source
 
 LITERAL = re.compile(r"binding\s*=\s*\d")
-# A sampler's or image's declaration, and a storage block's: (layout, type or "", name).
-OPAQUE = re.compile(r"^(.*)\buniform\s+(?:\w+\s+)*?([iu]?(?:sampler|image)\w*)\s+(\w+)\s*;", re.M)
+# A sampler's or image's declaration (an array too), and a storage block's: (layout, type
+# or "", name).
+OPAQUE = re.compile(
+    r"^(.*)\buniform\s+(?:\w+\s+)*?([iu]?(?:sampler|image)\w*)\s+(\w+)\s*(?:\[\w+\])?\s*;", re.M
+)  # fmt: skip
 BLOCK = re.compile(r"^(.*)\bbuffer\s+()(\w+)\s*\{", re.M)
 
 # Variants to compile: each GI method, occluded bounces (both methods), cascades (inflow,
