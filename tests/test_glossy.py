@@ -218,33 +218,34 @@ def test_direct_specular_light_agrees_with_mitsuba(ctx, material, bound):
 
 
 def _write_random(textures, rng, n, layers):
-    textures.write(
-        [
-            rng.normal(size=(n, n, n, 3, 4)) * [0.3, 0.5, 0.5, 0.5] + [1.0, 0, 0, 0]
-            for _ in range(layers)
-        ]
-    )
+    k = textures.bands**2  # SH coefficients per colour
+    scale = np.r_[0.3, [0.5] * 3, [0.3] * (k - 4)]
+    textures.write([rng.normal(size=(n, n, n, 3, k)) * scale + np.eye(k)[0] for _ in range(layers)])
 
 
-@pytest.mark.parametrize("cascades", [0, 3])
-def test_gpu_glossy_term_matches_reference_on_random_volumes(ctx, cascades):
+@pytest.mark.parametrize("cascades, gi", [(0, "lpv"), (3, "lpv"), (0, "gathered")])
+def test_gpu_glossy_term_matches_reference_on_random_volumes(ctx, cascades, gi):
     """The glossy scene's G-buffer, random final and earlier accumulations (and with
     cascades, random light beyond their first far_from(near_steps) steps): the shading
     pass's glossy AOV equals the numpy march (reference.glossy_radiance) times the lobe's
-    directional albedo from the table, at every glossy pixel."""
-    settings = lpv.Settings(width=64, height=64, grid=16, cascades=cascades, gi="lpv")
+    directional albedo from the table, at every glossy pixel. The gathered volume's 3 SH
+    bands are marched with all 9 coefficients (its earlier light is its final light)."""
+    settings = lpv.Settings(width=64, height=64, grid=16, cascades=cascades, gi=gi)
     renderer = lpv.Renderer(settings, ctx=ctx)
     scene = lpv.load_scene("glossy")
     camera = Camera(position=(0.8, 1.0, 1.2), target=(-1.2, 0.3, -0.6), fov=60.0)  # inside
     frame = renderer.render(scene, camera, aovs=("position", "normal", "albedo"), image=False)
     assert len(frame.grids) == max(cascades, 1)
     made = renderer.resources
-    final, early = renderer.volumes().textures, made.glossy_early
+    final = renderer.volumes().textures
+    early = made.glossy_early if gi == "lpv" else final
+    assert final.bands == (2 if gi == "lpv" else 3)
     rng = np.random.default_rng(11 + cascades)
     layers, n = len(frame.grids), settings.grid
     _write_random(final, rng, n, layers)
-    _write_random(early, rng, n, layers)
-    fars = renderer.volumes().fars  # None with one volume
+    if early is not final:
+        _write_random(early, rng, n, layers)
+    fars = getattr(renderer.volumes(), "fars", None)  # None with one volume, or gathered
     if fars is not None:
         _write_random(fars, rng, n, layers)
     far_volumes = None if fars is None else fars.read()
@@ -388,10 +389,11 @@ def test_no_glossy_flag():
 # the reference's indirect light (0.14 without the glossy term) and the red wall, which the
 # spot lights, 0.09 (0.62 propagating wavefronts: most of that was the wall's own light).
 # The default GI is the gathered volume now, and the report's method with it: measured
-# 2026-12-16 0.159 with the glossy term, 0.213 without. The gate, 0.32 when it was set for
-# the LPV's 0.307, is lowered to 0.18 (13% over). Lower it as the methods improve; never
-# raise it without the measured number beside it.
-GLOSSY_GATE = 0.18
+# 2026-12-16 0.159 with the glossy term, 0.213 without; with 3 SH bands marched by the
+# glossy term too, 0.136 and 0.206. The gate, 0.32 when it was set for the LPV's 0.307,
+# is lowered to 0.15 (10% over). Lower it as the methods improve; never raise it without
+# the measured number beside it.
+GLOSSY_GATE = 0.15
 
 
 @needs_mitsuba

@@ -13,8 +13,10 @@ from .lookup import sample
 def volume_radiance(final, early, grid, points, w_in, back) -> np.ndarray:
     """Radiance [W/(m^2 sr)] (P, 3) arriving at points from unit directions w_in (P, 3):
     the cell's intensity I(-w_in) [W/sr] over its cross-section h^2, read `back` (P,) of
-    the way from the final accumulation to the earlier one, clamped at 0."""
-    y = sh.basis(-np.asarray(w_in, np.float64))
+    the way from the final accumulation to the earlier one, clamped at 0. Volumes of 9
+    coefficients (3 SH bands) are read with all 9."""
+    basis = sh.basis if np.shape(final)[-1] == 4 else sh.basis3
+    y = basis(-np.asarray(w_in, np.float64))
     now = np.einsum("pck,pk->pc", sample(final, grid, points), y)
     before = np.einsum("pck,pk->pc", sample(early, grid, points), y)
     b = np.asarray(back, np.float64)[:, None]

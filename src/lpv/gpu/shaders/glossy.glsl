@@ -23,7 +23,16 @@ vec3 volume_radiance(vec3 q, vec3 w_in, float back, int c) {
     vec3 before = vec3(dot(texture(early_r, uvw), y), dot(texture(early_g, uvw), y),
                        dot(texture(early_b, uvw), y));
     float h = cascade_cell[c];
+#if SH_BANDS == 3
+    // Band 2 (the gathered volume, whose earlier light is its final light: no mix needed).
+    vec4 y2 = sh_band2(-w_in);
+    vec3 band2 = vec3(dot(texture(band2_r, uvw), y2), dot(texture(band2_g, uvw), y2),
+                      dot(texture(band2_b, uvw), y2))
+                 + sh_band2_last(-w_in) * texture(band2_last, uvw).rgb;
+    return max(vec3(0.0), mix(now, before, back) + band2) / (h * h);
+#else
     return max(vec3(0.0), mix(now, before, back)) / (h * h);
+#endif
 }
 
 #if FARS
