@@ -1,5 +1,6 @@
-"""Core pipeline benchmark: per-pass medians for the built-in scenes at 640x360, with
-CryEngine's 8 propagation steps and with the default (grid-size) steps.
+"""Core pipeline benchmark: per-pass medians for cornell and sunroom at 640x360, with the
+default GI method (the gathered volume) and with the propagation (`gi="lpv"`) at
+CryEngine's 8 propagation steps and at the default (grid-size) steps.
 
     .venv/bin/python benchmarks/run_core.py [--frames N] [--out FILE.json]
 
@@ -20,25 +21,31 @@ def main():
     width, height = image_size(args)
     renderer = lpv.Renderer(lpv.Settings(width=width, height=height))
     reports = []
+    variants = (("gathered", None), ("lpv", 8), ("lpv", None))
     for scene_name in ("cornell", "sunroom"):
         scene = lpv.load_scene(scene_name)
-        for iterations in (8, None):
-            settings = lpv.Settings(width=width, height=height, iterations=iterations)
+        for gi, iterations in variants:
+            settings = lpv.Settings(width=width, height=height, gi=gi, iterations=iterations)
             reports.append(run_bench(scene, settings, args.frames, renderer))
-    passes = list(reports[0]["median_ms"])
+    passes = list(dict.fromkeys(p for r in reports for p in r["median_ms"] if p != "frame"))
+    passes.append("frame")
     print(
         f"{reports[0]['renderer']}, {reports[0]['timing_method']}, "
         f"median of {args.frames} frames, ms\n"
     )
-    print("| scene | steps | " + " | ".join(passes) + " |")
-    print("|---|---|" + "---|" * len(passes))
+    print("| scene | gi | steps | " + " | ".join(passes) + " |")
+    print("|---|---|---|" + "---|" * len(passes))
     for r in reports:
-        cells = " | ".join(f"{r['median_ms'][p]:.1f}" for p in passes)
-        print(f"| {r['scene']} | {r['settings']['iterations']} | {cells} |")
+        cells = " | ".join(
+            f"{r['median_ms'][p]:.1f}" if p in r["median_ms"] else "" for p in passes
+        )
+        s = r["settings"]
+        steps = s["iterations"] if s["gi"] == "lpv" else ""
+        print(f"| {r['scene']} | {s['gi']} | {steps} | {cells} |")
     mem = reports[0]["memory_bytes"]
     # memory_bytes holds byte counts and one count of cascades.
     print(
-        "\nmemory at 32^3: "
+        "\nmemory at 32^3 (cornell, gathered): "
         + ", ".join(
             f"{k} {v}" if k == "cascades" else f"{k} {v / 1024:.0f} KiB" for k, v in mem.items()
         )
