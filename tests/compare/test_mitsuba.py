@@ -77,25 +77,9 @@ def test_exported_scene_loads_with_every_range_and_light(builtin):
     np.testing.assert_allclose([list(box.min), list(box.max)], [lo, hi], atol=1e-5)
 
 
-# Measured at 64x64, 16 spp (llvm_ad_rgb; scalar_rgb within 0.001):
-#   interior pixels  cornell 0.688  sunroom 0.812  leak 0.678 of the image
-#   albedo agree     cornell 1.0000 (all pixels 0.923)  sunroom 1.0000 (all pixels 0.957)
-#                    leak 1.0000 (all pixels 0.951)
-#   normal agree     cornell 1.0000 (all pixels 0.873)  sunroom 1.0000 (all pixels 0.947)
-#                    leak 1.0000 (all pixels 0.889)
-# lamp: interior 0.806; albedo 1.0000 (all 0.968); normal 0.9976 (all 0.947)
-# atrium (textured: few pixels have 8 neighbours of the same albedo): interior 0.174;
-#   albedo 1.0000 (all 0.779); normal 0.976 (all 0.874): the 17 interior pixels that differ
-#   are on the 0.6 m piers, a few pixels wide here, whose corners Mitsuba's 16 samples per
-#   pixel average (normals like (-0.5, 0, -0.5)) where our one sample sees one face.
-# glossy (its floor a roughplastic): interior 0.821; albedo 1.0000 (all 0.966); normal
-#   1.0000 (all 0.948).
-# lamps: interior 0.652; albedo 1.0000 (all 0.924); normal 0.9951 (all 0.869).
-# (Re-measured 2026-12-16 17:00 UTC: the same to the digits given.) The bounds on the
-# agreeing share leave 10% or more of the disagreeing share (1 - agree) measured: lamps'
-# normals inside (0.0049 measured) get 0.006 (0.994), the others 0.005 (0.995), atrium 0.03.
-# The interior shares are of our own images alone (no sampling noise): the bounds, under
-# 10% below them, only keep enough pixels in the test.
+# The bounds leave 10% or more of the disagreeing share (1 - agree) measured; the interior
+# shares are of our own images alone and only keep enough pixels in the test. Measured
+# values: benchmarks/README.md, "Quality gates and the export's agreement".
 @pytest.mark.parametrize("aov", ["albedo", "normal"])
 def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
     name, _, mine, ref = builtin
