@@ -19,20 +19,14 @@ layout(binding = BINDING_EARLY_B) uniform sampler3D early_b;
 vec3 volume_radiance(vec3 q, vec3 w_in, float back, int c) {
     vec3 uvw = cascade_uvw(q, c);
     vec4 y = sh_basis(-w_in);
-    vec3 now = vec3(dot(texture(lpv_r, uvw), y), dot(texture(lpv_g, uvw), y), dot(texture(lpv_b, uvw), y));
+    Coeffs now = trilinear(uvw);
     vec3 before = vec3(dot(texture(early_r, uvw), y), dot(texture(early_g, uvw), y),
                        dot(texture(early_b, uvw), y));
+    // Band 2 (3 bands: the gathered volume, whose earlier light is its final light, so it
+    // needs no mix); 0 with 2 bands.
+    vec3 band2 = sh_dot(now, vec4(0.0), sh_band2(-w_in), sh_band2_last(-w_in), true);
     float h = cascade_cell[c];
-#if SH_BANDS == 3
-    // Band 2 (the gathered volume, whose earlier light is its final light: no mix needed).
-    vec4 y2 = sh_band2(-w_in);
-    vec3 band2 = vec3(dot(texture(band2_r, uvw), y2), dot(texture(band2_g, uvw), y2),
-                      dot(texture(band2_b, uvw), y2))
-                 + sh_band2_last(-w_in) * texture(band2_last, uvw).rgb;
-    return max(vec3(0.0), mix(now, before, back) + band2) / (h * h);
-#else
-    return max(vec3(0.0), mix(now, before, back)) / (h * h);
-#endif
+    return max(vec3(0.0), mix(sh_dot(now, y, y, 0.0, false), before, back) + band2) / (h * h);
 }
 
 #if FARS

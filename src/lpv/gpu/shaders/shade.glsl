@@ -60,6 +60,16 @@ Coeffs trilinear(vec3 uvw) {
     return k;
 }
 
+// <k, Y> per colour for basis values y (coefficients 0-3), y2 (4-7) and y8 (8); band 2
+// only where `band2` and the volume has 3 bands.
+vec3 sh_dot(Coeffs k, vec4 y, vec4 y2, float y8, bool band2) {
+    vec3 e = vec3(dot(k.r, y), dot(k.g, y), dot(k.b, y));
+#if SH_BANDS == 3
+    if (band2) e += vec3(dot(k.b2_r, y2), dot(k.b2_g, y2), dot(k.b2_b, y2)) + y8 * k.last.rgb;
+#endif
+    return e;
+}
+
 #ifndef VISIBLE_LOOKUP
 #define VISIBLE_LOOKUP 0
 #define LOOKUP_DAMPED false
@@ -163,16 +173,9 @@ vec3 irradiance(vec3 p, vec3 n, int c, bool far, bool seeing) {
     {
         k = trilinear(uvw);
     }
-    vec4 lobe = sh_cosine_lobe(-n);
+    vec3 e = sh_dot(k, sh_cosine_lobe(-n), SH_COSINE_BAND2 * sh_band2(-n),
+                    SH_COSINE_BAND2 * sh_band2_last(-n), !far);  // far light has 2 bands
     float h = cascade_cell[c];
-    vec3 e = vec3(dot(k.r, lobe), dot(k.g, lobe), dot(k.b, lobe));
-#if SH_BANDS == 3
-    if (!far) {
-        vec4 lobe2 = SH_COSINE_BAND2 * sh_band2(-n);
-        e += vec3(dot(k.b2_r, lobe2), dot(k.b2_g, lobe2), dot(k.b2_b, lobe2))
-             + SH_COSINE_BAND2 * sh_band2_last(-n) * k.last.rgb;
-    }
-#endif
     return max(vec3(0.0), e) / (h * h);
 }
 
