@@ -101,14 +101,13 @@ class Renderer:
         kind = self._ran.volumes_kind if self._ran is not None else None
         return self.resources.find(kind) if kind else None
 
-    def check_grid(self, n: int, occlusion: bool, light_bytes: int | None = None):
-        """The driver caps one storage buffer: a light volume is `light_bytes` (48 n^3 with
-        2 SH bands, 112 n^3 with 3), the geometry volume's sums 32 (n + 1)^3."""
+    def check_grid(self, n: int, occlusion: bool, light: int):
+        """The driver caps one storage buffer: a light volume is `light` bytes
+        (gpu/volume.py volume_bytes), the geometry volume's sums 32 (n + 1)^3."""
         limit = int(self.ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 2**24)
-        light = 48 * n**3 if light_bytes is None else light_bytes
         need = max(light, 32 * (n + 1) ** 3 if occlusion else 0)
         if need > limit:
-            largest = int((limit / (light / n**3)) ** (1 / 3))
+            largest = int((limit / (need / n**3)) ** (1 / 3))
             raise InputError(
                 f"grid {n} needs {need / 2**20:.0f} MiB storage buffers, this OpenGL "
                 f"allows {limit / 2**20:.0f} MiB: use --grid {largest} or less"

@@ -11,6 +11,7 @@ from .. import cascades
 from ..frame_plan import CascadePlan, FramePlan
 from ..gpu.passes.geometry import GeometryPass
 from ..gpu.passes.shade import Materials
+from ..gpu.volume import volume_bytes
 from ..grid import Grid
 
 
@@ -106,7 +107,7 @@ class GIMethod:
     @classmethod
     def light_volume_bytes(cls, settings) -> int:
         """One light volume's storage buffer [bytes] (gpu/volume.py), 0 without volumes."""
-        return 48 * settings.grid**3 if cls.volume else 0
+        return volume_bytes(settings.grid) if cls.volume else 0
 
     @classmethod
     def volume_bytes(cls, settings, cascades: int) -> int:

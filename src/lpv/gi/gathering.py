@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from ..gpu.passes.gather_volume import EmitterMap, GatheredVolumePass, Occluders
 from ..gpu.passes.geometry import GeometryPass
-from ..gpu.volume import PLANES, VEC4, LightVolume, VolumeTextures
+from ..gpu.volume import VEC4, LightVolume, VolumeTextures, volume_bytes
 from .base import FrameInputs, GIMethod, VolumeLight
 
 # The lookup reads the volume this far out along the surface normal [cells], by SH bands:
@@ -26,7 +26,7 @@ class Gathering(GIMethod):
 
     @classmethod
     def light_volume_bytes(cls, settings) -> int:
-        return PLANES[settings.sh_bands] * VEC4 * settings.grid**3
+        return volume_bytes(settings.grid, settings.sh_bands)
 
     @classmethod
     def volume_bytes(cls, settings, cascades: int) -> int:

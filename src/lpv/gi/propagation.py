@@ -18,7 +18,7 @@ from ..gpu.passes.propagate import (
     Volumes,
 )
 from ..gpu.passes.shade import GLOSSY_CELLS
-from ..gpu.volume import LightVolume, VolumeTextures
+from ..gpu.volume import LightVolume, VolumeTextures, volume_bytes
 from .base import FrameInputs, GIMethod, VolumeLight
 
 
@@ -28,7 +28,7 @@ class Propagation(GIMethod):
         """Six working volumes, per cascade its accumulated, far and glossy layers, and its
         geometry volume (sums, occluders, albedo)."""
         n = settings.grid
-        return 48 * n**3 * 6 + 3 * 16 * n**3 * cascades * 3 + 52 * (n + 1) ** 3 * cascades
+        return (6 + 3 * cascades) * volume_bytes(n) + 52 * (n + 1) ** 3 * cascades
 
     volumes_kind = "volumes"
 

@@ -59,6 +59,12 @@ def cascade_uniforms(grids: list[Grid]) -> dict:
     }
 
 
+def volume_bytes(n: int, bands: int = 2) -> int:
+    """A LightVolume's (and a layer of VolumeTextures') size [bytes]: 48 n^3 with 2 SH
+    bands, 112 n^3 with 3."""
+    return PLANES[bands] * VEC4 * n**3
+
+
 class LightVolume:
     def __init__(self, ctx: moderngl.Context, n: int, bands: int = 2):
         self.n, self.bands, self.planes = n, bands, PLANES[bands]
@@ -66,7 +72,7 @@ class LightVolume:
 
     @property
     def nbytes(self) -> int:
-        return self.planes * self.n**3 * VEC4
+        return volume_bytes(self.n, self.bands)
 
     def bind(self, binding: int) -> None:
         self.buffer.bind_to_storage_buffer(binding)
@@ -103,7 +109,7 @@ class VolumeTextures:
     @property
     def layer_nbytes(self) -> int:
         """One cascade's share of the textures."""
-        return len(self.channels) * self.n**3 * VEC4
+        return volume_bytes(self.n, self.bands)
 
     @property
     def nbytes(self) -> int:
