@@ -25,9 +25,11 @@ def test_light_fixed_in_the_world_is_matched_as_the_camera_moves(ctx):
 
 
 def test_the_gathered_volume_is_steady_at_the_same_surface_points(ctx):
-    """Issue target: <= 0.5% a frame at 3 cm a frame. Measured at 256^2 (6 frames): gathered
-    0.044% on sunroom, 0.27% on cornell; the propagation 0.79% and 1.9%. Here (128^2,
-    4 frames) 0.31%."""
+    """Issue target: <= 0.5% a frame at 3 cm a frame. Measured at 256^2 (6 frames), 3 SH
+    bands and the leak fix's visibility: gathered 0.051% on sunroom, 0.39% on cornell (2
+    bands: 0.051%, 0.49%; before the leak fix 0.044%, 0.27%); the propagation 0.79% and
+    1.9%. Here (128^2, 4 frames) 0.448%, under 0.5% of headroom left below the bound
+    (0.31% when it was set, before the leak fix)."""
     scene = lpv.load_scene("cornell")
     with lpv.Renderer(lpv.Settings(width=128, height=128), ctx=ctx) as r:
         out = world_matched(r, scene, frames=4)

@@ -37,6 +37,20 @@ def _moves(scene: Scene, settings: Settings, path: list[Camera]) -> float:
     return float(np.linalg.norm(np.subtract(last.origin, first.origin))) / first.cell_size
 
 
+def _side(cam: Camera) -> np.ndarray:
+    """The unit direction perpendicular to the view, level."""
+    side = transforms.cross3(cam.forward, cam.up)
+    return side / np.linalg.norm(side)
+
+
+def _moved(cam: Camera, step, frames: int) -> list[Camera]:
+    """`cam` moved by the vector `step` [m] a frame, looking the same way."""
+    return [
+        Camera(cam.position + k * step, cam.target + k * step, cam.up, cam.fov)
+        for k in range(frames)
+    ]
+
+
 def camera_path(
     scene: Scene, settings: Settings, frames: int, step_cells: float, camera: Camera | None = None
 ) -> tuple[list[Camera], str]:
@@ -47,30 +61,11 @@ def camera_path(
     cam = camera or scene.camera
     count = cascades.count_for(settings.cascades, lo, hi, cam)
     h = cascades.place(lo, hi, cam, settings.grid, count, settings.cascade_extent)[0].cell_size
-    side = transforms.cross3(cam.forward, cam.up)
-    side /= np.linalg.norm(side)
-    for name, direction in (("sideways", side), ("forward", cam.forward)):  # noqa: B007 (returned)
-        path = [
-            Camera(
-                position=cam.position + direction * (k * step_cells * h),
-                target=cam.target + direction * (k * step_cells * h),
-                up=cam.up,
-                fov=cam.fov,
-            )
-            for k in range(frames)
-        ]
+    for name, direction in (("sideways", _side(cam)), ("forward", cam.forward)):  # noqa: B007
+        path = _moved(cam, direction * (step_cells * h), frames)
         if _moves(scene, settings, path) >= 0.9 * step_cells * (frames - 1):
             break
     return path, name
-
-
-def _sideways(cam: Camera, frames: int, step_m: float) -> list[Camera]:
-    side = transforms.cross3(cam.forward, cam.up)
-    side = side / np.linalg.norm(side) * step_m
-    return [
-        Camera(cam.position + k * side, cam.target + k * side, cam.up, cam.fov)
-        for k in range(frames)
-    ]
 
 
 def _reproject(prev: dict, cam: Camera, position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -109,7 +104,8 @@ def world_matched(
     """Mean over consecutive frames of sum |I_t(p) - I_(t-1)(p)| / sum I_t(p) over the
     surface points p that both frames see, the camera moving sideways `step_m` a frame;
     and the share of the pixels matched."""
-    path = _sideways(camera or scene.camera, frames, step_m)
+    cam = camera or scene.camera
+    path = _moved(cam, _side(cam) * step_m, frames)
     names = ("indirect", "position", "normal")
     shots = [renderer.render(scene, cam, aovs=names, image=False).aovs for cam in path]
     changes, matched = [], []
