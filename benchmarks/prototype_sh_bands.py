@@ -28,13 +28,9 @@ from lpv.compare.mitsuba import reference_halves
 from lpv.gi.gathering import LOOKUP_OFFSET
 from lpv.gpu.passes.geometry import GV_RANGE
 from lpv.reference import gather as oracle
-from lpv.reference.lookup import DAMPING_STEP, sample
+from lpv.reference.lookup import DAMPING_STEP, irradiance
 
 OFFSET = LOOKUP_OFFSET[2]  # the 2-band lookup the GPU frame uses
-
-
-def cosine_lobe(n: np.ndarray, bands: int) -> np.ndarray:
-    return sh.cosine_lobe(n) if bands == 2 else sh.cosine_lobe3(n)
 
 
 def _read(texture, channels=4) -> np.ndarray:
@@ -53,22 +49,6 @@ def _lookup_cells(grid, points, normals, offset=OFFSET) -> np.ndarray:
         for corner in np.ndindex(2, 2, 2):
             cells.append(np.clip(t + np.asarray(corner), 0, grid.n - 1))
     return np.unique(np.concatenate(cells), axis=0)
-
-
-def _irradiance(volume, grid, points, normals, bands, offset, damping) -> np.ndarray:
-    """shade.glsl's damped_irradiance for one cascade, with `bands` bands."""
-    lobe = cosine_lobe(-normals, bands)
-    h = grid.cell_size
-
-    def at(q):
-        return np.maximum(0, np.einsum("pck,pk->pc", sample(volume, grid, q), lobe)) / h**2
-
-    p = points + offset * h * normals
-    e = at(p)
-    if not damping:
-        return e
-    ahead = at(p + DAMPING_STEP * h * normals)
-    return e * np.minimum(ahead / np.maximum(e, 1e-30), 1.0) ** (1.0 / DAMPING_STEP)
 
 
 def run(name: str, size: int, rsm: int, spp: int, variants) -> dict:
@@ -104,7 +84,9 @@ def run(name: str, size: int, rsm: int, spp: int, variants) -> dict:
         out[f"bands{bands}_s"] = time.perf_counter() - t0
         for offset, damping in variants:
             image = np.zeros_like(aovs["indirect"])
-            e = _irradiance(volume, grid, points, normals, bands, offset, damping)
+            # shade.glsl's lookup (reference/lookup.py reads the 4 or 9 coefficients given)
+            lookup = points + offset * grid.cell_size * normals
+            e = irradiance(volume, grid, lookup, normals, damping)
             image[surface] = aovs["albedo"][surface] / math.pi * e
             key = f"bands{bands} offset {offset:g}" + ("" if damping else " undamped")
             out[key] = nrmse_corrected(image, pair.a["indirect"], pair.b["indirect"])

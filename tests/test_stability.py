@@ -28,7 +28,7 @@ def test_the_gathered_volume_is_steady_at_the_same_surface_points(ctx):
     """Issue target: <= 0.5% a frame at 3 cm a frame. Measured at 256^2 (6 frames), 3 SH
     bands and the leak fix's visibility: gathered 0.051% on sunroom, 0.39% on cornell (2
     bands: 0.051%, 0.49%; before the leak fix 0.044%, 0.27%); the propagation 0.79% and
-    1.9%. Here (128^2, 4 frames) 0.448%, under 0.5% of headroom left below the bound
+    1.9%. Here (128^2, 4 frames) 0.448%, 0.4% under the bound, no headroom left
     (0.31% when it was set, before the leak fix)."""
     scene = lpv.load_scene("cornell")
     with lpv.Renderer(lpv.Settings(width=128, height=128), ctx=ctx) as r:
