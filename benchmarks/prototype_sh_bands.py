@@ -26,7 +26,7 @@ from lpv import sh
 from lpv.compare.metrics import nrmse_corrected
 from lpv.compare.mitsuba import reference_halves
 from lpv.gi.gathering import LOOKUP_OFFSET
-from lpv.gpu.passes.geometry import GV_RANGE
+from lpv.gpu.passes.geometry import occluder_axes
 from lpv.reference import gather as oracle
 from lpv.reference.lookup import DAMPING_STEP, irradiance
 
@@ -58,9 +58,7 @@ def run(name: str, size: int, rsm: int, spp: int, variants) -> dict:
         frame = renderer.render(scene, aovs=("indirect", "albedo", "normal", "position"))
         (cascade,) = renderer.cascades()
         grid, maps = cascade["grid"], renderer.textures()["rsm"][: frame.info["lights"]]
-        m = grid.n + 1  # the (n+1)^3 occluder texture, stored z, y, x
-        occluder = np.frombuffer(cascade["geometry"].read(), np.uint8).reshape(m, m, m, 4)
-        axes = GV_RANGE * occluder[..., :3].transpose(2, 1, 0, 3) / 255.0
+        axes = occluder_axes(cascade["geometry"])
         levels = [
             oracle.build_levels(_read(t.flux)[..., :3], _read(t.normal), _read(t.position))
             for t in maps

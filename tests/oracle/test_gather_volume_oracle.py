@@ -272,26 +272,13 @@ def test_three_band_planes_round_trip(ctx):
     textures.release()
 
 
-def test_three_band_shading_matches_oracle_lookup(ctx):
+def test_three_band_shading_matches_oracle_lookup(gathered_lookup):
     """cornell with one gathered 3-band volume: the indirect AOV is albedo/pi times the
     oracle's damped 9-coefficient irradiance from the GPU's own volume, read half a cell out
     along the normal (gi/gathering.py LOOKUP_OFFSET)."""
-    import lpv
-    from lpv.gi.gathering import LOOKUP_OFFSET
-
-    settings = lpv.Settings(width=64, height=64, grid=16, cascades=0, sh_bands=3)
-    with lpv.Renderer(settings, ctx=ctx) as renderer:
-        frame = renderer.render(
-            lpv.load_scene("cornell"), aovs=("indirect", "albedo", "normal", "position")
-        )
-        (cascade,) = renderer.cascades()
-        volume = cascade["light"].read()[0]
+    frame, cascade, volume, _, valid, points, n = gathered_lookup("cornell")
     assert volume.shape[-1] == 9
-    grid = cascade["grid"]
-    valid = np.linalg.norm(frame.aovs["normal"], axis=-1) > 0.5
-    n = frame.aovs["normal"][valid]
-    points = frame.aovs["position"][valid] + LOOKUP_OFFSET[3] * grid.cell_size * n
-    e = reference.irradiance(volume, grid, points, n, damping=True)
+    e = reference.irradiance(volume, cascade["grid"], points, n, damping=True)
     expected = frame.aovs["albedo"][valid] / np.pi * e
     got = frame.aovs["indirect"][valid]
     # GPU trilinear filtering uses 8-bit weights: 2% of the local value plus a floor.

@@ -5,15 +5,13 @@ import numpy as np
 import pytest
 
 import lpv
-from lpv.gi.gathering import LOOKUP_OFFSET
 from lpv.gpu.passes import shade
-from lpv.gpu.passes.geometry import GV_RANGE
 from lpv.grid import Grid
 from lpv.reference.lookup import irradiance, transmittance
 
 
 @pytest.mark.parametrize("planes, own", [(0, False), (1, False), (0, True)])
-def test_visible_lookup_matches_oracle(ctx, monkeypatch, planes, own):
+def test_visible_lookup_matches_oracle(gathered_lookup, monkeypatch, planes, own):
     """leak (two rooms, a thin wall between) with one gathered 3-band volume and its
     geometry volume: the indirect AOV is albedo/pi times the oracle's damped irradiance,
     each of the 8 cells weighed by its transmittance to the lookup point (at both damping
@@ -21,20 +19,8 @@ def test_visible_lookup_matches_oracle(ctx, monkeypatch, planes, own):
     monkeypatch.setitem(shade.LOOKUP, "LOOKUP_PLANES", planes)
     monkeypatch.setitem(shade.LOOKUP, "LOOKUP_OWN", "true" if own else "false")
     monkeypatch.setattr(lpv.gi.gathering, "VISIBLE_LOOKUP", True)
-    settings = lpv.Settings(width=64, height=64, grid=16, cascades=0, sh_bands=3)
-    with lpv.Renderer(settings, ctx=ctx) as renderer:
-        frame = renderer.render(
-            lpv.load_scene("leak"), aovs=("indirect", "albedo", "normal", "position")
-        )
-        (cascade,) = renderer.cascades()
-        volume = cascade["light"].read()[0]
-        m = cascade["grid"].n + 1
-        texels = np.frombuffer(cascade["geometry"].read(), np.uint8).reshape(m, m, m, 4)
-    axes = (GV_RANGE / 255.0) * texels[..., :3].astype(np.float64).transpose(2, 1, 0, 3)
+    frame, cascade, volume, axes, valid, points, n = gathered_lookup("leak")
     grid = cascade["grid"]
-    valid = np.linalg.norm(frame.aovs["normal"], axis=-1) > 0.5
-    n = frame.aovs["normal"][valid]
-    points = frame.aovs["position"][valid] + LOOKUP_OFFSET[3] * grid.cell_size * n
     e = irradiance(volume, grid, points, n, True, axes, bool(planes), own)
     expected = frame.aovs["albedo"][valid] / np.pi * e
     got = frame.aovs["indirect"][valid]

@@ -27,6 +27,16 @@ MAX_SURFELS = 128 * 128
 # already blocked completely.
 GV_RANGE = 2.0
 DEFINES = {"GV_RANGE": f"{GV_RANGE:.1f}"}
+
+
+def occluder_axes(occluders: moderngl.Texture) -> np.ndarray:
+    """The coverage's axis shares (m, m, m, 3) float32 [x, y, z] that an m^3 occluder
+    texture (GeometryPass.occluders, Renderer.cascades()' "geometry") holds."""
+    m = occluders.size[0]
+    texels = np.frombuffer(occluders.read(), np.uint8).reshape(m, m, m, 4)
+    return (texels[..., :3].astype(np.float32) * (GV_RANGE / 255.0)).transpose(2, 1, 0, 3)
+
+
 # geometry_inject.glsl adds the surfels to the sums, geometry_resolve.glsl turns the sums into
 # the volume's two textures, geometry_faces.glsl the occluder texture into faces' blocking.
 BINDINGS = Bindings(
@@ -89,10 +99,8 @@ class GeometryPass:
         """The axis shares of the coverage (n+1, n+1, n+1, 3), as the 8-bit texture holds
         them, and the albedo volume (n+1, n+1, n+1, 4), float32 [x, y, z]."""
         m = self.n + 1
-        texels = np.frombuffer(self.occluders.read(), np.uint8).reshape(m, m, m, 4)
-        axes = texels[..., :3].astype(np.float32) * (GV_RANGE / 255.0)
         albedo = np.frombuffer(self.albedo.read(), np.float32).reshape(m, m, m, 4)
-        return axes.transpose(2, 1, 0, 3), albedo.transpose(2, 1, 0, 3)
+        return occluder_axes(self.occluders), albedo.transpose(2, 1, 0, 3)
 
     def run(
         self,
