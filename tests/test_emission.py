@@ -52,7 +52,7 @@ def test_bad_emission_is_rejected():
 
 def test_frame_shows_the_panel_and_its_light(ctx):
     scene = panel_scene()
-    renderer = lpv.Renderer(lpv.Settings(width=64, height=64, grid=16), ctx=ctx)
+    renderer = lpv.Renderer(lpv.Settings(width=64, height=64, grid=16, edge_aa=False), ctx=ctx)
     frame = renderer.render(
         scene, aovs=("direct", "indirect", "albedo", "normal", "position"), image=False
     )

@@ -153,7 +153,7 @@ def test_gpu_direct_light_matches_the_numpy_brdf(ctx):
     """Random glossy materials on a plane under a sun (nothing shadows it): the direct AOV
     is brdf.eval_brdf_cos(v, l) times the irradiance at every pixel."""
     rng = np.random.default_rng(5)
-    renderer = lpv.Renderer(lpv.Settings(width=48, height=48, gi="none"), ctx=ctx)
+    renderer = lpv.Renderer(lpv.Settings(width=48, height=48, gi="none", edge_aa=False), ctx=ctx)
     sun = DirectionalLight((0.4, -1.0, 0.3), (1.5, 1.2, 1.0))
     for _ in range(4):
         material = Material(

@@ -18,7 +18,10 @@ SIZE = 64
 @pytest.fixture(scope="module")
 def small(ctx):
     r = lpv.Renderer(
-        lpv.Settings(width=SIZE, height=SIZE, rsm=64, shadow_map=512, grid=16, cascades=0), ctx=ctx
+        lpv.Settings(
+            width=SIZE, height=SIZE, rsm=64, shadow_map=512, grid=16, cascades=0, edge_aa=False
+        ),
+        ctx=ctx,
     )
     yield r
     r.release()
@@ -153,7 +156,8 @@ def test_lamp_lights_the_dark_room_indirectly(ctx):
     cube-face RSMs)."""
     scene = lpv.load_scene("lamp")
     r = lpv.Renderer(
-        lpv.Settings(width=SIZE, height=SIZE, rsm=64, shadow_map=512, grid=16), ctx=ctx
+        lpv.Settings(width=SIZE, height=SIZE, rsm=64, shadow_map=512, grid=16, edge_aa=False),
+        ctx=ctx,
     )
     try:
         a = r.render(

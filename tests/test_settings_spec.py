@@ -78,6 +78,7 @@ def test_no_flags_give_the_default_settings(command):
             max_lights=7,
             gather_vpls=5,
             sh_bands=2,
+            edge_aa=False,
         ),
         Settings(bounces=3, cascades=4, iterations=128, exposure=1e-4, ssaa=2),
     ],
@@ -94,7 +95,7 @@ def test_every_field_differs_from_its_default_somewhere_in_the_round_trips():
     changed |= {
         "exposure", "gi", "kernel", "occlusion", "damping", "camera_surfels", "snap", "glossy",
         "lamp_bounce", "light_cutoff", "cascades", "cascade_extent", "shadow_cascades",
-        "max_lights", "gather_vpls", "sh_bands",
+        "max_lights", "gather_vpls", "sh_bands", "edge_aa",
     }  # fmt: skip
     assert changed == {f.name for f in dataclasses.fields(Settings)}
 

@@ -172,7 +172,10 @@ def test_cascades_resolve_a_small_occluder_one_map_loses(ctx, size):
     shadows = {}
     for cascades in (0, 4):
         r = lpv.Renderer(
-            lpv.Settings(width=size, height=size, gi="none", shadow_cascades=cascades), ctx=ctx
+            lpv.Settings(
+                width=size, height=size, gi="none", shadow_cascades=cascades, edge_aa=False
+            ),
+            ctx=ctx,
         )
         f = r.render(scene, aovs=("direct", "position"), image=False)
         pos, direct = f.aovs["position"], f.aovs["direct"][..., 0]

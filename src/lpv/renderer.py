@@ -19,6 +19,7 @@ from .gpu.brdf_table import make_brdf_table
 from .gpu.lamp_buffer import LampBuffer
 from .gpu.meshes import SceneBuffers
 from .gpu.passes.direct import DirectPass
+from .gpu.passes.edge_resolve import EdgeResolvePass
 from .gpu.passes.emission import EmissionPass
 from .gpu.passes.exposure import HistogramPass
 from .gpu.passes.gbuffer import GBufferPass
@@ -79,7 +80,7 @@ class Renderer:
         self.point_light_pass = PointLightPass(self.ctx, self.programs)
         self.tiled_direct_pass = TiledDirectPass(self.ctx, self.programs)
         self._methods: dict = {}  # Settings.gi -> its GI method, made on first use
-        self._final = None  # the last frame's final pass (for textures())
+        self._radiance: dict = {}  # the last frame's radiance textures (for textures())
         self._light = None  # and its gi.VolumeLight (for cascades())
         self._ran = None  # and its GI method (for volumes())
         self._vpl_maps: list = []  # the RSMs that see the whole scene (for vpl_flux)
@@ -207,10 +208,11 @@ class Renderer:
             bounce,
         )
         final = self._indirect_and_shade(inputs, passes.table)
-        exposure = self._exposure(plan, final)
+        radiance = self._radiance = self._antialias(plan, passes, final)
+        exposure = self._exposure(plan, radiance["color"])
         with timer("tonemap"):
-            passes.tonemap.run(final.color, exposure)
-        out, picture = self._readback(plan, passes, final, aovs, image)
+            passes.tonemap.run(radiance["color"], exposure)
+        out, picture = self._readback(plan, passes, radiance, aovs, image)
         self.ctx.finish()
         timings = timer.results_ms()
         timings["frame"] = (time.perf_counter() - t0) * 1e3
@@ -283,30 +285,47 @@ class Renderer:
         method, s = self._method(), inputs.plan.settings
         self._ran = method
         light = self._light = method.indirect(inputs, glossy=table is not None and s.glossy)
-        self._final = method.shade(inputs, light, table, inputs.plan.camera.position)
-        return self._final
+        return method.shade(inputs, light, table, inputs.plan.camera.position)
 
-    def _exposure(self, plan: FramePlan, final) -> float:
-        """The plan's fixed exposure, or automatic (lpv/exposure.py): metered on the GPU."""
+    def _antialias(self, plan: FramePlan, passes: _FramePasses, final) -> dict:
+        """The frame's radiance textures by AOV (color, direct, indirect, glossy; None where
+        it has none: the RSM gather's glossy), resolved at the edges with Settings.edge_aa
+        (gpu/passes/edge_resolve.py); the G-buffer's AOVs stay one sample per pixel."""
+        radiance = {
+            "color": final.color,
+            "direct": passes.direct.radiance,
+            "indirect": final.indirect,
+            "glossy": getattr(final, "glossy", None),
+        }
+        s = plan.settings
+        if not s.edge_aa:
+            return radiance
+        edges = self.resources.get(
+            "edges", s.size, lambda: EdgeResolvePass(self.ctx, self.programs, s.size)
+        )
+        with self.timer("edges"):
+            edges.draw(self.buffers, plan.scene, plan.camera, *plan.clip)
+            return {**radiance, **edges.resolve(passes.gbuffer, radiance)}
+
+    def _exposure(self, plan: FramePlan, color) -> float:
+        """The plan's fixed exposure, or automatic (lpv/exposure.py): metered on the GPU
+        from the frame's `color` texture."""
         if plan.exposure is not None:
             return plan.exposure
         with self.timer("exposure"):
-            return self._meter(final.color)
+            return self._meter(color)
 
-    def _readback(self, plan: FramePlan, passes: _FramePasses, final, aovs, image: bool):
+    def _readback(self, plan: FramePlan, passes: _FramePasses, radiance: dict, aovs, image):
         """The AOVs named in `aovs` (zero where this frame has none) and, if `image`, the
         tone-mapped picture."""
         s, gbuffer = plan.settings, passes.gbuffer
         with self.timer("readback"):
             sources = {
-                "color": final.color,
-                "direct": passes.direct.radiance,
-                "indirect": final.indirect,
+                **radiance,
                 "albedo": gbuffer.albedo,
                 "normal": gbuffer.normal,
                 "position": gbuffer.position,
-                "glossy": getattr(final, "glossy", None),
-            }  # the RSM gather has none
+            }
             out = {
                 name: _read_rgb(sources[name], s.size)
                 if sources[name] is not None
@@ -374,13 +393,9 @@ class Renderer:
         position textures; see gpu/passes/rsm.py), the first frame.info["lights"] of them
         this frame's (a shadowed point light has six views, its cube's faces +x, -x, +y, -y,
         +z, -z)."""
-        made, final = self.resources, self._final
-        gbuffer, direct = made.gbuffer, made.direct
+        made, gbuffer = self.resources, self.resources.gbuffer
         return {
-            "color": final.color,
-            "direct": direct.radiance,
-            "indirect": final.indirect,
-            "glossy": getattr(final, "glossy", None),
+            **self._radiance,  # color, direct, indirect, glossy
             "image": made.tonemap.output,
             "albedo": gbuffer.albedo,
             "normal": gbuffer.normal,

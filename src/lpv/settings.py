@@ -211,6 +211,14 @@ class Settings:
         "the visible surfaces",
         flag="--inject-lamps",
     )
+    # Edge antialiasing: the geometry drawn again at 2 x 2 samples per pixel, and the pixels
+    # whose samples lie on other surfaces than their own take those surfaces' light from
+    # their neighbours (gpu/passes/edge_resolve.py; docs/antialiasing.md).
+    edge_aa: bool = option(
+        True,
+        "no edge antialiasing (one sample per pixel)",
+        panel=Checkbox(),
+    )
     # Supersampling: render at ssaa x ssaa the resolution and box-filter every AOV down
     # (lpv/supersample.py); 1: one sample at each pixel's centre.
     ssaa: int = option(

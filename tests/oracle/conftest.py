@@ -28,7 +28,7 @@ def gathered_lookup(ctx):
     from lpv.gpu.passes.geometry import occluder_axes
 
     def render(scene_name: str):
-        settings = lpv.Settings(width=64, height=64, grid=16, cascades=0, sh_bands=3)
+        settings = lpv.Settings(width=64, height=64, grid=16, cascades=0, sh_bands=3, edge_aa=False)
         with lpv.Renderer(settings, ctx=ctx) as renderer:
             frame = renderer.render(
                 lpv.load_scene(scene_name), aovs=("indirect", "albedo", "normal", "position")

@@ -63,7 +63,9 @@ def test_cascaded_shading_matches_oracle_lookup(ctx):
     near it. The indirect AOV equals albedo/pi times the oracle's
     irradiance from the GPU's own cascade layers: each point's finest cascade, blended at
     its border, and the coarser ones' light beyond their first far_from(near_steps) steps."""
-    renderer = lpv.Renderer(lpv.Settings(width=96, height=96, grid=16, gi="lpv"), ctx=ctx)
+    renderer = lpv.Renderer(
+        lpv.Settings(width=96, height=96, grid=16, gi="lpv", edge_aa=False), ctx=ctx
+    )
     camera = Camera(position=(-0.6, 1.2, 0.6), target=(-1.6, 0.2, -0.9), fov=60.0)
     frame = renderer.render(
         lpv.load_scene("sunroom"), camera, aovs=("indirect", "albedo", "normal", "position")

@@ -118,7 +118,7 @@ def test_shading_matches_oracle_lookup(make_renderer):
     accumulated volume at the G-buffer's positions and normals."""
     import lpv
 
-    renderer = make_renderer(cascades=0, gi="lpv")  # one propagated volume
+    renderer = make_renderer(cascades=0, gi="lpv", edge_aa=False)  # one propagated volume
     frame = renderer.render(lpv.load_scene("cornell"), aovs=("indirect", "albedo", "normal"))
     gbuffer = renderer.resources.gbuffer
     acc = renderer.volumes().acc.read()

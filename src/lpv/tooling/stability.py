@@ -19,7 +19,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from .. import cascades, transforms
+from .. import transforms
+from ..gi import METHODS
 from ..renderer import Renderer
 from ..scene.model import Camera, Scene
 from ..settings import Settings
@@ -29,11 +30,8 @@ def _moves(scene: Scene, settings: Settings, path: list[Camera]) -> float:
     """How far [cells] the finest unsnapped grid moves along the path: grids held at the
     scene's bounds stay put, and a path along which they do cannot show what snapping does."""
     lo, hi = scene.bounds()
-    count = cascades.count_for(settings.cascades, lo, hi, path[0])
-    first, last = (
-        cascades.place(lo, hi, cam, settings.grid, count, settings.cascade_extent, snap=False)[0]
-        for cam in (path[0], path[-1])
-    )
+    method, unsnapped = METHODS[settings.gi], replace(settings, snap=False)
+    first, last = (method.place(lo, hi, cam, unsnapped)[0] for cam in (path[0], path[-1]))
     return float(np.linalg.norm(np.subtract(last.origin, first.origin))) / first.cell_size
 
 
@@ -59,8 +57,7 @@ def camera_path(
     follow a sideways move (held at the scene's bounds). Returns the path and which way."""
     lo, hi = scene.bounds()
     cam = camera or scene.camera
-    count = cascades.count_for(settings.cascades, lo, hi, cam)
-    h = cascades.place(lo, hi, cam, settings.grid, count, settings.cascade_extent)[0].cell_size
+    h = METHODS[settings.gi].place(lo, hi, cam, settings)[0].cell_size
     for name, direction in (("sideways", _side(cam)), ("forward", cam.forward)):  # noqa: B007
         path = _moved(cam, direction * (step_cells * h), frames)
         if _moves(scene, settings, path) >= 0.9 * step_cells * (frames - 1):
@@ -103,11 +100,17 @@ def world_matched(
 ) -> dict:
     """Mean over consecutive frames of sum |I_t(p) - I_(t-1)(p)| / sum I_t(p) over the
     surface points p that both frames see, the camera moving sideways `step_m` a frame;
-    and the share of the pixels matched."""
+    and the share of the pixels matched. Rendered with one sample per pixel: an edge
+    pixel's antialiased light (Settings.edge_aa) blends surfaces, and is at no one point."""
     cam = camera or scene.camera
     path = _moved(cam, _side(cam) * step_m, frames)
     names = ("indirect", "position", "normal")
-    shots = [renderer.render(scene, cam, aovs=names, image=False).aovs for cam in path]
+    settings = renderer.settings
+    renderer.settings = replace(settings, edge_aa=False)
+    try:
+        shots = [renderer.render(scene, cam, aovs=names, image=False).aovs for cam in path]
+    finally:
+        renderer.settings = settings
     changes, matched = [], []
     for cam, prev, cur in zip(path, shots, shots[1:]):
         surface = np.abs(cur["position"]).sum(axis=2).ravel() > 0

@@ -54,8 +54,10 @@ BINDINGS = Bindings(
         "volume": 5,
         "marks": 6,
         "total": 7,
+        "cells": 8,
     },
 )
+GATHER_GROUP = 64  # listed cells per workgroup of the sparse gather
 # gather_emitters.glsl: the next bounce's emitter map from the bounce before (EmitterMap).
 EMITTER_BINDINGS = Bindings(
     textures={"occluders": 0, "geometry_albedo": 1, "camera_occluders": 2, "camera_albedo": 3},
@@ -92,10 +94,11 @@ class GatheredVolumePass:
         self.levels: list[moderngl.Buffer] = []  # top, middle, leaves
         self.top_count = 0
         self.marks: moderngl.Buffer | None = None  # a uint per cell and cascade, or None
+        self.cells: moderngl.Buffer | None = None  # gather_cells.glsl's list of one cascade
 
     @property
     def nbytes(self) -> int:
-        return sum(b.size for b in self.levels) + (self.marks.size if self.marks else 0)
+        return sum(b.size for b in self.levels + [self.marks, self.cells] if b is not None)
 
     def _reserve(self, top: int) -> None:
         counts = (top, top * oracle.FAN2**2, top * (oracle.FAN2 * oracle.FAN1) ** 2)
@@ -217,6 +220,7 @@ class GatheredVolumePass:
                 **DEFINES,
                 **GEOMETRY_DEFINES,
                 "SPARSE": int(layer is not None),
+                "GATHER_GROUP": GATHER_GROUP,
                 "VISIBILITY": int(occluders is not None),
                 "SH_BANDS": out.bands,
                 "ACCUMULATE": int(total is not None),
@@ -224,8 +228,8 @@ class GatheredVolumePass:
             BINDINGS,
         )
         if layer is not None:
-            (marks or self.marks).bind_to_storage_buffer(b["marks"])
-            set_uniforms(program, {"layer": layer})
+            self._list(marks or self.marks, grid, layer)
+            out.buffer.clear()  # the cells not listed hold no light
         if occluders is not None:
             occluders.own.use(b["occluders"]), occluders.coarse.use(b["coarse_occluders"])
             set_uniforms(
@@ -236,14 +240,37 @@ class GatheredVolumePass:
                 },
             )
         set_uniforms(program, {**grid_uniforms(grid), "top_count": self.top_count})
+        if layer is not None:
+            self.cells.bind_to_storage_buffer(b["cells"])
+            program.run_indirect(self.cells)
+        else:
+            groups = math.ceil(grid.n / 4)
+            program.run(groups, groups, groups)
+        self.ctx.memory_barrier()
+
+    def _list(self, marks: moderngl.Buffer, grid: Grid, layer: int) -> None:
+        """self.cells: the indirect dispatch and the cells of cascade `layer` marked in
+        `marks` (gather_cells.glsl)."""
+        size = 4 * (4 + grid.n**3)
+        if self.cells is None or self.cells.size != size:
+            if self.cells is not None:
+                self.cells.release()
+            self.cells = self.ctx.buffer(reserve=size)
+        self.cells.write(np.array([0, 1, 1, 0], np.uint32).tobytes())
+        program = self.programs.compute(
+            "gather_cells.glsl", {"GATHER_GROUP": GATHER_GROUP}, BINDINGS
+        )
+        marks.bind_to_storage_buffer(BINDINGS["marks"])
+        self.cells.bind_to_storage_buffer(BINDINGS["cells"])
+        set_uniforms(program, {**grid_uniforms(grid), "layer": layer})
         groups = math.ceil(grid.n / 4)
         program.run(groups, groups, groups)
         self.ctx.memory_barrier()
 
     def release(self) -> None:
-        for b in self.levels + ([self.marks] if self.marks else []):
+        for b in self.levels + [m for m in (self.marks, self.cells) if m is not None]:
             b.release()
-        self.levels, self.marks = [], None
+        self.levels, self.marks, self.cells = [], None, None
 
 
 class EmitterMap:

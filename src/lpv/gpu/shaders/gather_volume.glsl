@@ -3,13 +3,17 @@
 // Definitions: record = 3 vec4 (centroid, area), (normal, radius), (flux, 0); h = cell side.
 // Algorithm: walk the level-2 records; a record that looks large from the cell,
 // r / max(d, h) > OPEN_FROM, opens into its children (fully from OPEN_TO, blended between).
-// With SPARSE, only the cells gather_marks.glsl marked (the others hold no light); with
+// With SPARSE, only the cells gather_cells.glsl listed (the others hold no light); with
 // VISIBILITY, each top record's light, and its descendants', through the geometry volumes;
 // with ACCUMULATE, also adds it to `total` (the sum of the bounces, bounces > 1).
 // Each record read is a beam of irradiance E = Phi max(0, n.w) / (pi (max(d^2, K h^2) + A/pi))
 // along w, stored as the intensity h^2 E Y(w) [W/sr] that shade.glsl reads; SH_BANDS 2 or 3
 // (the volume's planes, gpu/volume.py).
+#if SPARSE
+layout(local_size_x = GATHER_GROUP) in;
+#else
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+#endif
 #include "gather_common.glsl"
 #include "volume.glsl"
 layout(std430, binding = BINDING_TOP) readonly buffer Top { vec4 top[]; };
@@ -17,9 +21,8 @@ layout(std430, binding = BINDING_MIDDLE) readonly buffer Middle { vec4 middle[];
 layout(std430, binding = BINDING_LEAVES) readonly buffer Leaves { vec4 leaves[]; };
 layout(std430, binding = BINDING_VOLUME) writeonly buffer Volume { vec4 volume[]; };
 #if SPARSE
-// gather_marks.glsl
-layout(std430, binding = BINDING_MARKS) readonly buffer Marks { uint marks[]; };
-uniform int layer;  // this cascade's
+// gather_cells.glsl: (groups, 1, 1, count, the marked cells' indices)
+layout(std430, binding = BINDING_CELLS) readonly buffer Cells { uint cells[]; };
 #endif
 #if ACCUMULATE
 layout(std430, binding = BINDING_TOTAL) buffer Total { vec4 total[]; };
@@ -124,8 +127,15 @@ RECORD_READER(read_middle, middle)
 RECORD_READER(read_leaf, leaves)
 
 void main() {
+#if SPARSE
+    uint listed = gl_GlobalInvocationID.x;
+    if (listed >= cells[3]) return;
+    int i = int(cells[4 + listed]);
+    ivec3 c = ivec3(i % grid_n, (i / grid_n) % grid_n, i / (grid_n * grid_n));
+#else
     ivec3 c = ivec3(gl_GlobalInvocationID);
     if (!in_grid(c)) return;
+#endif
     h = grid_cell;
     x = grid_origin + (vec3(c) + 0.5) * h;
     sh_r = sh_g = sh_b = vec4(0.0);
@@ -134,12 +144,7 @@ void main() {
     b2_last = vec3(0.0);
 #endif
     int i_cell = cell_index(c), n3 = cell_count();
-#if SPARSE
-    bool needed = marks[layer * n3 + i_cell] != 0u;
-#else
-    bool needed = true;
-#endif
-    for (int i = 0; needed && i < top_count; i++) {
+    for (int i = 0; i < top_count; i++) {
         float seen2 = 1.0, s2 = read_top(i, 1.0, seen2, false);
         if (s2 == 0.0) continue;
         for (int k = 0; k < FAN2 * FAN2; k++) {
