@@ -104,14 +104,28 @@ vec3 on_plane(vec2 frag, vec3 p, vec3 n) {
     return d * (dot(p - eye, n) / (abs(dn) > 1e-6 ? dn : 1e-6)) + eye - p;
 }
 
-// The pixel's footprint in view `face` around the lookup point q: its axes (uv and depth),
-// each at most FOOTPRINT_TEXELS texels long.
-void footprint_axes(int face, vec3 q, vec3 dx, vec3 dy, out vec3 a, out vec3 b) {
+// Whether the G-buffer's pixel at px + step lies on p's tangent plane (normal n), so that
+// the surface reaches across the half pixel between them.
+bool continues(ivec2 px, ivec2 step, vec3 p, vec3 n) {
+    ivec2 q = px + step;
+    if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, ivec2(viewport)))) return false;
+    vec4 pn = texelFetch(g_position, q, 0);
+    vec3 nn = texelFetch(g_normal, q, 0).xyz;
+    vec3 d = pn.xyz - p;
+    return pn.w != 0.0 && dot(nn, n) > 0.995 && abs(dot(d, n)) <= 0.01 * length(d);
+}
+
+// The pixel's footprint in view `face` around the lookup point q: its axes (uv and depth)
+// and, in `span`, how far its taps reach along each, as fractions of the axis: (-x, +x, -y,
+// +y). Towards a neighbour on p's plane (`open`) the whole half pixel; elsewhere (where it
+// may run past a corner or an edge) at most FOOTPRINT_TEXELS / 2 texels.
+void footprint_axes(int face, vec3 q, vec3 dx, vec3 dy, bvec4 open, out vec3 a, out vec3 b,
+                    out vec4 span) {
     a = light_uvz(face, q + 0.5 * dx) - light_uvz(face, q - 0.5 * dx);
     b = light_uvz(face, q + 0.5 * dy) - light_uvz(face, q - 0.5 * dy);
-    float most = FOOTPRINT_TEXELS / float(shadow_size);
-    a *= min(1.0, most / max(length(a.xy), 1e-12));
-    b *= min(1.0, most / max(length(b.xy), 1e-12));
+    float most = 0.5 * FOOTPRINT_TEXELS / float(shadow_size);
+    vec2 cap = min(vec2(0.5), most / max(vec2(length(a.xy), length(b.xy)), vec2(1e-12)));
+    span = mix(cap.xxyy, vec4(0.5), vec4(open));
 }
 #endif
 
@@ -136,7 +150,11 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
     vec2 fc = gl_FragCoord.xy;
     vec3 dx = on_plane(fc + vec2(0.5, 0.0), p, n) - on_plane(fc - vec2(0.5, 0.0), p, n);
     vec3 dy = on_plane(fc + vec2(0.0, 0.5), p, n) - on_plane(fc - vec2(0.0, 0.5), p, n);
+    ivec2 px = ivec2(fc);
+    bvec4 open = bvec4(continues(px, ivec2(-1, 0), p, n), continues(px, ivec2(1, 0), p, n),
+                       continues(px, ivec2(0, -1), p, n), continues(px, ivec2(0, 1), p, n));
     vec3 a, b;
+    vec4 span;
 #endif
 #if POINT_FACES
     // The face of the point itself: pushed along its normal it may leave that face's
@@ -160,8 +178,8 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
         if (!in_map(uc.xy, reach)) continue;
         if (inner < 0) { inner = c; inner_uvz = uc; inner_q = qc; }
 #if FOOTPRINT
-        footprint_axes(c, qc, dx, dy, a, b);
-        vec2 extent = 0.5 * (abs(a.xy) + abs(b.xy));
+        footprint_axes(c, qc, dx, dy, open, a, b, span);
+        vec2 extent = abs(a.xy) * max(span.x, span.y) + abs(b.xy) * max(span.z, span.w);
         if (!in_map(uc.xy, reach + max(extent.x, extent.y))) continue;
 #endif
         face = c, uvz = uc, q = qc;
@@ -180,20 +198,21 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
     // depths off the surface.
     if (normal_tilt > 0.0) return tent(face, uvz);
     // The pixel's footprint on p's tangent plane, in the map: a parallelogram of axes a, b
-    // (uv and depth: each tap compares the receiver plane's own depth there); m x m
-    // hardware-filtered taps spread over it, a box filter as the reference's pixel
-    // integrates. A tap off the map is lit, as the point would be.
-    footprint_axes(face, q, dx, dy, a, b);
-    int m = int(clamp(ceil(max(length(a.xy), length(b.xy)) * float(shadow_size)), 1.0,
-                      FOOTPRINT_TAPS));
+    // (uv and depth: each tap compares the receiver plane's own depth there) over `span`;
+    // up to FOOTPRINT_TAPS hardware-filtered taps along each axis, about a texel apart, a box
+    // filter as the reference's pixel integrates. A tap off the map is lit, as p would be.
+    footprint_axes(face, q, dx, dy, open, a, b, span);
+    vec2 lo = -span.xz, size = span.yw + span.xz;
+    ivec2 m = ivec2(clamp(ceil(vec2(length(a.xy), length(b.xy)) * size * float(shadow_size)),
+                          vec2(1.0), vec2(FOOTPRINT_TAPS)));
     float sum = 0.0;
-    for (int j = 0; j < m; j++)
-        for (int i = 0; i < m; i++) {
-            vec2 w = (vec2(i, j) + 0.5) / float(m) - 0.5;
+    for (int j = 0; j < m.y; j++)
+        for (int i = 0; i < m.x; i++) {
+            vec2 w = lo + (vec2(i, j) + 0.5) / vec2(m) * size;
             vec3 t = uvz + a * w.x + b * w.y;
             sum += in_map(t.xy, 0.0) ? shadow_test(face, vec3(t.xy, t.z - 1e-4)) : 1.0;
         }
-    return sum / float(m * m);
+    return sum / float(m.x * m.y);
 #else
     return tent(face, uvz);
 #endif
