@@ -288,6 +288,61 @@ def test_footprint_filter_integrates_the_shadow_over_each_pixel(ctx, monkeypatch
     assert fp.mean() < 0.5 * tent.mean(), errors
 
 
+def _grazing_scene(edge_x: float, eye_height: float = 0.5):
+    """The ledge's floor and slab (shadow edge at x = edge_x, slab over x < edge_x - 0.55),
+    seen at a grazing angle from (0, eye_height, 0) looking along +x, down at (10, 0, 0)."""
+    from lpv.scene.builtin import _Builder
+
+    b = _Builder()
+    m = b.material("floor", (0.5, 0.5, 0.5))
+    b.quad(m, [(-4, 0, -4), (40, 0, -4), (40, 0, 4), (-4, 0, 4)], (0, 1, 0))
+    b.box(m, (-3.0, 1.0, -3.0), (edge_x - 0.55, 1.1, 3.0))
+    sun = lpv.DirectionalLight(direction=(0.5, -1.0, 0.0), irradiance=(2.0, 2.0, 2.0))
+    camera = lpv.Camera(position=(0.0, eye_height, 0.0), target=(10.0, 0.0, 0.0), fov=20.0)
+    return lpv.Scene([b.mesh("grazing")], b.materials, [sun], camera, "grazing")
+
+
+def _floor_x(camera, size: int, window_y: float) -> float:
+    """Where the camera's ray through window row coordinate `window_y` (0 at the bottom)
+    of the centre column meets the floor y = 0 (the column sees no z: it is along x)."""
+    f = camera.forward
+    right = np.cross(f, camera.up)
+    up = np.cross(right / np.linalg.norm(right), f)
+    d = f + (window_y / size * 2 - 1) * np.tan(np.radians(camera.fov) / 2) * up
+    e = np.asarray(camera.position, np.float64)
+    return float(e[0] - d[0] * e[1] / d[1])
+
+
+def test_footprint_filter_covers_grazing_pixels(ctx):
+    """Seen at a grazing angle, a floor pixel's footprint (here some 85 texels) is far longer
+    than the 12 texels the filter may take where the surface may end within the pixel
+    (FOOTPRINT_TEXELS); on a floor that goes on past the pixel on both sides the filter
+    covers all of it (direct.glsl `continues`), so the pixel that a
+    straight shadow edge crosses is lit by the share of its height beyond the edge, as the
+    reference's box-filtered pixel is. Measured: clamped (before) 0.1 to 0.3 off (mean 0.2),
+    now 0.03 to 0.1 (mean 0.06)."""
+    size = 32
+    settings = lpv.Settings(width=size, height=size, gi="none", shadow_map=2048)
+    camera = _grazing_scene(0.0).camera
+    row_y = 14  # window row [14, 15): the floor from 6.9 to 8.2 m away
+    x_lo, x_hi = _floor_x(camera, size, row_y), _floor_x(camera, size, row_y + 1)
+    assert 6.0 < x_lo < x_hi < 10.0 and x_hi - x_lo > 1.0
+    lit = 0.5 / np.pi * 2.0 / np.hypot(0.5, 1.0)
+    errors = []
+    for share in (0.1, 0.3, 0.7, 0.9):  # of the row's height beyond (above) the edge
+        edge = _floor_x(camera, size, row_y + 1 - share)
+        r = lpv.Renderer(settings, ctx=ctx)
+        f = r.render(_grazing_scene(edge), aovs=("direct", "position"), image=False)
+        r.release()
+        row = size - 1 - row_y  # AOV rows run top to bottom
+        column = slice(size // 2 - 2, size // 2 + 2)
+        assert np.all(np.abs(f.aovs["position"][row, column, 1]) < 1e-4)  # on the floor
+        errors.append(float(f.aovs["direct"][row, column, 0].mean() / lit) - share)
+    # Its 6 taps along the pixel step by 1/6, and the footprint is the tangent plane's
+    # linear image of the pixel, not its projective one: within 0.12, mean 0.08.
+    assert np.max(np.abs(errors)) < 0.12 and np.mean(np.abs(errors)) < 0.08, errors
+
+
 def test_random_cameras_see_nothing_outside_the_cascades():
     """For cameras inside and outside the box, looking anywhere, every point of the view
     frustum (up to the box's far side) that lies in the box is in some cascade's map with
