@@ -199,16 +199,18 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
     if (normal_tilt > 0.0) return tent(face, uvz);
     // The pixel's footprint on p's tangent plane, in the map: a parallelogram of axes a, b
     // (uv and depth: each tap compares the receiver plane's own depth there) over `span`;
-    // up to FOOTPRINT_TAPS hardware-filtered taps along each axis, about a texel apart, a box
-    // filter as the reference's pixel integrates. A tap off the map is lit, as p would be.
+    // up to FOOTPRINT_TAPS hardware-filtered taps along each axis, half of them on either
+    // side of p, so that each half of the pixel weighs a half however far its taps reach (a
+    // half cut short stands for the whole half), a box filter as the reference's pixel
+    // integrates. A tap off the map is lit, as p would be.
     footprint_axes(face, q, dx, dy, open, a, b, span);
-    vec2 lo = -span.xz, size = span.yw + span.xz;
-    ivec2 m = ivec2(clamp(ceil(vec2(length(a.xy), length(b.xy)) * size * float(shadow_size)),
-                          vec2(1.0), vec2(FOOTPRINT_TAPS)));
+    vec2 texels = vec2(length(a.xy), length(b.xy)) * (span.xz + span.yw) * float(shadow_size);
+    ivec2 m = ivec2(clamp(ceil(texels), vec2(1.0), vec2(FOOTPRINT_TAPS)));
     float sum = 0.0;
     for (int j = 0; j < m.y; j++)
         for (int i = 0; i < m.x; i++) {
-            vec2 w = lo + (vec2(i, j) + 0.5) / vec2(m) * size;
+            vec2 u = (vec2(i, j) + 0.5) / vec2(m) * 2.0 - 1.0;  // in (-1, 1), even halves
+            vec2 w = u * mix(span.xz, span.yw, step(0.0, u));
             vec3 t = uvz + a * w.x + b * w.y;
             sum += in_map(t.xy, 0.0) ? shadow_test(face, vec3(t.xy, t.z - 1e-4)) : 1.0;
         }
