@@ -288,17 +288,21 @@ def test_footprint_filter_integrates_the_shadow_over_each_pixel(ctx, monkeypatch
     assert fp.mean() < 0.5 * tent.mean(), errors
 
 
-def _grazing_scene(edge_x: float, eye_height: float = 0.5):
+def _grazing_scene(edge_x: float, wall_x: float | None = None):
     """The ledge's floor and slab (shadow edge at x = edge_x, slab over x < edge_x - 0.55),
-    seen at a grazing angle from (0, eye_height, 0) looking along +x, down at (10, 0, 0)."""
+    seen at a grazing angle from (0, 0.5, 0) looking along +x, down at (10, 0, 0); with
+    `wall_x`, a wall 3 m high across the floor there, facing the camera."""
     from lpv.scene.builtin import _Builder
 
     b = _Builder()
     m = b.material("floor", (0.5, 0.5, 0.5))
     b.quad(m, [(-4, 0, -4), (40, 0, -4), (40, 0, 4), (-4, 0, 4)], (0, 1, 0))
     b.box(m, (-3.0, 1.0, -3.0), (edge_x - 0.55, 1.1, 3.0))
+    if wall_x is not None:
+        w = wall_x
+        b.quad(m, [(w, 0, 4), (w, 0, -4), (w, 3, -4), (w, 3, 4)], (-1, 0, 0))
     sun = lpv.DirectionalLight(direction=(0.5, -1.0, 0.0), irradiance=(2.0, 2.0, 2.0))
-    camera = lpv.Camera(position=(0.0, eye_height, 0.0), target=(10.0, 0.0, 0.0), fov=20.0)
+    camera = lpv.Camera(position=(0.0, 0.5, 0.0), target=(10.0, 0.0, 0.0), fov=20.0)
     return lpv.Scene([b.mesh("grazing")], b.materials, [sun], camera, "grazing")
 
 
@@ -313,34 +317,54 @@ def _floor_x(camera, size: int, window_y: float) -> float:
     return float(e[0] - d[0] * e[1] / d[1])
 
 
+def _grazing_row_errors(ctx, shares, wall_x=None) -> list[float]:
+    """For each share, the centre pixels of window row 14 (the floor from 6.9 to 8.2 m away)
+    with the shadow edge at that share of the row's height from its top: their direct
+    light over the lit floor's, less the share (the reference's box-filtered pixel)."""
+    size = 32
+    settings = lpv.Settings(width=size, height=size, gi="none", shadow_map=2048)
+    camera = _grazing_scene(0.0).camera
+    row_y = 14
+    x_lo, x_hi = _floor_x(camera, size, row_y), _floor_x(camera, size, row_y + 1)
+    assert 6.0 < x_lo < x_hi < 10.0 and x_hi - x_lo > 1.0
+    lit = 0.5 / np.pi * 2.0 / np.hypot(0.5, 1.0)
+    row = size - 1 - row_y  # AOV rows run top to bottom
+    column = slice(size // 2 - 2, size // 2 + 2)
+    errors = []
+    for share in shares:
+        edge = _floor_x(camera, size, row_y + 1 - share)
+        r = lpv.Renderer(settings, ctx=ctx)
+        f = r.render(_grazing_scene(edge, wall_x), aovs=("direct", "position"), image=False)
+        r.release()
+        assert np.all(np.abs(f.aovs["position"][row, column, 1]) < 1e-4)  # on the floor
+        if wall_x is not None:  # the row above sees the wall
+            assert np.allclose(f.aovs["position"][row - 1, column, 0], wall_x, atol=1e-3)
+        errors.append(float(f.aovs["direct"][row, column, 0].mean() / lit) - share)
+    return errors
+
+
 def test_footprint_filter_covers_grazing_pixels(ctx):
     """Seen at a grazing angle, a floor pixel's footprint (here some 85 texels) is far longer
     than the 12 texels the filter may take where the surface may end within the pixel
     (FOOTPRINT_TEXELS); on a floor that goes on past the pixel on both sides the filter
-    covers all of it (direct.glsl `continues`), so the pixel that a
-    straight shadow edge crosses is lit by the share of its height beyond the edge, as the
-    reference's box-filtered pixel is. Measured: clamped (before) 0.1 to 0.3 off (mean 0.2),
-    now 0.03 to 0.1 (mean 0.06)."""
-    size = 32
-    settings = lpv.Settings(width=size, height=size, gi="none", shadow_map=2048)
-    camera = _grazing_scene(0.0).camera
-    row_y = 14  # window row [14, 15): the floor from 6.9 to 8.2 m away
-    x_lo, x_hi = _floor_x(camera, size, row_y), _floor_x(camera, size, row_y + 1)
-    assert 6.0 < x_lo < x_hi < 10.0 and x_hi - x_lo > 1.0
-    lit = 0.5 / np.pi * 2.0 / np.hypot(0.5, 1.0)
-    errors = []
-    for share in (0.1, 0.3, 0.7, 0.9):  # of the row's height beyond (above) the edge
-        edge = _floor_x(camera, size, row_y + 1 - share)
-        r = lpv.Renderer(settings, ctx=ctx)
-        f = r.render(_grazing_scene(edge), aovs=("direct", "position"), image=False)
-        r.release()
-        row = size - 1 - row_y  # AOV rows run top to bottom
-        column = slice(size // 2 - 2, size // 2 + 2)
-        assert np.all(np.abs(f.aovs["position"][row, column, 1]) < 1e-4)  # on the floor
-        errors.append(float(f.aovs["direct"][row, column, 0].mean() / lit) - share)
+    covers all of it (direct.glsl `continues`), so the pixel that a straight shadow edge
+    crosses is lit by the share of its height beyond the edge, as the reference's
+    box-filtered pixel is. Measured: clamped (before) 0.1 to 0.3 off (mean 0.2), now 0.03
+    to 0.1 (mean 0.06)."""
+    errors = _grazing_row_errors(ctx, (0.1, 0.3, 0.7, 0.9))
     # Its 6 taps along the pixel step by 1/6, and the footprint is the tangent plane's
     # linear image of the pixel, not its projective one: within 0.12, mean 0.08.
     assert np.max(np.abs(errors)) < 0.12 and np.mean(np.abs(errors)) < 0.08, errors
+
+
+def test_footprint_cut_short_at_a_wall_weighs_half_the_pixel(ctx):
+    """The same row with a wall just beyond it (the row above sees the wall): its footprint
+    reaches the whole half pixel towards the floor below but only 6 texels towards the wall,
+    and that half still weighs half, so a shadow edge through the pixel's centre leaves it
+    half lit (the floor reaches the pixel's top). Measured: 0.0 off; with the taps spread
+    evenly over the uneven footprint 0.5 off (all of them on the shadowed half)."""
+    (error,) = _grazing_row_errors(ctx, (0.5,), wall_x=8.4)
+    assert abs(error) < 0.1, error
 
 
 def test_random_cameras_see_nothing_outside_the_cascades():
