@@ -119,10 +119,11 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
 
 # Our direct AOV against Mitsuba's at 64x64, 16 spp: what limits each scene (edges, thin
 # sunlit slivers, lamps' noise) is in benchmarks/README.md, "Quality gates and the export's
-# agreement". Measured 2026-12-16 17:00 UTC, NRMSE and mean: cornell 0.319, -0.67%;
-# sunroom 0.106, -0.05% (0.241 before: its bound 0.27 lowered to 0.12); leak 0.865, +1.1%;
-# atrium 2.56, -2.1%; lamp 0.093, -0.19%; glossy 0.129, +0.18%; lamps 2.86, -3.9% (its
-# bound 3.0 had 4.9% headroom: raised to 3.2, 12%).
+# agreement". Measured 2026-12-16 19:05 UTC, NRMSE and mean: cornell 0.314, -0.49%;
+# sunroom 0.089, -0.02%; leak 0.489, +0.33% (0.865 before the footprint's reach on grazing
+# floors: its bound 1.25 lowered to 0.55); atrium 2.07, +0.09% (2.56: 2.9 lowered to 2.3);
+# lamp 0.093, -0.19%; glossy 0.129, +0.18%; lamps 2.86, -3.9% (its bound 3.0 had 4.9%
+# headroom: raised to 3.2, 12%).
 def test_direct_light_agrees(builtin):
     name, _, mine, ref = builtin
     assert (
@@ -130,8 +131,8 @@ def test_direct_light_agrees(builtin):
         < {
             "cornell": 0.40,
             "sunroom": 0.12,
-            "leak": 1.25,
-            "atrium": 2.9,
+            "leak": 0.55,
+            "atrium": 2.3,
             "lamp": 0.12,
             "glossy": 0.15,
             "lamps": 3.2,
