@@ -15,9 +15,10 @@ from ..lights import POINT, view_groups
 from ..programs import Programs, set_uniforms
 from .shadow import group_tiles
 
-# Shadow lookups filtered over each pixel's footprint (direct.glsl), up to FOOTPRINT_TEXELS
-# texels along each of its axes, with up to FOOTPRINT_TAPS^2 taps; without a camera (or
-# FOOTPRINT False) the fixed tent of 2 x 2 taps.
+# Shadow lookups filtered over each pixel's footprint (direct.glsl), the whole pixel towards
+# neighbours on its plane and up to FOOTPRINT_TEXELS texels across elsewhere, with up to
+# FOOTPRINT_TAPS taps along each axis; without a camera (or FOOTPRINT False) the fixed tent
+# of 2 x 2 taps (docs/direct_light.md#the-footprint-filter).
 FOOTPRINT = True
 FOOTPRINT_TEXELS = 12.0
 FOOTPRINT_TAPS = 6.0
