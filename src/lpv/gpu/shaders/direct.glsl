@@ -104,10 +104,10 @@ vec3 on_plane(vec2 frag, vec3 p, vec3 n) {
     return d * (dot(p - eye, n) / (abs(dn) > 1e-6 ? dn : 1e-6)) + eye - p;
 }
 
-// Whether the G-buffer's pixel at px + step lies on p's tangent plane (normal n), so that
+// Whether the G-buffer's pixel at px + by lies on p's tangent plane (normal n), so that
 // the surface reaches across the half pixel between them.
-bool continues(ivec2 px, ivec2 step, vec3 p, vec3 n) {
-    ivec2 q = px + step;
+bool continues(ivec2 px, ivec2 by, vec3 p, vec3 n) {
+    ivec2 q = px + by;
     if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, ivec2(viewport)))) return false;
     vec4 pn = texelFetch(g_position, q, 0);
     vec3 nn = texelFetch(g_normal, q, 0).xyz;
