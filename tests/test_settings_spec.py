@@ -79,6 +79,7 @@ def test_no_flags_give_the_default_settings(command):
             gather_vpls=5,
             sh_bands=2,
             edge_aa=False,
+            geometry="surfels",
         ),
         Settings(bounces=3, cascades=4, iterations=128, exposure=1e-4, ssaa=2),
     ],
@@ -95,7 +96,7 @@ def test_every_field_differs_from_its_default_somewhere_in_the_round_trips():
     changed |= {
         "exposure", "gi", "kernel", "occlusion", "damping", "camera_surfels", "snap", "glossy",
         "lamp_bounce", "light_cutoff", "cascades", "cascade_extent", "shadow_cascades",
-        "max_lights", "gather_vpls", "sh_bands", "edge_aa",
+        "max_lights", "gather_vpls", "sh_bands", "edge_aa", "geometry",
     }  # fmt: skip
     assert changed == {f.name for f in dataclasses.fields(Settings)}
 

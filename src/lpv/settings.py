@@ -29,6 +29,11 @@ GI_HELP = {
 KERNEL_HELP = {"beam": "", "paper": "cosine lobe about each face's normal, as the I3D paper"}
 GI_MODES = tuple(GI_HELP)
 KERNELS = tuple(KERNEL_HELP)
+GEOMETRY_HELP = {
+    "triangles": "the scene's triangles, drawn into each cascade's cells",
+    "surfels": "the RSMs' and the camera's surfels, as the I3D paper",
+}
+GEOMETRY_SOURCES = tuple(GEOMETRY_HELP)
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -133,9 +138,20 @@ class Settings:
         low=1,
         panel=Slider(high=4),
     )
-    # The geometry volume also from the camera's G-buffer surfels (the paper's way: geometry
-    # the light does not see is known too). Off: from the RSMs alone (lpv/tooling/stability.py
-    # measures the flicker of both; splatted, the camera's add little).
+    # What the geometry volume is built from: "triangles", the scene's own, drawn into each
+    # cascade's cells (gpu/passes/geometry.py voxelize: complete, and the same from any
+    # camera), or "surfels", the RSMs' and the camera's (the paper's: what neither sees is
+    # missing, and what the camera sees changes as it moves). None: the GI method's
+    # (GIMethod.geometry_default; docs/geometry_volume.md, "From the scene's triangles").
+    geometry: str | None = option(
+        None,
+        "geometry volume source",
+        auto="triangles for gathered, surfels for lpv",
+        choices=GEOMETRY_HELP,
+    )
+    # With surfels: the geometry volume also from the camera's G-buffer surfels (the paper's
+    # way: geometry the light does not see is known too). Off: from the RSMs alone
+    # (lpv/tooling/stability.py measures the flicker of both).
     camera_surfels: bool = option(
         True, "build the geometry volume from the RSMs alone, not the camera's view"
     )

@@ -23,7 +23,8 @@ def help_text(f, o) -> str:
     list with the default first, or what None means."""
     if o.choices:
         order = [f.default] + [c for c in o.choices if c != f.default]
-        return f"{o.help}: {', '.join(_choice(c, o.choices[c], c == f.default) for c in order)}"
+        listed = ", ".join(_choice(c, o.choices[c], c == f.default) for c in order if c)
+        return f"{o.help}: {listed}" + (f" (default: {o.auto})" if f.default is None else "")
     if kind(f) == "bool":
         return o.help
     if f.default is None:

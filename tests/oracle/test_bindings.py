@@ -27,6 +27,7 @@ CONFIGS = [
     ("cornell", dict(gi="lpv", bounces=2, cascades=2)),
     ("cornell", dict(gi="gathered", cascades=2)),
     ("cornell", dict(gi="gathered", bounces=2, sh_bands=2)),
+    ("cornell", dict(gi="gathered", bounces=2, geometry="surfels")),
     ("cornell", dict(gi="rsm-gather")),
     ("cornell", dict(gi="none")),
     ("glossy", dict(gi="lpv", cascades=2)),

@@ -103,6 +103,12 @@ class GIMethod:
         )
 
     uses_occlusion = True
+    # What its geometry volumes are built from where the settings leave it open
+    # (Settings.geometry): the propagation's were tuned on the paper's surfels.
+    geometry_default = "surfels"
+
+    def geometry_source(self, settings) -> str:
+        return settings.geometry or self.geometry_default
 
     @classmethod
     def light_volume_bytes(cls, settings) -> int:
@@ -134,10 +140,14 @@ class GIMethod:
     def build_geometry(
         self, geometry: GeometryPass, frame: FrameInputs, c: int, albedo: bool = False
     ) -> None:
-        """Cascade c's geometry volume from its RSMs' surfels (those of patches larger than a
-        cell go to coarser cascades; the coarsest takes all) and the camera's."""
+        """Cascade c's geometry volume from the scene's triangles (Settings.geometry), or
+        from its RSMs' surfels (those of patches larger than a cell go to coarser cascades;
+        the coarsest takes all) and the camera's."""
         s, cascade = self.renderer.settings, frame.cascades[c]
         gbuffer, grid = frame.gbuffer, cascade.grid
+        if self.geometry_source(s) == "triangles":
+            geometry.voxelize(self.renderer.buffers, frame.plan.scene, grid, albedo=albedo)
+            return
         max_area = grid.cell_size**2 if c < len(frame.grids) - 1 else math.inf
         geometry.run(
             grid,

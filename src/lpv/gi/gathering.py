@@ -23,6 +23,9 @@ VISIBLE_LOOKUP = False
 
 class Gathering(GIMethod):
     volumes_kind = "gathered_volumes"
+    # The scene's triangles: surfels from the camera made cornell's light change 0.45% a
+    # frame as the camera moved 3 cm, triangles 0.11% (docs/geometry_volume.md).
+    geometry_default = "triangles"
 
     @classmethod
     def light_volume_bytes(cls, settings) -> int:
@@ -63,9 +66,10 @@ class Gathering(GIMethod):
                 for c in range(len(grids)):
                     self.build_geometry(geometry[c], frame, c, albedo=bounces > 1)
         # Bounces > 1 (the settings require occlusion: the geometry volumes exist) reflect
-        # at the coarsest cascade's surfaces, those that the camera sees from its own volume.
+        # at the coarsest cascade's surfaces; from surfels, those that the camera sees from
+        # its own volume (triangles hold every surface once).
         camera = None
-        if bounces > 1 and s.camera_surfels:
+        if bounces > 1 and self.geometry_source(s) == "surfels" and s.camera_surfels:
             with r.timer("geometry"):
                 camera = r.resources.get(
                     "gathered_reflectors", s.grid, lambda: GeometryPass(ctx, r.programs, s.grid)

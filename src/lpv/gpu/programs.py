@@ -78,10 +78,14 @@ class Programs:
             self.compiled += 1
         return self._cache[key]
 
-    def surface(self, name: str, bindings: Bindings | None = None) -> SurfaceProgram:
+    def surface(
+        self, name: str, bindings: Bindings | None = None, defines: dict | None = None
+    ) -> SurfaceProgram:
         """A rasterising program and its ALPHA_MASK variant (masked materials draw with it)."""
+        defines = defines or {}
         return SurfaceProgram(
-            self.render(name, bindings=bindings), self.render(name, {"ALPHA_MASK": 1}, bindings)
+            self.render(name, defines, bindings),
+            self.render(name, {**defines, "ALPHA_MASK": 1}, bindings),
         )
 
     def compute(

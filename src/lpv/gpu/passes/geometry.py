@@ -10,8 +10,9 @@ import math
 import moderngl
 import numpy as np
 
+from ... import transforms
 from ...grid import Grid
-from ..bindings import Bindings
+from ..bindings import ALPHA_MASK, MATERIAL, Bindings
 from ..programs import Programs, set_uniforms
 from .inject import grid_uniforms
 
@@ -27,6 +28,10 @@ MAX_SURFELS = 128 * 128
 # already blocked completely.
 GV_RANGE = 2.0
 DEFINES = {"GV_RANGE": f"{GV_RANGE:.1f}"}
+# Pixels per geometry cell's side when the triangles are drawn into it (voxelize): 2 x 2
+# surfels per cell face, as many as the RSM's and the camera's thinned surfels give a
+# surface near the camera (docs/geometry_volume.md, "From the scene's triangles").
+VOXEL_SAMPLES = 2
 
 
 def occluder_axes(occluders: moderngl.Texture) -> np.ndarray:
@@ -37,13 +42,32 @@ def occluder_axes(occluders: moderngl.Texture) -> np.ndarray:
     return (texels[..., :3].astype(np.float32) * (GV_RANGE / 255.0)).transpose(2, 1, 0, 3)
 
 
-# geometry_inject.glsl adds the surfels to the sums, geometry_resolve.glsl turns the sums into
-# the volume's two textures, geometry_faces.glsl the occluder texture into faces' blocking.
+# geometry_inject.glsl adds the surfels to the sums (geometry_voxelize.glsl the triangles),
+# geometry_resolve.glsl turns the sums into the volume's two textures, geometry_faces.glsl
+# the occluder texture into faces' blocking.
 BINDINGS = Bindings(
     textures={"surfel_position": 0, "surfel_normal": 1, "surfel_albedo": 2, "occluders": 3},
     images={"coverage_volume": 0, "albedo_volume": 1},
     buffers={"geometry_sums": 0, "faces": 1},
 )
+VOXELIZE_BINDINGS = MATERIAL | ALPHA_MASK | Bindings(buffers={"geometry_sums": 0})
+
+
+def axis_projection(grid: Grid, axis: int) -> np.ndarray:
+    """The orthographic view-projection (4, 4) along `axis` whose viewport spans the grid's
+    geometry cells (m = n + 1 of side h, centred on its corners) across, and a cell more
+    than them along the axis."""
+    h, m = grid.cell_size, grid.n + 1
+    centre = np.asarray(grid.origin, np.float64) + 0.5 * (m - 1) * h
+    half, half_depth = 0.5 * m * h, 0.5 * m * h + h
+    proj = np.eye(4)
+    for row, (a, scale) in enumerate(
+        (((axis + 1) % 3, half), ((axis + 2) % 3, half), (axis, half_depth))
+    ):
+        proj[row, :3] = 0.0
+        proj[row, a] = 1.0 / scale
+        proj[row, 3] = -centre[a] / scale
+    return proj
 
 
 def surfel_stride(width: int, height: int) -> int:
@@ -89,6 +113,7 @@ class GeometryPass:
             tex.repeat_x = tex.repeat_y = tex.repeat_z = False
         self.programs = programs
         self.resolve = programs.compute("geometry_resolve.glsl", DEFINES, BINDINGS)
+        self._viewport = None  # voxelize()'s framebuffer, without attachments
 
     @property
     def nbytes(self) -> dict:
@@ -101,6 +126,37 @@ class GeometryPass:
         m = self.n + 1
         albedo = np.frombuffer(self.albedo.read(), np.float32).reshape(m, m, m, 4)
         return occluder_axes(self.occluders), albedo.transpose(2, 1, 0, 3)
+
+    def voxelize(self, buffers, scene, grid: Grid, albedo: bool = True) -> None:
+        """The geometry volume of `grid` from the scene's triangles (geometry_voxelize.glsl),
+        drawn by `buffers` (gpu/meshes.py SceneBuffers) with their materials' albedo and
+        alpha masks; in place of run()'s surfels."""
+        program = self.programs.surface(
+            "geometry_voxelize.glsl", VOXELIZE_BINDINGS, {**DEFINES, "ALBEDO": int(albedo)}
+        )
+        side = VOXEL_SAMPLES * (self.n + 1)
+        if self._viewport is None:
+            self._viewport = self.ctx.empty_framebuffer((side, side))
+        values = {
+            **grid_uniforms(grid),
+            "fixed_scale": FIXED_SCALE,
+            "source": 0,
+            "pixel": grid.cell_size / VOXEL_SAMPLES,
+        }
+        self.sums.bind_to_storage_buffer(VOXELIZE_BINDINGS["geometry_sums"])
+        self._viewport.use()
+        self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
+        for axis in range(3):
+            program.set(
+                {
+                    **values,
+                    "axis": axis,
+                    "view_proj": transforms.gl_bytes(axis_projection(grid, axis)),
+                }
+            )
+            buffers.draw(scene, program)
+        self.ctx.memory_barrier()
+        self._resolve(grid)
 
     def run(
         self,
@@ -132,6 +188,14 @@ class GeometryPass:
                 set_uniforms(inject, {"stride": stride})
                 inject.run(math.ceil(w / stride / 8), math.ceil(h / stride / 8), 1)
         self.ctx.memory_barrier()
+        self._resolve(grid)
+
+    def _resolve(self, grid: Grid) -> None:
+        """The sums into the occluder and albedo textures (geometry_resolve.glsl), which
+        zeroes them for the next frame."""
+        b = BINDINGS
+        values = {**grid_uniforms(grid), "fixed_scale": FIXED_SCALE}
+        self.sums.bind_to_storage_buffer(b["geometry_sums"])
         set_uniforms(self.resolve, values)
         self.occluders.bind_to_image(b["coverage_volume"], read=False, write=True)
         self.albedo.bind_to_image(b["albedo_volume"], read=False, write=True)
@@ -140,5 +204,6 @@ class GeometryPass:
         self.ctx.memory_barrier()
 
     def release(self):
-        for obj in (self.sums, self.occluders, self.albedo):
-            obj.release()
+        for obj in (self.sums, self.occluders, self.albedo, self._viewport):
+            if obj is not None:
+                obj.release()

@@ -20,6 +20,7 @@ uniform int stride;  // take every stride-th texel per axis; it stands for strid
 uniform float fixed_scale;
 uniform float max_area;  // [m^2] the largest (thinned) surfel this grid takes
 #include "geometry_sums.glsl"
+#include "geometry_splat.glsl"
 
 void main() {
     ivec2 t = ivec2(gl_GlobalInvocationID.xy) * stride;
@@ -28,32 +29,6 @@ void main() {
     vec4 n_area = texelFetch(surfel_normal, t, 0);
     float area = n_area.w * float(stride * stride);
     if (pos.w == 0.0 || n_area.w <= 0.0 || area > max_area) return;
-    int m = grid_n + 1;
-    // Geometry cell i is centred on grid_origin + i h: f is the position in cells, the
-    // surfel lies between cells base .. base + 1 per axis.
-    vec3 f = (pos.xyz - grid_origin) / grid_cell;
-    ivec3 base = ivec3(floor(f));
-    vec3 w1 = f - vec3(base), w0 = 1.0 - w1;
-    if (any(lessThan(base, ivec3(-1))) || any(greaterThanEqual(base, ivec3(m)))) return;
-    float coverage = min(area / (grid_cell * grid_cell), 1.0);
     vec3 albedo = texelFetch(surfel_albedo, t, 0).rgb;
-    vec3 n2 = n_area.xyz * n_area.xyz / dot(n_area.xyz, n_area.xyz);
-    float values[GV_VALUES] = float[GV_VALUES](coverage * n2.x, coverage * n2.y, coverage * n2.z,
-                                               coverage * albedo.r, coverage * albedo.g,
-                                               coverage * albedo.b);
-    int m3 = m * m * m;
-    for (int corner = 0; corner < 8; corner++) {
-        ivec3 o = ivec3(corner & 1, (corner >> 1) & 1, corner >> 2);
-        ivec3 c = base + o;
-        if (any(lessThan(c, ivec3(0))) || any(greaterThanEqual(c, ivec3(m)))) continue;
-        vec3 w = mix(w0, w1, vec3(o));
-        float weight = w.x * w.y * w.z;
-        int i = (c.z * m + c.y) * m + c.x;
-        // ALBEDO (compiled in) 0: only the coverage; the albedo sums serve reflections alone.
-        for (int k = 0; k < (ALBEDO != 0 ? GV_VALUES : GV_AXES); k++) {
-            int v = int(round(weight * values[k] * fixed_scale));
-            if (v != 0)  // black surfels add no albedo
-                atomicAdd(gv_sums[(GV_VALUES * source + k) * m3 + i], v);
-        }
-    }
+    splat_surfel(source, pos.xyz, n_area.xyz, area, albedo);
 }
