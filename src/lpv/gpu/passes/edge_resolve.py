@@ -32,12 +32,13 @@ DEFINES = {
 class EdgeResolvePass:
     def __init__(self, ctx: moderngl.Context, programs: Programs, size: tuple[int, int]):
         self.ctx, self.programs, self.size = ctx, programs, size
-        self.samples = GBufferPass(ctx, programs, (2 * size[0], 2 * size[1]))
+        self.samples = GBufferPass(ctx, programs, (2 * size[0], 2 * size[1]), geometry_only=True)
         self.outputs: dict[str, moderngl.Texture] = {}
         self.targets: dict[tuple, tuple] = {}  # per AOV group: its framebuffer and VAO
 
     def draw(self, buffers, scene, camera, near: float, far: float) -> None:
-        """The 2 x 2 samples' G-buffer (as the frame's, at twice its size)."""
+        """The 2 x 2 samples' position and normal (as the frame's G-buffer has them, at
+        twice its size)."""
         self.samples.run(buffers, scene, camera, near, far)
 
     def _target(self, names: tuple[str, ...]):

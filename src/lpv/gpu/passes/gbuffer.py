@@ -12,18 +12,27 @@ from ..programs import Programs
 
 
 class GBufferPass:
-    def __init__(self, ctx: moderngl.Context, programs: Programs, size: tuple[int, int]):
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        programs: Programs,
+        size: tuple[int, int],
+        geometry_only: bool = False,
+    ):
+        """`geometry_only`: position and normal alone (albedo and material None)."""
         self.ctx = ctx
         self.size = size
         self.position = ctx.texture(size, 4, dtype="f4")
         self.normal = ctx.texture(size, 4, dtype="f4")
-        self.albedo = ctx.texture(size, 4, dtype="f2")
-        self.material = ctx.texture(size, 2, dtype="f1")  # roughness, metallic
+        self.albedo = None if geometry_only else ctx.texture(size, 4, dtype="f2")
+        # roughness, metallic
+        self.material = None if geometry_only else ctx.texture(size, 2, dtype="f1")
         self.depth = ctx.depth_texture(size)
-        self.fbo = ctx.framebuffer(
-            [self.position, self.normal, self.albedo, self.material], self.depth
+        targets = [self.position, self.normal, self.albedo, self.material]
+        self.fbo = ctx.framebuffer([t for t in targets if t is not None], self.depth)
+        self.program = programs.surface(
+            "gbuffer.glsl", MATERIAL | ALPHA_MASK, {"GEOMETRY_ONLY": 1} if geometry_only else None
         )
-        self.program = programs.surface("gbuffer.glsl", MATERIAL | ALPHA_MASK)
 
     def run(self, buffers, scene, camera, near: float, far: float):
         w, h = self.size
@@ -46,4 +55,5 @@ class GBufferPass:
 
     def release(self):
         for obj in (self.fbo, self.position, self.normal, self.albedo, self.material, self.depth):
-            obj.release()
+            if obj is not None:
+                obj.release()

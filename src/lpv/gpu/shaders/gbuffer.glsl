@@ -18,8 +18,10 @@ in vec2 v_uv;
 in vec4 v_tangent;
 layout(location = 0) out vec4 out_position;
 layout(location = 1) out vec4 out_normal;
+#ifndef GEOMETRY_ONLY  // edge_resolve.py's samples need position and normal alone
 layout(location = 2) out vec4 out_albedo;
 layout(location = 3) out vec4 out_material;
+#endif
 
 void main() {
     alpha_test(v_uv);
@@ -38,9 +40,11 @@ void main() {
     float area = pixel * pixel * pow(1.0 + dot(t, t), -1.5) * dot(to_eye, to_eye)
                  / max(dot(n, normalize(to_eye)), 0.1);
     out_normal = vec4(n, area);
+#ifndef GEOMETRY_ONLY
     // Alpha: how far the normal map tilts the normal [rad], for the shadow bias (direct.glsl).
     out_albedo = vec4(surface_albedo(v_uv), 
                       has_normal_map ? acos(clamp(dot(n, geometric), -1.0, 1.0)) : 0.0);
     out_material = vec4(surface_metal_rough(v_uv), 0.0, 1.0);
+#endif
 }
 #endif
