@@ -25,12 +25,12 @@ def test_light_fixed_in_the_world_is_matched_as_the_camera_moves(ctx):
 
 
 def test_the_gathered_volume_is_steady_at_the_same_surface_points(ctx):
-    """Issue target: <= 0.5% a frame at 3 cm a frame. Measured at 256^2 (6 frames), 3 SH
-    bands and the leak fix's visibility: gathered 0.051% on sunroom, 0.39% on cornell (2
-    bands: 0.051%, 0.49%; before the leak fix 0.044%, 0.27%); the propagation 0.79% and
-    1.9%. Here (128^2, 4 frames) 0.448%, 0.4% under the bound, no headroom left
-    (0.31% when it was set, before the leak fix)."""
+    """Issue target: <= 0.5% a frame at 3 cm a frame. Measured at 256^2 (6 frames), with the
+    geometry volume from the scene's triangles: gathered 0.033% on cornell, 0.012% on
+    sunroom (from the RSMs' and the camera's surfels 0.39% and 0.051%: what the camera sees
+    moved with it); the propagation 0.79% and 1.9%. Here (128^2, 4 frames) 0.106% (surfels
+    0.448%); the bound is 13% over it."""
     scene = lpv.load_scene("cornell")
     with lpv.Renderer(lpv.Settings(width=128, height=128), ctx=ctx) as r:
         out = world_matched(r, scene, frames=4)
-    assert out["change"] < 0.0045
+    assert out["change"] < 0.0012

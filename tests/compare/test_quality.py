@@ -328,10 +328,12 @@ def test_damping_reduces_the_error_in_leak(ctx, gate_variant):
 
 def test_supersampling_halves_cornells_direct_error(ctx, gate_variant):
     """Cornell's direct error is its edges, which the path tracer's pixels average: --ssaa 4
-    renders 16 samples a pixel and box-filters them. Noise-corrected NRMSE of the direct
-    light, 64x64, 2 x 512 spp: measured 2026-12-16 0.314 at 1 sample, 0.095 at 4x4 (bound
-    0.115); before, 0.339, 0.170 at 2x2, 0.104 at 4x4 (sunroom 0.208, 0.133, 0.127: its
-    shadow map's texels, not the pixels, limit it)."""
+    renders 16 samples a pixel and box-filters them (here without edge antialiasing, which
+    would resolve each of them again). Noise-corrected NRMSE of the direct light, 64x64,
+    2 x 512 spp: measured 2026-12-16 19:35 UTC 0.308 at 1 sample, 0.095 at 4x4 (bound
+    0.115); 2x2 0.154, edge antialiasing (the default) 0.158, both with 4x4 0.037; before,
+    0.339, 0.170 at 2x2, 0.104 at 4x4 (sunroom 0.208, 0.133, 0.127: its shadow map's
+    texels, not the pixels, limit it)."""
     from lpv.compare.mitsuba import reference_halves
 
     scene = lpv.load_scene("cornell")
@@ -339,7 +341,8 @@ def test_supersampling_halves_cornells_direct_error(ctx, gate_variant):
     errors = {}
     for ssaa in (1, 4):
         renderer = lpv.Renderer(
-            lpv.Settings(width=GATE_SIZE, height=GATE_SIZE, gi="none", ssaa=ssaa), ctx=ctx
+            lpv.Settings(width=GATE_SIZE, height=GATE_SIZE, gi="none", ssaa=ssaa, edge_aa=False),
+            ctx=ctx,
         )
         direct = renderer.render(scene, aovs=("direct",), image=False).aovs["direct"]
         renderer.release()
