@@ -25,15 +25,19 @@ import numpy as np
 
 from .. import sh
 from ..grid import Grid
-from .geometry import crossing, geometry_grid
+from .geometry import geometry_grid
 from .lookup import irradiance, sample
 
 LEAF, FAN1, FAN2 = 2, 4, 4
 K_CELL = 0.1303  # the mean of 1/d^2 over a unit cube about its centre is 1 / K_CELL
 OPEN_FROM, OPEN_TO = 0.5, 1.0
-VIS_SAMPLES = 4  # the most geometry-volume samples between a cell and a top record
-VIS_MARGIN = 1.0  # cells left out at either end of that segment
-VIS_REACH = 0.25  # the segment stops this many record radii (and VIS_MARGIN cells) short
+# The segment between a cell and a top record that transmittance() reads: it starts
+# VIS_MARGIN cells off the cell centre and stops VIS_REACH radii + VIS_END cells short of
+# the record.
+VIS_MARGIN = 1.0
+VIS_REACH = 0.0
+VIS_END = 0.5
+VIS_SPLIT = 1e-3  # cells: past where the segment leaves the cascade, its planes still count
 
 
 def level_shapes(width: int, height: int) -> list[tuple[int, int]]:
@@ -152,44 +156,78 @@ def _openness(level: dict, idx: np.ndarray, dist: np.ndarray, h: float) -> np.nd
     return np.clip((size - OPEN_FROM) / (OPEN_TO - OPEN_FROM), 0.0, 1.0)
 
 
+def occupied_planes(axes) -> np.ndarray:
+    """(3, m) bool: per axis k, the planes of geometry cells (those whose k index is j) of
+    an m^3 volume of axis shares (m, m, m, 3) [x, y, z] with a share along k anywhere
+    (gather_planes.glsl): the only ones that transmittance() reads."""
+    held = np.asarray(axes) > 0
+    return np.stack([held[..., k].any(axis=tuple(a for a in range(3) if a != k)) for k in range(3)])
+
+
+def _across(k, ga, gb, active, volume, lattice: Grid, p, r, rn) -> np.ndarray:
+    """(C, R): what the occupied planes of `lattice` (its geometry volume of axis shares
+    `volume`) across axis k let through along the segments from ga to gb (C, R, 3), in
+    its cells, where `active`: transmittance()'s crossings."""
+    lo, hi = np.minimum(ga[..., k], gb[..., k]), np.maximum(ga[..., k], gb[..., k])
+    t = np.ones(lo.shape)
+    for plane in np.flatnonzero(occupied_planes(volume)[k]):
+        crossed = active & (lo < plane) & (plane < hi)
+        if not np.any(crossed):
+            continue
+        s = (plane - ga[..., k]) / np.where(crossed, gb[..., k] - ga[..., k], 1.0)
+        g = ga + s[..., None] * (gb - ga)
+        g[..., k] = plane  # exactly on it
+        q = np.asarray(lattice.origin) + g * lattice.cell_size
+        share = sample(volume, geometry_grid(lattice), q.reshape(-1, 3))[:, k].reshape(lo.shape)
+        near = np.clip(2.0 - (np.linalg.norm(q - p, axis=-1) - r) / lattice.cell_size, 0.0, 1.0)
+        front = (q[..., k] - p[..., k]) * rn[..., k] >= 0
+        share = np.where(front, share * (1.0 - near * rn[..., k] ** 2), share)
+        t = np.where(crossed, t * np.maximum(1.0 - share, 0.0), t)
+    return t
+
+
 def transmittance(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray:
     """(C, R): the share of the light of records idx (C, R) that reaches cell centres
     points (C, 3) through the geometry volumes: occluders = (the axis shares of `grid`'s
     geometry volume, those of the coarsest cascade's, the coarsest grid), each
-    (n+1)^3 x 3 (geometry.inject_geometry). At most VIS_SAMPLES samples a cell apart, from
-    VIS_MARGIN cells off the cell centre to VIS_REACH r + VIS_MARGIN cells short of the
-    record (radius r; a whole radius short, `leak`'s largest record held the wall it lit
-    through); each lets 1 - crossing() through per geometry cell its step spans. Samples
-    within r + one of their cells of the record leave out the share of the occluders in
-    the record's own plane (n^2 of each axis share, n its normal: its own surface), less
-    of it over the next cell. A sample inside `grid` reads its volume, one beyond it the
-    coarsest's (docs/gathered_volume.md, "The leak through thin walls")."""
+    (n+1)^3 x 3 (geometry.inject_geometry).
+
+    The occluders are taken to lie on the planes of geometry cells. From VIS_MARGIN cells
+    off the cell centre to VIS_REACH r + VIS_END cells short of the record (radius r), each
+    plane the segment crosses that holds occluders along its axis k (occupied_planes())
+    lets 1 - a_k through, a_k its share along k read (bilinearly) where it is crossed: a
+    wall on a plane stops what crosses it, however obliquely, where samples along the
+    segment through its two-cell trilinear profile let a quarter or more by. Up to
+    VIS_SPLIT cells past where the segment leaves `grid` the crossings are with its planes,
+    beyond with the coarsest's. Within r + one of their cells of the record, crossings in
+    front of it (along k, on its normal n's side) leave out the share of its own plane
+    (n_k^2 of a_k: its own surface), less of it over the next cell; behind it they do not,
+    so that a record beside a wall does not see through it (docs/gathered_volume.md, "The
+    leak through thin walls")."""
     own, coarse, coarse_grid = occluders
-    h = grid.cell_size
-    p, r = level["position"][idx], level["radius"][idx]
-    own_plane = level["normal"][idx] ** 2  # (C, R, 3): the record's own plane's shares
-    v = p - points[:, None, :]
+    h, n = grid.cell_size, grid.n
+    p, r, rn = level["position"][idx], level["radius"][idx], level["normal"][idx]
+    x = np.asarray(points, np.float64)[:, None, :]
+    v = p - x
     d = np.linalg.norm(v, axis=-1)
     w = v / np.maximum(d, 1e-30)[..., None]
-    start, stop = VIS_MARGIN * h, d - VIS_REACH * r - VIS_MARGIN * h
-    samples = np.clip(np.ceil((stop - start) / h), 1, VIS_SAMPLES)
-    dt = (stop - start) / samples
+    start, stop = VIS_MARGIN * h, d - VIS_REACH * r - VIS_END * h
+    gx = (x - np.asarray(grid.origin)) / h
+    safe = np.where(w == 0, 1.0, w)
+    exits = np.where(w == 0, np.inf, (np.where(w > 0, n, 0.0) - gx) / safe)
+    leave = h * (np.min(exits, axis=-1) + VIS_SPLIT)
+    mid = np.minimum(stop, leave)
     t = np.ones(d.shape)
-    for k in range(VIS_SAMPLES):
-        active = (k < samples) & (stop > start)
-        q = points[:, None, :] + (start + (k + 0.5) * dt)[..., None] * w
-        cells = (q - np.asarray(grid.origin)) / h
-        inside = np.all((cells >= 0) & (cells <= grid.n), axis=-1)
-        axes = np.where(
-            inside[..., None],
-            sample(own, geometry_grid(grid), q.reshape(-1, 3)).reshape(q.shape),
-            sample(coarse, geometry_grid(coarse_grid), q.reshape(-1, 3)).reshape(q.shape),
-        )
-        cell = np.where(inside, h, coarse_grid.cell_size)
-        near = np.clip(2.0 - (np.linalg.norm(q - p, axis=-1) - r) / cell, 0.0, 1.0)
-        axes = axes * (1.0 - near[..., None] * own_plane)
-        through = np.maximum(1.0 - crossing(axes, w), 0.0) ** (dt / cell)
-        t = np.where(active, t * through, t)
+    for volume, lattice, a, b in (
+        (own, grid, start, mid),
+        (coarse, coarse_grid, np.maximum(leave, start), stop),
+    ):
+        active = b > a
+        o, cell = np.asarray(lattice.origin), lattice.cell_size
+        ga = (x + np.asarray(a)[..., None] * w - o) / cell
+        gb = (x + np.asarray(b)[..., None] * w - o) / cell
+        for k in range(3):
+            t *= _across(k, ga, gb, active, volume, lattice, p, r, rn)
     return t
 
 

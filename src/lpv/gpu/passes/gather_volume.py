@@ -29,12 +29,14 @@ DEFINES = {
     "K_CELL": oracle.K_CELL,
     "OPEN_FROM": oracle.OPEN_FROM,
     "OPEN_TO": oracle.OPEN_TO,
-    "VIS_SAMPLES": oracle.VIS_SAMPLES,
     "VIS_MARGIN": oracle.VIS_MARGIN,
     "VIS_REACH": oracle.VIS_REACH,
+    "VIS_END": oracle.VIS_END,
+    "VIS_SPLIT": oracle.VIS_SPLIT,
 }
 # gather_records.glsl builds a level (parents) from the one below (children, or the maps);
-# gather_marks.glsl marks cells; gather_volume.glsl gathers from the levels top to leaves.
+# gather_marks.glsl marks cells; gather_planes.glsl finds the geometry volumes' occupied
+# planes; gather_volume.glsl gathers from the levels top to leaves.
 BINDINGS = Bindings(
     textures={
         "map_flux": 0,
@@ -54,6 +56,8 @@ BINDINGS = Bindings(
         "volume": 5,
         "marks": 6,
         "total": 7,
+        "planes": 8,
+        "coarse_planes": 9,
     },
 )
 # gather_emitters.glsl: the next bounce's emitter map from the bounce before (EmitterMap).
@@ -92,10 +96,12 @@ class GatheredVolumePass:
         self.levels: list[moderngl.Buffer] = []  # top, middle, leaves
         self.top_count = 0
         self.marks: moderngl.Buffer | None = None  # a uint per cell and cascade, or None
+        self.planes: list[moderngl.Buffer] = []  # the occupied planes of own, coarse
 
     @property
     def nbytes(self) -> int:
-        return sum(b.size for b in self.levels) + (self.marks.size if self.marks else 0)
+        made = self.levels + self.planes + ([self.marks] if self.marks else [])
+        return sum(b.size for b in made)
 
     def _reserve(self, top: int) -> None:
         counts = (top, top * oracle.FAN2**2, top * (oracle.FAN2 * oracle.FAN1) ** 2)
@@ -227,6 +233,7 @@ class GatheredVolumePass:
             (marks or self.marks).bind_to_storage_buffer(b["marks"])
             set_uniforms(program, {"layer": layer})
         if occluders is not None:
+            self._find_planes(grid.n, occluders)
             occluders.own.use(b["occluders"]), occluders.coarse.use(b["coarse_occluders"])
             set_uniforms(
                 program,
@@ -240,10 +247,29 @@ class GatheredVolumePass:
         program.run(groups, groups, groups)
         self.ctx.memory_barrier()
 
+    def _find_planes(self, n: int, occluders: Occluders) -> None:
+        """The planes of geometry cells of `occluders`' two volumes that hold occluders, per
+        axis (gather_planes.glsl), bound for the gather."""
+        size = 4 * 3 * ((n + 32) // 32)
+        if not self.planes or self.planes[0].size != size:
+            for buffer in self.planes:
+                buffer.release()
+            self.planes = [self.ctx.buffer(reserve=size) for _ in range(2)]
+        program = self.programs.compute("gather_planes.glsl", None, BINDINGS)
+        set_uniforms(program, {"grid_n": n})
+        for texture, buffer in zip((occluders.own, occluders.coarse), self.planes):
+            buffer.clear()
+            texture.use(BINDINGS["occluders"])
+            buffer.bind_to_storage_buffer(BINDINGS["planes"])
+            program.run(math.ceil(3 * (n + 1) / 64))
+            self.ctx.memory_barrier()
+        self.planes[0].bind_to_storage_buffer(BINDINGS["planes"])
+        self.planes[1].bind_to_storage_buffer(BINDINGS["coarse_planes"])
+
     def release(self) -> None:
-        for b in self.levels + ([self.marks] if self.marks else []):
+        for b in self.levels + self.planes + ([self.marks] if self.marks else []):
             b.release()
-        self.levels, self.marks = [], None
+        self.levels, self.planes, self.marks = [], [], None
 
 
 class EmitterMap:

@@ -33,6 +33,9 @@ layout(binding = BINDING_OCCLUDERS) uniform sampler3D occluders;
 layout(binding = BINDING_COARSE_OCCLUDERS) uniform sampler3D coarse_occluders;
 uniform vec3 coarse_origin;
 uniform float coarse_cell;
+// the planes of each that hold occluders (gather_planes.glsl)
+layout(std430, binding = BINDING_PLANES) readonly buffer OwnPlanes { uint own_planes[]; };
+layout(std430, binding = BINDING_COARSE_PLANES) readonly buffer CoarsePlanes { uint coarse_planes[]; };
 #endif
 
 vec3 x;          // the cell's centre
@@ -44,33 +47,61 @@ vec3 b2_last;           // coefficient 8 of R, G, B
 #endif
 
 #if VISIBILITY
+// What the planes of geometry cells of one lattice that hold occluders along axis k
+// (gather_planes.glsl) let through along the segment from ga to gb, in its cells (this
+// cascade's, or with `coarse` the coarsest's): 1 - a_k per plane crossed, its share read
+// where it is crossed; within r + one of their cells of the record (p, radius r, normal
+// rn), crossings in front of it leave out its own plane's share (rn_k^2 of a_k), less of it
+// over the next cell.
+float across(int k, vec3 ga, vec3 gb, bool coarse, vec3 p, float r, vec3 rn) {
+    int first = max(int(floor(min(ga[k], gb[k]))) + 1, 0);
+    int last = min(int(ceil(max(ga[k], gb[k]))) - 1, grid_n);
+    if (first > last) return 1.0;
+    int words = (grid_n + 32) / 32;
+    float cell = coarse ? coarse_cell : h, t = 1.0;
+    vec3 o = coarse ? coarse_origin : grid_origin, along = (gb - ga) / (gb[k] - ga[k]);
+    for (int word = first >> 5; word <= last >> 5; word++) {
+        uint bits = coarse ? coarse_planes[k * words + word] : own_planes[k * words + word];
+        bits &= (~0u << uint(max(first - 32 * word, 0))) & (~0u >> uint(31 - min(last - 32 * word, 31)));
+        for (; bits != 0u; bits &= bits - 1u) {
+            float plane = float(32 * word + findLSB(bits));
+            vec3 g = ga + (plane - ga[k]) * along;
+            g[k] = plane;  // exactly on it
+            vec3 uvw = (g + 0.5) / float(grid_n + 1), q = o + g * cell;
+            float share = geometry_axes(coarse ? texture(coarse_occluders, uvw) : texture(occluders, uvw))[k];
+            if ((q[k] - p[k]) * rn[k] >= 0.0)
+                share *= 1.0 - clamp(2.0 - (distance(q, p) - r) / cell, 0.0, 1.0) * rn[k] * rn[k];
+            t *= max(1.0 - share, 0.0);
+        }
+    }
+    return t;
+}
+
 // The share of light that the geometry volumes let through from a record at p (radius r,
-// normal rn) to the cell centre x (reference/gather.py transmittance()): at most
-// VIS_SAMPLES samples a cell apart, from VIS_MARGIN cells off x to VIS_REACH r + VIS_MARGIN
-// cells short of p (a whole radius short, the largest record of `leak` held the wall it
-// lit through); each blocks by crossing() along w, once per geometry cell its step spans,
-// (1 - B)^(step / cell). Samples within r + one of their cells of p leave out the share of
-// the occluders in the record's own plane (rn^2 of each axis share: its own surface), less
-// of it over the next cell, so that nothing jumps as records move. A sample inside this
-// cascade reads its geometry volume, one beyond it the coarsest's.
+// normal rn) to the cell centre x (reference/gather.py transmittance()), the occluders taken
+// to lie on the planes of geometry cells: across() the segment from VIS_MARGIN cells off x
+// to VIS_REACH r + VIS_END cells short of p, on this cascade's planes up to VIS_SPLIT cells
+// past where it leaves the cascade, on the coarsest's beyond.
 float transmittance(vec3 p, float r, vec3 rn) {
     vec3 v = p - x;
     float d = length(v);
-    float start = VIS_MARGIN * h, stop = d - VIS_REACH * r - VIS_MARGIN * h;
+    float start = VIS_MARGIN * h, stop = d - VIS_REACH * r - VIS_END * h;
     if (stop <= start) return 1.0;
-    vec3 w = v / d;
-    int samples = clamp(int(ceil((stop - start) / h)), 1, VIS_SAMPLES);
-    float dt = (stop - start) / float(samples), t = 1.0;
-    for (int k = 0; k < samples; k++) {
-        vec3 q = x + (start + (float(k) + 0.5) * dt) * w;
-        vec3 own = (q - grid_origin) / h;
-        bool inside = all(greaterThanEqual(own, vec3(0.0))) && all(lessThanEqual(own, vec3(grid_n)));
-        float cell = inside ? h : coarse_cell;
-        vec3 g = inside ? own : (q - coarse_origin) / coarse_cell;
-        vec3 uvw = (g + 0.5) / float(grid_n + 1);
-        vec3 axes = geometry_axes(inside ? texture(occluders, uvw) : texture(coarse_occluders, uvw));
-        axes *= 1.0 - clamp(2.0 - (distance(q, p) - r) / cell, 0.0, 1.0) * rn * rn;
-        t *= pow(max(1.0 - crossing(axes, w), 0.0), dt / cell);
+    vec3 w = v / d, gx = (x - grid_origin) / h;
+    vec3 exits = (mix(vec3(0.0), vec3(grid_n), greaterThan(w, vec3(0.0))) - gx) / w;
+    exits = mix(exits, vec3(1e30), equal(w, vec3(0.0)));  // where it leaves the cascade
+    float leave = h * (min(min(exits.x, exits.y), exits.z) + VIS_SPLIT), mid = min(stop, leave);
+    float t = 1.0;
+    if (mid > start) {
+        vec3 ga = gx + (start / h) * w, gb = gx + (mid / h) * w;
+        t = across(0, ga, gb, false, p, r, rn) * across(1, ga, gb, false, p, r, rn)
+            * across(2, ga, gb, false, p, r, rn);
+    }
+    if (stop > leave) {
+        vec3 ca = (x + max(leave, start) * w - coarse_origin) / coarse_cell;
+        vec3 cb = (x + stop * w - coarse_origin) / coarse_cell;
+        t *= across(0, ca, cb, true, p, r, rn) * across(1, ca, cb, true, p, r, rn)
+             * across(2, ca, cb, true, p, r, rn);
     }
     return t;
 }
