@@ -167,3 +167,22 @@ def test_visible_lookup_keeps_the_dark_room_as_dark(make_renderer, monkeypatch, 
         f.aovs["indirect"], metrics.region_masks(f.aovs["position"], scene.regions)
     )
     assert means["dark_room"] / means["lit_room"] < bound, means
+
+
+@pytest.mark.parametrize("camera, bound", [(None, 0.012), ("dark_room", 0.016)])
+def test_visibility_by_planes_keeps_the_light_out_of_the_dark_room(
+    make_renderer, monkeypatch, camera, bound
+):
+    """--gi gathered with the gather's visibility by planes (reference/gather.py VIS_PLANES,
+    off by default): the dark room's mean indirect light over the lit room's, measured at
+    128^2: 0.0085 from the scene's camera, 0.0120 from dark_room (by samples: 0.144, 0.177;
+    the issue's target 0.01). What is left is mostly the lookup of dark-room pixels beside
+    the wall reading cells across it (with VISIBLE_LOOKUP too: 0.0081, 0.0089)."""
+    monkeypatch.setattr(lpv.reference.gather, "VIS_PLANES", True)
+    scene = lpv.load_scene("leak")
+    view = scene.cameras[camera] if camera else None
+    f = make_renderer(gi="gathered").render(scene, view, aovs=("indirect", "position"), image=False)
+    means = metrics.region_means(
+        f.aovs["indirect"], metrics.region_masks(f.aovs["position"], scene.regions)
+    )
+    assert means["dark_room"] / means["lit_room"] < bound, means

@@ -10,6 +10,7 @@ import pytest
 import lpv
 from lpv.gpu import bindings
 from lpv.gpu.programs import SHADERS, source
+from lpv.reference import gather as gather_oracle
 
 LITERAL = re.compile(r"binding\s*=\s*\d")
 # A sampler's or image's declaration (an array too), and a storage block's: (layout, type
@@ -99,6 +100,11 @@ def built(ctx):
                 scene = _emissive(scene)
             renderer.settings = lpv.Settings(**SMALL, **overrides)
             renderer.render(scene)
+        # The gather's visibility by planes, a switch (reference/gather.py VIS_PLANES).
+        with pytest.MonkeyPatch.context() as patch:
+            patch.setattr(gather_oracle, "VIS_PLANES", True)
+            renderer.settings = lpv.Settings(**SMALL, gi="gathered")
+            renderer.render(lpv.load_scene("cornell"))
         yield renderer.programs.built()
 
 

@@ -188,9 +188,14 @@ def test_paper_kernel_matches_oracle(ctx, programs, iterations):
         v.release()
 
 
-def test_gathered_volume_through_the_geometry_volumes_matches_oracle(ctx, programs):
+@pytest.mark.parametrize("planes", [False, True])
+def test_gathered_volume_through_the_geometry_volumes_matches_oracle(
+    ctx, programs, monkeypatch, planes
+):
     """Random occluders in the cascade's geometry volume and the coarsest's: every top
-    record's light (and its descendants') through both, as the oracle's transmittance()."""
+    record's light (and its descendants') through both, as the oracle's transmittance(),
+    by samples and by planes (VIS_PLANES)."""
+    monkeypatch.setattr(oracle, "VIS_PLANES", planes)
     rng = np.random.default_rng(4)
     _, arrays = _random_map(ctx, rng, 48, 40, holes=0.0)
     ys, xs = np.mgrid[0:48, 0:40]
@@ -385,9 +390,38 @@ def _one_record(position, normal, radius):
     }
 
 
+def test_visibility_reaches_into_a_records_sphere_and_skips_its_own_plane(monkeypatch):
+    """A floor record of radius 0.8 m, its centre 0.5 m from a wall of coverage 1 (the
+    x = 0 plane of geometry cells), lights a cell 1.125 m beyond the wall: stopping a whole
+    radius (and a cell) short of the record, the segment never reached the wall and all
+    the light passed (`leak`'s largest record lit the dark room so); stopping VIS_REACH =
+    a quarter of it short, 0.163 passes. A floor record (radius 0.25 m) lights a cell 18
+    degrees above its floor: 0.975 passes, 0.843 if the floor were not its own plane."""
+    grid = Grid((-2.0, -2.0, -2.0), 0.25, 16)  # geometry cell 8 of each axis lies at 0
+    wall = np.zeros((17, 17, 17, 3))
+    wall[8, ..., 0] = 1.0
+    floor = np.zeros((17, 17, 17, 3))
+    floor[:, 8, :, 1] = 1.0
+    first = np.zeros((1, 1), int)
+    beyond, record = (
+        np.array([[1.125, 0.625, 0.125]]),
+        _one_record((-0.5, 0.125, 0.125), (0, 1, 0), 0.8),
+    )
+    assert oracle.transmittance(grid, beyond, record, first, (wall, wall, grid)) < 0.25
+    assert oracle.transmittance(grid, beyond, record, first, (0 * wall, 0 * wall, grid)) == 1
+    monkeypatch.setattr(oracle, "VIS_REACH", 1.0)
+    assert oracle.transmittance(grid, beyond, record, first, (wall, wall, grid)) == 1
+    monkeypatch.undo()
+    above, seen = np.array([[1.125, 0.375, 0.125]]), {}
+    for normal in ((0, 1, 0), (1, 0, 0)):
+        record = _one_record((0.0, 0.0, 0.0), normal, 0.25)
+        seen[normal] = oracle.transmittance(grid, above, record, first, (floor, floor, grid))
+    assert seen[(0, 1, 0)] > 0.95 and seen[(1, 0, 0)] < 0.9, seen
+
+
 def test_visibility_stops_at_walls_on_planes_but_not_at_a_records_own_surface(monkeypatch):
-    """transmittance() reads the occluders on the planes of geometry cells the segment
-    crosses. A floor record of radius 0.8 m, its centre 0.5 m from a wall of coverage 1
+    """With VIS_PLANES, transmittance() reads the occluders on the planes of geometry cells
+    the segment crosses. A floor record of radius 0.8 m, its centre 0.5 m from a wall of coverage 1
     (the x = 0 plane of geometry cells), lights cells beyond the wall: none of its light
     passes, head-on or at 45 degrees (through the wall's two-cell trilinear profile, samples
     along the segment let 0.163 by, and all of it when the segment stopped a radius short:
@@ -396,6 +430,7 @@ def test_visibility_stops_at_walls_on_planes_but_not_at_a_records_own_surface(mo
     (its own plane is left out in front of it alone). A floor between two planes (0.6 and
     0.4 of it on either) does not block its own record's light, but a record facing along x
     there loses the 0.4 in front of it."""
+    monkeypatch.setattr(oracle, "VIS_PLANES", True)
     grid = Grid((-2.0, -2.0, -2.0), 0.25, 16)  # geometry cell 8 of each axis lies at 0
     first = np.zeros((1, 1), int)
     wall = np.zeros((17, 17, 17, 3))
@@ -410,9 +445,9 @@ def test_visibility_stops_at_walls_on_planes_but_not_at_a_records_own_surface(mo
         oracle.transmittance(grid, beyond, record, np.zeros((2, 1), int), (0 * wall,) * 2 + (grid,))
         == 1
     )
-    monkeypatch.setattr(oracle, "VIS_REACH", 1.0)
+    monkeypatch.setattr(oracle, "VIS_END", 4.0)  # stopping 1 m short: it never reaches the wall
     assert oracle.transmittance(grid, beyond[:1], record, first, (wall, wall, grid)) == 1
-    monkeypatch.undo()
+    monkeypatch.setattr(oracle, "VIS_END", 0.5)
     corner = _one_record((-0.2, 0.1, 0.125), (-0.6, 0.8, 0.0), 0.8)
     room = (wall + floor, wall + floor, grid)
     behind = oracle.transmittance(grid, beyond[:1], corner, first, room)
@@ -427,14 +462,16 @@ def test_visibility_stops_at_walls_on_planes_but_not_at_a_records_own_surface(mo
     assert seen[(0, 1, 0)] == 1 and abs(seen[(1, 0, 0)] - 0.6) < 1e-9, seen
 
 
-def test_gather_through_walls_on_planes_matches_oracle(ctx, programs):
-    """A grid of 36 cells (37 planes a side, two words of plane bits per axis), a wall on
-    each of its last planes and some sparse occluders, inside and beyond it in the coarsest
-    cascade's volume, and records beyond the grid: gather_planes.glsl finds the planes
-    that occupied_planes() finds, and the gather through them matches the oracle's."""
+def test_gather_through_walls_on_planes_matches_oracle(ctx, programs, monkeypatch):
+    """With VIS_PLANES, a grid of 36 cells (37 planes a side, two words of plane bits per
+    axis), a wall on each of its last planes and some sparse occluders, inside and beyond it
+    in the coarsest cascade's volume, and records beyond the grid: gather_planes.glsl finds
+    the planes that occupied_planes() finds, and the gather through them matches the
+    oracle's."""
+    monkeypatch.setattr(oracle, "VIS_PLANES", True)
     rng = np.random.default_rng(7)
-    _, arrays = _random_map(ctx, rng, 32, 32, holes=0.1)
-    arrays[2][..., :3] = (-0.6, -0.6, -0.6) + 2.4 * rng.random((32, 32, 3))
+    _, arrays = _random_map(ctx, rng, 16, 16, holes=0.1)
+    arrays[2][..., :3] = (-0.6, -0.6, -0.6) + 2.4 * rng.random((16, 16, 3))
     maps = [(_textures(ctx, *arrays), arrays)]
     gather = GatheredVolumePass(ctx, programs)
     gather.build([m for m, _ in maps])
@@ -462,11 +499,12 @@ def test_gather_through_walls_on_planes_matches_oracle(ctx, programs):
             bits.reshape(3, 64)[:, : n + 1], oracle.occupied_planes(volume)
         )
     levels = [oracle.build_levels(*arrays) for _, arrays in maps]
-    expected = oracle.gather(grid, levels, occluders=(axes[0], axes[1], coarse_grid))
-    scale = np.abs(expected).max()
-    np.testing.assert_allclose(out.read(), expected, rtol=1e-4, atol=1e-5 * scale)
-    free = oracle.gather(grid, levels)
-    assert expected[..., 0].sum() < 0.95 * free[..., 0].sum()  # the walls bite (0.91)
+    cells = rng.integers(0, n, (400, 3))  # the oracle's gather of every cell takes 15 s
+    expected = oracle.gather_cells(grid, cells, levels, (axes[0], axes[1], coarse_grid))
+    got = out.read()[cells[:, 0], cells[:, 1], cells[:, 2]]
+    np.testing.assert_allclose(got, expected, rtol=1e-4, atol=1e-5 * np.abs(expected).max())
+    free = oracle.gather_cells(grid, cells, levels)
+    assert expected[..., 0].sum() < 0.95 * free[..., 0].sum()  # the walls bite
     for t in textures:
         t.release()
     gather.release(), out.release()

@@ -25,18 +25,21 @@ import numpy as np
 
 from .. import sh
 from ..grid import Grid
-from .geometry import geometry_grid
+from .geometry import crossing, geometry_grid
 from .lookup import irradiance, sample
 
 LEAF, FAN1, FAN2 = 2, 4, 4
 K_CELL = 0.1303  # the mean of 1/d^2 over a unit cube about its centre is 1 / K_CELL
 OPEN_FROM, OPEN_TO = 0.5, 1.0
-# The segment between a cell and a top record that transmittance() reads: it starts
-# VIS_MARGIN cells off the cell centre and stops VIS_REACH radii + VIS_END cells short of
-# the record.
-VIS_MARGIN = 1.0
-VIS_REACH = 0.0
-VIS_END = 0.5
+# Visibility between a cell and a top record (transmittance()): by samples along the
+# segment (the default) or, with VIS_PLANES, by the planes of geometry cells it crosses
+# (docs/gathered_volume.md, "The leak through thin walls": the planes meet `leak`'s target
+# but the camera's surfels make them flicker on cornell, 0.62% against the issue's 0.5%).
+VIS_PLANES = False
+VIS_SAMPLES = 4  # the most geometry-volume samples between a cell and a top record
+VIS_MARGIN = 1.0  # cells left out at the cell's end of that segment (and by samples the other)
+VIS_REACH = 0.25  # by samples, it stops this many record radii (and VIS_MARGIN cells) short
+VIS_END = 0.5  # by planes, the segment stops this many cells short of the record
 VIS_SPLIT = 1e-3  # cells: past where the segment leaves the cascade, its planes still count
 
 
@@ -186,14 +189,13 @@ def _across(k, ga, gb, active, volume, lattice: Grid, p, r, rn) -> np.ndarray:
     return t
 
 
-def transmittance(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray:
-    """(C, R): the share of the light of records idx (C, R) that reaches cell centres
-    points (C, 3) through the geometry volumes: occluders = (the axis shares of `grid`'s
-    geometry volume, those of the coarsest cascade's, the coarsest grid), each
-    (n+1)^3 x 3 (geometry.inject_geometry).
+def transmittance_planes(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray:
+    """transmittance() by planes (VIS_PLANES on). (C, R): the share of the light of records
+    idx (C, R) that reaches cell centres points (C, 3) through the geometry volumes:
+    occluders as transmittance_samples() takes them.
 
     The occluders are taken to lie on the planes of geometry cells. From VIS_MARGIN cells
-    off the cell centre to VIS_REACH r + VIS_END cells short of the record (radius r), each
+    off the cell centre to VIS_END cells short of the record (radius r), each
     plane the segment crosses that holds occluders along its axis k (occupied_planes())
     lets 1 - a_k through, a_k its share along k read (bilinearly) where it is crossed: a
     wall on a plane stops what crosses it, however obliquely, where samples along the
@@ -211,7 +213,7 @@ def transmittance(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray
     v = p - x
     d = np.linalg.norm(v, axis=-1)
     w = v / np.maximum(d, 1e-30)[..., None]
-    start, stop = VIS_MARGIN * h, d - VIS_REACH * r - VIS_END * h
+    start, stop = VIS_MARGIN * h, d - VIS_END * h
     gx = (x - np.asarray(grid.origin)) / h
     safe = np.where(w == 0, 1.0, w)
     exits = np.where(w == 0, np.inf, (np.where(w > 0, n, 0.0) - gx) / safe)
@@ -229,6 +231,56 @@ def transmittance(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray
         for k in range(3):
             t *= _across(k, ga, gb, active, volume, lattice, p, r, rn)
     return t
+
+
+def transmittance_samples(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray:
+    """transmittance() by samples (VIS_PLANES off, the default). (C, R): the share of the
+    light of records idx (C, R) that reaches cell centres
+    points (C, 3) through the geometry volumes: occluders = (the axis shares of `grid`'s
+    geometry volume, those of the coarsest cascade's, the coarsest grid), each
+    (n+1)^3 x 3 (geometry.inject_geometry). At most VIS_SAMPLES samples a cell apart, from
+    VIS_MARGIN cells off the cell centre to VIS_REACH r + VIS_MARGIN cells short of the
+    record (radius r; a whole radius short, `leak`'s largest record held the wall it lit
+    through); each lets 1 - crossing() through per geometry cell its step spans. Samples
+    within r + one of their cells of the record leave out the share of the occluders in
+    the record's own plane (n^2 of each axis share, n its normal: its own surface), less
+    of it over the next cell. A sample inside `grid` reads its volume, one beyond it the
+    coarsest's (docs/gathered_volume.md, "The leak through thin walls")."""
+    own, coarse, coarse_grid = occluders
+    h = grid.cell_size
+    p, r = level["position"][idx], level["radius"][idx]
+    own_plane = level["normal"][idx] ** 2  # (C, R, 3): the record's own plane's shares
+    v = p - points[:, None, :]
+    d = np.linalg.norm(v, axis=-1)
+    w = v / np.maximum(d, 1e-30)[..., None]
+    start, stop = VIS_MARGIN * h, d - VIS_REACH * r - VIS_MARGIN * h
+    samples = np.clip(np.ceil((stop - start) / h), 1, VIS_SAMPLES)
+    dt = (stop - start) / samples
+    t = np.ones(d.shape)
+    for k in range(VIS_SAMPLES):
+        active = (k < samples) & (stop > start)
+        q = points[:, None, :] + (start + (k + 0.5) * dt)[..., None] * w
+        cells = (q - np.asarray(grid.origin)) / h
+        inside = np.all((cells >= 0) & (cells <= grid.n), axis=-1)
+        axes = np.where(
+            inside[..., None],
+            sample(own, geometry_grid(grid), q.reshape(-1, 3)).reshape(q.shape),
+            sample(coarse, geometry_grid(coarse_grid), q.reshape(-1, 3)).reshape(q.shape),
+        )
+        cell = np.where(inside, h, coarse_grid.cell_size)
+        near = np.clip(2.0 - (np.linalg.norm(q - p, axis=-1) - r) / cell, 0.0, 1.0)
+        axes = axes * (1.0 - near[..., None] * own_plane)
+        through = np.maximum(1.0 - crossing(axes, w), 0.0) ** (dt / cell)
+        t = np.where(active, t * through, t)
+    return t
+
+
+def transmittance(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray:
+    """(C, R): the share of the light of records idx (C, R) that reaches cell centres points
+    (C, 3) through the geometry volumes, by transmittance_planes() with VIS_PLANES, else by
+    transmittance_samples() (the default)."""
+    model = transmittance_planes if VIS_PLANES else transmittance_samples
+    return model(grid, points, level, idx, occluders)
 
 
 def gather(grid: Grid, maps: list[list[dict]], occluders=None, bands: int = 2) -> np.ndarray:

@@ -29,6 +29,7 @@ DEFINES = {
     "K_CELL": oracle.K_CELL,
     "OPEN_FROM": oracle.OPEN_FROM,
     "OPEN_TO": oracle.OPEN_TO,
+    "VIS_SAMPLES": oracle.VIS_SAMPLES,
     "VIS_MARGIN": oracle.VIS_MARGIN,
     "VIS_REACH": oracle.VIS_REACH,
     "VIS_END": oracle.VIS_END,
@@ -224,6 +225,7 @@ class GatheredVolumePass:
                 **GEOMETRY_DEFINES,
                 "SPARSE": int(layer is not None),
                 "VISIBILITY": int(occluders is not None),
+                "VIS_PLANES": int(oracle.VIS_PLANES),  # read here: a switch (not the default)
                 "SH_BANDS": out.bands,
                 "ACCUMULATE": int(total is not None),
             },
@@ -233,7 +235,8 @@ class GatheredVolumePass:
             (marks or self.marks).bind_to_storage_buffer(b["marks"])
             set_uniforms(program, {"layer": layer})
         if occluders is not None:
-            self._find_planes(grid.n, occluders)
+            if oracle.VIS_PLANES:
+                self._find_planes(grid.n, occluders)
             occluders.own.use(b["occluders"]), occluders.coarse.use(b["coarse_occluders"])
             set_uniforms(
                 program,

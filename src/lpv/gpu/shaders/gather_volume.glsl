@@ -33,9 +33,11 @@ layout(binding = BINDING_OCCLUDERS) uniform sampler3D occluders;
 layout(binding = BINDING_COARSE_OCCLUDERS) uniform sampler3D coarse_occluders;
 uniform vec3 coarse_origin;
 uniform float coarse_cell;
+#if VIS_PLANES
 // the planes of each that hold occluders (gather_planes.glsl)
-layout(std430, binding = BINDING_PLANES) readonly buffer OwnPlanes { uint own_planes[]; };
+layout(std430, binding = BINDING_PLANES) readonly buffer Planes { uint own_planes[]; };
 layout(std430, binding = BINDING_COARSE_PLANES) readonly buffer CoarsePlanes { uint coarse_planes[]; };
+#endif
 #endif
 
 vec3 x;          // the cell's centre
@@ -47,6 +49,38 @@ vec3 b2_last;           // coefficient 8 of R, G, B
 #endif
 
 #if VISIBILITY
+// The share of light that the geometry volumes let through from a record at p (radius r,
+// normal rn) to the cell centre x (reference/gather.py transmittance_samples()): at most
+// VIS_SAMPLES samples a cell apart, from VIS_MARGIN cells off x to VIS_REACH r + VIS_MARGIN
+// cells short of p (a whole radius short, the largest record of `leak` held the wall it
+// lit through); each blocks by crossing() along w, once per geometry cell its step spans,
+// (1 - B)^(step / cell). Samples within r + one of their cells of p leave out the share of
+// the occluders in the record's own plane (rn^2 of each axis share: its own surface), less
+// of it over the next cell, so that nothing jumps as records move. A sample inside this
+// cascade reads its geometry volume, one beyond it the coarsest's.
+float transmittance_samples(vec3 p, float r, vec3 rn) {
+    vec3 v = p - x;
+    float d = length(v);
+    float start = VIS_MARGIN * h, stop = d - VIS_REACH * r - VIS_MARGIN * h;
+    if (stop <= start) return 1.0;
+    vec3 w = v / d;
+    int samples = clamp(int(ceil((stop - start) / h)), 1, VIS_SAMPLES);
+    float dt = (stop - start) / float(samples), t = 1.0;
+    for (int k = 0; k < samples; k++) {
+        vec3 q = x + (start + (float(k) + 0.5) * dt) * w;
+        vec3 own = (q - grid_origin) / h;
+        bool inside = all(greaterThanEqual(own, vec3(0.0))) && all(lessThanEqual(own, vec3(grid_n)));
+        float cell = inside ? h : coarse_cell;
+        vec3 g = inside ? own : (q - coarse_origin) / coarse_cell;
+        vec3 uvw = (g + 0.5) / float(grid_n + 1);
+        vec3 axes = geometry_axes(inside ? texture(occluders, uvw) : texture(coarse_occluders, uvw));
+        axes *= 1.0 - clamp(2.0 - (distance(q, p) - r) / cell, 0.0, 1.0) * rn * rn;
+        t *= pow(max(1.0 - crossing(axes, w), 0.0), dt / cell);
+    }
+    return t;
+}
+#endif
+#if VISIBILITY && VIS_PLANES
 // What the planes of geometry cells of one lattice that hold occluders along axis k
 // (gather_planes.glsl) let through along the segment from ga to gb, in its cells (this
 // cascade's, or with `coarse` the coarsest's): 1 - a_k per plane crossed, its share read
@@ -77,15 +111,15 @@ float across(int k, vec3 ga, vec3 gb, bool coarse, vec3 p, float r, vec3 rn) {
     return t;
 }
 
-// The share of light that the geometry volumes let through from a record at p (radius r,
-// normal rn) to the cell centre x (reference/gather.py transmittance()), the occluders taken
+// With VIS_PLANES: the share of light that the geometry volumes let through from a record at
+// p (radius r, normal rn) to x (reference/gather.py transmittance_planes()), the occluders taken
 // to lie on the planes of geometry cells: across() the segment from VIS_MARGIN cells off x
-// to VIS_REACH r + VIS_END cells short of p, on this cascade's planes up to VIS_SPLIT cells
-// past where it leaves the cascade, on the coarsest's beyond.
-float transmittance(vec3 p, float r, vec3 rn) {
+// to VIS_END cells short of p, on this cascade's planes up to VIS_SPLIT cells past where it
+// leaves the cascade, on the coarsest's beyond.
+float transmittance_planes(vec3 p, float r, vec3 rn) {
     vec3 v = p - x;
     float d = length(v);
-    float start = VIS_MARGIN * h, stop = d - VIS_REACH * r - VIS_END * h;
+    float start = VIS_MARGIN * h, stop = d - VIS_END * h;
     if (stop <= start) return 1.0;
     vec3 w = v / d, gx = (x - grid_origin) / h;
     vec3 exits = (mix(vec3(0.0), vec3(grid_n), greaterThan(w, vec3(0.0))) - gx) / w;
@@ -143,8 +177,10 @@ float transmittance(vec3 p, float r, vec3 rn) {
 #else
 #define ADD_BAND2(scale, w, flux)
 #endif
-#if VISIBILITY
-#define SEEN(p, r, n) transmittance(p, r, n)
+#if VISIBILITY && VIS_PLANES
+#define SEEN(p, r, n) transmittance_planes(p, r, n)
+#elif VISIBILITY
+#define SEEN(p, r, n) transmittance_samples(p, r, n)
 #else
 #define SEEN(p, r, n) 1.0
 #endif
