@@ -167,13 +167,13 @@ def occupied_planes(axes) -> np.ndarray:
     return np.stack([held[..., k].any(axis=tuple(a for a in range(3) if a != k)) for k in range(3)])
 
 
-def _across(k, ga, gb, active, volume, lattice: Grid, p, r, rn) -> np.ndarray:
-    """(C, R): what the occupied planes of `lattice` (its geometry volume of axis shares
-    `volume`) across axis k let through along the segments from ga to gb (C, R, 3), in
-    its cells, where `active`: transmittance()'s crossings."""
+def _across(k, ga, gb, active, volume, held, lattice: Grid, p, r, rn) -> np.ndarray:
+    """(C, R): what the planes `held` (occupied_planes() of `volume`, the axis shares of
+    `lattice`'s geometry volume) across axis k let through along the segments from ga to
+    gb (C, R, 3), in its cells, where `active`: transmittance_planes()' crossings."""
     lo, hi = np.minimum(ga[..., k], gb[..., k]), np.maximum(ga[..., k], gb[..., k])
     t = np.ones(lo.shape)
-    for plane in np.flatnonzero(occupied_planes(volume)[k]):
+    for plane in np.flatnonzero(held[k]):
         crossed = active & (lo < plane) & (plane < hi)
         if not np.any(crossed):
             continue
@@ -228,8 +228,9 @@ def transmittance_planes(grid: Grid, points, level: dict, idx, occluders) -> np.
         o, cell = np.asarray(lattice.origin), lattice.cell_size
         ga = (x + np.asarray(a)[..., None] * w - o) / cell
         gb = (x + np.asarray(b)[..., None] * w - o) / cell
+        held = occupied_planes(volume)
         for k in range(3):
-            t *= _across(k, ga, gb, active, volume, lattice, p, r, rn)
+            t *= _across(k, ga, gb, active, volume, held, lattice, p, r, rn)
     return t
 
 
