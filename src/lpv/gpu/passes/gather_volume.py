@@ -32,9 +32,12 @@ DEFINES = {
     "VIS_SAMPLES": oracle.VIS_SAMPLES,
     "VIS_MARGIN": oracle.VIS_MARGIN,
     "VIS_REACH": oracle.VIS_REACH,
+    "VIS_END": oracle.VIS_END,
+    "VIS_SPLIT": oracle.VIS_SPLIT,
 }
 # gather_records.glsl builds a level (parents) from the one below (children, or the maps);
-# gather_marks.glsl marks cells; gather_volume.glsl gathers from the levels top to leaves.
+# gather_marks.glsl marks cells; gather_planes.glsl finds the geometry volumes' occupied
+# planes; gather_volume.glsl gathers from the levels top to leaves.
 BINDINGS = Bindings(
     textures={
         "map_flux": 0,
@@ -55,6 +58,8 @@ BINDINGS = Bindings(
         "marks": 6,
         "total": 7,
         "cells": 8,
+        "planes": 9,
+        "coarse_planes": 10,
     },
 )
 GATHER_GROUP = 64  # listed cells per workgroup of the sparse gather
@@ -95,10 +100,12 @@ class GatheredVolumePass:
         self.top_count = 0
         self.marks: moderngl.Buffer | None = None  # a uint per cell and cascade, or None
         self.cells: moderngl.Buffer | None = None  # gather_cells.glsl's list of one cascade
+        self.planes: list[moderngl.Buffer] = []  # the occupied planes of own, coarse
 
     @property
     def nbytes(self) -> int:
-        return sum(b.size for b in self.levels + [self.marks, self.cells] if b is not None)
+        made = self.levels + self.planes + [self.marks, self.cells]
+        return sum(b.size for b in made if b is not None)
 
     def _reserve(self, top: int) -> None:
         counts = (top, top * oracle.FAN2**2, top * (oracle.FAN2 * oracle.FAN1) ** 2)
@@ -222,6 +229,7 @@ class GatheredVolumePass:
                 "SPARSE": int(layer is not None),
                 "GATHER_GROUP": GATHER_GROUP,
                 "VISIBILITY": int(occluders is not None),
+                "VIS_PLANES": int(oracle.VIS_PLANES),  # read here: a switch (not the default)
                 "SH_BANDS": out.bands,
                 "ACCUMULATE": int(total is not None),
             },
@@ -231,6 +239,8 @@ class GatheredVolumePass:
             self._list(marks or self.marks, grid, layer)
             out.buffer.clear()  # the cells not listed hold no light
         if occluders is not None:
+            if oracle.VIS_PLANES:
+                self._find_planes(grid.n, occluders)
             occluders.own.use(b["occluders"]), occluders.coarse.use(b["coarse_occluders"])
             set_uniforms(
                 program,
@@ -267,10 +277,29 @@ class GatheredVolumePass:
         program.run(groups, groups, groups)
         self.ctx.memory_barrier()
 
+    def _find_planes(self, n: int, occluders: Occluders) -> None:
+        """The planes of geometry cells of `occluders`' two volumes that hold occluders, per
+        axis (gather_planes.glsl), bound for the gather."""
+        size = 4 * 3 * ((n + 32) // 32)
+        if not self.planes or self.planes[0].size != size:
+            for buffer in self.planes:
+                buffer.release()
+            self.planes = [self.ctx.buffer(reserve=size) for _ in range(2)]
+        program = self.programs.compute("gather_planes.glsl", None, BINDINGS)
+        set_uniforms(program, {"grid_n": n})
+        for texture, buffer in zip((occluders.own, occluders.coarse), self.planes):
+            buffer.clear()
+            texture.use(BINDINGS["occluders"])
+            buffer.bind_to_storage_buffer(BINDINGS["planes"])
+            program.run(math.ceil(3 * (n + 1) / 64))
+            self.ctx.memory_barrier()
+        self.planes[0].bind_to_storage_buffer(BINDINGS["planes"])
+        self.planes[1].bind_to_storage_buffer(BINDINGS["coarse_planes"])
+
     def release(self) -> None:
-        for b in self.levels + [m for m in (self.marks, self.cells) if m is not None]:
+        for b in self.levels + self.planes + [m for m in (self.marks, self.cells) if m]:
             b.release()
-        self.levels, self.marks, self.cells = [], None, None
+        self.levels, self.planes, self.marks, self.cells = [], [], None, None
 
 
 class EmitterMap:
