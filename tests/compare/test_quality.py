@@ -63,24 +63,23 @@ def test_report_has_finite_scores_for_every_method(cornell_report):
 
 # The quality gates: noise-corrected NRMSE against the 1-bounce path tracer, 64x64,
 # 2 x 512 spp, default settings, Mitsuba llvm_ad_rgb (gate_variant); each an upper bound at
-# least 10% over the value measured 2026-12-16 17:00 UTC, which the comment gives (the
-# history is in benchmarks/README.md, "Quality gates and the export's agreement"). Lower
-# them as the methods improve; never raise one without the measured number beside it.
+# least 10% over the value measured 2026-12-16 19:40 UTC (edge antialiasing, the gathered
+# volume's geometry from the triangles), which the comment gives (the history is in
+# benchmarks/README.md, "Quality gates and the export's agreement"). Lower them as the
+# methods improve; never raise one without the measured number beside it.
 CORNELL_GATES = {
-    "lpv": {"nrmse_total": 0.59, "nrmse_indirect": 1.31},  # 0.525, 1.185
-    # 3 SH bands, the leak fix's visibility: 0.197, 0.207 (2 bands before it: 0.198, 0.245)
-    "gathered": {"nrmse_total": 0.22, "nrmse_indirect": 0.23},
-    "rsm_gather": {"nrmse_total": 0.26, "nrmse_indirect": 0.35},  # 0.224, 0.310
-    "direct_only": {"nrmse_direct": 0.38},  # 0.314
+    "lpv": {"nrmse_total": 0.56, "nrmse_indirect": 1.31},  # 0.501, 1.185
+    # before edge antialiasing and the triangles: 0.197, 0.207
+    "gathered": {"nrmse_total": 0.13, "nrmse_indirect": 0.195},  # 0.116, 0.174
+    "rsm_gather": {"nrmse_total": 0.18, "nrmse_indirect": 0.33},  # 0.159, 0.293
+    "direct_only": {"nrmse_direct": 0.18},  # 0.158 (one sample a pixel: 0.314)
 }
-# sunroom's direct error is 0.061 today against the 0.208 that its earlier gates (totals
-# 0.24 / 0.22 / 0.22 / 0.23) were set from: those are lowered to today's values plus 10-15%.
 SUNROOM_GATES = {
-    "lpv": {"nrmse_total": 0.125, "nrmse_indirect": 1.54},  # 0.108, 1.396
-    "gathered": {"nrmse_total": 0.065, "nrmse_indirect": 0.215},  # 0.058, 0.192 (2 bands:
-    # 0.0615, 0.342)
-    "rsm_gather": {"nrmse_total": 0.067, "nrmse_indirect": 0.19},  # 0.0582, 0.171
-    "direct_only": {"nrmse_direct": 0.07},  # 0.0611
+    "lpv": {"nrmse_total": 0.107, "nrmse_indirect": 1.54},  # 0.0952, 1.390
+    "gathered": {"nrmse_total": 0.025, "nrmse_indirect": 0.18},  # 0.0224, 0.160 (before:
+    # 0.058, 0.192)
+    "rsm_gather": {"nrmse_total": 0.023, "nrmse_indirect": 0.11},  # 0.0206, 0.0988
+    "direct_only": {"nrmse_direct": 0.024},  # 0.0210 (one sample a pixel: 0.061)
 }
 
 
@@ -92,7 +91,7 @@ def test_quality_gates(request, name, gates):
         for key, bound in bounds.items():
             assert s[method][key] < bound, (name, method, key, s[method][key])
     # The baselines are what they are; they only check that the harness is sane
-    # (measured cornell 0.224 < 0.498 < 0.738, sunroom 0.058 < 0.099 < 0.122).
+    # (measured cornell 0.159 < 0.472 < 0.715, sunroom 0.021 < 0.083 < 0.110).
     assert (
         s["rsm_gather"]["nrmse_total"]
         < s["ambient"]["nrmse_total"]
