@@ -61,6 +61,21 @@ def test_the_estimate_counts_what_a_frame_allocates(make_renderer, gi, bounces, 
     assert limits.frame_bytes(settings) > 128 * 128 * 100
 
 
+def test_the_estimate_counts_the_edge_antialiasing(make_renderer):
+    """Edge antialiasing's 2 x 2 samples and resolved AOVs are in frame_bytes(), as many
+    bytes as the pass allocates at least."""
+    from dataclasses import replace
+
+    from lpv.scene import load_scene
+
+    renderer = make_renderer()
+    renderer.render(load_scene("cornell"), aovs=(), image=False)
+    allocated = renderer.resources.find("edges").nbytes
+    s = renderer.settings
+    counted = limits.frame_bytes(s) - limits.frame_bytes(replace(s, edge_aa=False))
+    assert allocated <= counted < 1.2 * allocated
+
+
 def test_the_drivers_limit_in_the_cli(capsys):
     """16384^2 passed the per-side limit of llvmpipe and died in 'framebuffer is not
     complete'; now it is one line (memory, or the driver's refusal)."""

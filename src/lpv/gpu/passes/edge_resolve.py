@@ -36,6 +36,13 @@ class EdgeResolvePass:
         self.outputs: dict[str, moderngl.Texture] = {}
         self.targets: dict[tuple, tuple] = {}  # per AOV group: its framebuffer and VAO
 
+    @property
+    def nbytes(self) -> int:
+        """The samples' position, normal and depth and the resolved AOVs [bytes]."""
+        w, h = self.samples.size
+        outputs = sum(16 * t.size[0] * t.size[1] for t in self.outputs.values())
+        return (16 + 16 + 4) * w * h + outputs
+
     def draw(self, buffers, scene, camera, near: float, far: float) -> None:
         """The 2 x 2 samples' position and normal (as the frame's G-buffer has them, at
         twice its size)."""
