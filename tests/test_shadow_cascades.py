@@ -394,3 +394,26 @@ def test_random_cameras_see_nothing_outside_the_cascades():
             uv = _uv(v, points)
             held |= np.all((uv[:, :2] >= margin) & (uv[:, :2] <= 1 - margin), axis=1)
         assert held.all(), (trial, count, (~held).sum())
+
+
+def test_footprint_stops_where_the_floor_meets_a_wall(ctx):
+    """The floor in front of a wall is in the wall's shadow (the sun behind it) while the
+    floor beyond it is lit. A floor pixel at the wall's foot (its centre 0.19 m before the
+    wall) covers floor up to the wall only, so it is dark; its footprint's taps must stop
+    where the floor's plane meets the wall's (direct.glsl `meets`), not run 6 texels on
+    under the wall into the lit floor beyond. Measured at 32^2, the map 256^2: 0.009 of the
+    lit floor's light (0.167 before the stop; atrium's gallery floor along its outer wall
+    was lit so)."""
+    wall_x = 7.7
+    scene = _grazing_scene(-10.0, wall_x)
+    scene.lights[0] = lpv.DirectionalLight(direction=(-1.0, -1.0, 0.0), irradiance=(2.0,) * 3)
+    settings = lpv.Settings(width=32, height=32, gi="none", shadow_map=256, edge_aa=False)
+    with lpv.Renderer(settings, ctx=ctx) as r:
+        f = r.render(scene, aovs=("direct", "position"), image=False).aovs
+    pos, direct = f["position"], f["direct"][..., 0]
+    floor = np.abs(pos[..., 1]) < 1e-4
+    wall = np.abs(pos[..., 0] - wall_x) < 1e-3
+    foot = floor[1:] & wall[:-1]  # floor pixels whose upper neighbour sees the wall
+    assert foot.sum() >= 8
+    lit = 0.5 / np.pi * 2.0 / np.sqrt(2.0)  # the floor beyond the wall, cos 45 degrees
+    assert np.max(direct[1:][foot]) < 0.05 * lit, direct[1:][foot] / lit

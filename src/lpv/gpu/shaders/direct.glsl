@@ -115,17 +115,33 @@ bool continues(ivec2 px, ivec2 by, vec3 p, vec3 n) {
     return pn.w != 0.0 && dot(nn, n) > 0.995 && abs(dot(d, n)) <= 0.01 * length(d);
 }
 
+// How far p's tangent plane (the footprint's axis d, the whole pixel) reaches towards the
+// neighbour at px + by before it meets the neighbour's tangent plane, as a fraction of d:
+// where the floor runs into a wall within the pixel the footprint stops at the wall. 0.5
+// (the half pixel) where it meets none within it.
+float meets(ivec2 px, ivec2 by, vec3 p, vec3 d) {
+    ivec2 q = px + by;
+    if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, ivec2(viewport)))) return 0.5;
+    vec4 pn = texelFetch(g_position, q, 0);
+    vec3 nn = texelFetch(g_normal, q, 0).xyz;
+    float dn = dot(d, nn);
+    if (pn.w == 0.0 || abs(dn) < 1e-12) return 0.5;
+    float t = dot(pn.xyz - p, nn) / dn;
+    return t > 0.0 ? min(t, 0.5) : 0.5;
+}
+
 // The pixel's footprint in view `face` around the lookup point q: its axes (uv and depth)
 // and, in `span`, how far its taps reach along each, as fractions of the axis: (-x, +x, -y,
 // +y). Towards a neighbour on p's plane (`open`) the whole half pixel; elsewhere (where it
-// may run past a corner or an edge) at most FOOTPRINT_TEXELS / 2 texels.
-void footprint_axes(int face, vec3 q, vec3 dx, vec3 dy, bvec4 open, out vec3 a, out vec3 b,
-                    out vec4 span) {
+// may run past a corner or an edge) at most FOOTPRINT_TEXELS / 2 texels, and no further
+// than where p's plane meets the neighbour's (`stop`).
+void footprint_axes(int face, vec3 q, vec3 dx, vec3 dy, bvec4 open, vec4 stop, out vec3 a,
+                    out vec3 b, out vec4 span) {
     a = light_uvz(face, q + 0.5 * dx) - light_uvz(face, q - 0.5 * dx);
     b = light_uvz(face, q + 0.5 * dy) - light_uvz(face, q - 0.5 * dy);
     float most = 0.5 * FOOTPRINT_TEXELS / float(shadow_size);
     vec2 cap = min(vec2(0.5), most / max(vec2(length(a.xy), length(b.xy)), vec2(1e-12)));
-    span = mix(cap.xxyy, vec4(0.5), vec4(open));
+    span = mix(min(cap.xxyy, stop), vec4(0.5), vec4(open));
 }
 #endif
 
@@ -153,6 +169,8 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
     ivec2 px = ivec2(fc);
     bvec4 open = bvec4(continues(px, ivec2(-1, 0), p, n), continues(px, ivec2(1, 0), p, n),
                        continues(px, ivec2(0, -1), p, n), continues(px, ivec2(0, 1), p, n));
+    vec4 stop = vec4(meets(px, ivec2(-1, 0), p, -dx), meets(px, ivec2(1, 0), p, dx),
+                     meets(px, ivec2(0, -1), p, -dy), meets(px, ivec2(0, 1), p, dy));
     vec3 a, b;
     vec4 span;
 #endif
@@ -178,7 +196,7 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
         if (!in_map(uc.xy, reach)) continue;
         if (inner < 0) { inner = c; inner_uvz = uc; inner_q = qc; }
 #if FOOTPRINT
-        footprint_axes(c, qc, dx, dy, open, a, b, span);
+        footprint_axes(c, qc, dx, dy, open, stop, a, b, span);
         vec2 extent = abs(a.xy) * max(span.x, span.y) + abs(b.xy) * max(span.z, span.w);
         if (!in_map(uc.xy, reach + max(extent.x, extent.y))) continue;
 #endif
@@ -203,7 +221,7 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
     // side of p, so that each half of the pixel weighs a half however far its taps reach (a
     // half cut short stands for the whole half), a box filter as the reference's pixel
     // integrates. A tap off the map is lit, as p would be.
-    footprint_axes(face, q, dx, dy, open, a, b, span);
+    footprint_axes(face, q, dx, dy, open, stop, a, b, span);
     vec2 texels = vec2(length(a.xy), length(b.xy)) * (span.xz + span.yw) * float(shadow_size);
     ivec2 m = ivec2(clamp(ceil(texels), vec2(1.0), vec2(FOOTPRINT_TAPS)));
     float sum = 0.0;
