@@ -119,22 +119,22 @@ def test_gbuffer_aovs_match_away_from_edges(builtin, aov):
 
 # Our direct AOV against Mitsuba's at 64x64, 16 spp: what limits each scene (edges, thin
 # sunlit slivers, lamps' noise) is in benchmarks/README.md, "Quality gates and the export's
-# agreement". Measured 2026-12-16 19:05 UTC, NRMSE and mean: cornell 0.314, -0.49%;
-# sunroom 0.089, -0.02%; leak 0.489, +0.33% (0.865 before the footprint's reach on grazing
-# floors: its bound 1.25 lowered to 0.55); atrium 2.07, +0.09% (2.56: 2.9 lowered to 2.3);
-# lamp 0.093, -0.19%; glossy 0.129, +0.18%; lamps 2.86, -3.9% (its bound 3.0 had 4.9%
-# headroom: raised to 3.2, 12%).
+# agreement". Measured 2026-12-16 19:50 UTC (edge antialiasing, the footprint's stop at
+# creases), NRMSE and mean: cornell 0.196, +0.97% (0.314 with one sample a pixel: its bound
+# 0.40 lowered to 0.22); sunroom 0.089, -0.02% (0.12 -> 0.10); leak 0.498, +0.85%; atrium
+# 1.56, -2.1% (2.07: 2.3 -> 1.75); lamp 0.063, +0.20% (0.093: 0.12 -> 0.07); glossy 0.070,
+# +0.19% (0.129: 0.15 -> 0.08); lamps 2.85, -3.5%.
 def test_direct_light_agrees(builtin):
     name, _, mine, ref = builtin
     assert (
         nrmse(mine["direct"], ref["direct"])
         < {
-            "cornell": 0.40,
-            "sunroom": 0.12,
+            "cornell": 0.22,
+            "sunroom": 0.10,
             "leak": 0.55,
-            "atrium": 2.3,
-            "lamp": 0.12,
-            "glossy": 0.15,
+            "atrium": 1.75,
+            "lamp": 0.07,
+            "glossy": 0.08,
             "lamps": 3.2,
         }[name]
     )
