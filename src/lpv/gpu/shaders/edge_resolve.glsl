@@ -59,10 +59,11 @@ bool on_surface(vec4 ps, vec4 ns, vec4 pq, vec4 nq) {
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy), size = textureSize(g_position, 0);
     vec4 pc = texelFetch(g_position, px, 0), nc = texelFetch(g_normal, px, 0);
-    ivec2 sub = 2 * px;
-#define OWN_SAMPLE(s, o) on_surface(texelFetch(s_position, sub + o, 0), texelFetch(s_normal, sub + o, 0), pc, nc)
-    bvec4 on = bvec4(OWN_SAMPLE(0, ivec2(0, 0)), OWN_SAMPLE(1, ivec2(1, 0)),
-                     OWN_SAMPLE(2, ivec2(0, 1)), OWN_SAMPLE(3, ivec2(1, 1)));
+    // Whether sample o (of 2 x 2) lies on the pixel's own surface.
+#define OWN_SAMPLE(o) on_surface(texelFetch(s_position, 2 * px + o, 0), \
+                                 texelFetch(s_normal, 2 * px + o, 0), pc, nc)
+    bvec4 on = bvec4(OWN_SAMPLE(ivec2(0, 0)), OWN_SAMPLE(ivec2(1, 0)), OWN_SAMPLE(ivec2(0, 1)),
+                     OWN_SAMPLE(ivec2(1, 1)));
     if (all(on)) {  // no edge: the pixel's own values
         EACH(COPY)
         return;
@@ -74,7 +75,8 @@ void main() {
             continue;
         }
         ivec2 sub = ivec2(s & 1, s >> 1), side = 2 * sub - 1;
-        vec4 ps = texelFetch(s_position, 2 * px + sub, 0), ns = texelFetch(s_normal, 2 * px + sub, 0);
+        vec4 ps = texelFetch(s_position, 2 * px + sub, 0);
+        vec4 ns = texelFetch(s_normal, 2 * px + sub, 0);
         float total = 0.0;
         EACH(CLEAR)
         // The 3 other pixels around the sample, with their bilinear weights at it.
