@@ -135,6 +135,17 @@ def test_bounces_need_occlusion():
         lpv.Settings(bounces=0)
 
 
+def _leak_rooms(renderer, camera: str | None = None) -> dict:
+    """The mean indirect light of each of `leak`'s regions (dark_room, lit_room), seen from
+    its camera `camera` (None: the scene's)."""
+    scene = lpv.load_scene("leak")
+    view = scene.cameras[camera] if camera else None
+    f = renderer.render(scene, view, aovs=("indirect", "position"), image=False)
+    return metrics.region_means(
+        f.aovs["indirect"], metrics.region_masks(f.aovs["position"], scene.regions)
+    )
+
+
 def test_gathered_volume_keeps_most_light_out_of_the_dark_room(make_renderer):
     """--gi gathered (the default): mean indirect in the dark room over that in the lit
     room, measured at 128^2: 0.144 with 3 SH bands, 0.154 with 2 (0.204 before the gather's
@@ -144,11 +155,7 @@ def test_gathered_volume_keeps_most_light_out_of_the_dark_room(make_renderer):
     is left comes mostly through records whose sphere holds the wall, and exact visibility
     from the cell centres, which meets it, is no good elsewhere (docs/gathered_volume.md,
     "The leak through thin walls")."""
-    scene = lpv.load_scene("leak")
-    f = make_renderer(gi="gathered").render(scene, aovs=("indirect", "position"), image=False)
-    means = metrics.region_means(
-        f.aovs["indirect"], metrics.region_masks(f.aovs["position"], scene.regions)
-    )
+    means = _leak_rooms(make_renderer(gi="gathered"))
     assert means["dark_room"] / means["lit_room"] < 0.18, means
 
 
@@ -160,12 +167,7 @@ def test_visible_lookup_keeps_the_dark_room_as_dark(make_renderer, monkeypatch, 
     The lookup cannot take out what the gather left in the dark room's own cells, which is
     most of it (docs/gathered_volume.md, "The leak through thin walls")."""
     monkeypatch.setattr(lpv.gi.gathering, "VISIBLE_LOOKUP", True)
-    scene = lpv.load_scene("leak")
-    view = scene.cameras[camera] if camera else None
-    f = make_renderer(gi="gathered").render(scene, view, aovs=("indirect", "position"), image=False)
-    means = metrics.region_means(
-        f.aovs["indirect"], metrics.region_masks(f.aovs["position"], scene.regions)
-    )
+    means = _leak_rooms(make_renderer(gi="gathered"), camera)
     assert means["dark_room"] / means["lit_room"] < bound, means
 
 
@@ -179,10 +181,5 @@ def test_visibility_by_planes_keeps_the_light_out_of_the_dark_room(
     the issue's target 0.01). What is left is mostly the lookup of dark-room pixels beside
     the wall reading cells across it (with VISIBLE_LOOKUP too: 0.0081, 0.0089)."""
     monkeypatch.setattr(lpv.reference.gather, "VIS_PLANES", True)
-    scene = lpv.load_scene("leak")
-    view = scene.cameras[camera] if camera else None
-    f = make_renderer(gi="gathered").render(scene, view, aovs=("indirect", "position"), image=False)
-    means = metrics.region_means(
-        f.aovs["indirect"], metrics.region_masks(f.aovs["position"], scene.regions)
-    )
+    means = _leak_rooms(make_renderer(gi="gathered"), camera)
     assert means["dark_room"] / means["lit_room"] < bound, means
