@@ -13,15 +13,13 @@ import ctypes.util
 import numpy as np
 
 from .errors import InputError
+from .gpu.passes import edge_resolve
 from .notices import warn
 
 # Bytes per pixel of the frame-sized targets: G-buffer (position, normal f4; albedo f2;
 # material 2 x u8; depth), direct f4, shading (colour, indirect, glossy f4), tone-mapped
 # u8, the lamps' surfels f4 and slack for the driver's own copies.
 _PER_PIXEL = 16 + 16 + 8 + 2 + 4 + 16 + 48 + 4 + 16 + 16
-# Edge antialiasing (gpu/passes/edge_resolve.py): 2 x 2 samples of position, normal (f4)
-# and depth, and the resolved colour, direct, indirect and glossy (f4).
-_PER_PIXEL_EDGES = 4 * (16 + 16 + 4) + 4 * 16
 _PER_RSM_TEXEL = 3 * 16 + 8 + 4  # flux, normal, position f4, albedo f2, depth
 _PER_SHADOW_TEXEL = 4
 
@@ -48,7 +46,8 @@ def frame_bytes(settings, views: int = 1, cascades: int = 4) -> int:
     """An estimate of the GPU memory a frame of `settings` needs [bytes]: the frame-sized
     targets, one RSM and shadow map per light view (and RSMs per cascade), the volumes."""
     s = settings
-    total = (_PER_PIXEL + (_PER_PIXEL_EDGES if s.edge_aa else 0)) * s.width * s.height
+    edges = edge_resolve.BYTES_PER_PIXEL if s.edge_aa else 0  # edge antialiasing's
+    total = (_PER_PIXEL + edges) * s.width * s.height
     total += views * (_PER_SHADOW_TEXEL * s.shadow_map**2 + cascades * _PER_RSM_TEXEL * s.rsm**2)
     from .gi import METHODS  # each method's volumes (lpv.gi)
 

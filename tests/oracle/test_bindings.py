@@ -124,7 +124,11 @@ def _members(file, program, table):
             macro = re.search(r"binding = (\w+)", declared[name][1])
             out.append(("images", name, defines.get(macro[1] if macro else None)))
         elif name in declared:
-            out.append(("textures", name, member.value))
+            unit = member.value
+            if isinstance(unit, list):  # a sampler array: consecutive units from its table's
+                assert unit == list(range(unit[0], unit[0] + len(unit))), (file, name, unit)
+                unit = unit[0]
+            out.append(("textures", name, unit))
     return out
 
 

@@ -18,7 +18,7 @@ BINDINGS = Bindings(
         "g_normal": 1,
         "s_position": 2,
         "s_normal": 3,
-        **{f"aov{i}": 4 + i for i in range(MAX_AOVS)},
+        "aov": 4,  # an array of MAX_AOVS: units 4 to 7
     }
 )
 DEFINES = {
@@ -27,6 +27,12 @@ DEFINES = {
     "SIDE_WEIGHT": oracle.CORNER_WEIGHTS[0],
     "DIAGONAL_WEIGHT": oracle.CORNER_WEIGHTS[2],
 }
+
+
+# GPU memory per pixel of the frame: 2 x 2 samples of position, normal (f4) and depth, and
+# up to MAX_AOVS resolved rgba32f AOVs (limits.frame_bytes counts it before allocating).
+SAMPLE_BYTES = 16 + 16 + 4
+BYTES_PER_PIXEL = 4 * SAMPLE_BYTES + MAX_AOVS * 16
 
 
 class EdgeResolvePass:
@@ -41,7 +47,7 @@ class EdgeResolvePass:
         """The samples' position, normal and depth and the resolved AOVs [bytes]."""
         w, h = self.samples.size
         outputs = sum(16 * t.size[0] * t.size[1] for t in self.outputs.values())
-        return (16 + 16 + 4) * w * h + outputs
+        return SAMPLE_BYTES * w * h + outputs
 
     def draw(self, buffers, scene, camera, near: float, far: float) -> None:
         """The 2 x 2 samples' position and normal (as the frame's G-buffer has them, at
@@ -49,6 +55,7 @@ class EdgeResolvePass:
         self.samples.run(buffers, scene, camera, near, far)
 
     def _target(self, names: tuple[str, ...]):
+        """The framebuffer of the outputs of `names` and the resolve's VAO for them."""
         if names not in self.targets:
             for name in names:
                 if name not in self.outputs:
@@ -61,21 +68,22 @@ class EdgeResolvePass:
         return self.targets[names]
 
     def resolve(self, gbuffer, aovs: dict) -> dict:
-        """`aovs` (name -> rgba32f texture of the frame's size; None: left out) resolved at
-        the edges, into this pass's own textures (name -> texture; kept until release)."""
-        named = [(name, t) for name, t in aovs.items() if t is not None]
+        """`aovs` (name -> rgba32f texture of the frame's size, at most MAX_AOVS; None: left
+        out) resolved at the edges, into this pass's own textures (name -> texture; kept
+        until release)."""
+        named = {name: t for name, t in aovs.items() if t is not None}
+        if len(named) > MAX_AOVS:
+            raise ValueError(f"at most {MAX_AOVS} AOVs are resolved at once, got {len(named)}")
         b = BINDINGS
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
         gbuffer.position.use(b["g_position"]), gbuffer.normal.use(b["g_normal"])
         self.samples.position.use(b["s_position"]), self.samples.normal.use(b["s_normal"])
-        for first in range(0, len(named), MAX_AOVS):
-            group = named[first : first + MAX_AOVS]
-            fbo, vao = self._target(tuple(name for name, _ in group))
-            for i, (_, texture) in enumerate(group):
-                texture.use(b[f"aov{i}"])
-            fbo.use()
-            vao.render(moderngl.TRIANGLES, vertices=3)
-        return {name: self.outputs[name] for name, _ in named}
+        for i, texture in enumerate(named.values()):
+            texture.use(b["aov"] + i)
+        fbo, vao = self._target(tuple(named))
+        fbo.use()
+        vao.render(moderngl.TRIANGLES, vertices=3)
+        return {name: self.outputs[name] for name in named}
 
     def release(self) -> None:
         self.samples.release()

@@ -6,8 +6,8 @@
 // Definitions: a sample lies on pixel q's surface if its normal is within NORMAL_COS of
 // q's and it is within PLANE_TOLERANCE of q's patch side (sqrt of the G-buffer's
 // normal.w) of q's tangent plane; background lies on background.
-// AOVS (1-4) radiance textures aov0.. are resolved into the outputs out0.. (a full-screen
-// pass: llvmpipe writes colour attachments 6x faster than image stores).
+// AOVS (1-4) radiance textures aov[i] are resolved into the outputs resolved[i] (a
+// full-screen pass: llvmpipe writes colour attachments 6x faster than image stores).
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif
@@ -17,44 +17,14 @@ layout(binding = BINDING_G_POSITION) uniform sampler2D g_position;  // a sample 
 layout(binding = BINDING_G_NORMAL) uniform sampler2D g_normal;
 layout(binding = BINDING_S_POSITION) uniform sampler2D s_position;  // 2 x 2 per pixel
 layout(binding = BINDING_S_NORMAL) uniform sampler2D s_normal;
-layout(binding = BINDING_AOV0) uniform sampler2D aov0;
-layout(location = 0) out vec4 out0;
-#if AOVS > 1
-layout(binding = BINDING_AOV1) uniform sampler2D aov1;
-layout(location = 1) out vec4 out1;
-#endif
-#if AOVS > 2
-layout(binding = BINDING_AOV2) uniform sampler2D aov2;
-layout(location = 2) out vec4 out2;
-#endif
-#if AOVS > 3
-layout(binding = BINDING_AOV3) uniform sampler2D aov3;
-layout(location = 3) out vec4 out3;
-#endif
+layout(binding = BINDING_AOV) uniform sampler2D aov[AOVS];  // units BINDING_AOV + i
+layout(location = 0) out vec4 resolved[AOVS];
 
 bool on_surface(vec4 ps, vec4 ns, vec4 pq, vec4 nq) {
     bool same = dot(ns.xyz, nq.xyz) >= NORMAL_COS
                 && abs(dot(ps.xyz - pq.xyz, nq.xyz)) <= PLANE_TOLERANCE * sqrt(nq.w);
     return ps.w != 0.0 && pq.w != 0.0 ? same : ps.w == pq.w;
 }
-
-// The AOVs, one statement per texture: EACH(F) expands to F(aov0, out0, a0) ...
-#if AOVS == 1
-#define EACH(F) F(aov0, out0, a0)
-#elif AOVS == 2
-#define EACH(F) F(aov0, out0, a0) F(aov1, out1, a1)
-#elif AOVS == 3
-#define EACH(F) F(aov0, out0, a0) F(aov1, out1, a1) F(aov2, out2, a2)
-#else
-#define EACH(F) F(aov0, out0, a0) F(aov1, out1, a1) F(aov2, out2, a2) F(aov3, out3, a3)
-#endif
-#define DECLARE(aov, out, a) vec4 a = vec4(0.0), a##_s;
-#define CLEAR(aov, out, a) a##_s = vec4(0.0);
-#define ADD(aov, out, a) a##_s += share * texelFetch(aov, q, 0);
-#define OWN(aov, out, a) a += 0.25 * texelFetch(aov, px, 0);
-#define SPREAD(aov, out, a) a += (0.25 / total) * a##_s;
-#define STORE(aov, out, a) out = a;
-#define COPY(aov, out, a) out = texelFetch(aov, px, 0);
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy), size = textureSize(g_position, 0);
@@ -64,21 +34,24 @@ void main() {
                                  texelFetch(s_normal, 2 * px + o, 0), pc, nc)
     bvec4 on = bvec4(OWN_SAMPLE(ivec2(0, 0)), OWN_SAMPLE(ivec2(1, 0)), OWN_SAMPLE(ivec2(0, 1)),
                      OWN_SAMPLE(ivec2(1, 1)));
+    vec4 own[AOVS];
+    for (int i = 0; i < AOVS; i++) own[i] = texelFetch(aov[i], px, 0);
     if (all(on)) {  // no edge: the pixel's own values
-        EACH(COPY)
+        for (int i = 0; i < AOVS; i++) resolved[i] = own[i];
         return;
     }
-    EACH(DECLARE)
+    vec4 sum[AOVS], part[AOVS];
+    for (int i = 0; i < AOVS; i++) sum[i] = vec4(0.0);
     for (int s = 0; s < 4; s++) {
         if (on[s]) {
-            EACH(OWN)
+            for (int i = 0; i < AOVS; i++) sum[i] += 0.25 * own[i];
             continue;
         }
         ivec2 sub = ivec2(s & 1, s >> 1), side = 2 * sub - 1;
         vec4 ps = texelFetch(s_position, 2 * px + sub, 0);
         vec4 ns = texelFetch(s_normal, 2 * px + sub, 0);
         float total = 0.0;
-        EACH(CLEAR)
+        for (int i = 0; i < AOVS; i++) part[i] = vec4(0.0);
         // The 3 other pixels around the sample, with their bilinear weights at it.
         for (int k = 0; k < 3; k++) {
             ivec2 q = px + side * ivec2(k != 1, k != 0);
@@ -87,14 +60,11 @@ void main() {
                 continue;
             float share = k == 2 ? DIAGONAL_WEIGHT : SIDE_WEIGHT;
             total += share;
-            EACH(ADD)
+            for (int i = 0; i < AOVS; i++) part[i] += share * texelFetch(aov[i], q, 0);
         }
-        if (total == 0.0) {  // no neighbour on its surface: the pixel's own
-            EACH(OWN)
-        } else {
-            EACH(SPREAD)
-        }
+        // No neighbour on its surface: the pixel's own.
+        for (int i = 0; i < AOVS; i++) sum[i] += total == 0.0 ? 0.25 * own[i] : (0.25 / total) * part[i];
     }
-    EACH(STORE)
+    for (int i = 0; i < AOVS; i++) resolved[i] = sum[i];
 }
 #endif
