@@ -140,7 +140,6 @@ class GeometryPass:
         values = {
             **grid_uniforms(grid),
             "fixed_scale": FIXED_SCALE,
-            "source": 0,
             "pixel": grid.cell_size / VOXEL_SAMPLES,
         }
         self.sums.bind_to_storage_buffer(VOXELIZE_BINDINGS["geometry_sums"])

@@ -15,7 +15,6 @@
 #include "alpha_mask.glsl"
 #include "volume.glsl"
 uniform float fixed_scale;
-uniform int source;
 uniform int axis;
 uniform float pixel;  // the side of the viewport's pixel [m]
 #include "geometry_sums.glsl"
@@ -33,6 +32,7 @@ void main() {
     vec3 a = abs(g / len);
     int dominant = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
     if (dominant != axis) discard;
-    splat_surfel(source, v_position, g / len, pixel * pixel / a[axis], surface_albedo(v_uv));
+    // Into the sums' first source (the surfels' RSM slot), the only one the triangles fill.
+    splat_surfel(0, v_position, g / len, pixel * pixel / a[axis], surface_albedo(v_uv));
 }
 #endif
