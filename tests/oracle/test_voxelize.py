@@ -27,12 +27,15 @@ def _scene(corners, normal, **material) -> lpv.Scene:
 @pytest.fixture(scope="module")
 def voxelize(ctx, programs):
     buffers, geometry = SceneBuffers(ctx), GeometryPass(ctx, programs, N)
+    # moderngl binds the framebuffer used last again: not one released (Renderer parks too)
+    parking = ctx.simple_framebuffer((1, 1))
 
     def run(scene):
         geometry.voxelize(buffers, scene, GRID, albedo=True)
         return geometry.read()
 
     yield run
+    parking.use()
     geometry.release()
     buffers.release()
 
