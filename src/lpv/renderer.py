@@ -87,7 +87,6 @@ class Renderer:
         self._grids: list = []  # the last frame's cascades (for cascades())
         self._metered = auto_exposure.FALLBACK  # the last automatic exposure
         self._checked = None  # the settings last checked against the driver (limits.py)
-        # Holds neither self nor a scene: the scene's meshes may outlive the renderer.
         # What release() frees. moderngl re-binds the framebuffer used last (ctx.fbo), which
         # must not be one of ours once released: the caller's is bound again first. Holds
         # neither self nor a scene: the scene's meshes may outlive the renderer.
