@@ -2,9 +2,9 @@
 reaches its centre from a hierarchy of VPL clusters. docs/gathered_volume.md derives it.
 
 A map (an RSM, or the camera's patches lit by lamps) of flux, normal (w: patch area) and
-position (w: 1 where valid) becomes three levels of records: level 0 joins LEAF x LEAF
-texels, level 1 FAN1 x FAN1 level-0 records, level 2 FAN2 x FAN2 level-1 records. A record
-is a diffuse patch: flux-weighted centroid p, unit mean normal n, flux Phi [W] (RGB), area
+position (w: 1 where valid) becomes LEVELS levels of records: level 0 (the leaves) joins
+LEAF x LEAF texels, every level above FAN x FAN records of the one below. A record is a
+diffuse patch: flux-weighted centroid p, unit mean normal n, flux Phi [W] (RGB), area
 A [m^2] and radius r (a sphere about p that holds its patches). Records are stored in
 block order, so that the children of record i are records [i F^2, (i + 1) F^2) of the level
 below: the GPU walks the tree with no pointers.
@@ -28,7 +28,10 @@ from ..grid import Grid
 from .geometry import crossing, geometry_grid
 from .lookup import irradiance, sample
 
-LEAF, FAN1, FAN2 = 2, 4, 4
+# A quadtree over 2 x 2 texel leaves, tops of 32 x 32 texels (docs/gathered_volume.md, "A
+# bounded VPL set": it reads 0.6x the records of fan-outs 4 x 4 with the same tops).
+LEAF, FAN, LEVELS = 2, 4, 3
+SPAN = LEAF * FAN ** (LEVELS - 1)  # texels per side of a top record
 K_CELL = 0.1303  # the mean of 1/d^2 over a unit cube about its centre is 1 / K_CELL
 OPEN_FROM, OPEN_TO = 0.5, 1.0
 # Visibility between a cell and a top record (transmittance()): by samples along the
@@ -44,20 +47,26 @@ VIS_SPLIT = 1e-3  # cells: past where the segment leaves the cascade, its planes
 
 
 def level_shapes(width: int, height: int) -> list[tuple[int, int]]:
-    """(columns, rows) of level 2, 1 and 0 blocks for a width x height map; every level's
-    shape is the one above times its fan-out, so edge blocks may hold no texels."""
-    top = (math.ceil(width / (LEAF * FAN1 * FAN2)), math.ceil(height / (LEAF * FAN1 * FAN2)))
-    return [top, (top[0] * FAN2, top[1] * FAN2), (top[0] * FAN2 * FAN1, top[1] * FAN2 * FAN1)]
+    """(columns, rows) of the blocks of every level, top first, for a width x height map;
+    every level's shape is the one above times FAN, so edge blocks may hold no texels."""
+    top = (math.ceil(width / SPAN), math.ceil(height / SPAN))
+    return [(top[0] * FAN**k, top[1] * FAN**k) for k in range(LEVELS)]
+
+
+def record_index(y: np.ndarray, x: np.ndarray, top_columns: int, depth: int) -> np.ndarray:
+    """Storage index of the record in row y, column x of the level `depth` below the top
+    (0: the top, LEVELS - 1: the leaves): the tops are row-major with `top_columns` per row,
+    and each record's FAN x FAN children follow one another, row-major."""
+    scale = FAN**depth
+    index = (y // scale) * top_columns + x // scale
+    for k in range(depth - 1, -1, -1):
+        index = index * FAN * FAN + ((y // FAN**k) % FAN) * FAN + (x // FAN**k) % FAN
+    return index
 
 
 def leaf_index(y: np.ndarray, x: np.ndarray, top_columns: int) -> np.ndarray:
-    """Storage index of the level-0 record in row y, column x of its level: records are
-    grouped by their level-1 parent, and level-1 records by their level-2 parent, which
-    are row-major with `top_columns` per row."""
-    y1, x1 = y // FAN1, x // FAN1
-    top = (y1 // FAN2) * top_columns + x1 // FAN2
-    middle = top * FAN2 * FAN2 + (y1 % FAN2) * FAN2 + x1 % FAN2
-    return middle * FAN1 * FAN1 + (y % FAN1) * FAN1 + x % FAN1
+    """Storage index of the leaf in row y, column x of level 0."""
+    return record_index(y, x, top_columns, LEVELS - 1)
 
 
 def _join(position, normal, flux, area, radius, groups):
@@ -87,10 +96,10 @@ def _join(position, normal, flux, area, radius, groups):
 
 
 def build_levels(flux, normal, position) -> list[dict]:
-    """The three levels of records, top (level 2) first, of one map: flux (H, W, 3),
-    normal (H, W, 4) with the area in w, position (H, W, 4) with w 1 where valid; rows in
-    the order the GPU stores them (row 0 first). Each level is a dict of arrays in storage
-    order: position (R, 3), normal (R, 3), flux (R, 3), area (R,), radius (R,)."""
+    """The LEVELS levels of records, top first, of one map: flux (H, W, 3), normal (H, W, 4)
+    with the area in w, position (H, W, 4) with w 1 where valid; rows in the order the GPU
+    stores them (row 0 first). Each level is a dict of arrays in storage order: position
+    (R, 3), normal (R, 3), flux (R, 3), area (R,), radius (R,)."""
     h, w = np.shape(flux)[:2]
     flux = np.asarray(flux, np.float64)
     valid = np.asarray(position)[..., 3] > 0
@@ -102,36 +111,26 @@ def build_levels(flux, normal, position) -> list[dict]:
     }
     texel["radius"] = np.sqrt(texel["area"] / math.pi)
     shapes = level_shapes(w, h)
-    # Level 0: LEAF x LEAF texels each, in block order.
-    cols, rows = shapes[2]
+    # The leaves: LEAF x LEAF texels each, in block order.
+    cols, rows = shapes[-1]
     y, x = np.mgrid[0 : rows * LEAF, 0 : cols * LEAF]
     inside = (y < h) & (x < w)
     owner = leaf_index(y // LEAF, x // LEAF, shapes[0][0])
     members = np.full((cols * rows, LEAF * LEAF), -1)
     slot = (y % LEAF) * LEAF + x % LEAF
     members[owner[inside], slot[inside]] = (y * w + x)[inside]
-    levels = [
-        dict(
-            zip(
-                ("position", "normal", "flux", "area", "radius"),
-                _join(**_fields(texel), groups=members),
-            )
-        )
-    ]
-    for fan, parent_shape in ((FAN1, shapes[1]), (FAN2, shapes[0])):
-        child = levels[0]
+    levels = [_record_level(texel, members)]
+    for parent_shape in shapes[-2::-1]:
         count = parent_shape[0] * parent_shape[1]
-        groups = np.arange(count * fan * fan).reshape(count, fan * fan)
-        levels.insert(
-            0,
-            dict(
-                zip(
-                    ("position", "normal", "flux", "area", "radius"),
-                    _join(**_fields(child), groups=groups),
-                )
-            ),
-        )
+        groups = np.arange(count * FAN * FAN).reshape(count, FAN * FAN)
+        levels.insert(0, _record_level(levels[0], groups))
     return levels
+
+
+def _record_level(members: dict, groups: np.ndarray) -> dict:
+    """A level of records joined from `members` (a level or the texels) by `groups`."""
+    fields = ("position", "normal", "flux", "area", "radius")
+    return dict(zip(fields, _join(**_fields(members), groups=groups)))
 
 
 def _fields(level: dict) -> dict:
@@ -305,33 +304,35 @@ def gather_cells(grid: Grid, cells, maps, occluders=None, basis=sh.basis) -> np.
         e, w, _ = _beam(level, nodes, points, h)
         volume[:] += h * h * np.einsum("cr,crk,crs->cks", weight, e, basis(w))
 
-    for top, middle, leaves in maps:
-        nodes2 = np.broadcast_to(np.arange(len(top["area"])), (len(points), len(top["area"])))
-        _, _, d2 = _beam(top, nodes2, points, h)
-        s2 = _openness(top, nodes2, d2, h) * (top["area"][nodes2] > 0)
-        seen = (
-            np.ones(nodes2.shape)
+    for levels in maps:
+        top = levels[0]
+        nodes = np.broadcast_to(np.arange(len(top["area"])), (len(points), len(top["area"])))
+        # weight: the share of each record's light that reaches its level (its parent's
+        # opening times the top's transmittance)
+        weight = (
+            np.ones(nodes.shape)
             if occluders is None
-            else transmittance(grid, points, top, nodes2, occluders)
+            else transmittance(grid, points, top, nodes, occluders)
         )
-        add(top, nodes2, (1.0 - s2) * (top["area"][nodes2] > 0) * seen)
-        nodes1 = (nodes2[..., None] * FAN2**2 + np.arange(FAN2**2)).reshape(len(points), -1)
-        w1 = np.repeat(s2 * seen, FAN2**2, axis=1)
-        _, _, d1 = _beam(middle, nodes1, points, h)
-        s1 = _openness(middle, nodes1, d1, h) * (middle["area"][nodes1] > 0)
-        add(middle, nodes1, w1 * (1.0 - s1) * (middle["area"][nodes1] > 0))
-        nodes0 = (nodes1[..., None] * FAN1**2 + np.arange(FAN1**2)).reshape(len(points), -1)
-        w0 = np.repeat(w1 * s1, FAN1**2, axis=1) * (leaves["area"][nodes0] > 0)
-        add(leaves, nodes0, w0)
+        for depth, level in enumerate(levels):
+            held = level["area"][nodes] > 0
+            if depth == len(levels) - 1:  # the leaves stay closed
+                add(level, nodes, weight * held)
+                break
+            _, _, dist = _beam(level, nodes, points, h)
+            opening = _openness(level, nodes, dist, h) * held
+            add(level, nodes, weight * (1.0 - opening) * held)
+            nodes = (nodes[..., None] * FAN**2 + np.arange(FAN**2)).reshape(len(points), -1)
+            weight = np.repeat(weight * opening, FAN**2, axis=1)
     return volume
 
 
 # Second and later bounces (docs/gathered_volume.md, "Second and later bounces"): every
 # cell of a geometry volume with surfaces in it becomes a diffuse emitter of what they
 # reflect of the bounce before, laid out as a map whose record tree is spatially compact:
-# a level-0 record holds 2 x 2 x 1 cells, a level-1 record a 4^3 block, a level-2 record 16
-# such blocks, consecutive in Morton order.
-BLOCK = 4  # cells per side of the blocks that level-1 records hold
+# a leaf holds 2 x 2 x 1 cells, a record of 8 x 8 texels a 4^3 block, a top record 16 such
+# blocks, consecutive in Morton order.
+BLOCK = 4  # cells per side of the blocks that records of 8 x 8 texels hold
 
 
 def _spread(v: np.ndarray, every: int, bits: int) -> np.ndarray:
@@ -344,26 +345,26 @@ def _spread(v: np.ndarray, every: int, bits: int) -> np.ndarray:
 
 def emitter_layout(n: int) -> np.ndarray:
     """(H, W) int: the geometry cell (index (z m + y) m + x, m = n + 1) at each texel of
-    the emitter map of an n^3 light volume, -1 where none. Level-1 blocks of 8 x 8 texels
-    hold BLOCK^3 cells, texel (u, v) of one at 3D Morton code = its 2D Morton code; the
-    blocks go in 3D Morton order, FAN2^2 to a level-2 block, those in rows."""
+    the emitter map of an n^3 light volume, -1 where none. The tree's records of 8 x 8
+    texels hold BLOCK^3 cells each, texel (u, v) of one at 3D Morton code = its 2D Morton
+    code; the blocks go in 3D Morton order in the order the tree stores those records."""
     m = n + 1
     side = math.ceil(m / BLOCK)
     b = np.stack(np.meshgrid(*(np.arange(side),) * 3, indexing="ij"), -1).reshape(-1, 3)
     bits = max(1, math.ceil(math.log2(side)))
     code = sum(_spread(b[:, k], 3, bits) << k for k in range(3))
     blocks = b[np.argsort(code, kind="stable")]
-    per_top = FAN2 * FAN2
+    texels = 8  # per side of a block: 2D Morton codes of 3 bits per axis
+    depth = round(math.log(SPAN / texels, FAN))  # the level of 8 x 8 texel records
+    assert LEAF * FAN ** (LEVELS - 1 - depth) == texels, "the tree has no 8 x 8 level"
+    per_top = (SPAN // texels) ** 2
     tops = math.ceil(len(blocks) / per_top)
     cols = math.ceil(math.sqrt(tops))
     rows = math.ceil(tops / cols)
-    span = LEAF * FAN1 * FAN2  # texels per side of a level-2 block
-    v, u = np.mgrid[0 : rows * span, 0 : cols * span]
-    top = (v // span) * cols + u // span
-    within = ((v % span) // (LEAF * FAN1)) * FAN2 + (u % span) // (LEAF * FAN1)
-    block = top * per_top + within
+    v, u = np.mgrid[0 : rows * SPAN, 0 : cols * SPAN]
+    block = record_index(v // texels, u // texels, cols, depth)
     ok = block < len(blocks)
-    code2 = _spread(u % (LEAF * FAN1), 2, 3) | (_spread(v % (LEAF * FAN1), 2, 3) << 1)
+    code2 = _spread(u % texels, 2, 3) | (_spread(v % texels, 2, 3) << 1)
     offset = np.stack([(code2 >> k) & 1 | ((code2 >> (k + 3)) & 1) << 1 for k in range(3)], -1)
     cell = blocks[np.where(ok, block, 0)] * BLOCK + offset
     inside = ok & np.all(cell < m, axis=-1)

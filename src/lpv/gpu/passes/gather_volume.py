@@ -24,8 +24,8 @@ from .shade import GLOSSY_CELLS
 RECORD_BYTES = 3 * 16  # (centroid, area), (normal, radius), (flux, 0)
 DEFINES = {
     "LEAF": oracle.LEAF,
-    "FAN1": oracle.FAN1,
-    "FAN2": oracle.FAN2,
+    "FAN": oracle.FAN,
+    "LEVELS": oracle.LEVELS,
     "K_CELL": oracle.K_CELL,
     "OPEN_FROM": oracle.OPEN_FROM,
     "OPEN_TO": oracle.OPEN_TO,
@@ -35,7 +35,7 @@ DEFINES = {
     "VIS_END": oracle.VIS_END,
     "VIS_SPLIT": oracle.VIS_SPLIT,
 }
-# gather_records.glsl builds a level (parents) from the one below (children, or the maps);
+# gather_records.glsl builds a level of `records` from the one below (or from the maps);
 # gather_marks.glsl marks cells; gather_planes.glsl finds the geometry volumes' occupied
 # planes; gather_volume.glsl gathers from the levels top to leaves.
 BINDINGS = Bindings(
@@ -49,11 +49,7 @@ BINDINGS = Bindings(
         "coarse_occluders": 6,
     },
     buffers={
-        "parents": 0,
-        "children": 1,
-        "top": 2,
-        "middle": 3,
-        "leaves": 4,
+        "records": 0,
         "volume": 5,
         "marks": 6,
         "total": 7,
@@ -87,16 +83,13 @@ class GatheredVolumePass:
     def __init__(self, ctx: moderngl.Context, programs: Programs):
         self.ctx = ctx
         self.leaves_program = programs.compute(
-            "gather_records.glsl", {**DEFINES, "LEVEL": 0}, BINDINGS
+            "gather_records.glsl", {**DEFINES, "LEAVES": 1}, BINDINGS
         )
-        self.middle_program = programs.compute(
-            "gather_records.glsl", {**DEFINES, "LEVEL": 1, "FAN": oracle.FAN1}, BINDINGS
-        )
-        self.top_program = programs.compute(
-            "gather_records.glsl", {**DEFINES, "LEVEL": 2, "FAN": oracle.FAN2}, BINDINGS
+        self.join_program = programs.compute(
+            "gather_records.glsl", {**DEFINES, "LEAVES": 0}, BINDINGS
         )
         self.programs = programs
-        self.levels: list[moderngl.Buffer] = []  # top, middle, leaves
+        self.records: moderngl.Buffer | None = None  # every level, top first
         self.top_count = 0
         self.marks: moderngl.Buffer | None = None  # a uint per cell and cascade, or None
         self.cells: moderngl.Buffer | None = None  # gather_cells.glsl's list of one cascade
@@ -104,16 +97,21 @@ class GatheredVolumePass:
 
     @property
     def nbytes(self) -> int:
-        made = self.levels + self.planes + [self.marks, self.cells]
+        made = self.planes + [self.records, self.marks, self.cells]
         return sum(b.size for b in made if b is not None)
 
+    def level_firsts(self) -> list[int]:
+        """The first record of every level in `records`, top first."""
+        per_top = [oracle.FAN ** (2 * k) for k in range(oracle.LEVELS)]
+        return [self.top_count * sum(per_top[:k]) for k in range(oracle.LEVELS)]
+
     def _reserve(self, top: int) -> None:
-        counts = (top, top * oracle.FAN2**2, top * (oracle.FAN2 * oracle.FAN1) ** 2)
-        if self.levels and self.levels[0].size >= max(top, 1) * RECORD_BYTES:
+        size = max(top, 1) * sum(oracle.FAN ** (2 * k) for k in range(oracle.LEVELS))
+        if self.records is not None and self.records.size >= size * RECORD_BYTES:
             return
-        for b in self.levels:
-            b.release()
-        self.levels = [self.ctx.buffer(reserve=max(c, 1) * RECORD_BYTES) for c in counts]
+        if self.records is not None:
+            self.records.release()
+        self.records = self.ctx.buffer(reserve=size * RECORD_BYTES)
 
     def build(self, maps) -> None:
         """The record tree of `maps`, objects with flux, normal and position textures (RSMs,
@@ -122,14 +120,14 @@ class GatheredVolumePass:
         tops = [s[0][0] * s[0][1] for s in shapes]
         self.top_count = sum(tops)
         self._reserve(self.top_count)
-        top, middle, leaves = self.levels
+        firsts = self.level_firsts()
         b = BINDINGS
-        leaves.bind_to_storage_buffer(b["parents"])
+        self.records.bind_to_storage_buffer(b["records"])
         first = 0
         for m, shape, count in zip(maps, shapes, tops):
             m.flux.use(b["map_flux"]), m.normal.use(b["map_normal"])
             m.position.use(b["map_position"])
-            cols, rows = shape[2]
+            cols, rows = shape[-1]
             set_uniforms(
                 self.leaves_program,
                 {
@@ -137,21 +135,20 @@ class GatheredVolumePass:
                     "map_height": m.flux.size[1],
                     "leaf_columns": cols,
                     "top_columns": shape[0][0],
-                    "first": first * (oracle.FAN2 * oracle.FAN1) ** 2,
+                    "first": firsts[-1] + first * oracle.FAN ** (2 * (oracle.LEVELS - 1)),
                     "count": cols * rows,
                 },
             )
             self.leaves_program.run(math.ceil(cols * rows / 64))
             first += count
         self.ctx.memory_barrier()
-        for program, parents, children, count in (
-            (self.middle_program, middle, leaves, self.top_count * oracle.FAN2**2),
-            (self.top_program, top, middle, self.top_count),
-        ):
-            parents.bind_to_storage_buffer(b["parents"])
-            children.bind_to_storage_buffer(b["children"])
-            set_uniforms(program, {"count": count})
-            program.run(max(1, math.ceil(count / 64)))
+        for depth in range(oracle.LEVELS - 2, -1, -1):  # each level from the one below
+            count = self.top_count * oracle.FAN ** (2 * depth)
+            set_uniforms(
+                self.join_program,
+                {"first": firsts[depth], "below": firsts[depth + 1], "count": count},
+            )
+            self.join_program.run(max(1, math.ceil(count / 64)))
             self.ctx.memory_barrier()
 
     def mark(self, gbuffer, grids: list[Grid], lookup_offset: float, eye=None) -> None:
@@ -216,8 +213,7 @@ class GatheredVolumePass:
         `total` (as many bands as `out`), also adds the light to it; `marks`: another
         pass's mark() (default: this pass's)."""
         b = BINDINGS
-        for name, level in zip(("top", "middle", "leaves"), self.levels, strict=True):
-            level.bind_to_storage_buffer(b[name])
+        self.records.bind_to_storage_buffer(b["records"])
         out.bind(b["volume"])
         if total is not None:
             total.bind(b["total"])
@@ -297,9 +293,9 @@ class GatheredVolumePass:
         self.planes[1].bind_to_storage_buffer(BINDINGS["coarse_planes"])
 
     def release(self) -> None:
-        for b in self.levels + self.planes + [m for m in (self.marks, self.cells) if m]:
+        for b in self.planes + [m for m in (self.records, self.marks, self.cells) if m]:
             b.release()
-        self.levels, self.planes, self.marks, self.cells = [], [], None, None
+        self.records, self.planes, self.marks, self.cells = None, [], None, None
 
 
 class EmitterMap:

@@ -1,31 +1,32 @@
 // Summary: one level of the gathered volume's VPL records (reference/gather.py).
-// LEVEL 0 joins LEAF x LEAF texels of a map (flux, normal + area, position + valid);
-// a higher level joins FAN x FAN records of the level below, which are contiguous.
+// LEAVES joins LEAF x LEAF texels of a map (flux, normal + area, position + valid);
+// a level above joins FAN x FAN records of the level below, which are contiguous.
 // A record is 3 vec4: (mean position, area), (unit mean normal, radius), (flux, 0).
 // Centroid and normal are flux-weighted; the radius bounds the members' spheres.
+// Every level lies in `records`, the level made from `first`, the one read from `below`.
 layout(local_size_x = 64) in;
 #include "gather_common.glsl"
-layout(std430, binding = BINDING_PARENTS) writeonly buffer Parents { vec4 parents[]; };
-#if LEVEL == 0
+layout(std430, binding = BINDING_RECORDS) buffer Records { vec4 records[]; };
+uniform int first;           // the first record this run writes
+#if LEAVES
 layout(binding = BINDING_MAP_FLUX) uniform sampler2D map_flux;
 layout(binding = BINDING_MAP_NORMAL) uniform sampler2D map_normal;
 layout(binding = BINDING_MAP_POSITION) uniform sampler2D map_position;
 uniform int map_width;       // texels
 uniform int map_height;
 uniform int leaf_columns;    // level-0 records per row of this map
-uniform int top_columns;     // level-2 records per row of this map
-uniform int first;           // this map's first level-0 record
-uniform int count;           // its level-0 records
+uniform int top_columns;     // top records per row of this map
+uniform int count;           // its leaves
 const int MEMBERS = LEAF * LEAF;
 #else
-layout(std430, binding = BINDING_CHILDREN) readonly buffer Children { vec4 children[]; };
+uniform int below;           // the first record of the level below
 uniform int count;           // records of this level, every map's
 const int MEMBERS = FAN * FAN;
 #endif
 
 // Member k of this record: false where it holds nothing.
 bool member(int i, int k, out vec3 p, out vec3 n, out vec3 flux, out float area, out float r) {
-#if LEVEL == 0
+#if LEAVES
     ivec2 leaf = ivec2(i % leaf_columns, i / leaf_columns);
     ivec2 t = leaf * LEAF + ivec2(k % LEAF, k / LEAF);
     if (t.x >= map_width || t.y >= map_height) return false;
@@ -36,10 +37,10 @@ bool member(int i, int k, out vec3 p, out vec3 n, out vec3 flux, out float area,
     flux = texelFetch(map_flux, t, 0).rgb;
     r = sqrt(area / PI);
 #else
-    int j = 3 * (i * MEMBERS + k);
-    p = children[j].xyz, area = children[j].w;
-    n = children[j + 1].xyz, r = children[j + 1].w;
-    flux = children[j + 2].rgb;
+    int j = 3 * (below + i * MEMBERS + k);
+    p = records[j].xyz, area = records[j].w;
+    n = records[j + 1].xyz, r = records[j + 1].w;
+    flux = records[j + 2].rgb;
 #endif
     return area > 0.0;
 }
@@ -61,13 +62,13 @@ void main() {
     for (int k = 0; k < MEMBERS; k++)
         if (member(i, k, p, n, flux, area, r) && flux.r + flux.g + flux.b > 0.0)
             radius = max(radius, distance(p, mean_p) + r);
-#if LEVEL == 0
+#if LEAVES
     ivec2 leaf = ivec2(i % leaf_columns, i / leaf_columns);
     int at = 3 * (first + leaf_index(leaf, top_columns));
 #else
-    int at = 3 * i;
+    int at = 3 * (first + i);
 #endif
-    parents[at] = valid ? vec4(mean_p, area_sum) : vec4(0.0);
-    parents[at + 1] = valid ? vec4(normalize(normal), radius) : vec4(0.0);
-    parents[at + 2] = valid ? vec4(total, 0.0) : vec4(0.0);
+    records[at] = valid ? vec4(mean_p, area_sum) : vec4(0.0);
+    records[at + 1] = valid ? vec4(normalize(normal), radius) : vec4(0.0);
+    records[at + 2] = valid ? vec4(total, 0.0) : vec4(0.0);
 }

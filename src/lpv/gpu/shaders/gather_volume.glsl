@@ -1,8 +1,8 @@
 // Summary: every cell gathers the light reaching its centre from the VPL record tree
 // (reference/gather.py; docs/gathered_volume.md).
 // Definitions: record = 3 vec4 (centroid, area), (normal, radius), (flux, 0); h = cell side.
-// Algorithm: walk the level-2 records; a record that looks large from the cell,
-// r / max(d, h) > OPEN_FROM, opens into its children (fully from OPEN_TO, blended between).
+// Algorithm: walk the tree from its top records, depth first; a record that looks large
+// from the cell, r / max(d, h) > OPEN_FROM, opens into its children (fully from OPEN_TO).
 // With SPARSE, only the cells gather_cells.glsl listed (the others hold no light); with
 // VISIBILITY, each top record's light, and its descendants', through the geometry volumes;
 // with ACCUMULATE, also adds it to `total` (the sum of the bounces, bounces > 1).
@@ -16,9 +16,8 @@ layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 #endif
 #include "gather_common.glsl"
 #include "volume.glsl"
-layout(std430, binding = BINDING_TOP) readonly buffer Top { vec4 top[]; };
-layout(std430, binding = BINDING_MIDDLE) readonly buffer Middle { vec4 middle[]; };
-layout(std430, binding = BINDING_LEAVES) readonly buffer Leaves { vec4 leaves[]; };
+// every level of the tree, top first (GatheredVolumePass.build)
+layout(std430, binding = BINDING_RECORDS) readonly buffer Records { vec4 records[]; };
 layout(std430, binding = BINDING_VOLUME) writeonly buffer Volume { vec4 volume[]; };
 #if SPARSE
 // gather_cells.glsl: (groups, 1, 1, count, the marked cells' indices)
@@ -144,32 +143,6 @@ float transmittance_planes(vec3 p, float r, vec3 rn) {
 }
 #endif
 
-// read_*(j, share, seen, leaf): adds record j's beam, times `share`, the part of it that
-// stays closed (all of a leaf) and `seen`, the share of its light that reaches the cell:
-// a top record's own transmittance(), which its descendants take (it returns it in
-// `seen`). Returns how far the record opens into its children.
-#define RECORD_READER(name, records)                                                   \
-    float name(int j, float share, inout float seen, bool leaf) {                      \
-        vec4 pa = records[3 * j];                                                      \
-        if (pa.w == 0.0) return 0.0;                                                   \
-        vec4 nr = records[3 * j + 1];                                                  \
-        vec3 v = x - pa.xyz;                                                           \
-        float d2 = dot(v, v), d = sqrt(d2);                                            \
-        float opening = leaf ? 0.0 : clamp((nr.w / max(d, h) - OPEN_FROM)              \
-                                           / (OPEN_TO - OPEN_FROM), 0.0, 1.0);         \
-        seen = SEEN(pa.xyz, nr.w, nr.xyz);                                             \
-        float keep = share * (1.0 - opening) * seen;                                   \
-        if (keep > 0.0) {                                                              \
-            vec3 w = v / max(d, 1e-15);                                                \
-            float e = keep * max(0.0, dot(nr.xyz, w))                                  \
-                      / (PI * (max(d2, K_CELL * h * h) + pa.w / PI));                  \
-            vec4 y = (h * h * e) * sh_basis(w);                                        \
-            vec3 flux = records[3 * j + 2].rgb;                                        \
-            sh_r += flux.r * y, sh_g += flux.g * y, sh_b += flux.b * y;                \
-            ADD_BAND2(h * h * e, w, flux)                                              \
-        }                                                                              \
-        return opening;                                                                \
-    }
 #if SH_BANDS == 3
 #define ADD_BAND2(scale, w, flux)                                                      \
     {                                                                                  \
@@ -187,11 +160,31 @@ float transmittance_planes(vec3 p, float r, vec3 rn) {
 #else
 #define SEEN(p, r, n) 1.0
 #endif
-RECORD_READER(read_top, top)
-#undef SEEN
-#define SEEN(p, r, n) seen
-RECORD_READER(read_middle, middle)
-RECORD_READER(read_leaf, leaves)
+
+// Adds record j's beam, times `share`, the part of it that stays closed (all of a leaf)
+// and `seen`, the share of its light that reaches the cell: a top record's own
+// transmittance(), which its descendants take (it returns it in `seen`). Returns how far
+// the record opens into its children.
+float read_record(int j, bool top, bool leaf, float share, inout float seen) {
+    vec4 pa = records[3 * j];
+    if (pa.w == 0.0) return 0.0;
+    vec4 nr = records[3 * j + 1];
+    vec3 v = x - pa.xyz;
+    float d2 = dot(v, v), d = sqrt(d2);
+    float opening = leaf ? 0.0 : clamp((nr.w / max(d, h) - OPEN_FROM) / (OPEN_TO - OPEN_FROM),
+                                       0.0, 1.0);
+    if (top) seen = SEEN(pa.xyz, nr.w, nr.xyz);
+    float keep = share * (1.0 - opening) * seen;
+    if (keep > 0.0) {
+        vec3 w = v / max(d, 1e-15);
+        float e = keep * max(0.0, dot(nr.xyz, w)) / (PI * (max(d2, K_CELL * h * h) + pa.w / PI));
+        vec4 y = (h * h * e) * sh_basis(w);
+        vec3 flux = records[3 * j + 2].rgb;
+        sh_r += flux.r * y, sh_g += flux.g * y, sh_b += flux.b * y;
+        ADD_BAND2(h * h * e, w, flux)
+    }
+    return opening;
+}
 
 void main() {
 #if SPARSE
@@ -211,15 +204,25 @@ void main() {
     b2_last = vec3(0.0);
 #endif
     int i_cell = cell_index(c), n3 = cell_count();
-    for (int i = 0; i < top_count; i++) {
-        float seen2 = 1.0, s2 = read_top(i, 1.0, seen2, false);
-        if (s2 == 0.0) continue;
-        for (int k = 0; k < FAN2 * FAN2; k++) {
-            int j = i * FAN2 * FAN2 + k;
-            float seen1 = seen2, s1 = read_middle(j, s2, seen1, false);
-            if (s1 == 0.0) continue;
-            for (int l = 0; l < FAN1 * FAN1; l++)
-                read_leaf(j * FAN1 * FAN1 + l, s2 * s1, seen1, true);
+    // Depth first: per level (0 the top) the span of records still to read, [next, end),
+    // the share of their light that their parents passed on, and the top's transmittance.
+    int first[LEVELS], next[LEVELS], end[LEVELS];
+    float share[LEVELS], seen[LEVELS];
+    for (int k = 0, count = top_count, at = 0; k < LEVELS; k++, at += count, count *= FAN * FAN)
+        first[k] = at;
+    int depth = top_count > 0 ? 0 : -1;
+    next[0] = 0, end[0] = top_count, share[0] = 1.0, seen[0] = 1.0;
+    while (depth >= 0) {
+        int j = next[depth]++;
+        float through = seen[depth];
+        float opening = read_record(first[depth] + j, depth == 0, depth == LEVELS - 1,
+                                    share[depth], through);
+        if (opening > 0.0) {
+            share[depth + 1] = share[depth] * opening, seen[depth + 1] = through;
+            depth++;
+            next[depth] = j * FAN * FAN, end[depth] = next[depth] + FAN * FAN;
+        } else {
+            while (depth >= 0 && next[depth] == end[depth]) depth--;
         }
     }
     volume[i_cell] = sh_r;
