@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from lpv import reference
+from lpv.gpu.passes import gather_volume
 from lpv.gpu.passes.gather_volume import EmitterMap, GatheredVolumePass, Occluders
 from lpv.gpu.passes.geometry import GV_RANGE
 from lpv.gpu.passes.propagate import PropagatePass, Volumes
@@ -43,9 +44,21 @@ def _textures(ctx, flux, normal, position):
     return types.SimpleNamespace(flux=tex(rgba), normal=tex(normal), position=tex(position))
 
 
-def test_gathered_volume_matches_oracle(ctx, programs):
+def _tree(monkeypatch, fan, levels):
+    """Another shape of the record tree, in the oracle and the GPU passes alike."""
+    monkeypatch.setattr(oracle, "FAN", fan)
+    monkeypatch.setattr(oracle, "LEVELS", levels)
+    monkeypatch.setattr(oracle, "SPAN", oracle.LEAF * fan ** (levels - 1))
+    monkeypatch.setitem(gather_volume.DEFINES, "FAN", fan)
+    monkeypatch.setitem(gather_volume.DEFINES, "LEVELS", levels)
+
+
+@pytest.mark.parametrize("fan, levels", [(oracle.FAN, oracle.LEVELS), (2, 5), (2, 2)])
+def test_gathered_volume_matches_oracle(ctx, programs, monkeypatch, fan, levels):
     """Two maps, one not a multiple of the tree's blocks, with holes: the tree and every
-    cell's gather as the oracle has them."""
+    cell's gather as the oracle has them, for the default tree and for a quadtree 5 and 2
+    levels deep (the walk nests up to 5 levels)."""
+    _tree(monkeypatch, fan, levels)
     rng = np.random.default_rng(2)
     maps = [_random_map(ctx, rng, 70, 50), _random_map(ctx, rng, 64, 64)]
     gather = GatheredVolumePass(ctx, programs)

@@ -28,8 +28,9 @@ from ..grid import Grid
 from .geometry import crossing, geometry_grid
 from .lookup import irradiance, sample
 
-# A quadtree over 2 x 2 texel leaves, tops of 32 x 32 texels (docs/gathered_volume.md, "A
-# bounded VPL set": it reads 0.6x the records of fan-outs 4 x 4 with the same tops).
+# Leaves of 2 x 2 texels, 4 x 4 of a level to a record of the next, tops of 32 x 32 texels.
+# LEVELS is at most 5 (gather_volume.glsl nests a loop per level). A quadtree (2, 2, 5)
+# reads 0.62x the records but costs the same and is less accurate (docs/gathered_volume.md).
 LEAF, FAN, LEVELS = 2, 4, 3
 SPAN = LEAF * FAN ** (LEVELS - 1)  # texels per side of a top record
 K_CELL = 0.1303  # the mean of 1/d^2 over a unit cube about its centre is 1 / K_CELL

@@ -16,6 +16,9 @@ layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 #endif
 #include "gather_common.glsl"
 #include "volume.glsl"
+#if LEVELS > 5
+#error "main() nests at most 5 levels of records"
+#endif
 // every level of the tree, top first (GatheredVolumePass.build)
 layout(std430, binding = BINDING_RECORDS) readonly buffer Records { vec4 records[]; };
 layout(std430, binding = BINDING_VOLUME) writeonly buffer Volume { vec4 volume[]; };
@@ -204,26 +207,36 @@ void main() {
     b2_last = vec3(0.0);
 #endif
     int i_cell = cell_index(c), n3 = cell_count();
-    // Depth first: per level (0 the top) the span of records still to read, [next, end),
-    // the share of their light that their parents passed on, and the top's transmittance.
-    int first[LEVELS], next[LEVELS], end[LEVELS];
-    float share[LEVELS], seen[LEVELS];
-    for (int k = 0, count = top_count, at = 0; k < LEVELS; k++, at += count, count *= FAN * FAN)
-        first[k] = at;
-    int depth = top_count > 0 ? 0 : -1;
-    next[0] = 0, end[0] = top_count, share[0] = 1.0, seen[0] = 1.0;
-    while (depth >= 0) {
-        int j = next[depth]++;
-        float through = seen[depth];
-        float opening = read_record(first[depth] + j, depth == 0, depth == LEVELS - 1,
-                                    share[depth], through);
-        if (opening > 0.0) {
-            share[depth + 1] = share[depth] * opening, seen[depth + 1] = through;
-            depth++;
-            next[depth] = j * FAN * FAN, end[depth] = next[depth] + FAN * FAN;
-        } else {
-            while (depth >= 0 && next[depth] == end[depth]) depth--;
+    // Level k's records start at first_k (top first); record i's children at i F^2. A loop
+    // per level: a depth-first walk with a stack per invocation ran 4x slower on llvmpipe.
+    const int F2 = FAN * FAN;
+    int first_1 = top_count, first_2 = first_1 + top_count * F2;
+    int first_3 = first_2 + top_count * F2 * F2, first_4 = first_3 + top_count * F2 * F2 * F2;
+    for (int i0 = 0; i0 < top_count; i0++) {
+        float seen = 1.0, s0 = read_record(i0, true, LEVELS == 1, 1.0, seen);
+#if LEVELS > 1
+        if (s0 == 0.0) continue;
+        for (int i1 = i0 * F2; i1 < (i0 + 1) * F2; i1++) {
+            float s1 = read_record(first_1 + i1, false, LEVELS == 2, s0, seen);
+#if LEVELS > 2
+            if (s1 == 0.0) continue;
+            for (int i2 = i1 * F2; i2 < (i1 + 1) * F2; i2++) {
+                float s2 = read_record(first_2 + i2, false, LEVELS == 3, s0 * s1, seen);
+#if LEVELS > 3
+                if (s2 == 0.0) continue;
+                for (int i3 = i2 * F2; i3 < (i2 + 1) * F2; i3++) {
+                    float s3 = read_record(first_3 + i3, false, LEVELS == 4, s0 * s1 * s2, seen);
+#if LEVELS > 4
+                    if (s3 == 0.0) continue;
+                    for (int i4 = i3 * F2; i4 < (i3 + 1) * F2; i4++)
+                        read_record(first_4 + i4, false, true, s0 * s1 * s2 * s3, seen);
+#endif
+                }
+#endif
+            }
+#endif
         }
+#endif
     }
     volume[i_cell] = sh_r;
     volume[n3 + i_cell] = sh_g;
