@@ -111,13 +111,14 @@ def test_sparse_gather_fills_the_cells_the_lookup_reads(ctx, programs):
     gather.release()
 
 
-@pytest.mark.parametrize("open_from, bound", [(oracle.OPEN_FROM, 0.12), (0.25, 0.03)])
+@pytest.mark.parametrize("open_from, bound", [(oracle.OPEN_FROM, 0.055), (0.25, 0.012)])
 def test_tree_keeps_the_flux_and_opening_matches_a_gather_of_every_texel(
     monkeypatch, open_from, bound
 ):
     """Every level holds the map's flux; the tree's gather is close to reading every texel
-    as its own VPL (a lit floor, cells above it): mean |error| of band 0 measured 0.096 at
-    the default opening (0.5 to 1), 0.019 opening from 0.25 to 0.5."""
+    as its own VPL (a lit floor, cells above it): mean |error| of band 0 measured 0.044 at
+    the default opening (0.5 to 1), 0.008 opening from 0.25 to 0.5 (0.096 and 0.019 when a
+    record's beam took the sum of its texels' areas rather than their mean)."""
     monkeypatch.setattr(oracle, "OPEN_FROM", open_from)
     monkeypatch.setattr(oracle, "OPEN_TO", 2 * open_from)
     rng = np.random.default_rng(1)

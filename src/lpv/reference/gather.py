@@ -4,8 +4,9 @@ reaches its centre from a hierarchy of VPL clusters. docs/gathered_volume.md der
 A map (an RSM, or the camera's patches lit by lamps) of flux, normal (w: patch area) and
 position (w: 1 where valid) becomes LEVELS levels of records: level 0 (the leaves) joins
 LEAF x LEAF texels, every level above FAN x FAN records of the one below. A record is a
-diffuse patch: flux-weighted centroid p, unit mean normal n, flux Phi [W] (RGB), area
-A [m^2] and radius r (a sphere about p that holds its patches). Records are stored in
+diffuse patch: flux-weighted centroid p, unit mean normal n, flux Phi [W] (RGB), the
+flux-weighted mean area A [m^2] of its texels and radius r (a sphere about p that holds
+its patches). Records are stored in
 block order, so that the children of record i are records [i F^2, (i + 1) F^2) of the level
 below: the GPU walks the tree with no pointers.
 
@@ -91,7 +92,7 @@ def _join(position, normal, flux, area, radius, groups):
         np.where(ok[:, None], p, 0.0),
         np.where(ok[:, None], n, 0.0),
         np.where(ok[:, None], phi.sum(1), 0.0),
-        np.where(ok, a.sum(1), 0.0),
+        np.where(ok, np.einsum("rm,rm->r", weight, a) / safe[:, 0], 0.0),
         np.where(ok, r, 0.0),
     )
 
@@ -100,7 +101,8 @@ def build_levels(flux, normal, position) -> list[dict]:
     """The LEVELS levels of records, top first, of one map: flux (H, W, 3), normal (H, W, 4)
     with the area in w, position (H, W, 4) with w 1 where valid; rows in the order the GPU
     stores them (row 0 first). Each level is a dict of arrays in storage order: position
-    (R, 3), normal (R, 3), flux (R, 3), area (R,), radius (R,)."""
+    (R, 3), normal (R, 3), flux (R, 3), area (R,: the flux-weighted mean of its texels'),
+    radius (R,)."""
     h, w = np.shape(flux)[:2]
     flux = np.asarray(flux, np.float64)
     valid = np.asarray(position)[..., 3] > 0
@@ -284,17 +286,18 @@ def transmittance(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray
     return model(grid, points, level, idx, occluders)
 
 
-def gather(grid: Grid, maps: list[list[dict]], occluders=None, bands: int = 2) -> np.ndarray:
+def gather(grid: Grid, trees: list[list[dict]], occluders=None, bands: int = 2) -> np.ndarray:
     """The volume (n, n, n, 3, bands^2) [W/sr] that every cell centre of `grid` gathers
-    from the records of `maps` (build_levels of each); with `occluders` (transmittance()'s)
-    each top record's light, and its descendants', through the geometry volumes."""
+    from the record trees `trees` (build_levels() of each map); with
+    `occluders` (transmittance()'s) each top record's light, and its descendants', through
+    the geometry volumes."""
     n = grid.n
     cells = np.stack(np.meshgrid(*(np.arange(n),) * 3, indexing="ij"), -1).reshape(-1, 3)
     basis = sh.basis if bands == 2 else sh.basis3
-    return gather_cells(grid, cells, maps, occluders, basis).reshape((n, n, n, 3, bands**2))
+    return gather_cells(grid, cells, trees, occluders, basis).reshape((n, n, n, 3, bands**2))
 
 
-def gather_cells(grid: Grid, cells, maps, occluders=None, basis=sh.basis) -> np.ndarray:
+def gather_cells(grid: Grid, cells, trees, occluders=None, basis=sh.basis) -> np.ndarray:
     """gather() for the cells (C, 3) of `grid` (integer indices) alone: (C, 3, K), K the
     coefficients of `basis` (sh.basis: 4, sh.basis3: 9)."""
     h = grid.cell_size
@@ -305,7 +308,7 @@ def gather_cells(grid: Grid, cells, maps, occluders=None, basis=sh.basis) -> np.
         e, w, _ = _beam(level, nodes, points, h)
         volume[:] += h * h * np.einsum("cr,crk,crs->cks", weight, e, basis(w))
 
-    for levels in maps:
+    for levels in trees:
         top = levels[0]
         nodes = np.broadcast_to(np.arange(len(top["area"])), (len(points), len(top["area"])))
         # weight: the share of each record's light that reaches its level (its parent's

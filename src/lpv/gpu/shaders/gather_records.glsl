@@ -54,10 +54,11 @@ void main() {
         if (!member(i, k, p, n, flux, area, r)) continue;
         float w = flux.r + flux.g + flux.b;
         mean_p += w * p, normal += w * n, total += flux;
-        weight += w, area_sum += area;
+        weight += w, area_sum += w * area;
     }
     bool valid = weight > 0.0 && length(normal) > 0.0;
     mean_p /= max(weight, 1e-30);
+    float mean_area = area_sum / max(weight, 1e-30);
     float radius = 0.0;
     for (int k = 0; k < MEMBERS; k++)
         if (member(i, k, p, n, flux, area, r) && flux.r + flux.g + flux.b > 0.0)
@@ -68,7 +69,7 @@ void main() {
 #else
     int at = 3 * (first + i);
 #endif
-    records[at] = valid ? vec4(mean_p, area_sum) : vec4(0.0);
+    records[at] = valid ? vec4(mean_p, mean_area) : vec4(0.0);
     records[at + 1] = valid ? vec4(normalize(normal), radius) : vec4(0.0);
     records[at + 2] = valid ? vec4(total, 0.0) : vec4(0.0);
 }
