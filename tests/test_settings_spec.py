@@ -257,7 +257,8 @@ def test_panel_draws_each_control_from_its_option(panel, monkeypatch):
                 assert drawn[f"auto##{f.name}"][1] is (getattr(s, f.name) is None)
         elif isinstance(o.panel, Combo):
             values = o.panel.values or tuple(o.choices)
-            assert kind_ == "combo" and rest[0] == [o.panel.fmt.format(v) for v in values]
+            names = ["auto" if v is None else o.panel.fmt.format(v) for v in values]
+            assert kind_ == "combo" and rest[0] == names
             assert values[value] == getattr(s, f.name)
         else:
             assert kind_ == "checkbox" and value == getattr(s, f.name)
@@ -279,6 +280,7 @@ def test_panel_draws_each_control_from_its_option(panel, monkeypatch):
         ("exposure", 0.0, {"exposure": 0.05}),
         ("damping", False, {"damping": False}),
         ("occlusion", False, {"occlusion": False, "bounces": 1}),
+        ("geometry", 2, {"geometry": "surfels"}),
     ],
 )
 def test_panel_changes_become_edits(panel, monkeypatch, target, to, edits):

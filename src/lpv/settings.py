@@ -148,6 +148,7 @@ class Settings:
         "geometry volume source",
         auto="triangles for gathered, surfels for lpv",
         choices=GEOMETRY_HELP,
+        panel=Combo((None, *GEOMETRY_SOURCES)),
     )
     # With surfels: the geometry volume also from the camera's G-buffer surfels (the paper's
     # way: geometry the light does not see is known too). Off: from the RSMs alone

@@ -35,7 +35,7 @@ def apply_edits(renderer, edits: dict) -> str | None:
 
 
 def _choice(label: str, value, choices, fmt=str):
-    names = [fmt(c) for c in choices]
+    names = ["auto" if c is None else fmt(c) for c in choices]  # None: the automatic value
     index = choices.index(value) if value in choices else 0
     changed, index = imgui.combo(label, index, names)
     return changed, choices[index]
