@@ -8,8 +8,9 @@ import pytest
 
 import lpv
 from lpv.gpu.meshes import SceneBuffers
-from lpv.gpu.passes.geometry import GeometryPass
+from lpv.gpu.passes.geometry import GV_RANGE, VOXEL_SAMPLES, GeometryPass
 from lpv.grid import Grid
+from lpv.reference.geometry import sided_geometry
 from lpv.scene.builtin import _Builder
 
 N, H = 16, 0.125  # the grid: 2 m across
@@ -97,3 +98,75 @@ def test_the_volume_does_not_follow_the_camera(ctx):
                 volumes[geometry].append(r.cascades()[0]["geometry"].read())
     assert volumes["triangles"][0] == volumes["triangles"][1]
     assert volumes["surfels"][0] != volumes["surfels"][1]
+
+
+def _box_scene(lo, hi) -> lpv.Scene:
+    b = _Builder()
+    b.box(b.material("m", (0.6, 0.3, 0.2)), lo, hi)
+    sun = lpv.DirectionalLight(direction=(0.0, -1.0, 0.0), irradiance=(1.0, 1.0, 1.0))
+    return lpv.Scene([b.mesh("box")], b.materials, [sun], lpv.Camera(), "box")
+
+
+def _box_surfels(lo, hi):
+    """The fragments that voxelize() draws of an axis-aligned box's faces, as surfels
+    (positions, outward normals, areas, albedos): per face, the centres of the pixels
+    (VOXEL_SAMPLES per cell side, over the geometry cells of GRID) that fall inside it."""
+    h, m = GRID.cell_size, GRID.n + 1
+    pixel = h / VOXEL_SAMPLES
+    centres = [
+        GRID.origin[a] - 0.5 * h + (np.arange(VOXEL_SAMPLES * m) + 0.5) * pixel for a in range(3)
+    ]
+    out = []
+    for k in range(3):
+        u, v = (k + 1) % 3, (k + 2) % 3
+        cu = centres[u][(centres[u] > lo[u]) & (centres[u] < hi[u])]
+        cv = centres[v][(centres[v] > lo[v]) & (centres[v] < hi[v])]
+        gu, gv = (a.reshape(-1) for a in np.meshgrid(cu, cv, indexing="ij"))
+        for side, at in ((-1.0, lo[k]), (1.0, hi[k])):
+            p = np.zeros((len(gu), 3))
+            p[:, k], p[:, u], p[:, v] = at, gu, gv
+            n = np.zeros_like(p)
+            n[:, k] = side
+            out.append((p, n))
+    positions, normals = (np.concatenate(a) for a in zip(*out, strict=True))
+    areas = np.full(len(positions), pixel * pixel)
+    return positions, normals, areas, np.tile((0.6, 0.3, 0.2), (len(positions), 1))
+
+
+# A slab thinner than a cell, and a box larger than one, both off the lattice.
+BOXES = [((-0.43, -0.02, -0.31), (0.47, 0.03, 0.38)), ((-0.36, -0.29, -0.18), (0.21, 0.44, 0.33))]
+
+
+@pytest.mark.parametrize("box", BOXES)
+def test_voxelized_box_matches_the_sided_oracle(voxelize, box):
+    """GPU == reference/geometry.py sided_geometry() on the fragments that voxelize() draws
+    of a box (their positions are pixel centres): the faces towards +k and -k summed apart
+    and the larger kept, to the 8-bit texture's step; the albedo volume holds every face."""
+    lo, hi = np.asarray(box[0]), np.asarray(box[1])
+    axes, albedo = voxelize(_box_scene(lo, hi))
+    want_axes, want_albedo = sided_geometry(GRID, *_box_surfels(lo, hi))
+    np.testing.assert_allclose(axes, want_axes, atol=GV_RANGE / 255 + 1e-3)
+    np.testing.assert_allclose(albedo, want_albedo, atol=1e-3)
+
+
+def _tent(y: float) -> np.ndarray:
+    """The weights with which a point at height y splats onto GRID's geometry cells in y."""
+    f = (y - GRID.origin[1]) / H
+    weights = np.zeros(N + 1)
+    weights[int(np.floor(f))], weights[int(np.floor(f)) + 1] = 1 - f % 1, f % 1
+    return weights
+
+
+def test_a_slab_thinner_than_a_cell_counts_once(voxelize):
+    """A closed slab 5 cm thick in 12.5 cm cells: its top and bottom faces fall in the same
+    cells, and a ray through it is stopped once. Its coverage along y is the larger of the
+    two faces' splats per cell (1.24 faces' area here, their splat weights differing),
+    where summing both faces gave 2; its albedo volume's coverage holds every face."""
+    lo, hi = np.asarray(BOXES[0][0]), np.asarray(BOXES[0][1])
+    axes, albedo = voxelize(_box_scene(lo, hi))
+    positions, normals, areas, _ = _box_surfels(lo, hi)
+    face = areas[normals[:, 1] > 0].sum() / H**2  # as drawn: whole pixels
+    once = np.maximum(_tent(lo[1]), _tent(hi[1])).sum()
+    assert once == pytest.approx(1.24)
+    assert axes[..., 1].sum() == pytest.approx(once * face, rel=0.03)
+    assert albedo[..., 3].sum() == pytest.approx(areas.sum() / H**2, rel=1e-3)

@@ -15,6 +15,44 @@ def geometry_grid(grid: Grid) -> Grid:
     return Grid(tuple(np.asarray(grid.origin) - 0.5 * h), h, grid.n + 1)
 
 
+def _splat(grid: Grid, positions, values, areas) -> np.ndarray:
+    """(n+1, n+1, n+1, V): values (S, V) of surfels at positions (S, 3) shared out to the 8
+    geometry cells around each with trilinear weights (cells centred on `grid`'s corners);
+    surfels of no area are left out."""
+    gv = geometry_grid(grid)
+    vol = np.zeros((gv.n,) * 3 + (np.shape(values)[1],))
+    # Position in geometry cells, whose centres lie at integers (grid's corners).
+    f = (np.asarray(positions, np.float64) - np.asarray(grid.origin)) / grid.cell_size
+    base = np.floor(f).astype(np.int64)
+    frac = f - base
+    for corner in np.ndindex(2, 2, 2):
+        c = base + np.array(corner)
+        weight = np.prod(np.where(np.array(corner) == 1, frac, 1 - frac), axis=1)
+        inside = np.all((c >= 0) & (c < gv.n), axis=1) & (np.asarray(areas) > 0)
+        np.add.at(
+            vol, (c[inside, 0], c[inside, 1], c[inside, 2]), weight[inside, None] * values[inside]
+        )
+    return vol
+
+
+def sided_geometry(grid: Grid, positions, normals, areas, albedos):
+    """inject_geometry() for the surfels of the scene's triangles (GeometryPass.voxelize),
+    whose normals point to the surfaces' front sides: per axis k, the shares of the faces
+    towards +k and those towards -k are summed apart and the larger kept. A closed solid
+    thinner than a cell has its front and back faces in the same cells, and a ray through
+    it crosses both, yet it is stopped once: counted once (docs/geometry_volume.md, "Two
+    sides"). The albedo volume holds every face."""
+    normals = np.asarray(normals, np.float64)
+    normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    coverage = np.minimum(np.asarray(areas, np.float64) / grid.cell_size**2, 1.0)[:, None]
+    shares = coverage * normals**2
+    ahead = np.where(normals >= 0, shares, 0.0)
+    values = np.concatenate([ahead, shares - ahead, coverage * np.asarray(albedos)], 1)
+    vol = _splat(grid, positions, values, areas)
+    axes = np.maximum(vol[..., :3], vol[..., 3:6])
+    return axes, np.concatenate([vol[..., 6:], (vol[..., :6]).sum(-1, keepdims=True)], -1)
+
+
 def inject_geometry(grid: Grid, sources) -> tuple[np.ndarray, np.ndarray]:
     """The occluders' axis shares (n+1, n+1, n+1, 3) [x, y, z, axis] and the albedo volume
     (n+1, n+1, n+1, 4): (sum of coverage * albedo, sum of coverage), from surfel sources,
@@ -26,33 +64,18 @@ def inject_geometry(grid: Grid, sources) -> tuple[np.ndarray, np.ndarray]:
     blocking() evaluates how much it stops light travelling in any direction. Per cell, the
     source that saw more coverage is kept, so that a surface seen by both the light and the
     camera counts once."""
-    gv = geometry_grid(grid)
     per_source = []
     for positions, normals, areas, albedos in sources:
-        positions = np.asarray(positions, np.float64)
         normals = np.asarray(normals, np.float64)
         n2 = normals**2 / np.sum(normals**2, axis=1, keepdims=True)
         coverage = np.minimum(np.asarray(areas, np.float64) / grid.cell_size**2, 1.0)
         values = np.concatenate(
             [coverage[:, None] * n2, coverage[:, None] * np.asarray(albedos, np.float64)], 1
         )
-        vol = np.zeros((gv.n,) * 3 + (6,))
-        # Position in geometry cells, whose centres lie at integers (grid's corners).
-        f = (positions - np.asarray(grid.origin)) / grid.cell_size
-        base = np.floor(f).astype(np.int64)
-        frac = f - base
-        for corner in np.ndindex(2, 2, 2):
-            c = base + np.array(corner)
-            weight = np.prod(np.where(np.array(corner) == 1, frac, 1 - frac), axis=1)
-            inside = np.all((c >= 0) & (c < gv.n), axis=1) & (np.asarray(areas) > 0)
-            np.add.at(
-                vol,
-                (c[inside, 0], c[inside, 1], c[inside, 2]),
-                weight[inside, None] * values[inside],
-            )
-        per_source.append(vol)
+        per_source.append(_splat(grid, positions, values, areas))
     if not per_source:
-        return np.zeros((gv.n,) * 3 + (3,)), np.zeros((gv.n,) * 3 + (4,))
+        m = grid.n + 1
+        return np.zeros((m,) * 3 + (3,)), np.zeros((m,) * 3 + (4,))
     stacked = np.stack(per_source)
     coverage = stacked[..., :3].sum(-1)
     best = np.argmax(coverage, axis=0)  # first source wins ties, as on the GPU

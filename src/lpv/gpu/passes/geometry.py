@@ -32,6 +32,9 @@ DEFINES = {"GV_RANGE": f"{GV_RANGE:.1f}"}
 # surfels per cell face, as many as the RSM's and the camera's thinned surfels give a
 # surface near the camera (docs/geometry_volume.md, "From the scene's triangles").
 VOXEL_SAMPLES = 2
+# The triangles' faces towards +k and -k summed apart, the larger kept per axis (a closed
+# solid thinner than a cell counted once: docs/geometry_volume.md, "Two sides").
+SIDES = True
 
 
 def occluder_axes(occluders: moderngl.Texture) -> np.ndarray:
@@ -141,6 +144,7 @@ class GeometryPass:
             **grid_uniforms(grid),
             "fixed_scale": FIXED_SCALE,
             "pixel": grid.cell_size / VOXEL_SAMPLES,
+            "sides": int(SIDES),
         }
         self.sums.bind_to_storage_buffer(VOXELIZE_BINDINGS["geometry_sums"])
         self._viewport.use()
@@ -155,7 +159,7 @@ class GeometryPass:
             )
             buffers.draw(scene, program)
         self.ctx.memory_barrier()
-        self._resolve(grid)
+        self._resolve(grid, sides=SIDES)
 
     def run(
         self,
@@ -189,11 +193,12 @@ class GeometryPass:
         self.ctx.memory_barrier()
         self._resolve(grid)
 
-    def _resolve(self, grid: Grid) -> None:
+    def _resolve(self, grid: Grid, sides: bool = False) -> None:
         """The sums into the occluder and albedo textures (geometry_resolve.glsl), which
-        zeroes them for the next frame."""
+        zeroes them for the next frame; with `sides` the two sources are faces towards +k
+        and -k, else the RSMs' and the camera's surfels."""
         b = BINDINGS
-        values = {**grid_uniforms(grid), "fixed_scale": FIXED_SCALE}
+        values = {**grid_uniforms(grid), "fixed_scale": FIXED_SCALE, "sides": int(sides)}
         self.sums.bind_to_storage_buffer(b["geometry_sums"])
         set_uniforms(self.resolve, values)
         self.occluders.bind_to_image(b["coverage_volume"], read=False, write=True)
