@@ -462,6 +462,42 @@ def test_visibility_stops_at_walls_on_planes_but_not_at_a_records_own_surface(mo
     assert seen[(0, 1, 0)] == 1 and abs(seen[(1, 0, 0)] - 0.6) < 1e-9, seen
 
 
+def test_planes_count_one_surface_per_axis_and_see_a_record_over_an_edge(monkeypatch):
+    """With VIS_PLANES. A face tilted across three planes of x (0.5 of it on each) lets 0.5
+    through, the share of the one it meets, where planes taken as layers let 0.125; two
+    axes' walls multiply. A record over a box's edge (a 1 m box at -1 <= x, y <= 0, its top
+    and its side x = 0 lit: centroid (-0.25, -0.25), normal between theirs, radius 0.79 m)
+    lights a cell above and beside the box fully: its centroid, inside the box, is moved
+    VIS_LIFT r = 0.40 m out along its normal; from the centroid itself 0.25 would pass. A
+    cell beyond the box's far side still gets none of it."""
+    monkeypatch.setattr(oracle, "VIS_PLANES", True)
+    grid = Grid((-2.0, -2.0, -2.0), 0.25, 16)  # geometry cell 8 of each axis lies at 0
+    first = np.zeros((1, 1), int)
+    tilted = np.zeros((17, 17, 17, 3))
+    tilted[9:12, ..., 0] = 0.5
+    record = _one_record((-0.5, 0.125, 0.125), (1, 0, 0), 0.1)
+    beyond = np.array([[1.625, 0.125, 0.125]])
+    seen = oracle.transmittance(grid, beyond, record, first, (tilted, tilted, grid))
+    assert seen == pytest.approx(0.5)
+    both = tilted.copy()
+    both[:, 8, :, 1] = 0.4  # a floor crossed too, at y = 0
+    record = _one_record((-0.5, -0.375, 0.125), (1, 0, 0), 0.1)
+    seen = oracle.transmittance(
+        grid, np.array([[1.625, 0.375, 0.125]]), record, first, (both,) * 2 + (grid,)
+    )
+    assert seen == pytest.approx(0.5 * 0.6)
+    box = np.zeros((17, 17, 17, 3))
+    box[[4, 8], 4:9, :, 0] = 1.0  # its sides, x = -1 and 0, -1 <= y <= 0
+    box[4:9, [4, 8], :, 1] = 1.0  # its bottom and top, y = -1 and 0
+    edge = _one_record((-0.25, -0.25, 0.125), (np.sqrt(0.5), np.sqrt(0.5), 0.0), 0.79)
+    cells = np.array([[1.125, 1.125, 0.125], [-1.625, -0.625, 0.125]])  # above, beyond it
+    lifted = oracle.transmittance(grid, cells[:1], edge, first, (box, box, grid))
+    shadowed = oracle.transmittance(grid, cells[1:], edge, first, (box, box, grid))
+    monkeypatch.setattr(oracle, "VIS_LIFT", 0.0)
+    centroid = oracle.transmittance(grid, cells[:1], edge, first, (box, box, grid))
+    assert lifted == 1 and shadowed == 0 and centroid == pytest.approx(0.25), (lifted, centroid)
+
+
 def test_gather_through_walls_on_planes_matches_oracle(ctx, programs, monkeypatch):
     """With VIS_PLANES, a grid of 36 cells (37 planes a side, two words of plane bits per
     axis), a wall on each of its last planes and some sparse occluders, inside and beyond it

@@ -41,6 +41,11 @@ VIS_MARGIN = 1.0  # cells left out at the cell's end of that segment (and by sam
 VIS_REACH = 0.25  # by samples, it stops this many record radii (and VIS_MARGIN cells) short
 VIS_END = 0.5  # by planes, the segment stops this many cells short of the record
 VIS_SPLIT = 1e-3  # cells: past where the segment leaves the cascade, its planes still count
+# By planes, the segment ends this many record radii out from the record's centroid along
+# its normal: a record over a convex edge (a box's top and the floor beside it) has its
+# centroid inside the solid, up to 0.45 r deep for a right angle with equal faces
+# (docs/gathered_volume.md, "Near surfaces").
+VIS_LIFT = 0.5
 
 
 def level_shapes(width: int, height: int) -> list[tuple[int, int]]:
@@ -170,7 +175,8 @@ def occupied_planes(axes) -> np.ndarray:
 def _across(k, ga, gb, active, volume, held, lattice: Grid, p, r, rn) -> np.ndarray:
     """(C, R): what the planes `held` (occupied_planes() of `volume`, the axis shares of
     `lattice`'s geometry volume) across axis k let through along the segments from ga to
-    gb (C, R, 3), in its cells, where `active`: transmittance_planes()' crossings."""
+    gb (C, R, 3), in its cells, where `active`: 1 - the largest share a_k among the planes
+    crossed (transmittance_planes())."""
     lo, hi = np.minimum(ga[..., k], gb[..., k]), np.maximum(ga[..., k], gb[..., k])
     t = np.ones(lo.shape)
     for plane in np.flatnonzero(held[k]):
@@ -185,7 +191,7 @@ def _across(k, ga, gb, active, volume, held, lattice: Grid, p, r, rn) -> np.ndar
         near = np.clip(2.0 - (np.linalg.norm(q - p, axis=-1) - r) / lattice.cell_size, 0.0, 1.0)
         front = (q[..., k] - p[..., k]) * rn[..., k] >= 0
         share = np.where(front, share * (1.0 - near * rn[..., k] ** 2), share)
-        t = np.where(crossed, t * np.maximum(1.0 - share, 0.0), t)
+        t = np.where(crossed, np.minimum(t, np.maximum(1.0 - share, 0.0)), t)
     return t
 
 
@@ -194,23 +200,27 @@ def transmittance_planes(grid: Grid, points, level: dict, idx, occluders) -> np.
     idx (C, R) that reaches cell centres points (C, 3) through the geometry volumes:
     occluders as transmittance_samples() takes them.
 
-    The occluders are taken to lie on the planes of geometry cells. From VIS_MARGIN cells
-    off the cell centre to VIS_END cells short of the record (radius r), each
-    plane the segment crosses that holds occluders along its axis k (occupied_planes())
-    lets 1 - a_k through, a_k its share along k read (bilinearly) where it is crossed: a
-    wall on a plane stops what crosses it, however obliquely, where samples along the
-    segment through its two-cell trilinear profile let a quarter or more by. Up to
-    VIS_SPLIT cells past where the segment leaves `grid` the crossings are with its planes,
-    beyond with the coarsest's. Within r + one of their cells of the record, crossings in
-    front of it (along k, on its normal n's side) leave out the share of its own plane
-    (n_k^2 of a_k: its own surface), less of it over the next cell; behind it they do not,
-    so that a record beside a wall does not see through it (docs/gathered_volume.md, "The
-    leak through thin walls")."""
+    The occluders are taken to lie on the planes of geometry cells. The segment runs from
+    VIS_MARGIN cells off the cell centre to VIS_END cells short of the record's centroid
+    moved VIS_LIFT r out along its normal n (radius r: a record over a convex edge has its
+    centroid inside the solid). Per axis k, of the planes it crosses that hold occluders
+    along k (occupied_planes()), the one with the largest share a_k, read (bilinearly)
+    where it is crossed, lets 1 - a_k through, and the axes multiply: a wall on a plane
+    stops what crosses it, however obliquely, where samples along the segment through its
+    two-cell trilinear profile let a quarter or more by; and the planes along one axis
+    that a segment crosses mostly hold one surface (a tilted face spread over several, a
+    solid's two faces, a splat over two planes), which multiplying them as layers counted
+    again and again. Up to VIS_SPLIT cells past where the segment leaves `grid` the
+    crossings are with its planes, beyond with the coarsest's. Within r + one of their
+    cells of the record, crossings in front of it (along k, on its normal's side) leave out
+    the share of its own plane (n_k^2 of a_k: its own surface), less of it over the next
+    cell; behind it they do not, so that a record beside a wall does not see through it
+    (docs/gathered_volume.md, "The leak through thin walls", "Near surfaces")."""
     own, coarse, coarse_grid = occluders
     h, n = grid.cell_size, grid.n
     p, r, rn = level["position"][idx], level["radius"][idx], level["normal"][idx]
     x = np.asarray(points, np.float64)[:, None, :]
-    v = p - x
+    v = p + VIS_LIFT * r[..., None] * rn - x
     d = np.linalg.norm(v, axis=-1)
     w = v / np.maximum(d, 1e-30)[..., None]
     start, stop = VIS_MARGIN * h, d - VIS_END * h
@@ -219,7 +229,7 @@ def transmittance_planes(grid: Grid, points, level: dict, idx, occluders) -> np.
     exits = np.where(w == 0, np.inf, (np.where(w > 0, n, 0.0) - gx) / safe)
     leave = h * (np.min(exits, axis=-1) + VIS_SPLIT)
     mid = np.minimum(stop, leave)
-    t = np.ones(d.shape)
+    axes = np.ones(d.shape + (3,))
     for volume, lattice, a, b in (
         (own, grid, start, mid),
         (coarse, coarse_grid, np.maximum(leave, start), stop),
@@ -230,8 +240,10 @@ def transmittance_planes(grid: Grid, points, level: dict, idx, occluders) -> np.
         gb = (x + np.asarray(b)[..., None] * w - o) / cell
         held = occupied_planes(volume)
         for k in range(3):
-            t *= _across(k, ga, gb, active, volume, held, lattice, p, r, rn)
-    return t
+            axes[..., k] = np.minimum(
+                axes[..., k], _across(k, ga, gb, active, volume, held, lattice, p, r, rn)
+            )
+    return np.prod(axes, axis=-1)
 
 
 def transmittance_samples(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray:

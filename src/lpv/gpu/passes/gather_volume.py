@@ -34,6 +34,7 @@ DEFINES = {
     "VIS_REACH": oracle.VIS_REACH,
     "VIS_END": oracle.VIS_END,
     "VIS_SPLIT": oracle.VIS_SPLIT,
+    "VIS_LIFT": oracle.VIS_LIFT,
 }
 # gather_records.glsl builds a level (parents) from the one below (children, or the maps);
 # gather_marks.glsl marks cells; gather_planes.glsl finds the geometry volumes' occupied

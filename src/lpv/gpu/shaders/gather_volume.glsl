@@ -86,10 +86,10 @@ float transmittance_samples(vec3 p, float r, vec3 rn) {
 #if VISIBILITY && VIS_PLANES
 // What the planes of geometry cells of one lattice that hold occluders along axis k
 // (gather_planes.glsl) let through along the segment from ga to gb, in its cells (this
-// cascade's, or with `coarse` the coarsest's): 1 - a_k per plane crossed, its share read
-// where it is crossed; within r + one of their cells of the record (p, radius r, normal
-// rn), crossings in front of it leave out its own plane's share (rn_k^2 of a_k), less of it
-// over the next cell.
+// cascade's, or with `coarse` the coarsest's): 1 - the largest a_k of the planes crossed,
+// each share read where it is crossed; within r + one of their cells of the record (p,
+// radius r, normal rn), crossings in front of it leave out its own plane's share (rn_k^2
+// of a_k), less of it over the next cell.
 float across(int k, vec3 ga, vec3 gb, bool coarse, vec3 p, float r, vec3 rn) {
     int first = max(int(floor(min(ga[k], gb[k]))) + 1, 0);
     int last = min(int(ceil(max(ga[k], gb[k]))) - 1, grid_n);
@@ -108,7 +108,7 @@ float across(int k, vec3 ga, vec3 gb, bool coarse, vec3 p, float r, vec3 rn) {
             float share = geometry_axes(coarse ? texture(coarse_occluders, uvw) : texture(occluders, uvw))[k];
             if ((q[k] - p[k]) * rn[k] >= 0.0)
                 share *= 1.0 - clamp(2.0 - (distance(q, p) - r) / cell, 0.0, 1.0) * rn[k] * rn[k];
-            t *= max(1.0 - share, 0.0);
+            t = min(t, max(1.0 - share, 0.0));
         }
     }
     return t;
@@ -116,11 +116,11 @@ float across(int k, vec3 ga, vec3 gb, bool coarse, vec3 p, float r, vec3 rn) {
 
 // With VIS_PLANES: the share of light that the geometry volumes let through from a record at
 // p (radius r, normal rn) to x (reference/gather.py transmittance_planes()), the occluders taken
-// to lie on the planes of geometry cells: across() the segment from VIS_MARGIN cells off x
-// to VIS_END cells short of p, on this cascade's planes up to VIS_SPLIT cells past where it
-// leaves the cascade, on the coarsest's beyond.
+// to lie on the planes of geometry cells: per axis, across() the segment from VIS_MARGIN
+// cells off x to VIS_END cells short of p + VIS_LIFT r rn, on this cascade's planes up to
+// VIS_SPLIT cells past where it leaves the cascade, on the coarsest's beyond; the axes multiply.
 float transmittance_planes(vec3 p, float r, vec3 rn) {
-    vec3 v = p - x;
+    vec3 v = p + VIS_LIFT * r * rn - x;
     float d = length(v);
     float start = VIS_MARGIN * h, stop = d - VIS_END * h;
     if (stop <= start) return 1.0;
@@ -128,19 +128,19 @@ float transmittance_planes(vec3 p, float r, vec3 rn) {
     vec3 exits = (mix(vec3(0.0), vec3(grid_n), greaterThan(w, vec3(0.0))) - gx) / w;
     exits = mix(exits, vec3(1e30), equal(w, vec3(0.0)));  // where it leaves the cascade
     float leave = h * (min(min(exits.x, exits.y), exits.z) + VIS_SPLIT), mid = min(stop, leave);
-    float t = 1.0;
+    vec3 t = vec3(1.0);
     if (mid > start) {
         vec3 ga = gx + (start / h) * w, gb = gx + (mid / h) * w;
-        t = across(0, ga, gb, false, p, r, rn) * across(1, ga, gb, false, p, r, rn)
-            * across(2, ga, gb, false, p, r, rn);
+        t = vec3(across(0, ga, gb, false, p, r, rn), across(1, ga, gb, false, p, r, rn),
+                 across(2, ga, gb, false, p, r, rn));
     }
     if (stop > leave) {
         vec3 ca = (x + max(leave, start) * w - coarse_origin) / coarse_cell;
         vec3 cb = (x + stop * w - coarse_origin) / coarse_cell;
-        t *= across(0, ca, cb, true, p, r, rn) * across(1, ca, cb, true, p, r, rn)
-             * across(2, ca, cb, true, p, r, rn);
+        t = min(t, vec3(across(0, ca, cb, true, p, r, rn), across(1, ca, cb, true, p, r, rn),
+                        across(2, ca, cb, true, p, r, rn)));
     }
-    return t;
+    return t.x * t.y * t.z;
 }
 #endif
 
