@@ -33,8 +33,8 @@ K_CELL = 0.1303  # the mean of 1/d^2 over a unit cube about its centre is 1 / K_
 OPEN_FROM, OPEN_TO = 0.5, 1.0
 # Visibility between a cell and a top record (transmittance()): by samples along the
 # segment (the default) or, with VIS_PLANES, by the planes of geometry cells it crosses
-# (docs/gathered_volume.md, "The leak through thin walls": the planes meet `leak`'s target
-# but the camera's surfels make them flicker on cornell, 0.62% against the issue's 0.5%).
+# (docs/gathered_volume.md, "Near surfaces": the planes meet `leak`'s target, but the top
+# records' visibility, which their descendants take, leaves cornell 19% worse).
 VIS_PLANES = False
 VIS_SAMPLES = 4  # the most geometry-volume samples between a cell and a top record
 VIS_MARGIN = 1.0  # cells left out at the cell's end of that segment (and by samples the other)
