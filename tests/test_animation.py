@@ -109,14 +109,21 @@ def _shadowed_by(points, light, rows, transform) -> np.ndarray:
 # rest and 0.124 moved, right half 0.153 and 0.203. Shadow regions the ray casts find: 162
 # pixels at rest (beside the red wall), 24 moved (the box hides most of its new shadow from
 # this camera); direct light there below 0.2 x the other frame's in 99.4% and 95.8% of them.
-def test_moved_box_moves_its_colour_bleeding_and_its_shadow(small):
-    scene = _blue_tall_box_cornell()
+def test_moved_box_moves_its_colour_bleeding_and_its_shadow(ctx):
+    # The default RSM (256^2): at 64^2 the box's lit top is a few texels inside records it
+    # shares with the floor, and the right half of the ceiling's blue share moved by under
+    # 0.3% either way (0.1601 -> 0.1630 with visibility by samples, 0.1613 -> 0.1609 by planes).
+    scene, r = (
+        _blue_tall_box_cornell(),
+        lpv.Renderer(lpv.Settings(**{**SMALL, "rsm": 256}), ctx=ctx),
+    )
     frames = {}
     for t in (0.0, 1.0):  # at rest beside the red wall; half a period on, beside the green
         scene.pose(t)
-        frames[t] = small.render(
+        frames[t] = r.render(
             scene, aovs=("direct", "indirect", "position", "normal"), image=False
         ).aovs
+    r.release()
     shift = scene.animation(1.0)["tall box"][:3, 3]
     assert shift[0] > 0.8  # the box went right
     # Colour bleeding: the spot lights the box's top, which throws blue light up onto the

@@ -202,14 +202,16 @@ def test_paper_kernel_matches_oracle(ctx, programs, iterations):
         v.release()
 
 
-@pytest.mark.parametrize("planes", [False, True])
+@pytest.mark.parametrize("planes, middle", [(False, 0), (True, 0), (True, 1), (False, 2)])
 def test_gathered_volume_through_the_geometry_volumes_matches_oracle(
-    ctx, programs, monkeypatch, planes
+    ctx, programs, monkeypatch, planes, middle
 ):
     """Random occluders in the cascade's geometry volume and the coarsest's: every top
     record's light (and its descendants') through both, as the oracle's transmittance(),
-    by samples and by planes (VIS_PLANES)."""
+    by samples and by planes (VIS_PLANES), and with MIDDLE_SAMPLES the middle records'
+    own."""
     monkeypatch.setattr(oracle, "VIS_PLANES", planes)
+    monkeypatch.setattr(oracle, "MIDDLE_SAMPLES", middle)
     rng = np.random.default_rng(4)
     _, arrays = _random_map(ctx, rng, 48, 40, holes=0.0)
     ys, xs = np.mgrid[0:48, 0:40]
@@ -218,7 +220,8 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(
     maps = [(_textures(ctx, *arrays), arrays)]
     gather = GatheredVolumePass(ctx, programs)
     gather.build([m for m, _ in maps])
-    grid, coarse_grid = Grid((-0.2, 0.8, -0.2), 0.1, 8), Grid((-0.8, -0.2, -0.8), 0.25, 8)
+    # cells 0.1-0.85 m over the patch: its tops (radius about 0.3 m) open for the nearer ones
+    grid, coarse_grid = Grid((-0.2, 0.05, -0.2), 0.1, 8), Grid((-0.8, -0.2, -0.8), 0.25, 8)
     textures, axes = [], []
     for _ in range(2):
         texels = (rng.random((9, 9, 9, 4)) * 80 * (rng.random((9, 9, 9, 1)) < 0.3)).astype(np.uint8)
@@ -410,7 +413,10 @@ def test_visibility_reaches_into_a_records_sphere_and_skips_its_own_plane(monkey
     radius (and a cell) short of the record, the segment never reached the wall and all
     the light passed (`leak`'s largest record lit the dark room so); stopping VIS_REACH =
     a quarter of it short, 0.163 passes. A floor record (radius 0.25 m) lights a cell 18
-    degrees above its floor: 0.975 passes, 0.843 if the floor were not its own plane."""
+    degrees above its floor: 0.975 passes, 0.843 if the floor were not its own plane. (By
+    samples: VIS_PLANES off.)"""
+    monkeypatch.setattr(oracle, "VIS_PLANES", False)
+    reach = oracle.VIS_REACH
     grid = Grid((-2.0, -2.0, -2.0), 0.25, 16)  # geometry cell 8 of each axis lies at 0
     wall = np.zeros((17, 17, 17, 3))
     wall[8, ..., 0] = 1.0
@@ -425,7 +431,7 @@ def test_visibility_reaches_into_a_records_sphere_and_skips_its_own_plane(monkey
     assert oracle.transmittance(grid, beyond, record, first, (0 * wall, 0 * wall, grid)) == 1
     monkeypatch.setattr(oracle, "VIS_REACH", 1.0)
     assert oracle.transmittance(grid, beyond, record, first, (wall, wall, grid)) == 1
-    monkeypatch.undo()
+    monkeypatch.setattr(oracle, "VIS_REACH", reach)
     above, seen = np.array([[1.125, 0.375, 0.125]]), {}
     for normal in ((0, 1, 0), (1, 0, 0)):
         record = _one_record((0.0, 0.0, 0.0), normal, 0.25)
@@ -517,8 +523,9 @@ def test_gather_through_walls_on_planes_matches_oracle(ctx, programs, monkeypatc
     axis), a wall on each of its last planes and some sparse occluders, inside and beyond it
     in the coarsest cascade's volume, and records beyond the grid: gather_planes.glsl finds
     the planes that occupied_planes() finds, and the gather through them matches the
-    oracle's."""
+    oracle's (the top records' alone: MIDDLE_SAMPLES 0)."""
     monkeypatch.setattr(oracle, "VIS_PLANES", True)
+    monkeypatch.setattr(oracle, "MIDDLE_SAMPLES", 0)
     rng = np.random.default_rng(7)
     _, arrays = _random_map(ctx, rng, 16, 16, holes=0.1)
     arrays[2][..., :3] = (-0.6, -0.6, -0.6) + 2.4 * rng.random((16, 16, 3))

@@ -36,12 +36,15 @@ LEAF, FAN, LEVELS = 2, 4, 3
 SPAN = LEAF * FAN ** (LEVELS - 1)  # texels per side of a top record
 K_CELL = 0.1303  # the mean of 1/d^2 over a unit cube about its centre is 1 / K_CELL
 OPEN_FROM, OPEN_TO = 0.5, 1.0
-# Visibility between a cell and a top record (transmittance()): by samples along the
-# segment (the default) or, with VIS_PLANES, by the planes of geometry cells it crosses
-# (docs/gathered_volume.md, "Near surfaces": the planes meet `leak`'s target, but the top
-# records' visibility, which their descendants take, leaves cornell 19% worse).
-VIS_PLANES = False
+# Visibility between a cell and a top record (transmittance()): by the planes of geometry
+# cells the segment crosses (VIS_PLANES, the default: they keep the light out of `leak`'s
+# dark room), or by samples along it. A middle record (one level below the top) has its
+# own by MIDDLE_SAMPLES samples (0: its top's, which on planes left cornell 19% worse,
+# blocked as a whole where a top spans a box and the floor; docs/gathered_volume.md,
+# "Near surfaces" and "Middle records' own visibility").
+VIS_PLANES = True
 VIS_SAMPLES = 4  # the most geometry-volume samples between a cell and a top record
+MIDDLE_SAMPLES = 1
 VIS_MARGIN = 1.0  # cells left out at the cell's end of that segment (and by samples the other)
 VIS_REACH = 0.25  # by samples, it stops this many record radii (and VIS_MARGIN cells) short
 VIS_END = 0.5  # by planes, the segment stops this many cells short of the record
@@ -248,12 +251,14 @@ def transmittance_planes(grid: Grid, points, level: dict, idx, occluders) -> np.
     return np.prod(axes, axis=-1)
 
 
-def transmittance_samples(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray:
+def transmittance_samples(
+    grid: Grid, points, level: dict, idx, occluders, most: int = VIS_SAMPLES
+) -> np.ndarray:
     """transmittance() by samples (VIS_PLANES off, the default). (C, R): the share of the
     light of records idx (C, R) that reaches cell centres
     points (C, 3) through the geometry volumes: occluders = (the axis shares of `grid`'s
     geometry volume, those of the coarsest cascade's, the coarsest grid), each
-    (n+1)^3 x 3 (geometry.inject_geometry). At most VIS_SAMPLES samples a cell apart, from
+    (n+1)^3 x 3 (geometry.inject_geometry). At most `most` samples a cell apart, from
     VIS_MARGIN cells off the cell centre to VIS_REACH r + VIS_MARGIN cells short of the
     record (radius r; a whole radius short, `leak`'s largest record held the wall it lit
     through); each lets 1 - crossing() through per geometry cell its step spans. Samples
@@ -269,10 +274,10 @@ def transmittance_samples(grid: Grid, points, level: dict, idx, occluders) -> np
     d = np.linalg.norm(v, axis=-1)
     w = v / np.maximum(d, 1e-30)[..., None]
     start, stop = VIS_MARGIN * h, d - VIS_REACH * r - VIS_MARGIN * h
-    samples = np.clip(np.ceil((stop - start) / h), 1, VIS_SAMPLES)
+    samples = np.clip(np.ceil((stop - start) / h), 1, most)
     dt = (stop - start) / samples
     t = np.ones(d.shape)
-    for k in range(VIS_SAMPLES):
+    for k in range(most):
         active = (k < samples) & (stop > start)
         q = points[:, None, :] + (start + (k + 0.5) * dt)[..., None] * w
         cells = (q - np.asarray(grid.origin)) / h
@@ -323,23 +328,23 @@ def gather_cells(grid: Grid, cells, trees, occluders=None, basis=sh.basis) -> np
     for levels in trees:
         top = levels[0]
         nodes = np.broadcast_to(np.arange(len(top["area"])), (len(points), len(top["area"])))
-        # weight: the share of each record's light that reaches its level (its parent's
-        # opening times the top's transmittance)
-        weight = (
-            np.ones(nodes.shape)
-            if occluders is None
-            else transmittance(grid, points, top, nodes, occluders)
-        )
+        # share: the openings of a record's ancestors; seen: its top's transmittance (with
+        # MIDDLE_SAMPLES, its depth-1 ancestor's own)
+        share = np.ones(nodes.shape)
+        seen = share if occluders is None else transmittance(grid, points, top, nodes, occluders)
         for depth, level in enumerate(levels):
             held = level["area"][nodes] > 0
+            if depth == 1 and MIDDLE_SAMPLES > 0 and occluders is not None:
+                seen = transmittance_samples(grid, points, level, nodes, occluders, MIDDLE_SAMPLES)
             if depth == len(levels) - 1:  # the leaves stay closed
-                add(level, nodes, weight * held)
+                add(level, nodes, share * seen * held)
                 break
             _, _, dist = _beam(level, nodes, points, h)
             opening = _openness(level, nodes, dist, h) * held
-            add(level, nodes, weight * (1.0 - opening) * held)
+            add(level, nodes, share * seen * (1.0 - opening) * held)
             nodes = (nodes[..., None] * FAN**2 + np.arange(FAN**2)).reshape(len(points), -1)
-            weight = np.repeat(weight * opening, FAN**2, axis=1)
+            share = np.repeat(share * opening, FAN**2, axis=1)
+            seen = np.repeat(seen, FAN**2, axis=1)
     return volume
 
 

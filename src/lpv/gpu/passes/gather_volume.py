@@ -226,7 +226,9 @@ class GatheredVolumePass:
                 "SPARSE": int(layer is not None),
                 "GATHER_GROUP": GATHER_GROUP,
                 "VISIBILITY": int(occluders is not None),
-                "VIS_PLANES": int(oracle.VIS_PLANES),  # read here: a switch (not the default)
+                # read here: switches
+                "VIS_PLANES": int(oracle.VIS_PLANES),
+                "MIDDLE_SAMPLES": oracle.MIDDLE_SAMPLES,
                 "SH_BANDS": out.bands,
                 "ACCUMULATE": int(total is not None),
             },

@@ -1,14 +1,13 @@
 // Summary: every cell gathers the light reaching its centre from the VPL record tree
 // (reference/gather.py; docs/gathered_volume.md).
-// Definitions: record = 3 vec4 (centroid, area), (normal, radius), (flux, 0); h = cell side.
+// Definitions: record = 3 vec4 (centroid, mean texel area A), (normal, radius), (flux, 0).
 // Algorithm: walk the tree from its top records, depth first; a record that looks large
-// from the cell, r / max(d, h) > OPEN_FROM, opens into its children (fully from OPEN_TO).
-// With SPARSE, only the cells gather_cells.glsl listed (the others hold no light); with
-// VISIBILITY, each top record's light, and its descendants', through the geometry volumes;
-// with ACCUMULATE, also adds it to `total` (the sum of the bounces, bounces > 1).
-// Each record read is a beam of irradiance E = Phi max(0, n.w) / (pi (max(d^2, K h^2) + A/pi))
-// along w, stored as the intensity h^2 E Y(w) [W/sr] that shade.glsl reads; SH_BANDS 2 or 3
-// (the volume's planes, gpu/volume.py).
+// from the cell (side h), r / max(d, h) > OPEN_FROM, opens into its children (fully from
+// OPEN_TO). SPARSE: only the cells gather_cells.glsl listed (the others hold no light);
+// VISIBILITY: each top (MIDDLE_SAMPLES: middle) record's light and its descendants'
+// through the geometry volumes; ACCUMULATE: also added to `total` (bounces > 1).
+// A record read is a beam of irradiance E = Phi max(0, n.w) / (pi (max(d^2, K h^2) + A/pi))
+// along w, stored as the intensity h^2 E Y(w) [W/sr] that shade.glsl reads; SH_BANDS 2 or 3.
 #if SPARSE
 layout(local_size_x = GATHER_GROUP) in;
 #else
@@ -63,13 +62,13 @@ vec3 b2_last;           // coefficient 8 of R, G, B
 // the occluders in the record's own plane (rn^2 of each axis share: its own surface), less
 // of it over the next cell, so that nothing jumps as records move. A sample inside this
 // cascade reads its geometry volume, one beyond it the coarsest's.
-float transmittance_samples(vec3 p, float r, vec3 rn) {
+float transmittance_samples(vec3 p, float r, vec3 rn, int most) {
     vec3 v = p - x;
     float d = length(v);
     float start = VIS_MARGIN * h, stop = d - VIS_REACH * r - VIS_MARGIN * h;
     if (stop <= start) return 1.0;
     vec3 w = v / d;
-    int samples = clamp(int(ceil((stop - start) / h)), 1, VIS_SAMPLES);
+    int samples = clamp(int(ceil((stop - start) / h)), 1, most);
     float dt = (stop - start) / float(samples), t = 1.0;
     for (int k = 0; k < samples; k++) {
         vec3 q = x + (start + (float(k) + 0.5) * dt) * w;
@@ -159,16 +158,17 @@ float transmittance_planes(vec3 p, float r, vec3 rn) {
 #if VISIBILITY && VIS_PLANES
 #define SEEN(p, r, n) transmittance_planes(p, r, n)
 #elif VISIBILITY
-#define SEEN(p, r, n) transmittance_samples(p, r, n)
+#define SEEN(p, r, n) transmittance_samples(p, r, n, VIS_SAMPLES)
 #else
 #define SEEN(p, r, n) 1.0
 #endif
 
 // Adds record j's beam, times `share`, the part of it that stays closed (all of a leaf)
 // and `seen`, the share of its light that reaches the cell: a top record's own
-// transmittance(), which its descendants take (it returns it in `seen`). Returns how far
-// the record opens into its children.
-float read_record(int j, bool top, bool leaf, float share, inout float seen) {
+// transmittance(), and with MIDDLE_SAMPLES a middle record's (depth 1) by that many
+// samples, which their descendants take (returned in `seen`). Returns how far the record
+// opens into its children.
+float read_record(int j, int depth, bool leaf, float share, inout float seen) {
     vec4 pa = records[3 * j];
     if (pa.w == 0.0) return 0.0;
     vec4 nr = records[3 * j + 1];
@@ -176,7 +176,10 @@ float read_record(int j, bool top, bool leaf, float share, inout float seen) {
     float d2 = dot(v, v), d = sqrt(d2);
     float opening = leaf ? 0.0 : clamp((nr.w / max(d, h) - OPEN_FROM) / (OPEN_TO - OPEN_FROM),
                                        0.0, 1.0);
-    if (top) seen = SEEN(pa.xyz, nr.w, nr.xyz);
+    if (depth == 0) seen = SEEN(pa.xyz, nr.w, nr.xyz);
+#if VISIBILITY && MIDDLE_SAMPLES > 0
+    if (depth == 1) seen = transmittance_samples(pa.xyz, nr.w, nr.xyz, MIDDLE_SAMPLES);
+#endif
     float keep = share * (1.0 - opening) * seen;
     if (keep > 0.0) {
         vec3 w = v / max(d, 1e-15);
@@ -213,23 +216,23 @@ void main() {
     int first_1 = top_count, first_2 = first_1 + top_count * F2;
     int first_3 = first_2 + top_count * F2 * F2, first_4 = first_3 + top_count * F2 * F2 * F2;
     for (int i0 = 0; i0 < top_count; i0++) {
-        float seen = 1.0, s0 = read_record(i0, true, LEVELS == 1, 1.0, seen);
+        float seen0 = 1.0, s0 = read_record(i0, 0, LEVELS == 1, 1.0, seen0);
 #if LEVELS > 1
         if (s0 == 0.0) continue;
         for (int i1 = i0 * F2; i1 < (i0 + 1) * F2; i1++) {
-            float s1 = read_record(first_1 + i1, false, LEVELS == 2, s0, seen);
+            float seen = seen0, s1 = read_record(first_1 + i1, 1, LEVELS == 2, s0, seen);
 #if LEVELS > 2
             if (s1 == 0.0) continue;
             for (int i2 = i1 * F2; i2 < (i1 + 1) * F2; i2++) {
-                float s2 = read_record(first_2 + i2, false, LEVELS == 3, s0 * s1, seen);
+                float s2 = read_record(first_2 + i2, 2, LEVELS == 3, s0 * s1, seen);
 #if LEVELS > 3
                 if (s2 == 0.0) continue;
                 for (int i3 = i2 * F2; i3 < (i2 + 1) * F2; i3++) {
-                    float s3 = read_record(first_3 + i3, false, LEVELS == 4, s0 * s1 * s2, seen);
+                    float s3 = read_record(first_3 + i3, 3, LEVELS == 4, s0 * s1 * s2, seen);
 #if LEVELS > 4
                     if (s3 == 0.0) continue;
                     for (int i4 = i3 * F2; i4 < (i3 + 1) * F2; i4++)
-                        read_record(first_4 + i4, false, true, s0 * s1 * s2 * s3, seen);
+                        read_record(first_4 + i4, 4, true, s0 * s1 * s2 * s3, seen);
 #endif
                 }
 #endif
