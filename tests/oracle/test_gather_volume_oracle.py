@@ -202,14 +202,17 @@ def test_paper_kernel_matches_oracle(ctx, programs, iterations):
         v.release()
 
 
-@pytest.mark.parametrize("planes, middle", [(False, 0), (True, 0), (True, 1), (False, 2)])
+@pytest.mark.parametrize(
+    "planes, middle, surfaces",
+    [(False, 0, True), (True, 0, True), (True, 1, True), (False, 2, True), (True, 1, False)],
+)
 def test_gathered_volume_through_the_geometry_volumes_matches_oracle(
-    ctx, programs, monkeypatch, planes, middle
+    ctx, programs, monkeypatch, planes, middle, surfaces
 ):
     """Random occluders in the cascade's geometry volume and the coarsest's: every top
     record's light (and its descendants') through both, as the oracle's transmittance(),
-    by samples and by planes (VIS_PLANES), and with MIDDLE_SAMPLES the middle records'
-    own."""
+    by samples and by planes (VIS_PLANES), with MIDDLE_SAMPLES the middle records' own,
+    and for a tree of emitter cells (`surfaces` False: by samples, the tops' alone)."""
     monkeypatch.setattr(oracle, "VIS_PLANES", planes)
     monkeypatch.setattr(oracle, "MIDDLE_SAMPLES", middle)
     rng = np.random.default_rng(4)
@@ -233,10 +236,11 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(
         textures.append(texture)
         axes.append(GV_RANGE * texels[..., :3].transpose(2, 1, 0, 3) / 255.0)  # [x, y, z]
     out, free = LightVolume(ctx, grid.n), LightVolume(ctx, grid.n)
-    gather.gather(grid, out, occluders=Occluders(textures[0], textures[1], coarse_grid))
+    occluders = Occluders(textures[0], textures[1], coarse_grid)
+    gather.gather(grid, out, occluders=occluders, surfaces=surfaces)
     gather.gather(grid, free)
     levels = [oracle.build_levels(*arrays) for _, arrays in maps]
-    expected = oracle.gather(grid, levels, occluders=(axes[0], axes[1], coarse_grid))
+    expected = oracle.gather(grid, levels, (axes[0], axes[1], coarse_grid), surfaces=surfaces)
     scale = np.abs(expected).max()
     np.testing.assert_allclose(out.read(), expected, rtol=1e-4, atol=1e-5 * scale)
     blocked = oracle.gather(grid, levels)[..., 0].sum() - expected[..., 0].sum()

@@ -8,6 +8,7 @@ import pytest
 
 import lpv
 from lpv.gpu.meshes import SceneBuffers
+from lpv.gpu.passes import geometry as geometry_pass
 from lpv.gpu.passes.geometry import GV_RANGE, VOXEL_SAMPLES, GeometryPass
 from lpv.grid import Grid
 from lpv.reference.geometry import sided_geometry
@@ -137,14 +138,17 @@ def _box_surfels(lo, hi):
 BOXES = [((-0.43, -0.02, -0.31), (0.47, 0.03, 0.38)), ((-0.36, -0.29, -0.18), (0.21, 0.44, 0.33))]
 
 
+@pytest.mark.parametrize("sides", [True, False])
 @pytest.mark.parametrize("box", BOXES)
-def test_voxelized_box_matches_the_sided_oracle(voxelize, box):
+def test_voxelized_box_matches_the_sided_oracle(voxelize, monkeypatch, box, sides):
     """GPU == reference/geometry.py sided_geometry() on the fragments that voxelize() draws
     of a box (their positions are pixel centres): the faces towards +k and -k summed apart
-    and the larger kept, to the 8-bit texture's step; the albedo volume holds every face."""
+    and, with SIDES, the larger kept (else both added), to the 8-bit texture's step; the
+    albedo volume holds every face."""
+    monkeypatch.setattr(geometry_pass, "SIDES", sides)
     lo, hi = np.asarray(box[0]), np.asarray(box[1])
     axes, albedo = voxelize(_box_scene(lo, hi))
-    want_axes, want_albedo = sided_geometry(GRID, *_box_surfels(lo, hi))
+    want_axes, want_albedo = sided_geometry(GRID, *_box_surfels(lo, hi), sides=sides)
     np.testing.assert_allclose(axes, want_axes, atol=GV_RANGE / 255 + 1e-3)
     np.testing.assert_allclose(albedo, want_albedo, atol=1e-3)
 
@@ -157,11 +161,13 @@ def _tent(y: float) -> np.ndarray:
     return weights
 
 
-def test_a_slab_thinner_than_a_cell_counts_once(voxelize):
-    """A closed slab 5 cm thick in 12.5 cm cells: its top and bottom faces fall in the same
-    cells, and a ray through it is stopped once. Its coverage along y is the larger of the
-    two faces' splats per cell (1.24 faces' area here, their splat weights differing),
-    where summing both faces gave 2; its albedo volume's coverage holds every face."""
+def test_a_slab_thinner_than_a_cell_counts_once(voxelize, monkeypatch):
+    """With SIDES, a closed slab 5 cm thick in 12.5 cm cells: its top and bottom faces fall
+    in the same cells, and a ray through it is stopped once. Its coverage along y is the
+    larger of the two faces' splats per cell (1.24 faces' area here, their splat weights
+    differing), where summing both faces gave 2; its albedo volume's coverage holds every
+    face."""
+    monkeypatch.setattr(geometry_pass, "SIDES", True)
     lo, hi = np.asarray(BOXES[0][0]), np.asarray(BOXES[0][1])
     axes, albedo = voxelize(_box_scene(lo, hi))
     positions, normals, areas, _ = _box_surfels(lo, hi)

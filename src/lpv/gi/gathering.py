@@ -91,7 +91,7 @@ class Gathering(GIMethod):
                 timer = "gather_volume" if b == 0 else "gather_bounces"
                 with r.timer(timer):
                     total = volumes.totals[c] if b > 0 else None
-                    tree.gather(grid, volumes.cell_light, c, occluders, total, gather.marks)
+                    tree.gather(grid, volumes.cell_light, c, occluders, total, gather.marks, b == 0)
                     if bounces == 1:
                         volumes.textures.upload(volumes.cell_light, c)
                     elif b == 0:

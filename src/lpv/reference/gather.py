@@ -295,28 +295,37 @@ def transmittance_samples(
     return t
 
 
-def transmittance(grid: Grid, points, level: dict, idx, occluders) -> np.ndarray:
+def transmittance(grid: Grid, points, level: dict, idx, occluders, planes=None) -> np.ndarray:
     """(C, R): the share of the light of records idx (C, R) that reaches cell centres points
-    (C, 3) through the geometry volumes, by transmittance_planes() with VIS_PLANES, else by
-    transmittance_samples() (the default)."""
-    model = transmittance_planes if VIS_PLANES else transmittance_samples
+    (C, 3) through the geometry volumes, by transmittance_planes() with `planes` (default
+    VIS_PLANES), else by transmittance_samples()."""
+    planes = VIS_PLANES if planes is None else planes
+    model = transmittance_planes if planes else transmittance_samples
     return model(grid, points, level, idx, occluders)
 
 
-def gather(grid: Grid, trees: list[list[dict]], occluders=None, bands: int = 2) -> np.ndarray:
+def gather(
+    grid: Grid, trees: list[list[dict]], occluders=None, bands: int = 2, surfaces: bool = True
+) -> np.ndarray:
     """The volume (n, n, n, 3, bands^2) [W/sr] that every cell centre of `grid` gathers
-    from the record trees `trees` (build_levels() of each map); with
-    `occluders` (transmittance()'s) each top record's light, and its descendants', through
-    the geometry volumes."""
+    from the record trees `trees` (build_levels() of each map); with `occluders`
+    (transmittance()'s) each top record's light, and its descendants', through the
+    geometry volumes. `surfaces`: the trees' records are surface patches (RSMs); False for
+    the emitter cells of later bounces, which take visibility by samples, the top records'
+    alone (docs/gathered_volume.md, "Middle records' own visibility")."""
     n = grid.n
     cells = np.stack(np.meshgrid(*(np.arange(n),) * 3, indexing="ij"), -1).reshape(-1, 3)
     basis = sh.basis if bands == 2 else sh.basis3
-    return gather_cells(grid, cells, trees, occluders, basis).reshape((n, n, n, 3, bands**2))
+    volume = gather_cells(grid, cells, trees, occluders, basis, surfaces)
+    return volume.reshape((n, n, n, 3, bands**2))
 
 
-def gather_cells(grid: Grid, cells, trees, occluders=None, basis=sh.basis) -> np.ndarray:
+def gather_cells(
+    grid: Grid, cells, trees, occluders=None, basis=sh.basis, surfaces: bool = True
+) -> np.ndarray:
     """gather() for the cells (C, 3) of `grid` (integer indices) alone: (C, 3, K), K the
     coefficients of `basis` (sh.basis: 4, sh.basis3: 9)."""
+    planes, middle = (VIS_PLANES, MIDDLE_SAMPLES) if surfaces else (False, 0)
     h = grid.cell_size
     points = np.asarray(grid.origin) + (np.asarray(cells) + 0.5) * h
     volume = np.zeros((len(points), 3, basis(np.zeros((1, 3))).shape[-1]))
@@ -331,11 +340,15 @@ def gather_cells(grid: Grid, cells, trees, occluders=None, basis=sh.basis) -> np
         # share: the openings of a record's ancestors; seen: its top's transmittance (with
         # MIDDLE_SAMPLES, its depth-1 ancestor's own)
         share = np.ones(nodes.shape)
-        seen = share if occluders is None else transmittance(grid, points, top, nodes, occluders)
+        seen = (
+            share
+            if occluders is None
+            else transmittance(grid, points, top, nodes, occluders, planes)
+        )
         for depth, level in enumerate(levels):
             held = level["area"][nodes] > 0
-            if depth == 1 and MIDDLE_SAMPLES > 0 and occluders is not None:
-                seen = transmittance_samples(grid, points, level, nodes, occluders, MIDDLE_SAMPLES)
+            if depth == 1 and middle > 0 and occluders is not None:
+                seen = transmittance_samples(grid, points, level, nodes, occluders, middle)
             if depth == len(levels) - 1:  # the leaves stay closed
                 add(level, nodes, share * seen * held)
                 break

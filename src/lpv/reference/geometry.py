@@ -35,13 +35,14 @@ def _splat(grid: Grid, positions, values, areas) -> np.ndarray:
     return vol
 
 
-def sided_geometry(grid: Grid, positions, normals, areas, albedos):
+def sided_geometry(grid: Grid, positions, normals, areas, albedos, sides: bool = True):
     """inject_geometry() for the surfels of the scene's triangles (GeometryPass.voxelize),
     whose normals point to the surfaces' front sides: per axis k, the shares of the faces
-    towards +k and those towards -k are summed apart and the larger kept. A closed solid
-    thinner than a cell has its front and back faces in the same cells, and a ray through
-    it crosses both, yet it is stopped once: counted once (docs/geometry_volume.md, "Two
-    sides"). The albedo volume holds every face."""
+    towards +k and those towards -k are summed apart and, with `sides` (geometry.py SIDES),
+    the larger kept (else both added). A closed solid thinner than a cell has its front
+    and back faces in the same cells, and a ray through it crosses both, yet it is stopped
+    once: counted once (docs/geometry_volume.md, "Two sides"). The albedo volume holds
+    every face."""
     normals = np.asarray(normals, np.float64)
     normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
     coverage = np.minimum(np.asarray(areas, np.float64) / grid.cell_size**2, 1.0)[:, None]
@@ -49,7 +50,7 @@ def sided_geometry(grid: Grid, positions, normals, areas, albedos):
     ahead = np.where(normals >= 0, shares, 0.0)
     values = np.concatenate([ahead, shares - ahead, coverage * np.asarray(albedos)], 1)
     vol = _splat(grid, positions, values, areas)
-    axes = np.maximum(vol[..., :3], vol[..., 3:6])
+    axes = np.maximum(vol[..., :3], vol[..., 3:6]) if sides else vol[..., :3] + vol[..., 3:6]
     return axes, np.concatenate([vol[..., 6:], (vol[..., :6]).sum(-1, keepdims=True)], -1)
 
 

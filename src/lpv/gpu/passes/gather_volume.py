@@ -207,12 +207,15 @@ class GatheredVolumePass:
         occluders: Occluders | None = None,
         total: LightVolume | None = None,
         marks: moderngl.Buffer | None = None,
+        surfaces: bool = True,
     ) -> None:
         """The cells of `grid` gather from the tree built last, into `out`: every cell, or
         with `layer` those that mark() marked in that cascade (the others get none). With
         `occluders`, through the geometry volumes of this cascade and of the coarsest. With
         `total` (as many bands as `out`), also adds the light to it; `marks`: another
-        pass's mark() (default: this pass's)."""
+        pass's mark() (default: this pass's); `surfaces`: False for a tree of emitter cells
+        (oracle.gather's)."""
+        planes = oracle.VIS_PLANES and surfaces
         b = BINDINGS
         self.records.bind_to_storage_buffer(b["records"])
         out.bind(b["volume"])
@@ -227,8 +230,8 @@ class GatheredVolumePass:
                 "GATHER_GROUP": GATHER_GROUP,
                 "VISIBILITY": int(occluders is not None),
                 # read here: switches
-                "VIS_PLANES": int(oracle.VIS_PLANES),
-                "MIDDLE_SAMPLES": oracle.MIDDLE_SAMPLES,
+                "VIS_PLANES": int(planes),
+                "MIDDLE_SAMPLES": oracle.MIDDLE_SAMPLES if surfaces else 0,
                 "SH_BANDS": out.bands,
                 "ACCUMULATE": int(total is not None),
             },
@@ -238,7 +241,7 @@ class GatheredVolumePass:
             self._list(marks or self.marks, grid, layer)
             out.buffer.clear()  # the cells not listed hold no light
         if occluders is not None:
-            if oracle.VIS_PLANES:
+            if planes:
                 self._find_planes(grid.n, occluders)
             occluders.own.use(b["occluders"]), occluders.coarse.use(b["coarse_occluders"])
             set_uniforms(

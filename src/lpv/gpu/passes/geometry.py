@@ -32,9 +32,10 @@ DEFINES = {"GV_RANGE": f"{GV_RANGE:.1f}"}
 # surfels per cell face, as many as the RSM's and the camera's thinned surfels give a
 # surface near the camera (docs/geometry_volume.md, "From the scene's triangles").
 VOXEL_SAMPLES = 2
-# The triangles' faces towards +k and -k summed apart, the larger kept per axis (a closed
-# solid thinner than a cell counted once: docs/geometry_volume.md, "Two sides").
-SIDES = True
+# With SIDES, the triangles' faces towards +k and -k summed apart and the larger kept per
+# axis (a closed solid thinner than a cell counted once: docs/geometry_volume.md, "Two
+# sides"). Off: atrium's second bounce got 0.37 -> 0.48, worse than one bounce.
+SIDES = False
 
 
 def occluder_axes(occluders: moderngl.Texture) -> np.ndarray:
