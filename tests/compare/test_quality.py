@@ -64,20 +64,21 @@ def test_report_has_finite_scores_for_every_method(cornell_report):
 # The quality gates: noise-corrected NRMSE against the 1-bounce path tracer, 64x64,
 # 2 x 512 spp, default settings, Mitsuba llvm_ad_rgb (gate_variant); each an upper bound at
 # least 10% over the value measured 2026-12-16 19:40 UTC (edge antialiasing, the gathered
-# volume's geometry from the triangles), which the comment gives (the history is in
+# volume's geometry from the triangles; its own at 21:05, visibility by planes), which the
+# comment gives (the history is in
 # benchmarks/README.md, "Quality gates and the export's agreement"). Lower them as the
 # methods improve; never raise one without the measured number beside it.
 CORNELL_GATES = {
     "lpv": {"nrmse_total": 0.56, "nrmse_indirect": 1.31},  # 0.501, 1.185
-    # before edge antialiasing and the triangles: 0.197, 0.207
-    "gathered": {"nrmse_total": 0.13, "nrmse_indirect": 0.195},  # 0.116, 0.174
+    # before edge antialiasing and the triangles: 0.197, 0.207; before planes 0.116, 0.174
+    "gathered": {"nrmse_total": 0.125, "nrmse_indirect": 0.18},  # 0.112, 0.161
     "rsm_gather": {"nrmse_total": 0.18, "nrmse_indirect": 0.33},  # 0.159, 0.293
     "direct_only": {"nrmse_direct": 0.18},  # 0.158 (one sample a pixel: 0.314)
 }
 SUNROOM_GATES = {
     "lpv": {"nrmse_total": 0.107, "nrmse_indirect": 1.54},  # 0.0952, 1.390
-    "gathered": {"nrmse_total": 0.025, "nrmse_indirect": 0.18},  # 0.0224, 0.160 (before:
-    # 0.058, 0.192)
+    "gathered": {"nrmse_total": 0.025, "nrmse_indirect": 0.16},  # 0.0218, 0.141 (before:
+    # 0.058, 0.192; before planes 0.0224, 0.160)
     "rsm_gather": {"nrmse_total": 0.023, "nrmse_indirect": 0.11},  # 0.0206, 0.0988
     "direct_only": {"nrmse_direct": 0.024},  # 0.0210 (one sample a pixel: 0.061)
 }
