@@ -176,6 +176,7 @@ float read_record(int j, int depth, bool leaf, float share, inout float seen) {
     float d2 = dot(v, v), d = sqrt(d2);
     float opening = leaf ? 0.0 : clamp((nr.w / max(d, h) - OPEN_FROM) / (OPEN_TO - OPEN_FROM),
                                        0.0, 1.0);
+    if (opening == 0.0 && dot(nr.xyz, v) <= 0.0) return 0.0;  // closed, facing away: no light
     if (depth == 0) seen = SEEN(pa.xyz, nr.w, nr.xyz);
 #if VISIBILITY && MIDDLE_SAMPLES > 0
     if (depth == 1) seen = transmittance_samples(pa.xyz, nr.w, nr.xyz, MIDDLE_SAMPLES);
