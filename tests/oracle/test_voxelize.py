@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import lpv
+from lpv import transforms
 from lpv.gpu.meshes import SceneBuffers
 from lpv.gpu.passes import geometry as geometry_pass
 from lpv.gpu.passes.geometry import GV_RANGE, VOXEL_SAMPLES, GeometryPass
@@ -176,3 +177,36 @@ def test_a_slab_thinner_than_a_cell_counts_once(voxelize, monkeypatch):
     assert once == pytest.approx(1.24)
     assert axes[..., 1].sum() == pytest.approx(once * face, rel=0.03)
     assert albedo[..., 3].sum() == pytest.approx(areas.sum() / H**2, rel=1e-3)
+
+
+def test_static_geometry_is_drawn_once_and_again_when_it_changes(ctx, programs, monkeypatch):
+    """voxelize() keeps its volume while the grid, `albedo` and what the scene draws stay
+    the same (it draws nothing), and draws again when a mesh moves, a material's albedo
+    changes or the grid moves: each time its volume is a fresh pass's."""
+    buffers, kept = SceneBuffers(ctx), GeometryPass(ctx, programs, N)
+    parking = ctx.simple_framebuffer((1, 1))
+    draws = []
+    draw = buffers.draw
+    monkeypatch.setattr(buffers, "draw", lambda *a, **k: (draws.append(1), draw(*a, **k)))
+    scene = _box_scene(np.asarray(BOXES[1][0]), np.asarray(BOXES[1][1]))
+
+    def check(grid, expected_draws):
+        kept.voxelize(buffers, scene, grid)
+        assert len(draws) == expected_draws
+        fresh_buffers, fresh = SceneBuffers(ctx), GeometryPass(ctx, programs, N)
+        fresh.voxelize(fresh_buffers, scene, grid)
+        for got, want in zip(kept.read(), fresh.read(), strict=True):
+            np.testing.assert_array_equal(got, want)
+        parking.use()
+        fresh.release(), fresh_buffers.release()
+
+    check(GRID, 3)  # one draw per axis
+    check(GRID, 3)  # the same: nothing drawn
+    scene.set_transform("box", transforms.translation((0.07, 0.0, 0.0)))
+    check(GRID, 6)
+    check(GRID, 6)
+    scene.materials[0].albedo = np.array([0.1, 0.8, 0.3])
+    check(GRID, 9)
+    check(Grid((GRID.origin[0] + H, *GRID.origin[1:]), H, N), 12)
+    parking.use()
+    kept.release(), buffers.release(), parking.release()

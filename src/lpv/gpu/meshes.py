@@ -17,6 +17,32 @@ from .programs import set_uniforms
 ATTRIBUTES = (("in_position", 3), ("in_normal", 3), ("in_uv", 2), ("in_tangent", 4))
 
 
+class DrawState:
+    """What SceneBuffers.draw(scene) draws, so that a pass can keep what it drew from it:
+    the meshes in order (by identity), their transforms and material ranges, and each
+    material's albedo and alpha mask (by identity). same() holds while every one of those
+    objects lives and nothing else changed."""
+
+    def __init__(self, scene):
+        masks = [m.opacity for m in scene.materials if m.opacity is not None]
+        self._alive = [weakref.ref(obj) for obj in [*scene.meshes, *scene.materials, *masks]]
+        self._key = (
+            tuple((id(m), m.transform.tobytes(), tuple(m.ranges)) for m in scene.meshes),
+            tuple(
+                (id(m), np.asarray(m.albedo, np.float64).tobytes(), id(m.opacity))
+                for m in scene.materials
+            ),
+        )
+
+    def same(self, other: DrawState | None) -> bool:
+        """Whether `other`, taken before, draws what this one draws."""
+        return (
+            other is not None
+            and other._key == self._key
+            and all(ref() is not None for ref in other._alive)
+        )
+
+
 class MeshBuffers:
     def __init__(self, ctx: moderngl.Context, mesh: Mesh):
         self.vbo = ctx.buffer(_interleaved(mesh))

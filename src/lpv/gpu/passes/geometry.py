@@ -1,7 +1,8 @@
 """The geometry volume: how much of each cell the scene's surfaces cover and how that
 coverage is shared out over the axes (from which propagation evaluates their blocking
 potential in any direction, see geometry_volume.glsl), and their mean albedo, from the RSM
-surfels and the camera's G-buffer surfels, rebuilt every frame."""
+surfels and the camera's G-buffer surfels, rebuilt every frame, or from the scene's triangles,
+drawn again only when the grid or what the scene draws changed."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import numpy as np
 from ... import transforms
 from ...grid import Grid
 from ..bindings import ALPHA_MASK, MATERIAL, Bindings
+from ..meshes import DrawState
 from ..programs import Programs, set_uniforms
 from .inject import grid_uniforms
 
@@ -118,6 +120,7 @@ class GeometryPass:
         self.programs = programs
         self.resolve = programs.compute("geometry_resolve.glsl", DEFINES, BINDINGS)
         self._viewport = None  # voxelize()'s framebuffer, without attachments
+        self._voxelized: tuple | None = None  # what voxelize() last drew: (settings, DrawState)
 
     @property
     def nbytes(self) -> dict:
@@ -134,7 +137,13 @@ class GeometryPass:
     def voxelize(self, buffers, scene, grid: Grid, albedo: bool = True) -> None:
         """The geometry volume of `grid` from the scene's triangles (geometry_voxelize.glsl),
         drawn by `buffers` (gpu/meshes.py SceneBuffers) with their materials' albedo and
-        alpha masks; in place of run()'s surfels."""
+        alpha masks; in place of run()'s surfels. Static geometry is drawn once: while the
+        grid, `albedo` and what the scene draws (DrawState) stay the same, the volume is."""
+        settings, state = (grid, albedo, SIDES), DrawState(scene)
+        if self._voxelized is not None and self._voxelized[0] == settings:
+            if state.same(self._voxelized[1]):
+                return
+        self._voxelized = None
         program = self.programs.surface(
             "geometry_voxelize.glsl", VOXELIZE_BINDINGS, {**DEFINES, "ALBEDO": int(albedo)}
         )
@@ -161,6 +170,7 @@ class GeometryPass:
             buffers.draw(scene, program)
         self.ctx.memory_barrier()
         self._resolve(grid, sides=SIDES)
+        self._voxelized = (settings, state)
 
     def run(
         self,
@@ -173,6 +183,7 @@ class GeometryPass:
         """Each surfel argument: a list of (position, normal, albedo) textures (normal.w =
         area); surfels larger than `max_area` [m^2] are left out. Without `albedo` (no
         reflections) the albedo volume stays zero, and costs no atomics."""
+        self._voxelized = None
         inject = self.programs.compute("geometry_inject.glsl", {"ALBEDO": int(albedo)}, BINDINGS)
         values = {
             **grid_uniforms(grid),
