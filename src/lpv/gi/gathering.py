@@ -91,7 +91,9 @@ class Gathering(GIMethod):
                 timer = "gather_volume" if b == 0 else "gather_bounces"
                 with r.timer(timer):
                     total = volumes.totals[c] if b > 0 else None
-                    tree.gather(grid, volumes.cell_light, c, occluders, total, gather.marks, b == 0)
+                    tree.gather(
+                        grid, volumes.cell_light, c, occluders, total, gather.marks, surfaces=b == 0
+                    )
                     if bounces == 1:
                         volumes.textures.upload(volumes.cell_light, c)
                     elif b == 0:

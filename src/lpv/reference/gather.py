@@ -6,9 +6,8 @@ position (w: 1 where valid) becomes LEVELS levels of records: level 0 (the leave
 LEAF x LEAF texels, every level above FAN x FAN records of the one below. A record is a
 diffuse patch: flux-weighted centroid p, unit mean normal n, flux Phi [W] (RGB), the
 flux-weighted mean area A [m^2] of its texels and radius r (a sphere about p that holds
-its patches). Records are stored in
-block order, so that the children of record i are records [i F^2, (i + 1) F^2) of the level
-below: the GPU walks the tree with no pointers.
+its patches). Records are stored in block order, so that the children of record i are
+records [i F^2, (i + 1) F^2) of the level below: the GPU walks the tree with no pointers.
 
 A cell of side h at x reads a record at distance d along w = (x - p) / d as the beam of
 irradiance E = Phi max(0, n.w) / (pi (max(d^2, K h^2) + A / pi)), stored as intensity
@@ -254,9 +253,9 @@ def transmittance_planes(grid: Grid, points, level: dict, idx, occluders) -> np.
 def transmittance_samples(
     grid: Grid, points, level: dict, idx, occluders, most: int = VIS_SAMPLES
 ) -> np.ndarray:
-    """transmittance() by samples (VIS_PLANES off, the default). (C, R): the share of the
-    light of records idx (C, R) that reaches cell centres
-    points (C, 3) through the geometry volumes: occluders = (the axis shares of `grid`'s
+    """transmittance() by samples (VIS_PLANES off; the middle records' own, and the later
+    bounces'). (C, R): the share of the light of records idx (C, R) that reaches cell
+    centres points (C, 3) through the geometry volumes: occluders = (the axis shares of `grid`'s
     geometry volume, those of the coarsest cascade's, the coarsest grid), each
     (n+1)^3 x 3 (geometry.inject_geometry). At most `most` samples a cell apart, from
     VIS_MARGIN cells off the cell centre to VIS_REACH r + VIS_MARGIN cells short of the

@@ -21,7 +21,7 @@ from .geometry import DEFINES as GEOMETRY_DEFINES
 from .inject import grid_uniforms
 from .shade import GLOSSY_CELLS
 
-RECORD_BYTES = 3 * 16  # (centroid, area), (normal, radius), (flux, 0)
+RECORD_BYTES = 3 * 16  # (centroid, mean texel area), (normal, radius), (flux, 0)
 DEFINES = {
     "LEAF": oracle.LEAF,
     "FAN": oracle.FAN,
@@ -229,7 +229,7 @@ class GatheredVolumePass:
                 "SPARSE": int(layer is not None),
                 "GATHER_GROUP": GATHER_GROUP,
                 "VISIBILITY": int(occluders is not None),
-                # read here: switches
+                # read at each gather, not at import (tests and benchmarks switch them)
                 "VIS_PLANES": int(planes),
                 "MIDDLE_SAMPLES": oracle.MIDDLE_SAMPLES if surfaces else 0,
                 "SH_BANDS": out.bands,

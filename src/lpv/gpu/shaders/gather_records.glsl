@@ -1,8 +1,8 @@
 // Summary: one level of the gathered volume's VPL records (reference/gather.py).
 // LEAVES joins LEAF x LEAF texels of a map (flux, normal + area, position + valid);
 // a level above joins FAN x FAN records of the level below, which are contiguous.
-// A record is 3 vec4: (mean position, area), (unit mean normal, radius), (flux, 0).
-// Centroid and normal are flux-weighted; the radius bounds the members' spheres.
+// A record is 3 vec4: (centroid, mean texel area), (unit mean normal, radius), (flux, 0).
+// Centroid, normal and area are flux-weighted; the radius bounds the members' spheres.
 // Every level lies in `records`, the level made from `first`, the one read from `below`.
 layout(local_size_x = 64) in;
 #include "gather_common.glsl"

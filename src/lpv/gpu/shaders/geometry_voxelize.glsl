@@ -42,6 +42,7 @@ void main() {
     vec3 ahead = sides != 0 ? mix(vec3(0.0), shares, greaterThanEqual(n, vec3(0.0))) : shares;
     vec3 behind = shares - ahead;
     splat_values(0, v_position, float[GV_VALUES](ahead.x, ahead.y, ahead.z, albedo.r, albedo.g, albedo.b));
-    splat_values(1, v_position, float[GV_VALUES](behind.x, behind.y, behind.z, 0.0, 0.0, 0.0));
+    if (sides != 0)
+        splat_values(1, v_position, float[GV_VALUES](behind.x, behind.y, behind.z, 0.0, 0.0, 0.0));
 }
 #endif
