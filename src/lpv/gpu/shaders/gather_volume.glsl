@@ -91,6 +91,22 @@ float transmittance_samples(vec3 p, float r, vec3 rn, int most) {
 // each share read where it is crossed; within r + one of their cells of the record (p,
 // radius r, normal rn), crossings in front of it leave out its own plane's share (rn_k^2
 // of a_k), less of it over the next cell.
+// The share along k of a lattice's occluders at g (in its cells, g[k] a whole plane), read
+// bilinearly in the plane from 4 texels (texture() would filter 8, and in 8-bit weights).
+float in_plane(bool coarse, vec3 g, int k) {
+    int u = (k + 1) % 3, v = (k + 2) % 3, m = grid_n + 1;
+    vec2 f = vec2(g[u], g[v]), base = floor(f), t = f - base;
+    ivec3 c0;
+    c0[k] = int(g[k]);
+    float s[4];
+    for (int i = 0; i < 4; i++) {
+        ivec3 c = c0;
+        c[u] = clamp(int(base.x) + (i & 1), 0, m - 1), c[v] = clamp(int(base.y) + (i >> 1), 0, m - 1);
+        s[i] = (coarse ? texelFetch(coarse_occluders, c, 0) : texelFetch(occluders, c, 0))[k];
+    }
+    return mix(mix(s[0], s[1], t.x), mix(s[2], s[3], t.x), t.y);
+}
+
 float across(int k, vec3 ga, vec3 gb, bool coarse, vec3 p, float r, vec3 rn) {
     int first = max(int(floor(min(ga[k], gb[k]))) + 1, 0);
     int last = min(int(ceil(max(ga[k], gb[k]))) - 1, grid_n);
@@ -105,8 +121,8 @@ float across(int k, vec3 ga, vec3 gb, bool coarse, vec3 p, float r, vec3 rn) {
             float plane = float(32 * word + findLSB(bits));
             vec3 g = ga + (plane - ga[k]) * along;
             g[k] = plane;  // exactly on it
-            vec3 uvw = (g + 0.5) / float(grid_n + 1), q = o + g * cell;
-            float share = geometry_axes(coarse ? texture(coarse_occluders, uvw) : texture(occluders, uvw))[k];
+            vec3 q = o + g * cell;
+            float share = GV_RANGE * in_plane(coarse, g, k);
             if ((q[k] - p[k]) * rn[k] >= 0.0)
                 share *= 1.0 - clamp(2.0 - (distance(q, p) - r) / cell, 0.0, 1.0) * rn[k] * rn[k];
             t = min(t, max(1.0 - share, 0.0));
