@@ -193,9 +193,13 @@ float read_record(int j, int depth, bool leaf, float share, inout float seen) {
     float opening = leaf ? 0.0 : clamp((nr.w / max(d, h) - OPEN_FROM) / (OPEN_TO - OPEN_FROM),
                                        0.0, 1.0);
     if (opening == 0.0 && dot(nr.xyz, v) <= 0.0) return 0.0;  // closed, facing away: no light
-    if (depth == 0) seen = SEEN(pa.xyz, nr.w, nr.xyz);
 #if VISIBILITY && MIDDLE_SAMPLES > 0
+    // A top record open all the way keeps no light, and its middle records see for
+    // themselves: its own visibility is not needed.
+    if (depth == 0 && opening < 1.0) seen = SEEN(pa.xyz, nr.w, nr.xyz);
     if (depth == 1) seen = transmittance_samples(pa.xyz, nr.w, nr.xyz, MIDDLE_SAMPLES);
+#else
+    if (depth == 0) seen = SEEN(pa.xyz, nr.w, nr.xyz);
 #endif
     float keep = share * (1.0 - opening) * seen;
     if (keep > 0.0) {
