@@ -8,6 +8,7 @@ from fuzz_inputs import seeds
 
 from lpv import Settings, cli, limits, notices
 from lpv.errors import InputError
+from lpv.gpu.passes.geometry import SUMS_BYTES
 
 
 class _Driver:
@@ -138,7 +139,7 @@ def test_a_three_band_light_volume_is_held_to_the_drivers_buffer_limit(renderer)
 
     limit = int(renderer.ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 2**24)
     n = int((limit / 112) ** (1 / 3)) + 1
-    assert 48 * n**3 <= limit and 32 * (n + 1) ** 3 <= limit
+    assert 48 * n**3 <= limit and SUMS_BYTES * (n + 1) ** 3 <= limit
     method = METHODS["gathered"](renderer)
     with pytest.raises(InputError, match=rf"grid {n} needs .* use --grid {n - 1} or less"):
         method.check(Settings(grid=n))

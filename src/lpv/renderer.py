@@ -23,6 +23,7 @@ from .gpu.passes.edge_resolve import EdgeResolvePass
 from .gpu.passes.emission import EmissionPass
 from .gpu.passes.exposure import HistogramPass
 from .gpu.passes.gbuffer import GBufferPass
+from .gpu.passes.geometry import SUMS_BYTES
 from .gpu.passes.point_lights import PointLightPass, max_coefficient_sum
 from .gpu.passes.propagate import PropagatePass
 from .gpu.passes.rsm import RSMPass
@@ -103,9 +104,9 @@ class Renderer:
 
     def check_grid(self, n: int, occlusion: bool, light: int):
         """The driver caps one storage buffer: a light volume is `light` bytes
-        (gpu/volume.py volume_bytes), the geometry volume's sums 32 (n + 1)^3."""
+        (gpu/volume.py volume_bytes), the geometry volume's sums SUMS_BYTES (n + 1)^3."""
         limit = int(self.ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 2**24)
-        need = max(light, 32 * (n + 1) ** 3 if occlusion else 0)
+        need = max(light, SUMS_BYTES * (n + 1) ** 3 if occlusion else 0)
         if need > limit:
             largest = int((limit / (need / n**3)) ** (1 / 3))
             raise InputError(

@@ -6,7 +6,7 @@ and docs/gathered_volume.md derives it and records what was measured."""
 from __future__ import annotations
 
 from ..gpu.passes.gather_volume import EmitterMap, GatheredVolumePass, Occluders
-from ..gpu.passes.geometry import GeometryPass
+from ..gpu.passes.geometry import GeometryPass, geometry_bytes
 from ..gpu.volume import VEC4, LightVolume, VolumeTextures, volume_bytes
 from .base import FrameInputs, GIMethod, VolumeLight
 
@@ -37,7 +37,7 @@ class Gathering(GIMethod):
         the sums of the bounces), the geometry volumes; with bounces the emitter map and
         the camera's own geometry volume."""
         n, light = settings.grid, cls.light_volume_bytes(settings)
-        geometry = 52 * (n + 1) ** 3  # sums, occluders, albedo (GeometryPass.nbytes)
+        geometry = geometry_bytes(n)
         per_cascade = light * (2 if settings.bounces > 1 else 1) + geometry
         bounces = 64 * (n + 1) ** 3 + geometry if settings.bounces > 1 else 0
         return light + VEC4 * n**3 + cascades * per_cascade + bounces

@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 
 from ..cascades import CascadeSchedule
-from ..gpu.passes.geometry import FaceBlocking
+from ..gpu.passes.geometry import FaceBlocking, geometry_bytes
 from ..gpu.passes.inject import InjectPass, fixed_point_scale
 from ..gpu.passes.propagate import (
     FarSplit,
@@ -28,7 +28,7 @@ class Propagation(GIMethod):
         """Six working volumes, per cascade its accumulated, far and glossy layers, and its
         geometry volume (sums, occluders, albedo)."""
         n = settings.grid
-        return (6 + 3 * cascades) * volume_bytes(n) + 52 * (n + 1) ** 3 * cascades
+        return (6 + 3 * cascades) * volume_bytes(n) + geometry_bytes(n) * cascades
 
     volumes_kind = "volumes"
 

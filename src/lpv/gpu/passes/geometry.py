@@ -40,6 +40,16 @@ VOXEL_SAMPLES = 2
 SIDES = False
 
 
+# GPU memory per geometry cell [bytes]: the sums (2 sources x GV_VALUES int32,
+# geometry_sums.glsl), the occluder texture (rgba8) and the albedo texture (rgba32f).
+SUMS_BYTES, OCCLUDER_BYTES, ALBEDO_BYTES = 2 * 6 * 4, 4, 16
+
+
+def geometry_bytes(n: int) -> int:
+    """A GeometryPass's GPU memory for an n^3 light volume [bytes]: (n + 1)^3 cells."""
+    return (SUMS_BYTES + OCCLUDER_BYTES + ALBEDO_BYTES) * (n + 1) ** 3
+
+
 def occluder_axes(occluders: moderngl.Texture) -> np.ndarray:
     """The coverage's axis shares (m, m, m, 3) float32 [x, y, z] that an m^3 occluder
     texture (GeometryPass.occluders, Renderer.cascades()' "geometry") holds."""
@@ -110,7 +120,7 @@ class GeometryPass:
         m = n + 1  # cells centred on the light volume's n + 1 corners per side
         # Per source and cell: the coverage's 3 axis shares, coverage * albedo (3); as in
         # geometry_sums.glsl.
-        self.sums = ctx.buffer(np.zeros(2 * 6 * m**3, np.int32).tobytes())
+        self.sums = ctx.buffer(np.zeros(SUMS_BYTES // 4 * m**3, np.int32).tobytes())
         # rgb: axis shares, a: coverage, over GV_RANGE (geometry_volume.glsl).
         self.occluders = ctx.texture3d((m, m, m), 4, dtype="f1")
         self.albedo = ctx.texture3d((m, m, m), 4, dtype="f4")
@@ -125,7 +135,11 @@ class GeometryPass:
     @property
     def nbytes(self) -> dict:
         m3 = (self.n + 1) ** 3
-        return {"occluders": 4 * m3, "albedo": 16 * m3, "sums": self.sums.size}
+        return {
+            "occluders": OCCLUDER_BYTES * m3,
+            "albedo": ALBEDO_BYTES * m3,
+            "sums": self.sums.size,
+        }
 
     def read(self) -> tuple[np.ndarray, np.ndarray]:
         """The axis shares of the coverage (n+1, n+1, n+1, 3), as the 8-bit texture holds
@@ -140,9 +154,9 @@ class GeometryPass:
         alpha masks; in place of run()'s surfels. Static geometry is drawn once: while the
         grid, `albedo` and what the scene draws (DrawState) stay the same, the volume is."""
         settings, state = (grid, albedo, SIDES), DrawState(scene)
-        if self._voxelized is not None and self._voxelized[0] == settings:
-            if state.same(self._voxelized[1]):
-                return
+        kept = self._voxelized
+        if kept is not None and kept[0] == settings and state.same(kept[1]):
+            return
         self._voxelized = None
         program = self.programs.surface(
             "geometry_voxelize.glsl", VOXELIZE_BINDINGS, {**DEFINES, "ALBEDO": int(albedo)}
