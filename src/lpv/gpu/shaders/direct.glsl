@@ -104,30 +104,22 @@ vec3 on_plane(vec2 frag, vec3 p, vec3 n) {
     return d * (dot(p - eye, n) / (abs(dn) > 1e-6 ? dn : 1e-6)) + eye - p;
 }
 
-// Whether the G-buffer's pixel at px + by lies on p's tangent plane (normal n), so that
-// the surface reaches across the half pixel between them.
-bool continues(ivec2 px, ivec2 by, vec3 p, vec3 n) {
+// The G-buffer's pixel at px + by, seen from p (normal n; d the footprint's axis towards
+// it, the whole pixel): `open` where it lies on p's tangent plane, so that the surface
+// reaches across the half pixel between them; `stop`, how far p's plane reaches towards it
+// before it meets the neighbour's tangent plane, as a fraction of d (where the floor runs
+// into a wall within the pixel the footprint stops at the wall; 0.5, the half pixel, where
+// it meets none within it).
+void neighbour(ivec2 px, ivec2 by, vec3 p, vec3 n, vec3 d, out bool open, out float stop) {
     ivec2 q = px + by;
-    if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, ivec2(viewport)))) return false;
+    open = false, stop = 0.5;
+    if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, ivec2(viewport)))) return;
     vec4 pn = texelFetch(g_position, q, 0);
-    vec3 nn = texelFetch(g_normal, q, 0).xyz;
-    vec3 d = pn.xyz - p;
-    return pn.w != 0.0 && dot(nn, n) > 0.995 && abs(dot(d, n)) <= 0.01 * length(d);
-}
-
-// How far p's tangent plane (the footprint's axis d, the whole pixel) reaches towards the
-// neighbour at px + by before it meets the neighbour's tangent plane, as a fraction of d:
-// where the floor runs into a wall within the pixel the footprint stops at the wall. 0.5
-// (the half pixel) where it meets none within it.
-float meets(ivec2 px, ivec2 by, vec3 p, vec3 d) {
-    ivec2 q = px + by;
-    if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, ivec2(viewport)))) return 0.5;
-    vec4 pn = texelFetch(g_position, q, 0);
-    vec3 nn = texelFetch(g_normal, q, 0).xyz;
-    float dn = dot(d, nn);
-    if (pn.w == 0.0 || abs(dn) < 1e-12) return 0.5;
-    float t = dot(pn.xyz - p, nn) / dn;
-    return t > 0.0 ? min(t, 0.5) : 0.5;
+    if (pn.w == 0.0) return;
+    vec3 nn = texelFetch(g_normal, q, 0).xyz, e = pn.xyz - p;
+    open = dot(nn, n) > 0.995 && abs(dot(e, n)) <= 0.01 * length(e);
+    float dn = dot(d, nn), t = abs(dn) < 1e-12 ? 0.0 : dot(e, nn) / dn;
+    if (t > 0.0) stop = min(t, 0.5);
 }
 
 // The pixel's footprint in view `face` around the lookup point q: its axes (uv and depth)
@@ -167,10 +159,12 @@ float visibility(vec3 p, vec3 n, vec3 to_light) {
     vec3 dx = on_plane(fc + vec2(0.5, 0.0), p, n) - on_plane(fc - vec2(0.5, 0.0), p, n);
     vec3 dy = on_plane(fc + vec2(0.0, 0.5), p, n) - on_plane(fc - vec2(0.0, 0.5), p, n);
     ivec2 px = ivec2(fc);
-    bvec4 open = bvec4(continues(px, ivec2(-1, 0), p, n), continues(px, ivec2(1, 0), p, n),
-                       continues(px, ivec2(0, -1), p, n), continues(px, ivec2(0, 1), p, n));
-    vec4 stop = vec4(meets(px, ivec2(-1, 0), p, -dx), meets(px, ivec2(1, 0), p, dx),
-                     meets(px, ivec2(0, -1), p, -dy), meets(px, ivec2(0, 1), p, dy));
+    bvec4 open;
+    vec4 stop;
+    neighbour(px, ivec2(-1, 0), p, n, -dx, open.x, stop.x);
+    neighbour(px, ivec2(1, 0), p, n, dx, open.y, stop.y);
+    neighbour(px, ivec2(0, -1), p, n, -dy, open.z, stop.z);
+    neighbour(px, ivec2(0, 1), p, n, dy, open.w, stop.w);
     vec3 a, b;
     vec4 span;
 #endif

@@ -1,9 +1,9 @@
-// A surfel's coverage added to the geometry sums (geometry_sums.glsl) of the 8 geometry
-// cells around it, with trilinear weights (docs/geometry_volume.md#injection-splatted-
-// surfels). Needs volume.glsl's grid, the fixed_scale uniform and ALBEDO (0: the coverage
-// alone; the albedo sums serve reflections only).
-// The values (geometry_sums.glsl, in coverage units) of a surfel at `position` added to
-// source `source`'s sums of the 8 geometry cells around it, with trilinear weights.
+// Surfels splatted into the geometry sums (geometry_sums.glsl), trilinearly
+// (docs/geometry_volume.md#injection-splatted-surfels). Needs volume.glsl's grid, the
+// fixed_scale uniform and ALBEDO (0: the coverage alone; the albedo sums serve reflections).
+
+// The values (in coverage units) of a surfel at `position` added to source `source`'s
+// sums of the 8 geometry cells around it, with trilinear weights.
 void splat_values(int source, vec3 position, float values[GV_VALUES]) {
     int m = grid_n + 1;
     // Geometry cell i is centred on grid_origin + i h: f is the position in cells, the
