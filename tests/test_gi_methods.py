@@ -39,3 +39,35 @@ def test_gathered_volume_reports_its_memory(make_renderer):
     # 3 SH bands, 9 coefficients per colour in 7 vec4 planes (gpu/volume.py).
     assert 0 < memory["gather_tree"] < 2 * 2**20
     assert memory["accumulated_per_cascade"] == 7 * 32**3 * 16
+
+
+@pytest.mark.parametrize(
+    "scene, visible", [("cornell", False), ("glossy", False), ("cornell", True)]
+)
+def test_gathered_volume_gathers_every_cell_the_frame_reads(ctx, monkeypatch, scene, visible):
+    """The gathered volume gathers only the cells that gather_marks.glsl marks, and the
+    frame is the one with every cell gathered: the shade pass (its lookup and damping,
+    with `visible` the visibility-aware lookup's, and the glossy march) reads no other."""
+    from lpv.gi import gathering
+    from lpv.gpu.passes.gather_volume import GatheredVolumePass
+
+    monkeypatch.setattr(gathering, "VISIBLE_LOOKUP", visible)
+    renderer = lpv.Renderer(lpv.Settings(width=64, height=64), ctx=ctx)
+    loaded = lpv.load_scene(scene)
+    sparse = renderer.render(loaded, aovs=("indirect", "glossy"), image=False)
+    gather = renderer.resources.get("gathered", 0, None)
+    marked = np.frombuffer(gather.marks.read(), np.uint32)
+    assert 0 < marked.sum() < 0.5 * marked.size
+    mark = GatheredVolumePass.mark
+
+    def mark_all(self, *args, **kwargs):
+        mark(self, *args, **kwargs)
+        self.marks.write(np.ones(self.marks.size // 4, np.uint32).tobytes())
+
+    monkeypatch.setattr(GatheredVolumePass, "mark", mark_all)
+    dense = renderer.render(loaded, aovs=("indirect", "glossy"), image=False)
+    renderer.release()
+    for name in ("indirect", "glossy"):
+        a, b = sparse.aovs[name], dense.aovs[name]
+        np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-6 * np.abs(b).max())
+    assert dense.aovs["indirect"].mean() > 0

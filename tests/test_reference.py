@@ -187,6 +187,31 @@ def test_sample_is_exact_at_cell_centres_and_linear_between():
     np.testing.assert_allclose(at[:, 0, 0], [1.0, 2.0, 3.0])
 
 
+def test_damping_is_the_relative_loss_per_cell_from_the_lookups_eight_cells():
+    """The damping exp(min(0, dE/dn / E)) is the limit of the ratio of two reads a step
+    d apart along n, min(E1 / E0, 1)^(1/d), as d -> 0, also on the planes through cell
+    centres (where the slope jumps: the one ahead); it reads the lookup's 8 cells alone
+    (the light in every other cell changes nothing), and it damps somewhere."""
+    rng = np.random.default_rng(4)
+    n, h = 6, 0.5
+    grid = Grid((0.0, 0.0, 0.0), h, n)
+    vol = rng.uniform(0.2, 1.0, (n, n, n, 3, 4)) * [1.0, 0.3, 0.3, 0.3]
+    points = (2.5 + rng.uniform(0.05, 0.9, (40, 3))) * h  # among cells 2-3 on every axis
+    normals = rng.normal(size=(40, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    points[:10, 2] = 3.5 * h  # on the centre plane of cells z = 3,
+    normals[:10, 2] = -np.abs(normals[:10, 2])  # facing the cells z = 2
+    damped = reference.irradiance(vol, grid, points, normals, damping=True)
+    d = 1e-5
+    e = reference.irradiance(vol, grid, points, normals)
+    ahead = reference.irradiance(vol, grid, points + d * h * normals, normals)
+    np.testing.assert_allclose(damped, e * np.minimum(ahead / e, 1.0) ** (1 / d), rtol=1e-3)
+    others = rng.uniform(0.0, 5.0, vol.shape)
+    others[2:4, 2:4, 2:4] = vol[2:4, 2:4, 2:4]
+    np.testing.assert_allclose(reference.irradiance(others, grid, points, normals, True), damped)
+    assert np.any(damped < 0.9 * e) and np.any(damped == e)
+
+
 def test_reflection_returns_at_most_albedo_times_the_light_sent():
     """One step's reflected flux is the occluders' albedo times the blocked part of what
     each cell sends towards its neighbours: never more than albedo times all it sends."""

@@ -466,9 +466,9 @@ def emitters(
 def occluder_marks(n: int, albedo) -> np.ndarray:
     """(n, n, n) bool [x, y, z]: the cells whose light emitters() reads, the 4^3 around
     each geometry cell (a corner of the light volume's cells) that holds surfaces, clamped
-    to the volume as the lookup clamps. Points 0.5 and 0.5 + DAMPING_STEP cells from a
-    corner along a unit normal lie, per axis, within 1.2 cells of it: among the centres of
-    the 2 cells on either side."""
+    to the volume as the lookup clamps. A point 0.5 cells from a corner along a unit
+    normal lies, per axis, within half a cell of it: among the centres of the 2 cells on
+    either side."""
     marks = np.zeros((n,) * 3, bool)
     held = np.argwhere(np.asarray(albedo)[..., 3] > 0)
     for corner in np.ndindex(4, 4, 4):

@@ -10,19 +10,52 @@ from ..grid import Grid
 from .geometry import crossing, geometry_grid
 
 
-def sample(volume: np.ndarray, grid: Grid, points) -> np.ndarray:
-    """Trilinear interpolation of the cell-centred volume (n, n, n, ...) at world points
-    (P, 3) -> (P, ...), clamped at the border like GL_CLAMP_TO_EDGE."""
+AHEAD = 1e-3  # cells: the damping's slope is the one just ahead of the point (irradiance())
+
+
+def corners(grid: Grid, points, toward=None):
+    """The 8 cells around world points (P, 3) that the trilinear lookup reads: per corner,
+    their indices (P, 3), clamped at the border like GL_CLAMP_TO_EDGE, their weights (P,)
+    and the weights' gradients (P, 3) [per cell]. toward (P, 3): the 8 around the points
+    moved AHEAD cells along these unit vectors (the same but on the planes through cell
+    centres, where the gradient jumps: there the one on that side)."""
     t = grid.to_texture(np.asarray(points, np.float64)) * grid.n - 0.5
-    i0 = np.floor(t).astype(np.int64)
+    ahead = 0.0 if toward is None else AHEAD * np.asarray(toward, np.float64)
+    i0 = np.floor(t + ahead).astype(np.int64)
     f = t - i0
-    out = np.zeros((len(t),) + volume.shape[3:])
     for corner in np.ndindex(2, 2, 2):
         c = np.asarray(corner)
-        idx = np.clip(i0 + c, 0, grid.n - 1)
-        weight = np.prod(np.where(c == 1, f, 1.0 - f), axis=1)
-        out += (
-            weight.reshape((-1,) + (1,) * (volume.ndim - 3))
+        axis = np.where(c == 1, f, 1.0 - f)  # each axis' factor of the weight
+        slope = np.where(c == 1, 1.0, -1.0)  # its derivative
+        gradient = np.stack(
+            [slope[k] * np.prod(np.delete(axis, k, axis=1), axis=1) for k in range(3)], 1
+        )
+        yield np.clip(i0 + c, 0, grid.n - 1), np.prod(axis, axis=1), gradient
+
+
+def sample(volume: np.ndarray, grid: Grid, points, toward=None) -> np.ndarray:
+    """Trilinear interpolation of the cell-centred volume (n, n, n, ...) at world points
+    (P, 3) -> (P, ...), clamped at the border like GL_CLAMP_TO_EDGE (toward: corners())."""
+    out = 0.0
+    for idx, weight, _ in corners(grid, points, toward):
+        out = (
+            out
+            + weight.reshape((-1,) + (1,) * (volume.ndim - 3))
+            * volume[idx[:, 0], idx[:, 1], idx[:, 2]]
+        )
+    return out
+
+
+def sample_slope(volume: np.ndarray, grid: Grid, points, directions) -> np.ndarray:
+    """The derivative of sample() along unit `directions` (P, 3) [per cell] -> (P, ...):
+    of the trilinear polynomial of the 8 cells around each point, just ahead of it along
+    them."""
+    out = 0.0
+    for idx, _, gradient in corners(grid, points, directions):
+        along = np.einsum("pk,pk->p", gradient, np.asarray(directions, np.float64))
+        out = (
+            out
+            + along.reshape((-1,) + (1,) * (volume.ndim - 3))
             * volume[idx[:, 0], idx[:, 1], idx[:, 2]]
         )
     return out
@@ -100,7 +133,7 @@ def visible_sample(
     return out / total.reshape((-1,) + (1,) * (volume.ndim - 3))
 
 
-DAMPING_STEP = 0.2  # cells
+DAMPING_STEP = 0.2  # cells: the visibility-aware lookup's damping (irradiance())
 
 
 def irradiance(
@@ -123,26 +156,33 @@ def irradiance(
 
     Damping: light reaching the surface from its front does not shrink as one moves out
     along n towards where it comes from; light from behind (or the surface's own light
-    piled up beside it) does. E is multiplied by min(E(p + d n) / E(p), 1)^(1/d) with
-    d = 0.2 cells: its relative loss over one cell.
+    piled up beside it) does. E is multiplied by exp(min(0, dE/dn / E)), dE/dn per cell
+    of the trilinear lookup just ahead of p along n: its relative loss over one cell, read
+    from the 8 cells that E is read from (docs/shading.md).
 
     axes: the geometry volume (transmittance()) for the visibility-aware lookup
-    (visible_sample(), at both points; own: its occluders in the surface's own plane too),
-    else trilinear."""
-    normals = np.asarray(normals, np.float64)
+    (visible_sample(); own: its occluders in the surface's own plane too), else trilinear.
+    It damps by min(E(p + d n) / E(p), 1)^(1/d), d = DAMPING_STEP, both read by it."""
+    points, normals = np.asarray(points, np.float64), np.asarray(normals, np.float64)
     lobe = (sh.cosine_lobe if volume.shape[-1] == 4 else sh.cosine_lobe3)(-normals)
 
-    def at(p):
-        coeffs = (
-            sample(volume, grid, p)
-            if axes is None
-            else visible_sample(volume, grid, axes, p, None if own else normals, planes)
-        )
-        return np.maximum(0.0, np.einsum("pck,pk->pc", coeffs, lobe)) / grid.cell_size**2
+    def received(coeffs):
+        return np.einsum("pck,pk->pc", coeffs, lobe) / grid.cell_size**2
 
-    e = at(np.asarray(points, np.float64))
+    if axes is None:
+        e = np.maximum(0.0, received(sample(volume, grid, points, normals if damping else None)))
+        if damping:
+            slope = received(sample_slope(volume, grid, points, normals))
+            e = e * np.exp(np.minimum(0.0, slope / np.maximum(e, 1e-30)))
+        return e
+
+    def at(p):
+        coeffs = visible_sample(volume, grid, axes, p, None if own else normals, planes)
+        return np.maximum(0.0, received(coeffs))
+
+    e = at(points)
     if damping:
-        ahead = at(np.asarray(points, np.float64) + DAMPING_STEP * grid.cell_size * normals)
+        ahead = at(points + DAMPING_STEP * grid.cell_size * normals)
         ratio = np.minimum(ahead / np.maximum(e, 1e-30), 1.0)
         e = e * ratio ** (1.0 / DAMPING_STEP)
     return e

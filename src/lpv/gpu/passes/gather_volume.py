@@ -12,7 +12,7 @@ import numpy as np
 
 from ...grid import Grid
 from ...reference import gather as oracle
-from ...reference.lookup import DAMPING_STEP
+from ...reference import lookup
 from ...settings import MAX_CASCADES
 from ..bindings import Bindings
 from ..programs import Programs, set_uniforms
@@ -152,10 +152,13 @@ class GatheredVolumePass:
             self.join_program.run(max(1, math.ceil(count / 64)))
             self.ctx.memory_barrier()
 
-    def mark(self, gbuffer, grids: list[Grid], lookup_offset: float, eye=None) -> None:
+    def mark(
+        self, gbuffer, grids: list[Grid], lookup_offset: float, eye=None, ahead: bool = False
+    ) -> None:
         """Mark the cells of `grids` that the shade pass reads for the G-buffer's pixels
         (gather_marks.glsl), with the camera's position `eye` also those the glossy march
-        reads; gather(layer=c) then gathers only those of cascade c."""
+        reads, with `ahead` those around the damping's second point (the visibility-aware
+        lookup reads it); gather(layer=c) then gathers only those of cascade c."""
         size = 4 * grids[0].n ** 3 * len(grids)
         if self.marks is None or self.marks.size != size:
             if self.marks is not None:
@@ -168,7 +171,9 @@ class GatheredVolumePass:
             "gather_marks.glsl",
             {
                 "MAX_CASCADES": MAX_CASCADES,
+                "AHEAD": lookup.AHEAD,
                 **({} if eye is None else {"GLOSSY_CELLS": GLOSSY_CELLS}),
+                **({"AHEAD_CELLS": lookup.DAMPING_STEP} if ahead else {}),
             },
             BINDINGS,
         )
@@ -348,7 +353,7 @@ class EmitterMap:
                 **GEOMETRY_DEFINES,
                 "CAMERA": int(camera is not None),
                 "DAMPING": int(damping),
-                "DAMPING_STEP": DAMPING_STEP,
+                "AHEAD": lookup.AHEAD,
             },
             b,
         )

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import moderngl
 
 from ...grid import Grid
+from ...reference import lookup
 from ...settings import MAX_CASCADES
 from ..bindings import BRDF, INDIRECT_OUTPUT, Bindings
 from ..programs import Programs, set_uniforms
@@ -104,7 +105,13 @@ class ShadePass:
             light.textures.use(b.rgb("lpv") + (band2 if bands == 3 else ()))
             if fars:
                 light.fars.use(b.rgb("far"))
-        defines = {"DAMPING": int(damping), "MAX_CASCADES": MAX_CASCADES, "FARS": int(fars)}
+        defines = {
+            "DAMPING": int(damping),
+            "DAMPING_STEP": lookup.DAMPING_STEP,
+            "AHEAD": lookup.AHEAD,
+            "MAX_CASCADES": MAX_CASCADES,
+            "FARS": int(fars),
+        }
         table = BINDINGS
         if light is not None and light.occluders is not None:
             table = BINDINGS | LOOKUP_BINDINGS

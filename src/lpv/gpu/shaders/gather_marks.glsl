@@ -2,8 +2,10 @@
 // only those (gather_volume.glsl SPARSE).
 // Algorithm: each G-buffer pixel walks the cascades as shade.glsl does (finest first, each
 // taking its share until none is left) and marks, in every cascade with a share, the 2^3
-// cells its trilinear lookup reads at the lookup point and at the damping point 0.2 cells
-// further out along the normal. With GLOSSY_CELLS (glossy materials in view), also those
+// cells its trilinear lookup reads at the lookup point, and those around it AHEAD cells
+// further out along the normal (the damped lookup's: shade.glsl trilinear_slope(); they
+// differ only on the planes through cell centres); with AHEAD_CELLS (the visibility-aware lookup's damping, which reads a second point that
+// many cells further out along the normal) also those around that point. With GLOSSY_CELLS (glossy materials in view), also those
 // that the glossy march reads along the mirror direction (glossy.glsl), for every pixel.
 layout(local_size_x = 8, local_size_y = 8) in;
 #include "volume.glsl"
@@ -31,7 +33,10 @@ void mark_cascades(vec3 p, vec3 n, float offset) {
         if (w <= 0.0) continue;
         vec3 q = p + offset * cascade_cell[c] * n;
         mark_around(q, c);
-        mark_around(q + 0.2 * cascade_cell[c] * n, c);
+        mark_around(q + AHEAD * cascade_cell[c] * n, c);
+#ifdef AHEAD_CELLS
+        mark_around(q + AHEAD_CELLS * cascade_cell[c] * n, c);
+#endif
         rest *= 1.0 - w;
     }
 }

@@ -6,7 +6,7 @@
 // Algorithm: a point takes the finest cascade that holds it, fading into the next coarser
 //   one near its border; with FARS each coarser cascade adds, in the finer ones' share, its
 //   light beyond far_from(near_steps) steps (lpv/cascades.py), not damped. DAMPING scales E
-//   by min(E1 / E0, 1)^(1 / 0.2), E1 read 0.2 h further out along n. VISIBLE_LOOKUP: the 8
+//   by exp(min(0, dE/dn / E)), dE/dn per cell of the trilinear lookup (from its 8 cells). VISIBLE_LOOKUP: the 8
 //   cells weighed by their transmittance to the point, not trilinear. G_MATERIAL: the diffuse
 //   part through the coat, the specular lobe times its split-sum albedo (out_glossy).
 // Derivation and measurements: docs/shading.md; the lookup's: docs/gathered_volume.md.
@@ -40,8 +40,8 @@ uniform float indirect_scale;  // 1, or 0 for direct light alone (--gi none)
 uniform float lookup_offset;   // cells along the normal where the lookup reads (gi method's)
 uniform vec3 eye;              // the camera's position
 layout(location = 2) out vec4 out_glossy;
-// DAMPING (a compile-time switch) 1: damp light from behind, 0: off.
-const float DAMPING_STEP = 0.2;  // cells
+// DAMPING (a compile-time switch) 1: damp light from behind, 0: off; with VISIBLE_LOOKUP
+// by the ratio of its reads DAMPING_STEP cells apart (reference/lookup.py irradiance()).
 
 // A cascade's SH coefficients at a point: R, G, B coefficients 0-3, with 3 bands also
 // band 2 (R, G, B coefficients 4-7, and coefficient 8 of R, G, B in `last`).
@@ -68,6 +68,15 @@ vec3 sh_dot(Coeffs k, vec4 y, vec4 y2, float y8, bool band2) {
     if (band2) e += vec3(dot(k.b2_r, y2), dot(k.b2_g, y2), dot(k.b2_b, y2)) + y8 * k.last.rgb;
 #endif
     return e;
+}
+
+// <k, lobe(-n)> / h^2 for cascade c's coefficients k (band 2 where `band2`): irradiance
+// [W/m^2] before its clamp at 0, or its derivative for a derivative of k.
+vec3 received(Coeffs k, vec3 n, int c, bool band2) {
+    vec3 e = sh_dot(k, sh_cosine_lobe(-n), SH_COSINE_BAND2 * sh_band2(-n),
+                    SH_COSINE_BAND2 * sh_band2_last(-n), band2);
+    float h = cascade_cell[c];
+    return e / (h * h);
 }
 
 #ifndef VISIBLE_LOOKUP
@@ -173,21 +182,54 @@ vec3 irradiance(vec3 p, vec3 n, int c, bool far, bool seeing) {
     {
         k = trilinear(uvw);
     }
-    vec3 e = sh_dot(k, sh_cosine_lobe(-n), SH_COSINE_BAND2 * sh_band2(-n),
-                    SH_COSINE_BAND2 * sh_band2_last(-n), !far);  // far light has 2 bands
-    float h = cascade_cell[c];
-    return max(vec3(0.0), e) / (h * h);
+    return max(vec3(0.0), received(k, n, c, !far));  // far light has 2 bands
 }
+
+#if DAMPING && !VISIBLE_LOOKUP
+// Cascade c's trilinear lookup at p, `k`, and its derivative along n per cell, `slope`,
+// both from the 8 cells around p + AHEAD n (the slope just ahead of p: on the planes through
+// cell centres it jumps; reference/lookup.py corners()).
+void trilinear_slope(vec3 p, vec3 n, int c, out Coeffs k, out Coeffs slope) {
+    vec3 t = cascade_local(p, c) * float(grid_n) - 0.5;
+    ivec3 base = ivec3(floor(t + AHEAD * n));
+    vec3 f = t - vec3(base);
+    k.r = k.g = k.b = k.b2_r = k.b2_g = k.b2_b = k.last = vec4(0.0);
+    slope = k;
+    for (int corner = 0; corner < 8; corner++) {
+        vec3 o = vec3(corner & 1, (corner >> 1) & 1, corner >> 2);
+        vec3 a = mix(1.0 - f, f, o), da = 2.0 * o - 1.0;  // each axis' factor, its derivative
+        float w = a.x * a.y * a.z;
+        float v = dot(n, da * vec3(a.y * a.z, a.x * a.z, a.x * a.y));
+        ivec3 cell = clamp(base + ivec3(o), ivec3(0), ivec3(grid_n - 1));
+        ivec3 texel = ivec3(cell.xy, cell.z + c * grid_n);
+        vec4 r = texelFetch(lpv_r, texel, 0), g = texelFetch(lpv_g, texel, 0);
+        vec4 b = texelFetch(lpv_b, texel, 0);
+        k.r += w * r, k.g += w * g, k.b += w * b;
+        slope.r += v * r, slope.g += v * g, slope.b += v * b;
+#if SH_BANDS == 3
+        vec4 r2 = texelFetch(band2_r, texel, 0), g2 = texelFetch(band2_g, texel, 0);
+        vec4 b2 = texelFetch(band2_b, texel, 0), last = texelFetch(band2_last, texel, 0);
+        k.b2_r += w * r2, k.b2_g += w * g2, k.b2_b += w * b2, k.last += w * last;
+        slope.b2_r += v * r2, slope.b2_g += v * g2, slope.b2_b += v * b2, slope.last += v * last;
+#endif
+    }
+}
+#endif
 
 vec3 damped_irradiance(vec3 p, vec3 n, int c) {
     p += lookup_offset * cascade_cell[c] * n;
+#if DAMPING && VISIBLE_LOOKUP
     vec3 e = irradiance(p, n, c, false, true);
-#if DAMPING
     vec3 ahead = irradiance(p + DAMPING_STEP * cascade_cell[c] * n, n, c, false, LOOKUP_DAMPED);
-    vec3 ratio = min(ahead / max(e, vec3(1e-30)), vec3(1.0));
-    e *= pow(ratio, vec3(1.0 / DAMPING_STEP));
+    return e * pow(min(ahead / max(e, vec3(1e-30)), vec3(1.0)), vec3(1.0 / DAMPING_STEP));
+#elif DAMPING
+    Coeffs k, slope;
+    trilinear_slope(p, n, c, k, slope);
+    vec3 e = max(vec3(0.0), received(k, n, c, true));
+    return e * exp(min(vec3(0.0), received(slope, n, c, true) / max(e, vec3(1e-30))));
+#else
+    return irradiance(p, n, c, false, true);
 #endif
-    return e;
 }
 
 vec3 cascaded_irradiance(vec3 p, vec3 n) {
