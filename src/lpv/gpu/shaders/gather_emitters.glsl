@@ -5,7 +5,8 @@
 // volume's cells, from the layout table) with coverage c, axis shares and mean albedo rho;
 // the normal |n_k| = sqrt(share_k / c), turned to the side along each axis that the light
 // comes from; the irradiance E half a cell out along n, with DAMPING damped as the shade
-// pass damps it (by its slope along n); the flux rho E A with A = c h^2. Writes the map that gather_records.glsl reads.
+// pass damps it (by its slope along n); the flux rho E A with A = c h^2. Writes the map
+// that gather_records.glsl reads.
 // With CAMERA, a cell that the camera's own geometry volume holds takes its surfaces from
 // there: the other keeps per cell the source that covers more, and a black shell that the
 // light sees beside a wall that the camera sees then took the wall's place.
@@ -99,7 +100,8 @@ void main() {
     vec3 irradiance = max(vec3(0.0), vec3(dot(r, lobe), dot(gr, lobe), dot(b, lobe))) / (h * h);
 #if DAMPING
     // As the shade pass damps: light that grows towards the surface is its own.
-    vec3 slope = (lobe.x * slopes[0] + lobe.y * slopes[1] + lobe.z * slopes[2] + lobe.w * slopes[3]) / (h * h);
+    vec3 slope = lobe.x * slopes[0] + lobe.y * slopes[1] + lobe.z * slopes[2] + lobe.w * slopes[3];
+    slope /= h * h;
     irradiance *= exp(min(vec3(0.0), slope / max(irradiance, vec3(1e-30))));
 #endif
     float area = a.w * h * h;

@@ -4,9 +4,10 @@
 // taking its share until none is left) and marks, in every cascade with a share, the 2^3
 // cells its trilinear lookup reads at the lookup point, and those around it AHEAD cells
 // further out along the normal (the damped lookup's: shade.glsl trilinear_slope(); they
-// differ only on the planes through cell centres); with AHEAD_CELLS (the visibility-aware lookup's damping, which reads a second point that
-// many cells further out along the normal) also those around that point. With GLOSSY_CELLS (glossy materials in view), also those
-// that the glossy march reads along the mirror direction (glossy.glsl), for every pixel.
+// differ only on the planes through cell centres). With AHEAD_CELLS (the visibility-aware
+// lookup's damping reads a second point that many cells further out) also those around
+// that point. With GLOSSY_CELLS (glossy materials in view), also those that the glossy
+// march reads along the mirror direction (glossy.glsl), for every pixel.
 layout(local_size_x = 8, local_size_y = 8) in;
 #include "volume.glsl"
 #include "cascades.glsl"

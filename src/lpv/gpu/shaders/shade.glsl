@@ -6,9 +6,10 @@
 // Algorithm: a point takes the finest cascade that holds it, fading into the next coarser
 //   one near its border; with FARS each coarser cascade adds, in the finer ones' share, its
 //   light beyond far_from(near_steps) steps (lpv/cascades.py), not damped. DAMPING scales E
-//   by exp(min(0, dE/dn / E)), dE/dn per cell of the trilinear lookup (from its 8 cells). VISIBLE_LOOKUP: the 8
-//   cells weighed by their transmittance to the point, not trilinear. G_MATERIAL: the diffuse
-//   part through the coat, the specular lobe times its split-sum albedo (out_glossy).
+//   by exp(min(0, dE/dn / E)), dE/dn per cell of the trilinear lookup, from its 8 cells.
+//   VISIBLE_LOOKUP: the 8 cells weighed by their transmittance to the point, not trilinear.
+//   G_MATERIAL: the diffuse part through the coat, the specular lobe times its split-sum
+//   albedo (out_glossy).
 // Derivation and measurements: docs/shading.md; the lookup's: docs/gathered_volume.md.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
