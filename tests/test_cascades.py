@@ -80,6 +80,22 @@ def test_cascades_stay_within_a_cell_of_the_scene():
         assert np.all(np.where(larger, centred, within))
 
 
+def test_gathered_volume_needs_no_cascade_beyond_a_scene_seen_from_outside():
+    """The gathered volume has no reach to extend: a camera outside the scene gets the one
+    grid that covers it (the propagation's second, twice the scene's size, is left out);
+    inside, the cascades are the propagation's."""
+    from lpv.gi import METHODS
+    from lpv.settings import Settings
+
+    outside = Camera(position=(0, 8, 40), target=(0, 8, 0))
+    settings = Settings()
+    for camera, count, propagated in ((outside, 1, 2), (_camera(), 4, 4)):
+        lpv_grids = METHODS["lpv"].place(LO, HI, camera, settings)
+        gathered = METHODS["gathered"].place(LO, HI, camera, settings)
+        assert (len(gathered), len(lpv_grids)) == (count, propagated)
+        assert gathered == lpv_grids[:count]  # the same grids, less the one beyond
+
+
 def test_default_count_follows_the_camera():
     """Inside the scene three cascades nest around the camera, outside one covers the scene;
     then one more, twice the scene's size, for reach (cascades.BEYOND)."""

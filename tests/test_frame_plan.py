@@ -98,7 +98,8 @@ def test_plans_of_the_builtin_scenes(no_gl, name, gi):
     coarsest's seeing the whole scene; clip planes around the scene."""
     scene, plan = _plan(name, gi=gi)
     lo, hi = plan.bounds
-    count = cascades.default_count(lo, hi, scene.camera) if gi != "none" else 0
+    beyond = METHODS[gi].beyond(lo, hi, scene.camera)
+    count = cascades.default_count(lo, hi, scene.camera, beyond) if gi != "none" else 0
     assert len(plan.cascades) == count
     assert plan.schedule == CascadeSchedule(SETTINGS.steps, count)
     lights = len(plan.light_views)

@@ -28,9 +28,12 @@ def test_the_gathered_volume_is_steady_at_the_same_surface_points(ctx):
     """Issue target: <= 0.5% a frame at 3 cm a frame. Measured at 256^2 (6 frames), with the
     geometry volume from the scene's triangles: gathered 0.033% on cornell, 0.012% on
     sunroom (from the RSMs' and the camera's surfels 0.39% and 0.051%: what the camera sees
-    moved with it); the propagation 0.79% and 1.9%. Here (128^2, 4 frames) 0.106% (surfels
-    0.448%); the bound is 13% over it."""
+    moved with it); the propagation 0.79% and 1.9%. Here (128^2, 4 frames) 0.146% (surfels
+    0.448%); the bound is 13% over it. It was 0.106% while the damping read a second lookup
+    0.2 cells out (the slope that replaced it jumps on the planes through cell centres:
+    0.129%), and cornell had a second cascade (docs/shading.md; 256^2: 0.036%, 0.046%,
+    0.049%)."""
     scene = lpv.load_scene("cornell")
     with lpv.Renderer(lpv.Settings(width=128, height=128), ctx=ctx) as r:
         out = world_matched(r, scene, frames=4)
-    assert out["change"] < 0.0012
+    assert out["change"] < 0.00165

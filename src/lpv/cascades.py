@@ -129,43 +129,55 @@ def nested_steps(steps: int, volumes: int) -> int | None:
     return CascadeSchedule(steps, volumes).nested
 
 
-def default_count(lo, hi, camera: Camera) -> int:
-    """Cascades when the settings leave it open: for a camera among the scene's geometry
-    (inside its bounds) DEFAULT_COUNT within the scene, for a camera outside, which sees
-    the whole scene from afar, one grid that covers the scene (camera-centred grids would
-    put their finest cells in front of it, outside the scene, and raised the error:
-    docs/propagation.md#cascade-placement-for-a-camera-outside-the-scene); and BEYOND
-    cascades coarser than the scene, for reach."""
+def inside(lo, hi, camera: Camera) -> bool:
+    """Whether the camera lies among the scene's geometry (inside its bounds)."""
     p = np.asarray(camera.position, np.float64)
-    inside = bool(np.all(p >= np.asarray(lo)) and np.all(p <= np.asarray(hi)))
-    return (DEFAULT_COUNT if inside else 1) + BEYOND
+    return bool(np.all(p >= np.asarray(lo)) and np.all(p <= np.asarray(hi)))
 
 
-def count_for(requested: int | None, lo, hi, camera: Camera) -> int:
+def default_count(lo, hi, camera: Camera, beyond: int = BEYOND) -> int:
+    """Cascades when the settings leave it open: for a camera among the scene's geometry
+    DEFAULT_COUNT within the scene, for a camera outside, which sees the whole scene from
+    afar, one grid that covers the scene (camera-centred grids would put their finest cells
+    in front of it, outside the scene, and raised the error:
+    docs/propagation.md#cascade-placement-for-a-camera-outside-the-scene); and `beyond`
+    cascades coarser than the scene, for reach (a GI method's GIMethod.beyond())."""
+    return (DEFAULT_COUNT if inside(lo, hi, camera) else 1) + beyond
+
+
+def count_for(requested: int | None, lo, hi, camera: Camera, beyond: int = BEYOND) -> int:
     """The cascades to use: `requested` (Settings.cascades), or the default when None."""
-    return requested if requested is not None else default_count(lo, hi, camera)
+    return requested if requested is not None else default_count(lo, hi, camera, beyond)
 
 
-def coarsest_extent(lo, hi, n: int) -> float:
-    """The default extent of the coarsest cascade: 2^BEYOND times the whole scene and its
+def coarsest_extent(lo, hi, n: int, beyond: int = BEYOND) -> float:
+    """The default extent of the coarsest cascade: 2^beyond times the whole scene and its
     spare cells."""
     extent = float(np.max(np.asarray(hi, np.float64) - np.asarray(lo, np.float64)))
     extent = extent if extent > 0.0 else 1.0
-    return 2**BEYOND * extent * n / max(n - 2 * SPARE_CELLS, 1)
+    return 2**beyond * extent * n / max(n - 2 * SPARE_CELLS, 1)
 
 
 EXTENT_RANGE = (1e-4, 1e4)  # the coarsest cascade's side, in scene sizes
 
 
 def place(
-    lo, hi, camera: Camera, n: int, count: int, extent: float | None = None, snap: bool = True
+    lo,
+    hi,
+    camera: Camera,
+    n: int,
+    count: int,
+    extent: float | None = None,
+    snap: bool = True,
+    beyond: int = BEYOND,
 ) -> list[Grid]:
     """The grids of `count` cascades (finest first); `count` 0 is one grid fitted to the
-    scene's bounds, not following the camera (the single-volume renderer)."""
+    scene's bounds, not following the camera (the single-volume renderer). The coarsest
+    spans `extent`, or coarsest_extent(beyond)."""
     lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
     if count == 0:
         return [Grid.fit(lo, hi, n)]
-    coarsest = float(extent) if extent is not None else coarsest_extent(lo, hi, n)
+    coarsest = float(extent) if extent is not None else coarsest_extent(lo, hi, n, beyond)
     scene = float(np.max(hi - lo)) or 1.0
     if not EXTENT_RANGE[0] * scene <= coarsest <= EXTENT_RANGE[1] * scene:
         # Cells far below the scene's float32 precision, or the scene inside one cell.

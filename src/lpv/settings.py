@@ -159,14 +159,15 @@ class Settings:
     # Cascades: nested camera-centred volumes, finest first, each half the extent of the
     # next, snapped to whole cells (lpv/cascades.py). 0: one volume fitted to the scene's
     # bounds that does not follow the camera. None: 4 when the camera is inside the scene's
-    # bounds, else 2, the coarsest twice the scene's size (cascades.default_count).
+    # bounds, else 2, the coarsest twice the scene's size (cascades.default_count); the
+    # gathered volume, which needs no reach beyond the scene, 1 with the camera outside.
     # cascade_extent [m]: the coarsest cascade's side (None: twice the whole scene's, with
     # its spare cells). snap False lets the grids move with the camera by
     # fractions of a cell (only to measure what snapping prevents: flicker).
     cascades: int | None = option(
         None,
         "nested camera-centred volumes; 0: one volume fitted to the scene",
-        auto="4 with the camera inside the scene's bounds, else 2",
+        auto="4 with the camera inside the scene's bounds, else 2 (gathered: 1)",
         low=0,
         high=MAX_CASCADES,
         panel=Slider(high=4),

@@ -121,11 +121,25 @@ class GIMethod:
         return 0
 
     @classmethod
+    def beyond(cls, lo, hi, camera) -> int:
+        """Cascades coarser than the scene, beside those that cover it (cascades.BEYOND:
+        the propagation's light reaches farther in them)."""
+        return cascades.BEYOND
+
+    @classmethod
     def place(cls, lo, hi, camera, settings) -> list[Grid]:
         """The method's cascades (finest first), decided before any GL call (FramePlan)."""
-        count = cascades.count_for(settings.cascades, lo, hi, camera)
+        beyond = cls.beyond(lo, hi, camera)
+        count = cascades.count_for(settings.cascades, lo, hi, camera, beyond)
         return cascades.place(
-            lo, hi, camera, settings.grid, count, settings.cascade_extent, settings.snap
+            lo,
+            hi,
+            camera,
+            settings.grid,
+            count,
+            settings.cascade_extent,
+            settings.snap,
+            beyond,
         )
 
     def geometry(self, count: int) -> PassList:

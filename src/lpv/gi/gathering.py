@@ -5,6 +5,7 @@ and docs/gathered_volume.md derives it and records what was measured."""
 
 from __future__ import annotations
 
+from .. import cascades
 from ..gpu.passes.gather_volume import EmitterMap, GatheredVolumePass, Occluders
 from ..gpu.passes.geometry import GeometryPass, geometry_bytes
 from ..gpu.volume import VEC4, LightVolume, VolumeTextures, volume_bytes
@@ -26,6 +27,15 @@ class Gathering(GIMethod):
     # The scene's triangles: surfels from the camera made cornell's light change 0.45% a
     # frame as the camera moved 3 cm, triangles 0.11% (docs/geometry_volume.md).
     geometry_default = "triangles"
+
+    @classmethod
+    def beyond(cls, lo, hi, camera) -> int:
+        """Every cell gathers from every record, so no cascade is needed for reach: with
+        the camera outside the scene, the one that covers it alone (cornell 0.0836 ->
+        0.0811, glossy 0.1068 -> 0.1030, 19% fewer cells gathered on cornell). With the
+        camera inside, the one beyond stays: atrium's far facade, read from it, went 0.77
+        -> 0.60 of the path tracer's light without it (docs/gathered_volume.md, "Cascades")."""
+        return cascades.BEYOND if cascades.inside(lo, hi, camera) else 0
 
     @classmethod
     def light_volume_bytes(cls, settings) -> int:

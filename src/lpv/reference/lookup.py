@@ -9,7 +9,6 @@ from .. import sh
 from ..grid import Grid
 from .geometry import crossing, geometry_grid
 
-
 AHEAD = 1e-3  # cells: the damping's slope is the one just ahead of the point (irradiance())
 
 
