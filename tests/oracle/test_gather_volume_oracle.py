@@ -210,16 +210,25 @@ def test_paper_kernel_matches_oracle(ctx, programs, iterations):
 
 
 @pytest.mark.parametrize(
-    "planes, middle, surfaces",
-    [(False, 0, True), (True, 0, True), (True, 1, True), (False, 2, True), (True, 1, False)],
+    "planes, middle, surfaces, coarsest",
+    [
+        (False, 0, True, False),
+        (True, 0, True, False),
+        (True, 1, True, False),
+        (False, 2, True, False),
+        (True, 1, False, False),
+        (True, 1, True, True),
+        (False, 2, True, True),
+    ],
 )
 def test_gathered_volume_through_the_geometry_volumes_matches_oracle(
-    ctx, programs, monkeypatch, planes, middle, surfaces
+    ctx, programs, monkeypatch, planes, middle, surfaces, coarsest
 ):
     """Random occluders in the cascade's geometry volume and the coarsest's: every top
     record's light (and its descendants') through both, as the oracle's transmittance(),
     by samples and by planes (VIS_PLANES), with MIDDLE_SAMPLES the middle records' own,
-    and for a tree of emitter cells (`surfaces` False: by samples, the tops' alone)."""
+    and for a tree of emitter cells (`surfaces` False: by samples, the tops' alone).
+    `coarsest`: the cascade is the coarsest, one texture for both (ONE_VOLUME)."""
     monkeypatch.setattr(oracle, "VIS_PLANES", planes)
     monkeypatch.setattr(oracle, "MIDDLE_SAMPLES", middle)
     rng = np.random.default_rng(4)
@@ -242,6 +251,9 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(
         texture.repeat_x = texture.repeat_y = texture.repeat_z = False
         textures.append(texture)
         axes.append(GV_RANGE * texels[..., :3].transpose(2, 1, 0, 3) / 255.0)  # [x, y, z]
+    if coarsest:
+        textures[1].release()
+        textures[1], axes[1], coarse_grid = textures[0], axes[0], grid
     out, free = LightVolume(ctx, grid.n), LightVolume(ctx, grid.n)
     occluders = Occluders(textures[0], textures[1], coarse_grid)
     gather.gather(grid, out, occluders=occluders, surfaces=surfaces)
@@ -255,7 +267,7 @@ def test_gathered_volume_through_the_geometry_volumes_matches_oracle(
     np.testing.assert_allclose(
         free.read(), oracle.gather(grid, levels), rtol=1e-4, atol=1e-5 * scale
     )
-    for t in textures:
+    for t in set(textures):
         t.release()
     gather.release(), out.release(), free.release()
 

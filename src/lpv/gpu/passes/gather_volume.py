@@ -234,6 +234,7 @@ class GatheredVolumePass:
                 "SPARSE": int(layer is not None),
                 "GATHER_GROUP": GATHER_GROUP,
                 "VISIBILITY": int(occluders is not None),
+                "ONE_VOLUME": int(occluders is not None and occluders.own is occluders.coarse),
                 # read at each gather, not at import (tests and benchmarks switch them)
                 "VIS_PLANES": int(planes),
                 "MIDDLE_SAMPLES": oracle.MIDDLE_SAMPLES if surfaces else 0,
@@ -294,14 +295,16 @@ class GatheredVolumePass:
             self.planes = [self.ctx.buffer(reserve=size) for _ in range(2)]
         program = self.programs.compute("gather_planes.glsl", None, BINDINGS)
         set_uniforms(program, {"grid_n": n})
-        for texture, buffer in zip((occluders.own, occluders.coarse), self.planes):
+        one = occluders.own is occluders.coarse  # the coarsest cascade gathers
+        volumes = (occluders.own,) if one else (occluders.own, occluders.coarse)
+        for texture, buffer in zip(volumes, self.planes):
             buffer.clear()
             texture.use(BINDINGS["occluders"])
             buffer.bind_to_storage_buffer(BINDINGS["planes"])
             program.run(math.ceil(3 * (n + 1) / 64))
             self.ctx.memory_barrier()
         self.planes[0].bind_to_storage_buffer(BINDINGS["planes"])
-        self.planes[1].bind_to_storage_buffer(BINDINGS["coarse_planes"])
+        self.planes[0 if one else 1].bind_to_storage_buffer(BINDINGS["coarse_planes"])
 
     def release(self) -> None:
         for b in self.planes + [m for m in (self.records, self.marks, self.cells) if m]:

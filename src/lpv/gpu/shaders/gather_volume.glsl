@@ -5,7 +5,8 @@
 // from the cell (side h), r / max(d, h) > OPEN_FROM, opens into its children (fully from
 // OPEN_TO). SPARSE: only the cells gather_cells.glsl listed (the others hold no light);
 // VISIBILITY: each top (MIDDLE_SAMPLES: middle) record's light and its descendants'
-// through the geometry volumes; ACCUMULATE: also added to `total` (bounces > 1).
+// through the geometry volumes (ONE_VOLUME: this cascade is the coarsest, so its samples
+// fetch one texture, not both to pick one); ACCUMULATE: also added to `total` (bounces > 1).
 // A record read is a beam of irradiance E = Phi max(0, n.w) / (pi (max(d^2, K h^2) + A/pi))
 // along w, stored as the intensity h^2 E Y(w) [W/sr] that shade.glsl reads; SH_BANDS 2 or 3.
 #if SPARSE
@@ -77,7 +78,11 @@ float transmittance_samples(vec3 p, float r, vec3 rn, int most) {
         float cell = inside ? h : coarse_cell;
         vec3 g = inside ? own : (q - coarse_origin) / coarse_cell;
         vec3 uvw = (g + 0.5) / float(grid_n + 1);
+#if ONE_VOLUME
+        vec3 axes = geometry_axes(texture(occluders, uvw));  // the same either way
+#else
         vec3 axes = geometry_axes(inside ? texture(occluders, uvw) : texture(coarse_occluders, uvw));
+#endif
         axes *= 1.0 - clamp(2.0 - (distance(q, p) - r) / cell, 0.0, 1.0) * rn * rn;
         t *= pow(max(1.0 - crossing(axes, w), 0.0), dt / cell);
     }
