@@ -72,12 +72,10 @@ def test_gathered_volume_matches_oracle(ctx, programs, monkeypatch, fan, levels)
     out.release()
 
 
-@pytest.mark.parametrize("ahead", [False, True])
-def test_sparse_gather_fills_the_cells_the_lookup_reads(ctx, programs, ahead):
+def test_sparse_gather_fills_the_cells_the_lookup_reads(ctx, programs):
     """With marks from G-buffer-like points, the marked cells hold what the dense gather
-    gives and the others nothing; every cell a point's trilinear lookup reads (at the
-    offset point, and with `ahead` also around the damping's point 0.2 cells out, as the
-    visibility-aware lookup reads it) is marked, in each cascade that takes a share."""
+    gives and the others nothing; every cell a point's trilinear lookup reads (and its
+    damping: the same cells) is marked, in each cascade that takes a share."""
     rng = np.random.default_rng(5)
     map_, _ = _random_map(ctx, rng, 32, 32)
     gather = GatheredVolumePass(ctx, programs)
@@ -93,12 +91,8 @@ def test_sparse_gather_fills_the_cells_the_lookup_reads(ctx, programs, ahead):
         position=ctx.texture((side, side), 4, points.tobytes(), dtype="f4"),
         normal=ctx.texture((side, side), 4, normals.tobytes(), dtype="f4"),
     )
-    gather.mark(gbuffer, grids, 0.5, ahead=not ahead)
-    others = np.frombuffer(gather.marks.read(), np.uint32).reshape(2, 8, 8, 8)
-    gather.mark(gbuffer, grids, 0.5, ahead=ahead)
+    gather.mark(gbuffer, grids, 0.5)
     marks = np.frombuffer(gather.marks.read(), np.uint32).reshape(2, 8, 8, 8)  # [c, z, y, x]
-    fewer, more = (marks, others) if not ahead else (others, marks)
-    assert np.all(more >= fewer) and more.sum() > fewer.sum()
     shares = reference.cascades.shares(grids, points[..., :3].reshape(-1, 3))
     for c, grid in enumerate(grids):
         dense, sparse = LightVolume(ctx, 8), LightVolume(ctx, 8)
@@ -109,11 +103,10 @@ def test_sparse_gather_fills_the_cells_the_lookup_reads(ctx, programs, ahead):
         assert np.all(sparse.read()[~marked] == 0.0) and marked.sum() < marked.size
         taken = shares[c][0] > 0
         p = points[..., :3].reshape(-1, 3)[taken] + 0.5 * grid.cell_size * np.array([0, 1, 0])
-        for q in [p, p + 0.2 * grid.cell_size * np.array([0, 1, 0])][: 1 + ahead]:
-            t = grid.to_texture(q) * grid.n - 0.5
-            for corner in np.ndindex(2, 2, 2):
-                cells = np.clip(np.floor(t).astype(int) + corner, 0, grid.n - 1)
-                assert marked[cells[:, 0], cells[:, 1], cells[:, 2]].all()
+        t = grid.to_texture(p) * grid.n - 0.5
+        for corner in np.ndindex(2, 2, 2):
+            cells = np.clip(np.floor(t).astype(int) + corner, 0, grid.n - 1)
+            assert marked[cells[:, 0], cells[:, 1], cells[:, 2]].all()
         dense.release(), sparse.release()
     gather.release()
 

@@ -14,8 +14,8 @@ from lpv.reference.lookup import irradiance, transmittance
 def test_visible_lookup_matches_oracle(gathered_lookup, monkeypatch, planes, own):
     """leak (two rooms, a thin wall between) with one gathered 3-band volume and its
     geometry volume: the indirect AOV is albedo/pi times the oracle's damped irradiance,
-    each of the 8 cells weighed by its transmittance to the lookup point (at both damping
-    points); own: the surface's own plane's occluders counted too."""
+    each of the 8 cells weighed by its transmittance to the lookup point and damped by the
+    trilinear lookup's factor; own: the surface's own plane's occluders counted too."""
     monkeypatch.setitem(shade.LOOKUP, "LOOKUP_PLANES", planes)
     monkeypatch.setitem(shade.LOOKUP, "LOOKUP_OWN", "true" if own else "false")
     monkeypatch.setattr(lpv.gi.gathering, "VISIBLE_LOOKUP", True)

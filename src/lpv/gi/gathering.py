@@ -69,9 +69,7 @@ class Gathering(GIMethod):
         )
         with r.timer("gather_tree"):
             gather.build(frame.scene_rsms() + ([frame.bounce] if frame.bounce else []))
-            # the visibility-aware lookup damps from a second point's cells (shade.glsl)
-            ahead = VISIBLE_LOOKUP and s.occlusion and s.damping
-            gather.mark(frame.gbuffer, grids, offset, frame.eye if glossy else None, ahead)
+            gather.mark(frame.gbuffer, grids, offset, frame.eye if glossy else None)
         geometry = self.geometry(len(grids)) if s.occlusion else None
         if geometry is not None:
             with r.timer("geometry"):

@@ -132,9 +132,6 @@ def visible_sample(
     return out / total.reshape((-1,) + (1,) * (volume.ndim - 3))
 
 
-DAMPING_STEP = 0.2  # cells: the visibility-aware lookup's damping (irradiance())
-
-
 def irradiance(
     volume: np.ndarray,
     grid: Grid,
@@ -160,28 +157,20 @@ def irradiance(
     from the 8 cells that E is read from (docs/shading.md).
 
     axes: the geometry volume (transmittance()) for the visibility-aware lookup
-    (visible_sample(); own: its occluders in the surface's own plane too), else trilinear.
-    It damps by min(E(p + d n) / E(p), 1)^(1/d), d = DAMPING_STEP, both read by it."""
+    (visible_sample(); own: its occluders in the surface's own plane too), else trilinear;
+    either is damped by the trilinear lookup's factor."""
     points, normals = np.asarray(points, np.float64), np.asarray(normals, np.float64)
     lobe = (sh.cosine_lobe if volume.shape[-1] == 4 else sh.cosine_lobe3)(-normals)
 
     def received(coeffs):
         return np.einsum("pck,pk->pc", coeffs, lobe) / grid.cell_size**2
 
-    if axes is None:
-        e = np.maximum(0.0, received(sample(volume, grid, points, normals if damping else None)))
-        if damping:
-            slope = received(sample_slope(volume, grid, points, normals))
-            e = e * np.exp(np.minimum(0.0, slope / np.maximum(e, 1e-30)))
-        return e
-
-    def at(p):
-        coeffs = visible_sample(volume, grid, axes, p, None if own else normals, planes)
-        return np.maximum(0.0, received(coeffs))
-
-    e = at(points)
+    e = np.maximum(0.0, received(sample(volume, grid, points, normals if damping else None)))
+    factor = 1.0
     if damping:
-        ahead = at(points + DAMPING_STEP * grid.cell_size * normals)
-        ratio = np.minimum(ahead / np.maximum(e, 1e-30), 1.0)
-        e = e * ratio ** (1.0 / DAMPING_STEP)
-    return e
+        slope = received(sample_slope(volume, grid, points, normals))
+        factor = np.exp(np.minimum(0.0, slope / np.maximum(e, 1e-30)))
+    if axes is not None:
+        coeffs = visible_sample(volume, grid, axes, points, None if own else normals, planes)
+        e = np.maximum(0.0, received(coeffs))
+    return e * factor

@@ -152,13 +152,10 @@ class GatheredVolumePass:
             self.join_program.run(max(1, math.ceil(count / 64)))
             self.ctx.memory_barrier()
 
-    def mark(
-        self, gbuffer, grids: list[Grid], lookup_offset: float, eye=None, ahead: bool = False
-    ) -> None:
+    def mark(self, gbuffer, grids: list[Grid], lookup_offset: float, eye=None) -> None:
         """Mark the cells of `grids` that the shade pass reads for the G-buffer's pixels
         (gather_marks.glsl), with the camera's position `eye` also those the glossy march
-        reads, with `ahead` those around the damping's second point (the visibility-aware
-        lookup reads it); gather(layer=c) then gathers only those of cascade c."""
+        reads; gather(layer=c) then gathers only those of cascade c."""
         size = 4 * grids[0].n ** 3 * len(grids)
         if self.marks is None or self.marks.size != size:
             if self.marks is not None:
@@ -173,7 +170,6 @@ class GatheredVolumePass:
                 "MAX_CASCADES": MAX_CASCADES,
                 "AHEAD": lookup.AHEAD,
                 **({} if eye is None else {"GLOSSY_CELLS": GLOSSY_CELLS}),
-                **({"AHEAD_CELLS": lookup.DAMPING_STEP} if ahead else {}),
             },
             BINDINGS,
         )

@@ -27,7 +27,6 @@ LOOKUP = {
     "LOOKUP_OWN": "false",
     "LOOKUP_SAMPLES": 1,
     "LOOKUP_FLOOR": "1e-3",
-    "LOOKUP_DAMPED": "true",
 }
 
 BINDINGS = (
@@ -107,7 +106,6 @@ class ShadePass:
                 light.fars.use(b.rgb("far"))
         defines = {
             "DAMPING": int(damping),
-            "DAMPING_STEP": lookup.DAMPING_STEP,
             "AHEAD": lookup.AHEAD,
             "MAX_CASCADES": MAX_CASCADES,
             "FARS": int(fars),

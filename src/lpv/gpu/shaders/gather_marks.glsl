@@ -4,9 +4,7 @@
 // taking its share until none is left) and marks, in every cascade with a share, the 2^3
 // cells its trilinear lookup reads at the lookup point, and those around it AHEAD cells
 // further out along the normal (the damped lookup's: shade.glsl trilinear_slope(); they
-// differ only on the planes through cell centres). With AHEAD_CELLS (the visibility-aware
-// lookup's damping reads a second point that many cells further out) also those around
-// that point. With GLOSSY_CELLS (glossy materials in view), also those that the glossy
+// differ only on the planes through cell centres). With GLOSSY_CELLS (glossy materials in view), also those that the glossy
 // march reads along the mirror direction (glossy.glsl), for every pixel.
 layout(local_size_x = 8, local_size_y = 8) in;
 #include "volume.glsl"
@@ -35,9 +33,6 @@ void mark_cascades(vec3 p, vec3 n, float offset) {
         vec3 q = p + offset * cascade_cell[c] * n;
         mark_around(q, c);
         mark_around(q + AHEAD * cascade_cell[c] * n, c);
-#ifdef AHEAD_CELLS
-        mark_around(q + AHEAD_CELLS * cascade_cell[c] * n, c);
-#endif
         rest *= 1.0 - w;
     }
 }

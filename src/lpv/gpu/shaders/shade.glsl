@@ -41,8 +41,7 @@ uniform float indirect_scale;  // 1, or 0 for direct light alone (--gi none)
 uniform float lookup_offset;   // cells along the normal where the lookup reads (gi method's)
 uniform vec3 eye;              // the camera's position
 layout(location = 2) out vec4 out_glossy;
-// DAMPING (a compile-time switch) 1: damp light from behind, 0: off; with VISIBLE_LOOKUP
-// by the ratio of its reads DAMPING_STEP cells apart (reference/lookup.py irradiance()).
+// DAMPING (a compile-time switch) 1: damp light from behind, 0: off.
 
 // A cascade's SH coefficients at a point: R, G, B coefficients 0-3, with 3 bands also
 // band 2 (R, G, B coefficients 4-7, and coefficient 8 of R, G, B in `last`).
@@ -82,7 +81,6 @@ vec3 received(Coeffs k, vec3 n, int c, bool band2) {
 
 #ifndef VISIBLE_LOOKUP
 #define VISIBLE_LOOKUP 0
-#define LOOKUP_DAMPED false
 #endif
 #if VISIBLE_LOOKUP
 #include "geometry_volume.glsl"
@@ -186,7 +184,7 @@ vec3 irradiance(vec3 p, vec3 n, int c, bool far, bool seeing) {
     return max(vec3(0.0), received(k, n, c, !far));  // far light has 2 bands
 }
 
-#if DAMPING && !VISIBLE_LOOKUP
+#if DAMPING
 // Cascade c's trilinear lookup at p, `k`, and its derivative along n per cell, `slope`,
 // both from the 8 cells around p + AHEAD n (the slope just ahead of p: on the planes through
 // cell centres it jumps; reference/lookup.py corners()).
@@ -217,17 +215,19 @@ void trilinear_slope(vec3 p, vec3 n, int c, out Coeffs k, out Coeffs slope) {
 }
 #endif
 
+// With DAMPING, by the trilinear lookup's relative slope; the visibility-aware lookup's
+// E is damped by the same factor.
 vec3 damped_irradiance(vec3 p, vec3 n, int c) {
     p += lookup_offset * cascade_cell[c] * n;
-#if DAMPING && VISIBLE_LOOKUP
-    vec3 e = irradiance(p, n, c, false, true);
-    vec3 ahead = irradiance(p + DAMPING_STEP * cascade_cell[c] * n, n, c, false, LOOKUP_DAMPED);
-    return e * pow(min(ahead / max(e, vec3(1e-30)), vec3(1.0)), vec3(1.0 / DAMPING_STEP));
-#elif DAMPING
+#if DAMPING
     Coeffs k, slope;
     trilinear_slope(p, n, c, k, slope);
     vec3 e = max(vec3(0.0), received(k, n, c, true));
-    return e * exp(min(vec3(0.0), received(slope, n, c, true) / max(e, vec3(1e-30))));
+    vec3 damping = exp(min(vec3(0.0), received(slope, n, c, true) / max(e, vec3(1e-30))));
+#if VISIBLE_LOOKUP
+    e = irradiance(p, n, c, false, true);
+#endif
+    return e * damping;
 #else
     return irradiance(p, n, c, false, true);
 #endif
