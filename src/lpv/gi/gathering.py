@@ -16,9 +16,9 @@ from .base import FrameInputs, GIMethod, VolumeLight
 # angles (docs/gathered_volume.md, "The lookup offset", "Three SH bands").
 LOOKUP_OFFSET = {2: 0.5, 3: 0.25}
 # True: the shade pass weighs the lookup's cells by the geometry volume between them and
-# the point (shade.glsl VISIBLE_LOOKUP). Off: it cuts the leak by 1% (0.144 -> 0.143) and
-# the other scenes' error by under 1%, for 7-9% of the frame (docs/gathered_volume.md,
-# "The leak through thin walls").
+# the point (shade.glsl VISIBLE_LOOKUP). Off: leak 0.2463 -> 0.2237, cornell 0.0811 ->
+# 0.0784, atrium 0.3481 -> 0.3442 with it, but sunroom's indirect 0.116 -> 0.120, for 6%
+# (cornell) to 21% (sunroom) of the frame (benchmarks/JOURNAL.md, "Atrium's lookup").
 VISIBLE_LOOKUP = False
 
 
