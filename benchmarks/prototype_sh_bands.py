@@ -28,7 +28,7 @@ from lpv.compare.mitsuba import reference_halves
 from lpv.gi.gathering import LOOKUP_OFFSET
 from lpv.gpu.passes.geometry import occluder_axes
 from lpv.reference import gather as oracle
-from lpv.reference.lookup import DAMPING_STEP, irradiance
+from lpv.reference.lookup import AHEAD, irradiance
 
 OFFSET = LOOKUP_OFFSET[2]  # the 2-band lookup the GPU frame uses
 
@@ -40,11 +40,11 @@ def _read(texture, channels=4) -> np.ndarray:
 
 
 def _lookup_cells(grid, points, normals, offset=OFFSET) -> np.ndarray:
-    """Every cell the trilinear lookups (and the damping's second lookup) touch."""
+    """Every cell the trilinear lookup (and its damping, just ahead along n) touches."""
     h = grid.cell_size
     p = points + offset * h * normals
     cells = []
-    for q in (p, p + DAMPING_STEP * h * normals):
+    for q in (p, p + AHEAD * h * normals):
         t = np.floor(grid.to_texture(q) * grid.n - 0.5).astype(int)
         for corner in np.ndindex(2, 2, 2):
             cells.append(np.clip(t + np.asarray(corner), 0, grid.n - 1))
