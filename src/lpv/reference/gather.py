@@ -176,6 +176,13 @@ def occupied_planes(axes) -> np.ndarray:
     return np.stack([held[..., k].any(axis=tuple(a for a in range(3) if a != k)) for k in range(3)])
 
 
+def _near_record(q, p, r, cell) -> np.ndarray:
+    """How much of the record's own plane (centre p, radius r) a visibility read at q, in a
+    lattice of cells `cell`, leaves out: all within r + one cell of p, none from one cell
+    further, linear between (so that nothing jumps as records move)."""
+    return np.clip(2.0 - (np.linalg.norm(q - p, axis=-1) - r) / cell, 0.0, 1.0)
+
+
 def _across(k, ga, gb, active, volume, held, lattice: Grid, p, r, rn) -> np.ndarray:
     """(C, R): what the planes `held` (occupied_planes() of `volume`, the axis shares of
     `lattice`'s geometry volume) across axis k let through along the segments from ga to
@@ -192,7 +199,7 @@ def _across(k, ga, gb, active, volume, held, lattice: Grid, p, r, rn) -> np.ndar
         g[..., k] = plane  # exactly on it
         q = np.asarray(lattice.origin) + g * lattice.cell_size
         share = sample(volume, geometry_grid(lattice), q.reshape(-1, 3))[:, k].reshape(lo.shape)
-        near = np.clip(2.0 - (np.linalg.norm(q - p, axis=-1) - r) / lattice.cell_size, 0.0, 1.0)
+        near = _near_record(q, p, r, lattice.cell_size)
         front = (q[..., k] - p[..., k]) * rn[..., k] >= 0
         share = np.where(front, share * (1.0 - near * rn[..., k] ** 2), share)
         t = np.where(crossed, np.minimum(t, np.maximum(1.0 - share, 0.0)), t)
@@ -287,7 +294,7 @@ def transmittance_samples(
             sample(coarse, geometry_grid(coarse_grid), q.reshape(-1, 3)).reshape(q.shape),
         )
         cell = np.where(inside, h, coarse_grid.cell_size)
-        near = np.clip(2.0 - (np.linalg.norm(q - p, axis=-1) - r) / cell, 0.0, 1.0)
+        near = _near_record(q, p, r, cell)
         axes = axes * (1.0 - near[..., None] * own_plane)
         through = np.maximum(1.0 - crossing(axes, w), 0.0) ** (dt / cell)
         t = np.where(active, t * through, t)

@@ -79,6 +79,11 @@ class Occluders:
     coarse: moderngl.Texture
     coarse_grid: Grid
 
+    @property
+    def one(self) -> bool:
+        """The cascade that gathers is the coarsest: one texture for both."""
+        return self.own is self.coarse
+
 
 class GatheredVolumePass:
     def __init__(self, ctx: moderngl.Context, programs: Programs):
@@ -230,7 +235,7 @@ class GatheredVolumePass:
                 "SPARSE": int(layer is not None),
                 "GATHER_GROUP": GATHER_GROUP,
                 "VISIBILITY": int(occluders is not None),
-                "ONE_VOLUME": int(occluders is not None and occluders.own is occluders.coarse),
+                "ONE_VOLUME": int(occluders is not None and occluders.one),
                 # read at each gather, not at import (tests and benchmarks switch them)
                 "VIS_PLANES": int(planes),
                 "MIDDLE_SAMPLES": oracle.MIDDLE_SAMPLES if surfaces else 0,
@@ -291,7 +296,7 @@ class GatheredVolumePass:
             self.planes = [self.ctx.buffer(reserve=size) for _ in range(2)]
         program = self.programs.compute("gather_planes.glsl", None, BINDINGS)
         set_uniforms(program, {"grid_n": n})
-        one = occluders.own is occluders.coarse  # the coarsest cascade gathers
+        one = occluders.one
         volumes = (occluders.own,) if one else (occluders.own, occluders.coarse)
         for texture, buffer in zip(volumes, self.planes):
             buffer.clear()

@@ -54,6 +54,13 @@ vec3 b2_last;           // coefficient 8 of R, G, B
 #endif
 
 #if VISIBILITY
+// How much of the record's own plane (centre p, radius r) a read at q, in a lattice of
+// cells `cell`, leaves out: all within r + one cell, none from a cell further (reference/
+// gather.py _near_record()).
+float near_record(vec3 q, vec3 p, float r, float cell) {
+    return clamp(2.0 - (distance(q, p) - r) / cell, 0.0, 1.0);
+}
+
 // The share of light that the geometry volumes let through from a record at p (radius r,
 // normal rn) to the cell centre x (reference/gather.py transmittance_samples()): at most
 // VIS_SAMPLES samples a cell apart, from VIS_MARGIN cells off x to VIS_REACH r + VIS_MARGIN
@@ -83,7 +90,7 @@ float transmittance_samples(vec3 p, float r, vec3 rn, int most) {
 #else
         vec3 axes = geometry_axes(inside ? texture(occluders, uvw) : texture(coarse_occluders, uvw));
 #endif
-        axes *= 1.0 - clamp(2.0 - (distance(q, p) - r) / cell, 0.0, 1.0) * rn * rn;
+        axes *= 1.0 - near_record(q, p, r, cell) * rn * rn;
         t *= pow(max(1.0 - crossing(axes, w), 0.0), dt / cell);
     }
     return t;
@@ -129,7 +136,7 @@ float across(int k, vec3 ga, vec3 gb, bool coarse, vec3 p, float r, vec3 rn) {
             vec3 q = o + g * cell;
             float share = GV_RANGE * in_plane(coarse, g, k);
             if ((q[k] - p[k]) * rn[k] >= 0.0)
-                share *= 1.0 - clamp(2.0 - (distance(q, p) - r) / cell, 0.0, 1.0) * rn[k] * rn[k];
+                share *= 1.0 - near_record(q, p, r, cell) * rn[k] * rn[k];
             t = min(t, max(1.0 - share, 0.0));
         }
     }

@@ -1,16 +1,11 @@
-// Summary: final shading: the indirect light read from the cascaded light volumes (and, with
-//   GLOSSY, the glossy march), written to the indirect targets.
-// Definitions: a cell of side h holding intensity I(w) [W/sr] is the radiance field I / h^2;
-//   E = max(0, <I, lobe(-n)>) / h^2 [W/m^2] and L_indirect = albedo / pi * E; with
-//   SH_BANDS 3 (the gathered volume) <,> runs over 9 coefficients, else 4.
-// Algorithm: a point takes the finest cascade that holds it, fading into the next coarser
-//   one near its border; with FARS each coarser cascade adds, in the finer ones' share, its
-//   light beyond far_from(near_steps) steps (lpv/cascades.py), not damped. DAMPING scales E
-//   by exp(min(0, dE/dn / E)), dE/dn per cell of the trilinear lookup, from its 8 cells.
-//   VISIBLE_LOOKUP: the 8 cells weighed by their transmittance to the point, not trilinear.
-//   G_MATERIAL: the diffuse part through the coat, the specular lobe times its split-sum
-//   albedo (out_glossy).
-// Derivation and measurements: docs/shading.md; the lookup's: docs/gathered_volume.md.
+// Summary: final shading: the indirect light read from the cascaded light volumes (with
+//   GLOSSY also the glossy march), written to the indirect targets.
+// Definitions: a cell of side h holding I(w) [W/sr] gives E = max(0, <I, lobe(-n)>) / h^2
+//   [W/m^2] (9 coefficients with SH_BANDS 3, else 4) and L_indirect = albedo / pi * E.
+// Switches: FARS (the coarser cascades' far light), DAMPING (by the lookup's slope),
+//   VISIBLE_LOOKUP (its cells weighed by their transmittance), G_MATERIAL (coat, specular).
+// Algorithm, derivation and measurements: docs/shading.md; the lookup's:
+//   docs/gathered_volume.md.
 #ifdef VERTEX_SHADER
 #include "fullscreen.glsl"
 #endif
