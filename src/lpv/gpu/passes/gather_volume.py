@@ -258,7 +258,10 @@ class GatheredVolumePass:
                     "coarse_cell": occluders.coarse_grid.cell_size,
                 },
             )
-        set_uniforms(program, {**grid_uniforms(grid), "top_count": self.top_count})
+        firsts = np.array(self.level_firsts(), np.int32).tobytes()
+        set_uniforms(
+            program, {**grid_uniforms(grid), "top_count": self.top_count, "level_first": firsts}
+        )
         if layer is not None:
             self.cells.bind_to_storage_buffer(b["cells"])
             program.run_indirect(self.cells)

@@ -30,6 +30,7 @@ layout(std430, binding = BINDING_CELLS) readonly buffer Cells { uint cells[]; };
 layout(std430, binding = BINDING_TOTAL) buffer Total { vec4 total[]; };
 #endif
 uniform int top_count;
+uniform int level_first[LEVELS];  // each level's first record (GatheredVolumePass.level_firsts)
 #if VISIBILITY
 #include "geometry_volume.glsl"
 // this cascade's geometry volume
@@ -243,29 +244,28 @@ void main() {
     b2_last = vec3(0.0);
 #endif
     int i_cell = cell_index(c), n3 = cell_count();
-    // Level k's records start at first_k (top first); record i's children at i F^2. A loop
-    // per level: a depth-first walk with a stack per invocation ran 4x slower on llvmpipe.
+    // Level k's records start at level_first[k] (top first); record i's children at i F^2.
+    // A loop per level: a depth-first walk with a stack per invocation ran 4x slower on
+    // llvmpipe.
     const int F2 = FAN * FAN;
-    int first_1 = top_count, first_2 = first_1 + top_count * F2;
-    int first_3 = first_2 + top_count * F2 * F2, first_4 = first_3 + top_count * F2 * F2 * F2;
     for (int i0 = 0; i0 < top_count; i0++) {
         float seen0 = 1.0, s0 = read_record(i0, 0, LEVELS == 1, 1.0, seen0);
 #if LEVELS > 1
         if (s0 == 0.0) continue;
         for (int i1 = i0 * F2; i1 < (i0 + 1) * F2; i1++) {
-            float seen = seen0, s1 = read_record(first_1 + i1, 1, LEVELS == 2, s0, seen);
+            float seen = seen0, s1 = read_record(level_first[1] + i1, 1, LEVELS == 2, s0, seen);
 #if LEVELS > 2
             if (s1 == 0.0) continue;
             for (int i2 = i1 * F2; i2 < (i1 + 1) * F2; i2++) {
-                float s2 = read_record(first_2 + i2, 2, LEVELS == 3, s0 * s1, seen);
+                float s2 = read_record(level_first[2] + i2, 2, LEVELS == 3, s0 * s1, seen);
 #if LEVELS > 3
                 if (s2 == 0.0) continue;
                 for (int i3 = i2 * F2; i3 < (i2 + 1) * F2; i3++) {
-                    float s3 = read_record(first_3 + i3, 3, LEVELS == 4, s0 * s1 * s2, seen);
+                    float s3 = read_record(level_first[3] + i3, 3, LEVELS == 4, s0 * s1 * s2, seen);
 #if LEVELS > 4
                     if (s3 == 0.0) continue;
                     for (int i4 = i3 * F2; i4 < (i3 + 1) * F2; i4++)
-                        read_record(first_4 + i4, 4, true, s0 * s1 * s2 * s3, seen);
+                        read_record(level_first[4] + i4, 4, true, s0 * s1 * s2 * s3, seen);
 #endif
                 }
 #endif
